@@ -1,0 +1,3 @@
+//! Exact orientation and in-sphere predicates with one sign convention.
+//!
+//! (Placeholder: filled in by the issue that owns this layer.)

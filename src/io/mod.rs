@@ -1,0 +1,1 @@
+//! File formats: Chrono Workbench files, VTU/PVD for ParaView, CSV.

@@ -1,0 +1,1 @@
+//! The virtual laboratory: ready-made experiments composing every layer below.

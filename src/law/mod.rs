@@ -1,0 +1,95 @@
+//! Facet constitutive laws (formulation §6).
+//!
+//! A law maps the facet strain vector `(e_N, e_M, e_L)` (dimensionless, §4.2) and the volumetric
+//! strain `e_V` of the facet's tetrahedron (§4.3) to the traction `(σ_N, σ_M, σ_L)` in MPa.
+//!
+//! Laws are *stateless* objects holding only parameters; the per-facet history lives in a small
+//! typed [`FacetLaw::State`] owned by the caller (one per facet). [`FacetLaw::update`] is a pure
+//! trial update from the committed state: the solver decides when a trial becomes committed, so
+//! Newton iterations never corrupt the history.
+//!
+//! Implementations shipped with the crate:
+//! - [`Elastic`]: linear elastic facets, `σ_N = E_N e_N`, `σ_T = E_T e_T` (§6.1);
+//! - [`Ldpm2011`]: the full LDPM law of Cusatis et al. (2011) with its variants (§6.2–6.7).
+//!
+//! Users write their own law by implementing [`FacetLaw`] (see `examples/custom_law.rs`).
+
+use crate::math::{Mat3, Vec3};
+
+pub mod elastic;
+pub mod ldpm2011;
+pub mod params;
+
+pub use elastic::Elastic;
+pub use ldpm2011::{Ldpm2011, Ldpm2011State};
+pub use params::{Ldpm2011Params, LawVariants};
+
+/// Constant data of one facet that a law may need.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FacetInfo {
+    /// Edge (centre-to-centre) length ℓ between the facet's two nodes, mm.
+    pub length: f64,
+    /// Area used in the mechanics (projected area A* by default), mm².
+    pub area: f64,
+}
+
+/// The strain input of one facet update.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FacetStrain {
+    /// Total facet strains `[e_N, e_M, e_L]` in the facet frame `(n, m, l)`, dimensionless.
+    pub e: [f64; 3],
+    /// Volumetric strain `e_V = (V − V0)/(3 V0)` of the facet's tetrahedron, dimensionless.
+    pub e_v: f64,
+}
+
+/// A facet constitutive law: the extension point for users' own laws.
+///
+/// Contract:
+/// - `update` must be a pure function of `(self, info, committed, strain)`;
+/// - the returned state carries the new traction (read with [`FacetLaw::traction`]) and the new
+///   total strain, so that the next update can form increments from it;
+/// - `State::default()` is the virgin, unstrained, stress-free state.
+pub trait FacetLaw: Send + Sync {
+    /// Per-facet history: a small `Copy` struct, serialisable for checkpoints.
+    type State: Copy
+        + Default
+        + Send
+        + Sync
+        + std::fmt::Debug
+        + serde::Serialize
+        + serde::de::DeserializeOwned;
+
+    /// Trial update from the committed state to the new total strain.
+    fn update(&self, info: &FacetInfo, committed: &Self::State, strain: &FacetStrain) -> Self::State;
+
+    /// Traction `[σ_N, σ_M, σ_L]` of a state, MPa.
+    fn traction(state: &Self::State) -> Vec3;
+
+    /// Tangent `∂σ/∂e` (MPa) at a state; defaults to the elastic moduli `diag(E_N, E_T, E_T)`.
+    fn tangent(&self, _info: &FacetInfo, _state: &Self::State) -> Mat3 {
+        let (en, et) = self.elastic_moduli();
+        Mat3::from_diagonal(&Vec3::new(en, et, et))
+    }
+
+    /// Initial elastic moduli `(E_N, E_T)`, MPa.
+    fn elastic_moduli(&self) -> (f64, f64);
+
+    /// Largest normal modulus the law can show (e.g. `max(E0, E_d)`), MPa; used for stable
+    /// time-step estimates. Defaults to `E_N`.
+    fn max_normal_modulus(&self) -> f64 {
+        self.elastic_moduli().0
+    }
+
+    /// Names of the scalar output fields of a state (e.g. crack opening, damage).
+    fn fields() -> &'static [&'static str] {
+        &[]
+    }
+
+    /// Writes the values of [`FacetLaw::fields`] for `state` into `out` (same length).
+    fn field_values(_state: &Self::State, _out: &mut [f64]) {}
+
+    /// Energy dissipated per unit facet area so far, N/mm (0 for laws that do not track it).
+    fn dissipated_energy(_state: &Self::State) -> f64 {
+        0.0
+    }
+}

@@ -1,0 +1,31 @@
+//! Scalar and vector aliases shared by every layer.
+//!
+//! All geometry is in mm; see the crate docs for the unit system.
+
+/// The floating-point type of the crate.
+pub type Real = f64;
+/// A 3-vector (position in mm, displacement in mm, force in N, ...).
+pub type Vec3 = nalgebra::Vector3<Real>;
+/// A 3×3 matrix.
+pub type Mat3 = nalgebra::Matrix3<Real>;
+/// A 6-vector: one node's generalized DOFs `[u; θ]` (mm, rad) or forces `[f; m]` (N, N·mm).
+pub type Vec6 = nalgebra::Vector6<Real>;
+/// A 6×6 matrix (node mass block, t and t·mm²).
+pub type Mat6 = nalgebra::Matrix6<Real>;
+
+/// Skew-symmetric cross-product matrix `[r]×` such that `[r]× v = r × v`.
+#[inline]
+pub fn skew(r: &Vec3) -> Mat3 {
+    Mat3::new(0.0, -r.z, r.y, r.z, 0.0, -r.x, -r.y, r.x, 0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn skew_is_cross_product() {
+        let r = Vec3::new(1.0, -2.0, 3.0);
+        let v = Vec3::new(0.5, 4.0, -1.0);
+        assert!((skew(&r) * v - r.cross(&v)).norm() < 1e-15);
+    }
+}

@@ -1,0 +1,3 @@
+//! Random sequential addition of particles, largest first (formulation §2).
+//!
+//! (Placeholder: filled in by the issue that owns this layer.)

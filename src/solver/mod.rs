@@ -1,0 +1,1 @@
+//! Solvers: explicit central difference and quasi-static Newton (formulation §7).
