@@ -1,1 +1,3 @@
 //! The virtual laboratory: ready-made experiments composing every layer below.
+
+pub mod case;
