@@ -151,3 +151,151 @@ fn irregular_tet_affine_field_gives_n_eps_n() {
         assert!((nl - exact).abs() < 1e-14);
     }
 }
+
+#[path = "support/lattice.rs"]
+mod lattice;
+use lattice::*;
+use ldpm::mechanics::{Model, Tangent};
+
+fn random_q(n: usize, scale: f64, seed: u64) -> Vec<Vec6> {
+    let mut r = Mix(seed);
+    (0..n)
+        .map(|_| Vec6::from_fn(|_, _| (2.0 * r.next() - 1.0) * scale))
+        .collect()
+}
+
+#[test]
+fn cells_partition_the_block() {
+    // Sub-volumes of the zero-radius facets partition every tet (§3.5): Σ = block volume.
+    let (pos, tets) = kuhn_block(3, 2.0, 0.2, 7);
+    let facets = all_facets(&pos, &tets);
+    let v: f64 = facets
+        .iter()
+        .map(|f| f.sub_volumes[0] + f.sub_volumes[1])
+        .sum();
+    assert!((v - 216.0).abs() < 1e-10, "{v}");
+    let m = lumped_masses(&pos, &facets, 1.0);
+    let total: f64 = m.iter().map(|m| m[0]).sum();
+    assert!((total - 216.0).abs() < 1e-10);
+}
+
+#[test]
+fn forces_equal_assembled_stiffness_times_q() {
+    let mut model = elastic_block(3, 2.0, 0.2, 11);
+    let q = random_q(model.n_nodes(), 1e-3, 3);
+    let mut f = vec![Vec6::zeros(); model.n_nodes()];
+    model.internal_forces(&q, &mut f).unwrap();
+    let k = model.assemble_stiffness(Tangent::Elastic);
+    let x: Vec<f64> = q.iter().flat_map(|v| v.iter().copied()).collect();
+    let mut y = vec![0.0; x.len()];
+    k.mul_vec(&x, &mut y).unwrap();
+    let fmax = f.iter().map(|v| v.amax()).fold(0.0, f64::max);
+    for (i, v) in f.iter().enumerate() {
+        for c in 0..6 {
+            assert!((v[c] - y[6 * i + c]).abs() < 1e-12 * fmax, "dof {i}.{c}");
+        }
+    }
+    // Symmetric, and the elastic energy ½ qᵀKq = ½ Σ ℓA* σ·e (§5.3).
+    for (r, c, v) in k.triplets() {
+        assert!((v - k.get(c, r)).abs() < 1e-9 * v.abs().max(1.0));
+    }
+    let qkq: f64 = x.iter().zip(&y).map(|(a, b)| a * b).sum();
+    let ee = model.elastic_energy();
+    assert!((0.5 * qkq - ee).abs() < 1e-12 * ee, "{} vs {ee}", 0.5 * qkq);
+}
+
+#[cfg(feature = "parallel")]
+#[test]
+fn forces_bit_identical_for_1_and_2_threads() {
+    let mut model = elastic_block(8, 1.0, 0.2, 5); // 3072 tets, 36 864 facets
+    let q = random_q(model.n_nodes(), 1e-3, 9);
+    let run = |threads: usize, model: &mut Model<TestElastic>| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut f = vec![Vec6::zeros(); model.n_nodes()];
+            model.internal_forces(&q, &mut f).unwrap();
+            model.commit();
+            (f, model.internal_work(), model.elastic_energy())
+        })
+    };
+    let mut m2 = model.clone();
+    let (f1, w1, e1) = run(1, &mut model);
+    let (f2, w2, e2) = run(2, &mut m2);
+    assert!(f1.iter().zip(&f2).all(|(a, b)| a
+        .iter()
+        .zip(b.iter())
+        .all(|(x, y)| x.to_bits() == y.to_bits())));
+    assert_eq!(w1.to_bits(), w2.to_bits());
+    assert_eq!(e1.to_bits(), e2.to_bits());
+}
+
+#[test]
+fn commit_and_revert_of_trial_states() {
+    let mut model = elastic_block(2, 1.0, 0.1, 1);
+    let nn = model.n_nodes();
+    let q = random_q(nn, 1e-3, 2);
+    let mut f = vec![Vec6::zeros(); nn];
+    model.internal_forces(&q, &mut f).unwrap();
+    assert!(model.has_trial());
+    model.revert();
+    assert!(model.committed_states().iter().all(|s| s.s == [0.0; 3]));
+    assert_eq!(model.internal_work(), 0.0);
+    model.internal_forces(&q, &mut f).unwrap();
+    model.commit();
+    // Linear law from zero: trapezoidal work = ½ Σ ℓA* σ·e = elastic energy.
+    let (w, e) = (model.internal_work(), model.elastic_energy());
+    assert!(w > 0.0 && (w - e).abs() < 1e-12 * e);
+    assert!(model.committed_states().iter().any(|s| s.s != [0.0; 3]));
+}
+
+#[test]
+fn nan_is_reported_as_divergence_naming_the_facet() {
+    let mut model = elastic_block(2, 1.0, 0.0, 1);
+    let nn = model.n_nodes();
+    let mut q = vec![Vec6::zeros(); nn];
+    q[5][1] = f64::NAN;
+    model.set_clock(42, 1e-3);
+    let mut f = vec![Vec6::zeros(); nn];
+    let err = model.internal_forces(&q, &mut f).unwrap_err();
+    let first = (0..model.n_facets())
+        .find(|&k| model.facet_nodes(k).contains(&5))
+        .unwrap();
+    match err {
+        ldpm::Error::Diverged { step, facet, .. } => {
+            assert_eq!(step, 42);
+            assert_eq!(facet, first);
+        }
+        e => panic!("unexpected {e}"),
+    }
+    // Wrong lengths are an error, not a panic.
+    assert!(model.internal_forces(&q[1..], &mut f).is_err());
+}
+
+#[test]
+fn love_weber_stress_satisfies_virtual_work() {
+    // For an affine field u = ε x, θ = 0, every jump is ℓ ε n, so
+    // qᵀF_int = Σ ℓA* t·(ε n) = V tr(ε σ̄) with σ̄ = (1/V) Σ ℓA* n ⊗ t (§5.3).
+    let mut model = elastic_block(3, 2.0, 0.2, 4);
+    let eps = nalgebra::Matrix3::new(1e-4, 3e-5, 0.0, -2e-5, -4e-5, 1e-5, 2e-5, 0.0, 6e-5);
+    let q: Vec<Vec6> = model
+        .positions()
+        .iter()
+        .map(|x| {
+            let u = eps * x;
+            Vec6::new(u.x, u.y, u.z, 0.0, 0.0, 0.0)
+        })
+        .collect();
+    let mut f = vec![Vec6::zeros(); model.n_nodes()];
+    model.internal_forces(&q, &mut f).unwrap();
+    let v = 216.0;
+    let s = model.macro_stress(0..model.n_facets(), v).unwrap();
+    let work: f64 = q.iter().zip(&f).map(|(a, b)| a.dot(b)).sum();
+    let vw = v * (eps * s).trace();
+    assert!((work - vw).abs() < 1e-10 * work.abs(), "{work} vs {vw}");
+    // Uniaxial-like check of magnitude: σ̄_xx is of order E0 ε_xx.
+    assert!(s[(0, 0)] > 0.0);
+    assert!(model.macro_stress(0..model.n_facets(), -1.0).is_err());
+}

@@ -1,0 +1,761 @@
+//! The assembled mechanical model: facets with their constant kinematic data, tets, masses and
+//! per-facet law states, and the internal-force evaluation of formulation §5.1.
+
+use super::kinematics::{signed_volume, volume_gradients, VolumetricStrain};
+use crate::error::{check_positive, Error, Result};
+use crate::geometry::{Facet, FacetNormal};
+use crate::law::{FacetInfo, FacetLaw, FacetStrain};
+use crate::math::{Mat6, Vec3, Vec6};
+use nalgebra::SMatrix;
+
+#[cfg(feature = "parallel")]
+use rayon::prelude::*;
+
+/// Facets per work unit of the parallel loops (fixed, so results never depend on the thread
+/// count).
+pub(crate) const CHUNK: usize = 2048;
+
+/// Options of a [`Model`]; `Default` gives the reference choices of the formulation.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ModelOptions {
+    /// Definition of the tet volumetric strain e_V (§4.3); default nonlinear.
+    pub volumetric: VolumetricStrain,
+    /// Facet normal and area used by the mechanics (§3.4); default projected.
+    pub normal: FacetNormal,
+    /// Mass density ρ, t/mm³ (only recorded; the masses are given explicitly). Default 2.4e-9.
+    pub density: f64,
+}
+
+impl Default for ModelOptions {
+    fn default() -> Self {
+        ModelOptions {
+            volumetric: VolumetricStrain::Nonlinear,
+            normal: FacetNormal::Projected,
+            density: 2.4e-9,
+        }
+    }
+}
+
+/// Node masses of the cells (formulation §5.2).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Masses {
+    /// Lumped (diagonal) mass per node: `[m, m, m, J_xx, J_yy, J_zz]` in t and t·mm².
+    pub lumped: Vec<Vec6>,
+    /// Optional full 6×6 mass block per node (t, t·mm, t·mm²).
+    pub block: Option<Vec<Mat6>>,
+}
+
+/// Constant kinematic data of one facet: the rows of its 3×12 strain map `B` (§4.2) and the
+/// weight ℓA*.
+///
+/// With `Q_f = [Q_I; Q_J]`, `e_α = a_α·(u_J − u_I) + bj_α·θ_J − bi_α·θ_I`, where
+/// `a_α = α/ℓ`, `bi_α = (r_I × α)/ℓ`, `bj_α = (r_J × α)/ℓ`, `r_N = x_C − x_N`, α ∈ {n, m, l}.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct FacetKin {
+    pub a: [Vec3; 3],
+    pub bi: [Vec3; 3],
+    pub bj: [Vec3; 3],
+    /// ℓ A*, mm³.
+    pub w: f64,
+    pub nodes: [u32; 2],
+    pub tet: u32,
+}
+
+impl FacetKin {
+    #[inline(always)]
+    fn strain(&self, qi: &Vec6, qj: &Vec6) -> [f64; 3] {
+        let du = Vec3::new(qj[0] - qi[0], qj[1] - qi[1], qj[2] - qi[2]);
+        let ti = Vec3::new(qi[3], qi[4], qi[5]);
+        let tj = Vec3::new(qj[3], qj[4], qj[5]);
+        let mut e = [0.0; 3];
+        for (k, ek) in e.iter_mut().enumerate() {
+            *ek = self.a[k].dot(&du) + self.bj[k].dot(&tj) - self.bi[k].dot(&ti);
+        }
+        e
+    }
+}
+
+/// Generalized internal force of one facet: `f` is the force on node J (node I gets `−f`),
+/// `mi`, `mj` the moments on I and J about themselves (§5.1).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct FacetForce {
+    pub f: Vec3,
+    pub mi: Vec3,
+    pub mj: Vec3,
+}
+
+/// The mechanical model of an LDPM mesostructure, generic over the facet law `L`.
+///
+/// Holds the node positions, the facets with their precomputed strain maps (§4.2), the tets with
+/// their initial volumes (§4.3), a node→facet CSR index, the lumped (and optionally block)
+/// masses (§5.2), and the committed and trial law states of every facet (structure of arrays).
+///
+/// [`Model::internal_forces`] evaluates strains, the law trial update and the tractions in a
+/// (parallel) loop over facets, then gathers the generalized forces per node over the CSR index
+/// in a fixed order, so the result is bit-identical for any number of threads. The trial states
+/// become the committed history only through [`Model::commit`]; [`Model::revert`] discards them.
+#[derive(Clone, Debug)]
+pub struct Model<L: FacetLaw> {
+    law: L,
+    options: ModelOptions,
+    positions: Vec<Vec3>,
+    tets: Vec<[u32; 4]>,
+    /// Signed initial volumes V0, mm³.
+    tet_v0: Vec<f64>,
+    /// For the linear e_V: ∂V/∂x_a /(3 V0), 1/mm.
+    tet_grad: Vec<[Vec3; 4]>,
+    kin: Vec<FacetKin>,
+    info: Vec<FacetInfo>,
+    centroids: Vec<Vec3>,
+    node_offsets: Vec<u32>,
+    /// `(facet << 1) | side`, side 0 = first node I, 1 = second node J.
+    node_entries: Vec<u32>,
+    masses: Masses,
+    committed: Vec<L::State>,
+    trial: Vec<L::State>,
+    strain_committed: Vec<[f64; 3]>,
+    strain_trial: Vec<[f64; 3]>,
+    /// Trapezoidal internal work increment of each facet from committed to trial, N·mm.
+    work_trial: Vec<f64>,
+    forces: Vec<FacetForce>,
+    ev: Vec<f64>,
+    has_trial: bool,
+    internal_work: f64,
+    step: usize,
+    time: f64,
+    chunk_sums: Vec<f64>,
+}
+
+impl<L: FacetLaw> Model<L> {
+    /// Builds a model from node positions (mm), tets (node ids), facets and masses.
+    ///
+    /// Every facet must name existing nodes (two distinct ones) and an existing tet, and have a
+    /// finite positive length, a finite non-negative area and an orthonormal frame; every tet
+    /// must have a non-zero volume; `masses.lumped` (and `masses.block` if given) must have one
+    /// entry per node with positive finite diagonal. Otherwise an [`Error`] names the offender.
+    pub fn new(
+        law: L,
+        positions: Vec<Vec3>,
+        tets: Vec<[u32; 4]>,
+        facets: &[Facet],
+        masses: Masses,
+        options: ModelOptions,
+    ) -> Result<Self> {
+        check_positive("density", options.density)?;
+        let nn = positions.len();
+        if let Some(p) = positions
+            .iter()
+            .position(|p| !p.iter().all(|v| v.is_finite()))
+        {
+            return Err(Error::Geometry(format!(
+                "node {p} has a non-finite position"
+            )));
+        }
+        if masses.lumped.len() != nn {
+            return Err(Error::Invalid(format!(
+                "masses.lumped has {} entries for {nn} nodes",
+                masses.lumped.len()
+            )));
+        }
+        for (i, m) in masses.lumped.iter().enumerate() {
+            if !m.iter().all(|v| v.is_finite() && *v > 0.0) {
+                return Err(Error::param(
+                    &format!("masses.lumped[{i}]"),
+                    format!("{:?}", m.as_slice()),
+                    "every entry must be finite and > 0",
+                ));
+            }
+        }
+        if let Some(b) = &masses.block {
+            if b.len() != nn {
+                return Err(Error::Invalid(format!(
+                    "masses.block has {} entries for {nn} nodes",
+                    b.len()
+                )));
+            }
+        }
+        let mut tet_v0 = Vec::with_capacity(tets.len());
+        let mut tet_grad = Vec::with_capacity(tets.len());
+        for (t, tet) in tets.iter().enumerate() {
+            if let Some(&bad) = tet.iter().find(|&&v| v as usize >= nn) {
+                return Err(Error::Geometry(format!(
+                    "tet {t} names node {bad}, but there are {nn} nodes"
+                )));
+            }
+            let x = tet.map(|v| positions[v as usize]);
+            let v0 = signed_volume(&x);
+            if !(v0.is_finite() && v0 != 0.0) {
+                return Err(Error::Geometry(format!("tet {t} has volume {v0}")));
+            }
+            tet_v0.push(v0);
+            tet_grad.push(volume_gradients(&x).map(|g| g / (3.0 * v0)));
+        }
+        let mut kin = Vec::with_capacity(facets.len());
+        let mut info = Vec::with_capacity(facets.len());
+        let mut centroids = Vec::with_capacity(facets.len());
+        for (k, f) in facets.iter().enumerate() {
+            let [i, j] = f.nodes;
+            if i as usize >= nn || j as usize >= nn || i == j {
+                return Err(Error::Geometry(format!(
+                    "facet {k} joins nodes {i} and {j} ({nn} nodes)"
+                )));
+            }
+            if f.tet as usize >= tets.len() {
+                return Err(Error::Geometry(format!(
+                    "facet {k} names tet {}, but there are {} tets",
+                    f.tet,
+                    tets.len()
+                )));
+            }
+            let area = f.mechanics_area(options.normal);
+            if !(f.length.is_finite() && f.length > 0.0) {
+                return Err(Error::Geometry(format!(
+                    "facet {k} has length {}",
+                    f.length
+                )));
+            }
+            if !(area.is_finite() && area >= 0.0) {
+                return Err(Error::Geometry(format!("facet {k} has area {area}")));
+            }
+            let (n, m, l) = frame(f, options.normal);
+            let ortho = (n.norm() - 1.0).abs() < 1e-9
+                && (m.norm() - 1.0).abs() < 1e-9
+                && n.dot(&m).abs() < 1e-9
+                && (n.cross(&m) - l).norm() < 1e-9;
+            if !ortho {
+                return Err(Error::Geometry(format!(
+                    "facet {k} has a frame (n, m, l) that is not right-handed orthonormal"
+                )));
+            }
+            let xi = positions[i as usize];
+            let xj = positions[j as usize];
+            let ri = f.centroid - xi;
+            let rj = f.centroid - xj;
+            let inv = 1.0 / f.length;
+            let alphas = [n, m, l];
+            kin.push(FacetKin {
+                a: alphas.map(|a| a * inv),
+                bi: alphas.map(|a| ri.cross(&a) * inv),
+                bj: alphas.map(|a| rj.cross(&a) * inv),
+                w: f.length * area,
+                nodes: f.nodes,
+                tet: f.tet,
+            });
+            info.push(FacetInfo {
+                length: f.length,
+                area,
+            });
+            centroids.push(f.centroid);
+        }
+        // Node → facet CSR index, facets in ascending order for every node.
+        let mut counts = vec![0u32; nn + 1];
+        for k in &kin {
+            counts[k.nodes[0] as usize + 1] += 1;
+            counts[k.nodes[1] as usize + 1] += 1;
+        }
+        for i in 0..nn {
+            counts[i + 1] += counts[i];
+        }
+        let node_offsets = counts.clone();
+        let mut fill = counts;
+        let mut node_entries = vec![0u32; 2 * kin.len()];
+        if kin.len() >= (1usize << 31) {
+            return Err(Error::Invalid(format!("too many facets: {}", kin.len())));
+        }
+        for (fi, k) in kin.iter().enumerate() {
+            for side in 0..2 {
+                let n = k.nodes[side] as usize;
+                node_entries[fill[n] as usize] = ((fi as u32) << 1) | side as u32;
+                fill[n] += 1;
+            }
+        }
+        let nf = kin.len();
+        let nt = tets.len();
+        Ok(Model {
+            law,
+            options,
+            positions,
+            tets,
+            tet_v0,
+            tet_grad,
+            kin,
+            info,
+            centroids,
+            node_offsets,
+            node_entries,
+            masses,
+            committed: vec![L::State::default(); nf],
+            trial: vec![L::State::default(); nf],
+            strain_committed: vec![[0.0; 3]; nf],
+            strain_trial: vec![[0.0; 3]; nf],
+            work_trial: vec![0.0; nf],
+            forces: vec![FacetForce::default(); nf],
+            ev: vec![0.0; nt],
+            has_trial: false,
+            internal_work: 0.0,
+            step: 0,
+            time: 0.0,
+            chunk_sums: Vec::new(),
+        })
+    }
+
+    /// The facet law.
+    pub fn law(&self) -> &L {
+        &self.law
+    }
+
+    /// The options the model was built with.
+    pub fn options(&self) -> &ModelOptions {
+        &self.options
+    }
+
+    /// Number of nodes.
+    pub fn n_nodes(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Number of facets.
+    pub fn n_facets(&self) -> usize {
+        self.kin.len()
+    }
+
+    /// Number of tets.
+    pub fn n_tets(&self) -> usize {
+        self.tets.len()
+    }
+
+    /// Initial node positions, mm.
+    pub fn positions(&self) -> &[Vec3] {
+        &self.positions
+    }
+
+    /// Tets (global node ids).
+    pub fn tets(&self) -> &[[u32; 4]] {
+        &self.tets
+    }
+
+    /// Signed initial tet volumes V0, mm³.
+    pub fn tet_volumes(&self) -> &[f64] {
+        &self.tet_v0
+    }
+
+    /// Node masses.
+    pub fn masses(&self) -> &Masses {
+        &self.masses
+    }
+
+    /// Mass density ρ recorded in the options, t/mm³.
+    pub fn density(&self) -> f64 {
+        self.options.density
+    }
+
+    /// Multiplies every mass (lumped and block) by `factor` (uniform mass scaling, §7.1).
+    pub fn scale_masses(&mut self, factor: f64) -> Result<()> {
+        check_positive("mass_scaling", factor)?;
+        for m in &mut self.masses.lumped {
+            *m *= factor;
+        }
+        if let Some(b) = &mut self.masses.block {
+            for m in b {
+                *m *= factor;
+            }
+        }
+        Ok(())
+    }
+
+    /// Global node ids `[I, J]` of facet `k`.
+    pub fn facet_nodes(&self, k: usize) -> [u32; 2] {
+        self.kin[k].nodes
+    }
+
+    /// Tet of facet `k`.
+    pub fn facet_tet(&self, k: usize) -> u32 {
+        self.kin[k].tet
+    }
+
+    /// Constant law data (ℓ, A*) of facet `k`.
+    pub fn facet_info(&self, k: usize) -> &FacetInfo {
+        &self.info[k]
+    }
+
+    /// Facet centroid (where the jump is evaluated), mm.
+    pub fn facet_centroid(&self, k: usize) -> Vec3 {
+        self.centroids[k]
+    }
+
+    /// Mechanics frame `[n, m, l]` of facet `k`.
+    pub fn facet_frame(&self, k: usize) -> [Vec3; 3] {
+        let len = self.info[k].length;
+        self.kin[k].a.map(|a| a * len)
+    }
+
+    /// The 3×12 strain map `B` of facet `k` (§4.2): `e = B [Q_I; Q_J]`, rows (N, M, L), 1/mm
+    /// on translations and 1 on rotations.
+    pub fn strain_map(&self, k: usize) -> SMatrix<f64, 3, 12> {
+        let g = &self.kin[k];
+        let mut b = SMatrix::<f64, 3, 12>::zeros();
+        for r in 0..3 {
+            for c in 0..3 {
+                b[(r, c)] = -g.a[r][c];
+                b[(r, 3 + c)] = -g.bi[r][c];
+                b[(r, 6 + c)] = g.a[r][c];
+                b[(r, 9 + c)] = g.bj[r][c];
+            }
+        }
+        b
+    }
+
+    /// The facets of node `n` as `(facet, side)` with side 0 when `n` is the facet's first node
+    /// I, 1 when it is J; ascending facet order.
+    pub fn node_facets(&self, n: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let (a, b) = (
+            self.node_offsets[n] as usize,
+            self.node_offsets[n + 1] as usize,
+        );
+        self.node_entries[a..b]
+            .iter()
+            .map(|&e| ((e >> 1) as usize, (e & 1) as usize))
+    }
+
+    /// Sets the step index and time (s) that a divergence error reports.
+    pub fn set_clock(&mut self, step: usize, time: f64) {
+        self.step = step;
+        self.time = time;
+    }
+
+    /// Committed law states, one per facet.
+    pub fn committed_states(&self) -> &[L::State] {
+        &self.committed
+    }
+
+    /// The current states: the trial states of the last evaluation if it has not been committed
+    /// or reverted, else the committed ones.
+    pub fn states(&self) -> &[L::State] {
+        if self.has_trial {
+            &self.trial
+        } else {
+            &self.committed
+        }
+    }
+
+    /// Current facet strains `[e_N, e_M, e_L]` (trial if pending, else committed).
+    pub fn strains(&self) -> &[[f64; 3]] {
+        if self.has_trial {
+            &self.strain_trial
+        } else {
+            &self.strain_committed
+        }
+    }
+
+    /// Current traction `[σ_N, σ_M, σ_L]` of facet `k`, MPa.
+    pub fn traction(&self, k: usize) -> Vec3 {
+        L::traction(&self.states()[k])
+    }
+
+    /// Volumetric strains of the tets at the last evaluation.
+    pub fn tet_volumetric_strains(&self) -> &[f64] {
+        &self.ev
+    }
+
+    /// Whether a trial evaluation is pending (neither committed nor reverted).
+    pub fn has_trial(&self) -> bool {
+        self.has_trial
+    }
+
+    /// Replaces all committed states (e.g. from a checkpoint); drops any trial.
+    pub fn set_committed_states(
+        &mut self,
+        states: Vec<L::State>,
+        strains: Vec<[f64; 3]>,
+    ) -> Result<()> {
+        if states.len() != self.n_facets() || strains.len() != self.n_facets() {
+            return Err(Error::Invalid(format!(
+                "{} states and {} strains for {} facets",
+                states.len(),
+                strains.len(),
+                self.n_facets()
+            )));
+        }
+        self.committed = states;
+        self.strain_committed = strains;
+        self.has_trial = false;
+        Ok(())
+    }
+
+    /// Generalized internal forces `F_int` (§5.1) of the DOFs `q` (one `[u; θ]` per node, mm and
+    /// rad) into `out` (one `[f; m]` per node, N and N·mm).
+    ///
+    /// `F_int,I = Σ_F s_IF ℓA* B_I^T σ` with the law's trial update from the committed states;
+    /// `M Q̈ = F_ext − F_int`. The trial states are kept until [`Model::commit`] or
+    /// [`Model::revert`]. A non-finite strain or traction stops with [`Error::Diverged`] naming
+    /// the lowest such facet and the clock set by [`Model::set_clock`].
+    pub fn internal_forces(&mut self, q: &[Vec6], out: &mut [Vec6]) -> Result<()> {
+        let nn = self.n_nodes();
+        if q.len() != nn || out.len() != nn {
+            return Err(Error::Invalid(format!(
+                "internal_forces: {} DOF blocks and {} output blocks for {nn} nodes",
+                q.len(),
+                out.len()
+            )));
+        }
+        self.volumetric_strains(q);
+        let bad = self.facet_loop(q);
+        self.has_trial = true;
+        if let Some(k) = bad {
+            return Err(Error::Diverged {
+                step: self.step,
+                time: self.time,
+                facet: k,
+                message: format!(
+                    "non-finite facet strain or traction (strain {:?}, traction {:?})",
+                    self.strain_trial[k],
+                    L::traction(&self.trial[k]).as_slice()
+                ),
+            });
+        }
+        self.gather(out);
+        Ok(())
+    }
+
+    fn volumetric_strains(&mut self, q: &[Vec6]) {
+        let mode = self.options.volumetric;
+        let tets = &self.tets;
+        let v0 = &self.tet_v0;
+        let grad = &self.tet_grad;
+        let pos = &self.positions;
+        let f = |t: usize| -> f64 {
+            let tet = &tets[t];
+            let u = tet.map(|n| {
+                let qn = &q[n as usize];
+                Vec3::new(qn[0], qn[1], qn[2])
+            });
+            match mode {
+                VolumetricStrain::Linear => {
+                    let g = &grad[t];
+                    g[0].dot(&u[0]) + g[1].dot(&u[1]) + g[2].dot(&u[2]) + g[3].dot(&u[3])
+                }
+                VolumetricStrain::Nonlinear => {
+                    let x = [0, 1, 2, 3].map(|a| pos[tet[a] as usize] + u[a]);
+                    (signed_volume(&x) - v0[t]) / (3.0 * v0[t])
+                }
+            }
+        };
+        #[cfg(feature = "parallel")]
+        self.ev
+            .par_iter_mut()
+            .with_min_len(CHUNK)
+            .enumerate()
+            .for_each(|(t, e)| *e = f(t));
+        #[cfg(not(feature = "parallel"))]
+        self.ev.iter_mut().enumerate().for_each(|(t, e)| *e = f(t));
+    }
+
+    /// Strains, law update, tractions and facet forces; returns the lowest non-finite facet.
+    fn facet_loop(&mut self, q: &[Vec6]) -> Option<usize> {
+        let law = &self.law;
+        let kin = &self.kin;
+        let info = &self.info;
+        let committed = &self.committed;
+        let strain_c = &self.strain_committed;
+        let ev = &self.ev;
+        let chunk = |ci: usize,
+                     trial: &mut [L::State],
+                     strain: &mut [[f64; 3]],
+                     forces: &mut [FacetForce],
+                     work: &mut [f64]|
+         -> Option<usize> {
+            let base = ci * CHUNK;
+            let mut bad = None;
+            for o in 0..trial.len() {
+                let k = base + o;
+                let g = &kin[k];
+                let e = g.strain(&q[g.nodes[0] as usize], &q[g.nodes[1] as usize]);
+                let st = law.update(
+                    &info[k],
+                    &committed[k],
+                    &FacetStrain {
+                        e,
+                        e_v: ev[g.tet as usize],
+                    },
+                );
+                let t = L::traction(&st);
+                let tc = L::traction(&committed[k]);
+                let ec = &strain_c[k];
+                work[o] = 0.5
+                    * g.w
+                    * ((tc[0] + t[0]) * (e[0] - ec[0])
+                        + (tc[1] + t[1]) * (e[1] - ec[1])
+                        + (tc[2] + t[2]) * (e[2] - ec[2]));
+                let s = t * g.w;
+                forces[o] = FacetForce {
+                    f: g.a[0] * s[0] + g.a[1] * s[1] + g.a[2] * s[2],
+                    mi: -(g.bi[0] * s[0] + g.bi[1] * s[1] + g.bi[2] * s[2]),
+                    mj: g.bj[0] * s[0] + g.bj[1] * s[1] + g.bj[2] * s[2],
+                };
+                trial[o] = st;
+                strain[o] = e;
+                if bad.is_none()
+                    && !(e.iter().all(|v| v.is_finite()) && t.iter().all(|v| v.is_finite()))
+                {
+                    bad = Some(k);
+                }
+            }
+            bad
+        };
+        #[cfg(feature = "parallel")]
+        {
+            self.trial
+                .par_chunks_mut(CHUNK)
+                .zip(self.strain_trial.par_chunks_mut(CHUNK))
+                .zip(self.forces.par_chunks_mut(CHUNK))
+                .zip(self.work_trial.par_chunks_mut(CHUNK))
+                .enumerate()
+                .filter_map(|(ci, (((t, s), f), w))| chunk(ci, t, s, f, w))
+                .min()
+        }
+        #[cfg(not(feature = "parallel"))]
+        {
+            self.trial
+                .chunks_mut(CHUNK)
+                .zip(self.strain_trial.chunks_mut(CHUNK))
+                .zip(self.forces.chunks_mut(CHUNK))
+                .zip(self.work_trial.chunks_mut(CHUNK))
+                .enumerate()
+                .filter_map(|(ci, (((t, s), f), w))| chunk(ci, t, s, f, w))
+                .min()
+        }
+    }
+
+    /// Per-node sum of the facet forces over the CSR index, in ascending facet order.
+    fn gather(&self, out: &mut [Vec6]) {
+        let offs = &self.node_offsets;
+        let ents = &self.node_entries;
+        let forces = &self.forces;
+        let g = |n: usize, o: &mut Vec6| {
+            let mut f = Vec3::zeros();
+            let mut m = Vec3::zeros();
+            for &e in &ents[offs[n] as usize..offs[n + 1] as usize] {
+                let ff = &forces[(e >> 1) as usize];
+                if e & 1 == 1 {
+                    f += ff.f;
+                    m += ff.mj;
+                } else {
+                    f -= ff.f;
+                    m += ff.mi;
+                }
+            }
+            *o = Vec6::new(f.x, f.y, f.z, m.x, m.y, m.z);
+        };
+        #[cfg(feature = "parallel")]
+        out.par_iter_mut()
+            .with_min_len(CHUNK / 4)
+            .enumerate()
+            .for_each(|(n, o)| g(n, o));
+        #[cfg(not(feature = "parallel"))]
+        out.iter_mut().enumerate().for_each(|(n, o)| g(n, o));
+    }
+
+    /// Accepts the pending trial states as the committed history and adds their trapezoidal
+    /// internal work (§5.3) to [`Model::internal_work`]. No-op without a pending trial.
+    pub fn commit(&mut self) {
+        if !self.has_trial {
+            return;
+        }
+        let w = &self.work_trial;
+        let dw = det_sum(&mut self.chunk_sums, w.len(), |k| w[k]);
+        self.internal_work += dw;
+        std::mem::swap(&mut self.committed, &mut self.trial);
+        std::mem::swap(&mut self.strain_committed, &mut self.strain_trial);
+        self.has_trial = false;
+    }
+
+    /// Discards the pending trial states (the committed history is untouched).
+    pub fn revert(&mut self) {
+        self.has_trial = false;
+    }
+
+    /// Internal work done on the facets up to the last commit, `Σ ℓA* ½(σ_old + σ_new)·Δe`
+    /// (§5.3), N·mm.
+    pub fn internal_work(&self) -> f64 {
+        self.internal_work
+    }
+
+    /// Elastic (stored) energy of the current states `½ Σ ℓA* σ·e` (§5.3, as in JAX-LDPM), N·mm.
+    /// Exact for elastic laws; an estimate after inelastic loading.
+    pub fn elastic_energy(&mut self) -> f64 {
+        let st = if self.has_trial {
+            &self.trial
+        } else {
+            &self.committed
+        };
+        let es = if self.has_trial {
+            &self.strain_trial
+        } else {
+            &self.strain_committed
+        };
+        let kin = &self.kin;
+        det_sum(&mut self.chunk_sums, kin.len(), |k| {
+            let t = L::traction(&st[k]);
+            let e = &es[k];
+            0.5 * kin[k].w * (t[0] * e[0] + t[1] * e[1] + t[2] * e[2])
+        })
+    }
+
+    /// Energy dissipated by the facets of the current states, `Σ A* D_f` with
+    /// [`FacetLaw::dissipated_energy`] per unit area, N·mm.
+    pub fn dissipated_energy(&mut self) -> f64 {
+        let st = if self.has_trial {
+            &self.trial
+        } else {
+            &self.committed
+        };
+        let info = &self.info;
+        det_sum(&mut self.chunk_sums, info.len(), |k| {
+            info[k].area * L::dissipated_energy(&st[k])
+        })
+    }
+
+    pub(crate) fn kin(&self) -> &[FacetKin] {
+        &self.kin
+    }
+}
+
+/// Mechanics frame (n, m, l) of a facet for the chosen normal definition (§3.4).
+fn frame(f: &Facet, normal: FacetNormal) -> (Vec3, Vec3, Vec3) {
+    match normal {
+        FacetNormal::Projected => (f.n, f.m, f.l),
+        FacetNormal::Actual => {
+            let mut n = f.triangle_normal;
+            if n.dot(&f.n) < 0.0 {
+                n = -n;
+            }
+            let mut m = f.m - n * n.dot(&f.m);
+            if m.norm() < 1e-6 {
+                m = f.l - n * n.dot(&f.l);
+            }
+            let m = m.normalize();
+            (n, m, n.cross(&m))
+        }
+    }
+}
+
+/// Sum of `f(0..n)` in fixed chunks of [`CHUNK`] summed in order: the same bits for any thread
+/// count.
+pub(crate) fn det_sum(scratch: &mut Vec<f64>, n: usize, f: impl Fn(usize) -> f64 + Sync) -> f64 {
+    let nch = n.div_ceil(CHUNK);
+    let part = |c: usize| -> f64 {
+        let mut s = 0.0;
+        for k in c * CHUNK..((c + 1) * CHUNK).min(n) {
+            s += f(k);
+        }
+        s
+    };
+    #[cfg(feature = "parallel")]
+    (0..nch).into_par_iter().map(part).collect_into_vec(scratch);
+    #[cfg(not(feature = "parallel"))]
+    {
+        scratch.clear();
+        scratch.extend((0..nch).map(part));
+    }
+    scratch.iter().sum()
+}
