@@ -1,10 +1,571 @@
-//! The LDPM facet law of Cusatis et al. (2011) (formulation §6).
+//! The LDPM facet law of Cusatis et al. (2011) (formulation §6.2–6.5, variants §6.7).
 //!
-//! (Placeholder: filled in by the issue that owns this layer.)
+//! Branches (e = total facet strain, e_T = hypot(e_M, e_L)):
+//! - **tension / tension–shear** (e_N > 0, §6.2): effective strain ε = √(e_N² + α e_T²), effective
+//!   stress σ̂ = √(σ_N² + σ_T²/α), coupling angle ω = atan2(e_N, √α e_T). Strength
+//!   σ0(ω) = 2σ_t/(sin ω + √(sin²ω + 4α cos²ω/r_st²)), softening modulus
+//!   H0(ω) = H_s/α + (H_t − H_s/α)(2ω/π)^n_t with H_t = 2E0/(l_t/ℓ − 1) and H_s = r_s E0,
+//!   exponential boundary σ_bt = σ0 exp(−H0⟨ε_max − σ0/E0⟩/σ0) on the history maxima (updated
+//!   first), the k_t unloading rule, the long-facet guard, and the incremental update
+//!   σ̂ = min(σ_bt, max(0, σ̂_old + E0 Δε)), σ = σ̂ (e_N, α e_M, α e_L)/ε;
+//! - **compression** (e_N ≤ 0, §6.3): e_D = e_N − e_V, e_DV = e_V + β e_D, the boundary σ_bc
+//!   (flat at σ_c0, linear with H_c(r_DV), then exponential), σ_N = min(max(σ_N,old + E_Nc Δe_N,
+//!   −σ_bc), 0) with the densified modulus E_Nc = E_d once σ_N,old ≤ −σ_c0;
+//! - **friction** (e_N ≤ 0, §6.4): σ_bs = σ_s + (μ0 − μ∞)σ_N0 − μ∞σ_N − (μ0 − μ∞)σ_N0 exp(σ_N/σ_N0)
+//!   and a radial return of the elastic shear trial.
+//!
+//! The step-size rules of §6.5 are applied (switchable through [`LawVariants`]): a step that
+//! crosses e_N = 0 from tension into compression is split at the crossing, and e_N ≤ 0 always
+//! takes the compression/friction branch (no "ε = 0 ⇒ σ = 0" shortcut).
+//!
+//! Energy (§5.3): the state accumulates the dissipated energy per unit facet area
+//! `ℓ Σ ½(σ_old + σ_new)·Δe_inel` (N/mm) with Δe_inel,N = Δe_N − Δσ_N/E_Nc and
+//! Δe_inel,M/L = Δe_M/L − Δσ_M/L/E_T, and the crack opening `w = ℓ |e − σ/E|` (mm,
+//! E = (E0, αE0, αE0)).
 
-/// The LDPM 2011 law (placeholder).
+use super::params::{FrictionSigmaN, HcVariant, LawVariants, Ldpm2011Params, RdvVariant};
+use super::{FacetInfo, FacetLaw, FacetStrain};
+use crate::error::Result;
+use crate::math::{Mat3, Vec3};
+
+/// Which part of the law produced a state (used by the tangent and for output).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Regime {
+    /// Virgin facet, or the elastic-only law.
+    #[default]
+    Elastic,
+    /// Tension branch strictly inside the boundary (0 < σ̂ < σ_bt).
+    TensionElastic,
+    /// Tension branch on the boundary σ̂ = σ_bt (at peak or softening).
+    TensionBoundary,
+    /// Tension branch with σ̂ = 0 (open crack, or below the k_t threshold).
+    TensionOpen,
+    /// Compression/friction branch.
+    Compression {
+        /// σ_N on the compressive boundary −σ_bc.
+        cap: bool,
+        /// σ_T on the frictional boundary σ_bs.
+        slip: bool,
+    },
+}
+
+/// Per-facet history of [`Ldpm2011`] (formulation §6, state list).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Ldpm2011State {
+    /// Total strains `[e_N, e_M, e_L]`, dimensionless.
+    pub e: [f64; 3],
+    /// Volumetric strain e_V of the facet's tet at the last update, dimensionless.
+    pub e_v: f64,
+    /// Traction `[σ_N, σ_M, σ_L]`, MPa.
+    pub sigma: [f64; 3],
+    /// History maximum of e_N (≥ 0).
+    pub e_n_max: f64,
+    /// History maximum of e_T = hypot(e_M, e_L) (≥ 0).
+    pub e_t_max: f64,
+    /// Energy dissipated per unit facet area, N/mm (§5.3).
+    pub dissipated: f64,
+    /// Crack opening magnitude w = ℓ |e − σ/E|, mm (§5.3).
+    pub crack_opening: f64,
+    /// Tensile damage index in [0, 1]: the largest value so far of 1 − σ_bt/σ0(ω) evaluated in the
+    /// tension branch (before the k_t rule), i.e. the loss of tensile strength in the current
+    /// loading direction.
+    pub damage: f64,
+    /// Branch of the last update.
+    pub regime: Regime,
+}
+
+/// The LDPM 2011 facet law: validated parameters, variants and derived constants.
 #[derive(Clone, Debug)]
-pub struct Ldpm2011;
-/// Per-facet state of [`Ldpm2011`] (placeholder).
-#[derive(Clone, Copy, Debug, Default)]
-pub struct Ldpm2011State;
+pub struct Ldpm2011 {
+    p: Ldpm2011Params,
+    v: LawVariants,
+    e_t: f64,
+    sigma_s: f64,
+    eps_c0: f64,
+    eps_c1: f64,
+    eps_v0: f64,
+    e_d: f64,
+    h_c0: f64,
+    h_c1: f64,
+    h_s: f64,
+    sqrt_alpha: f64,
+}
+
+impl Ldpm2011 {
+    /// The law with the default (spec) variants; validates the parameters.
+    pub fn new(params: Ldpm2011Params) -> Result<Self> {
+        Self::with_variants(params, LawVariants::default())
+    }
+
+    /// The law with explicit variants; validates parameters and variants.
+    pub fn with_variants(params: Ldpm2011Params, variants: LawVariants) -> Result<Self> {
+        params.validate()?;
+        variants.validate()?;
+        let p = params;
+        let eps_c0 = p.sigma_c0 / p.e0;
+        Ok(Self {
+            p,
+            v: variants,
+            e_t: p.alpha * p.e0,
+            sigma_s: p.r_st * p.sigma_t,
+            eps_c0,
+            eps_c1: p.kappa_c0 * eps_c0,
+            eps_v0: p.kappa_c3 * eps_c0,
+            e_d: p.e_d_ratio * p.e0,
+            h_c0: p.h_c0_ratio * p.e0,
+            h_c1: p.h_c1_ratio * p.e0,
+            h_s: p.r_s * p.e0,
+            sqrt_alpha: p.alpha.sqrt(),
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &Ldpm2011Params {
+        &self.p
+    }
+
+    /// The variants.
+    pub fn variants(&self) -> &LawVariants {
+        &self.v
+    }
+
+    /// Tensile strength σ0(ω) (MPa) at coupling angle `omega` ∈ [0, π/2] for a tensile strength
+    /// `sigma_t` (MPa), shear strength σ_s = r_st σ_t of the parameters (§6.2, stable form).
+    pub fn sigma0(&self, omega: f64, sigma_t: f64) -> f64 {
+        let (s, c) = omega.sin_cos();
+        self.sigma0_sc(s, c, sigma_t)
+    }
+
+    #[inline]
+    fn sigma0_sc(&self, s: f64, c: f64, sigma_t: f64) -> f64 {
+        let q = sigma_t / self.sigma_s;
+        2.0 * sigma_t / (s + (s * s + 4.0 * self.p.alpha * c * c * q * q).sqrt())
+    }
+
+    /// Effective tensile strength σ_t' (MPa) and softening modulus H_t (MPa) of an edge of length
+    /// `ell` mm, with the long-facet guard of §6.2 when enabled: for ℓ ≥ χ l_t,
+    /// σ_t' = σ_t √(χ l_t/ℓ) and H_t = 2E0/(1/χ − 1).
+    #[inline]
+    pub fn tensile_strength_and_modulus(&self, ell: f64) -> (f64, f64) {
+        let p = &self.p;
+        let chi = self.v.guard_chi;
+        if self.v.long_facet_guard && ell >= chi * p.l_t {
+            (
+                p.sigma_t * (chi * p.l_t / ell).sqrt(),
+                2.0 * p.e0 / (1.0 / chi - 1.0),
+            )
+        } else {
+            (p.sigma_t, 2.0 * p.e0 / (p.l_t / ell - 1.0))
+        }
+    }
+
+    /// Tensile boundary σ_bt (MPa, before the k_t rule) and σ0 for strains with
+    /// e_N ≥ 0, effective strain `eps` > 0 and history maxima `(e_n_max, e_t_max)`.
+    #[inline]
+    fn tensile_boundary(
+        &self,
+        ell: f64,
+        e_n: f64,
+        et: f64,
+        eps: f64,
+        e_n_max: f64,
+        e_t_max: f64,
+    ) -> (f64, f64) {
+        let a = self.p.alpha;
+        let (st_eff, ht) = self.tensile_strength_and_modulus(ell);
+        let sin = e_n / eps;
+        let cos = self.sqrt_alpha * et / eps;
+        let s0 = self.sigma0_sc(sin, cos, st_eff);
+        let eps0 = s0 / self.p.e0;
+        let emax = (e_n_max * e_n_max + a * e_t_max * e_t_max).sqrt();
+        let sbt = if emax > eps0 {
+            let omega = e_n.atan2(self.sqrt_alpha * et);
+            let f = (2.0 * omega / std::f64::consts::PI).powf(self.p.n_t);
+            let hs_a = self.h_s / a;
+            let h0 = hs_a + (ht - hs_a) * f;
+            s0 * (-h0 * (emax - eps0) / s0).exp()
+        } else {
+            s0
+        };
+        (sbt, s0)
+    }
+
+    /// Records the new strain and stress, accumulating the dissipated energy (§5.3).
+    #[inline]
+    fn commit(&self, ell: f64, st: &mut Ldpm2011State, e: [f64; 3], sig: [f64; 3], e_nc: f64) {
+        let mut w = 0.0;
+        let moduli = [e_nc, self.e_t, self.e_t];
+        for i in 0..3 {
+            let ds = sig[i] - st.sigma[i];
+            let de_inel = (e[i] - st.e[i]) - ds / moduli[i];
+            w += 0.5 * (sig[i] + st.sigma[i]) * de_inel;
+        }
+        st.dissipated += ell * w;
+        st.e = e;
+        st.sigma = sig;
+    }
+
+    /// Tension branch (§6.2) from `st` to the strain `e` (e_N ≥ 0).
+    fn tension(&self, ell: f64, st: &mut Ldpm2011State, e: [f64; 3]) {
+        let a = self.p.alpha;
+        let e0 = self.p.e0;
+        let [en, em, el] = e;
+        let et2 = em * em + el * el;
+        let eps = (en * en + a * et2).sqrt();
+        if eps == 0.0 {
+            self.commit(ell, st, e, [0.0; 3], e0);
+            st.regime = Regime::TensionOpen;
+            return;
+        }
+        let et = et2.sqrt();
+        let (mut sbt, s0) = self.tensile_boundary(ell, en, et, eps, st.e_n_max, st.e_t_max);
+        st.damage = st.damage.max(1.0 - sbt / s0);
+        let emax = (st.e_n_max * st.e_n_max + a * st.e_t_max * st.e_t_max).sqrt();
+        if self.p.k_t * (emax - sbt / e0) > eps {
+            sbt = 0.0;
+        }
+        let (eno, sno) = if self.v.split_at_crossing {
+            (st.e[0].max(0.0), st.sigma[0].max(0.0))
+        } else {
+            (st.e[0], st.sigma[0])
+        };
+        let eps_old = (eno * eno + a * (st.e[1] * st.e[1] + st.e[2] * st.e[2])).sqrt();
+        let sig_old =
+            (sno * sno + (st.sigma[1] * st.sigma[1] + st.sigma[2] * st.sigma[2]) / a).sqrt();
+        let trial = sig_old + e0 * (eps - eps_old);
+        let sg = sbt.min(trial.max(0.0));
+        st.regime = if sg <= 0.0 {
+            Regime::TensionOpen
+        } else if trial >= sbt {
+            Regime::TensionBoundary
+        } else {
+            Regime::TensionElastic
+        };
+        let k = sg / eps;
+        self.commit(ell, st, e, [k * en, a * k * em, a * k * el], e0);
+    }
+
+    /// Compressive boundary σ_bc (MPa, positive) and its slope dσ_bc/dx (x = −e_DV) (§6.3).
+    #[inline]
+    fn compressive_boundary(&self, e_n: f64, e_v: f64) -> (f64, f64) {
+        let p = &self.p;
+        let e_d = e_n - e_v;
+        let e_dv = e_v + p.beta * e_d;
+        let r_dv = match self.v.rdv {
+            RdvVariant::Implementation => {
+                if e_v <= 0.0 {
+                    -e_d.abs() / (e_v - self.eps_v0)
+                } else {
+                    e_d.abs() / self.eps_v0
+                }
+            }
+            RdvVariant::Ratio2011 => {
+                if e_v != 0.0 {
+                    e_d / e_v
+                } else {
+                    0.0
+                }
+            }
+        };
+        let damp = 1.0 + p.kappa_c2 * (r_dv - p.kappa_c1).max(0.0);
+        let h_c = match self.v.hc {
+            HcVariant::Implementation => (self.h_c0 - self.h_c1) / damp + self.h_c1,
+            HcVariant::Legacy2011 => self.h_c0 / damp,
+        };
+        let x = -e_dv;
+        if x <= self.eps_c0 {
+            (p.sigma_c0, 0.0)
+        } else if x <= self.eps_c1 {
+            (p.sigma_c0 + (x - self.eps_c0) * h_c, h_c)
+        } else {
+            let s_c1 = p.sigma_c0 + (self.eps_c1 - self.eps_c0) * h_c;
+            let s = s_c1 * ((x - self.eps_c1) * h_c / s_c1).exp();
+            (s, h_c * s / s_c1)
+        }
+    }
+
+    /// Frictional boundary σ_bs(σ_N) (MPa) and −dσ_bs/dσ_N (§6.4), with the cohesive part σ_s
+    /// softened by H_s when r_s > 0.
+    #[inline]
+    fn friction_boundary(&self, s_n: f64, st: &Ldpm2011State) -> (f64, f64) {
+        let p = &self.p;
+        let mut s_s = self.sigma_s;
+        if self.h_s > 0.0 {
+            let emax = (st.e_n_max * st.e_n_max + p.alpha * st.e_t_max * st.e_t_max).sqrt();
+            let bracket = emax / self.sqrt_alpha - s_s / self.e_t;
+            if bracket > 0.0 {
+                s_s *= (-self.h_s * bracket / s_s).exp();
+            }
+        }
+        let dmu = p.mu_0 - p.mu_inf;
+        let ex = (s_n / p.sigma_n0).exp();
+        let sbs = s_s + dmu * p.sigma_n0 - p.mu_inf * s_n - dmu * p.sigma_n0 * ex;
+        (sbs.max(0.0), p.mu_inf + dmu * ex)
+    }
+
+    /// Compression and friction branch (§6.3, §6.4) from `st` to `e` (e_N ≤ 0).
+    fn compression(&self, ell: f64, st: &mut Ldpm2011State, e: [f64; 3], e_v: f64) {
+        let [en, em, el] = e;
+        let (sbc, _) = self.compressive_boundary(en, e_v);
+        let e_nc = if st.sigma[0] > -self.p.sigma_c0 {
+            self.p.e0
+        } else {
+            self.e_d
+        };
+        let (sno, eno) = if self.v.split_at_crossing {
+            (st.sigma[0].min(0.0), st.e[0].min(0.0))
+        } else {
+            (st.sigma[0], st.e[0])
+        };
+        let trial_n = sno + e_nc * (en - eno);
+        let cap = trial_n < -sbc;
+        let s_n = trial_n.max(-sbc).min(0.0);
+        let s_nf = match self.v.friction_sigma_n {
+            FrictionSigmaN::New => s_n,
+            FrictionSigmaN::Old => st.sigma[0],
+        };
+        let (sbs, _) = self.friction_boundary(s_nf, st);
+        let tm = st.sigma[1] + self.e_t * (em - st.e[1]);
+        let tl = st.sigma[2] + self.e_t * (el - st.e[2]);
+        let tt = tm.hypot(tl);
+        let slip = tt > sbs;
+        let (s_m, s_l) = if slip {
+            let k = sbs / tt;
+            (k * tm, k * tl)
+        } else {
+            (tm, tl)
+        };
+        st.regime = Regime::Compression { cap, slip };
+        self.commit(ell, st, e, [s_n, s_m, s_l], e_nc);
+    }
+
+    /// Derivative of the loading tensile boundary σ_bt(e) (history maxima following e), by
+    /// central differences; used by the tangent.
+    fn boundary_gradient(&self, ell: f64, e: [f64; 3]) -> [f64; 3] {
+        let a = self.p.alpha;
+        let f = |x: [f64; 3]| {
+            let en = x[0].max(0.0);
+            let et = x[1].hypot(x[2]);
+            let eps = (en * en + a * et * et).sqrt();
+            if eps == 0.0 {
+                return 0.0;
+            }
+            self.tensile_boundary(ell, en, et, eps, en, et).0
+        };
+        let eps = (e[0] * e[0] + a * (e[1] * e[1] + e[2] * e[2])).sqrt();
+        let h = 1e-6 * eps;
+        let mut g = [0.0; 3];
+        for j in 0..3 {
+            let mut xp = e;
+            let mut xm = e;
+            xp[j] += h;
+            xm[j] -= h;
+            g[j] = (f(xp) - f(xm)) / (2.0 * h);
+        }
+        g
+    }
+}
+
+impl FacetLaw for Ldpm2011 {
+    type State = Ldpm2011State;
+
+    fn update(
+        &self,
+        info: &FacetInfo,
+        committed: &Ldpm2011State,
+        s: &FacetStrain,
+    ) -> Ldpm2011State {
+        let ell = info.length;
+        let mut st = *committed;
+        let e = s.e;
+        if self.p.elastic_only {
+            let sig = [self.p.e0 * e[0], self.e_t * e[1], self.e_t * e[2]];
+            self.commit(ell, &mut st, e, sig, self.p.e0);
+            st.e_v = s.e_v;
+            st.regime = Regime::Elastic;
+            return st;
+        }
+        // §6.5 rule 1: split at the tension → compression crossing.
+        if self.v.split_at_crossing && st.e[0] > 0.0 && e[0] <= 0.0 {
+            let lam = st.e[0] / (st.e[0] - e[0]);
+            let mid = [
+                0.0,
+                st.e[1] + lam * (e[1] - st.e[1]),
+                st.e[2] + lam * (e[2] - st.e[2]),
+            ];
+            st.e_t_max = st.e_t_max.max(mid[1].hypot(mid[2]));
+            self.tension(ell, &mut st, mid);
+        }
+        st.e_n_max = st.e_n_max.max(e[0]);
+        st.e_t_max = st.e_t_max.max(e[1].hypot(e[2]));
+        if e[0] > 0.0 {
+            self.tension(ell, &mut st, e);
+        } else if !self.v.no_zero_strain_shortcut && e[0] == 0.0 && e[1] == 0.0 && e[2] == 0.0 {
+            self.commit(ell, &mut st, e, [0.0; 3], self.p.e0);
+            st.regime = Regime::Elastic;
+        } else {
+            self.compression(ell, &mut st, e, s.e_v);
+        }
+        st.e_v = s.e_v;
+        let wn = e[0] - st.sigma[0] / self.p.e0;
+        let wm = e[1] - st.sigma[1] / self.e_t;
+        let wl = e[2] - st.sigma[2] / self.e_t;
+        st.crack_opening = ell * (wn * wn + wm * wm + wl * wl).sqrt();
+        st
+    }
+
+    #[inline]
+    fn traction(state: &Ldpm2011State) -> Vec3 {
+        Vec3::new(state.sigma[0], state.sigma[1], state.sigma[2])
+    }
+
+    /// Tangent ∂σ/∂e at fixed e_V (MPa):
+    /// - tension, inside the boundary: the consistent tangent of σ = σ̂ g/ε, g = (e_N, αe_M, αe_L),
+    ///   `E0 g gᵀ/ε² + σ̂ (D/ε − g gᵀ/ε³)`, D = diag(1, α, α) (= D E0 for a virgin facet);
+    /// - tension, on the boundary: `(g/ε) ⊗ ∇σ_bt + σ̂ (D/ε − g gᵀ/ε³)`, ∇σ_bt of the loading
+    ///   boundary (history maxima following the strain) by central differences;
+    /// - tension, open: zero;
+    /// - compression: normal entry E0 or E_d (by the current σ_N) inside the cap, and on the cap
+    ///   the slope dσ_bc/dx of the boundary along a path of constant e_D (0 on the flat part);
+    ///   shear: αE0·I when sticking, αE0 (I − t tᵀ) when slipping (t = σ_T direction), plus the
+    ///   coupling ∂σ_T/∂e_N = −(dσ_bs/dσ_N)·K_NN t for the default friction variant.
+    fn tangent(&self, info: &FacetInfo, st: &Ldpm2011State) -> Mat3 {
+        let a = self.p.alpha;
+        let e0 = self.p.e0;
+        let elastic = Mat3::from_diagonal(&Vec3::new(e0, self.e_t, self.e_t));
+        match st.regime {
+            Regime::Elastic => elastic,
+            Regime::TensionOpen => Mat3::zeros(),
+            Regime::TensionElastic | Regime::TensionBoundary => {
+                let [en, em, el] = st.e;
+                let eps = (en * en + a * (em * em + el * el)).sqrt();
+                if eps == 0.0 {
+                    return elastic;
+                }
+                let g = Vec3::new(en, a * em, a * el);
+                let s = st.sigma;
+                let sg = (s[0] * s[0] + (s[1] * s[1] + s[2] * s[2]) / a).sqrt();
+                let d = Mat3::from_diagonal(&Vec3::new(1.0, a, a));
+                let geo = (d / eps - g * g.transpose() / (eps * eps * eps)) * sg;
+                let dsig = if st.regime == Regime::TensionElastic {
+                    g * (e0 / eps)
+                } else {
+                    let gr = self.boundary_gradient(info.length, st.e);
+                    Vec3::new(gr[0], gr[1], gr[2])
+                };
+                g / eps * dsig.transpose() + geo
+            }
+            Regime::Compression { cap, slip } => {
+                let k_nn = if cap {
+                    self.compressive_boundary(st.e[0], st.e_v).1
+                } else if st.sigma[0] > -self.p.sigma_c0 {
+                    e0
+                } else {
+                    self.e_d
+                };
+                let mut k = Mat3::zeros();
+                k[(0, 0)] = k_nn;
+                let st_mag = st.sigma[1].hypot(st.sigma[2]);
+                if slip && st_mag > 0.0 {
+                    let t = [st.sigma[1] / st_mag, st.sigma[2] / st_mag];
+                    for i in 0..2 {
+                        for j in 0..2 {
+                            let id = if i == j { 1.0 } else { 0.0 };
+                            k[(i + 1, j + 1)] = self.e_t * (id - t[i] * t[j]);
+                        }
+                    }
+                    if self.v.friction_sigma_n == FrictionSigmaN::New {
+                        let (_, mu) = self.friction_boundary(st.sigma[0], st);
+                        k[(1, 0)] = -mu * k_nn * t[0];
+                        k[(2, 0)] = -mu * k_nn * t[1];
+                    }
+                } else {
+                    k[(1, 1)] = self.e_t;
+                    k[(2, 2)] = self.e_t;
+                }
+                k
+            }
+        }
+    }
+
+    fn elastic_moduli(&self) -> (f64, f64) {
+        (self.p.e0, self.e_t)
+    }
+
+    fn max_normal_modulus(&self) -> f64 {
+        self.p.e0.max(self.e_d)
+    }
+
+    fn fields() -> &'static [&'static str] {
+        &["crack_opening", "damage", "dissipated_energy"]
+    }
+
+    fn field_values(state: &Ldpm2011State, out: &mut [f64]) {
+        let v = [state.crack_opening, state.damage, state.dissipated];
+        for (o, x) in out.iter_mut().zip(v) {
+            *o = x;
+        }
+    }
+
+    fn dissipated_energy(state: &Ldpm2011State) -> f64 {
+        state.dissipated
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn info(ell: f64) -> FacetInfo {
+        FacetInfo {
+            length: ell,
+            area: 1.0,
+        }
+    }
+
+    #[test]
+    fn constructor_validates() {
+        let mut p = Ldpm2011Params::default();
+        p.mu_0 = -1.0;
+        let e = Ldpm2011::new(p).unwrap_err().to_string();
+        assert!(e.contains("mu_0"), "{e}");
+        let v = LawVariants {
+            guard_chi: 1.5,
+            ..LawVariants::default()
+        };
+        assert!(Ldpm2011::with_variants(Ldpm2011Params::default(), v).is_err());
+    }
+
+    #[test]
+    fn virgin_elastic_tangent_matches_finite_difference() {
+        let law = Ldpm2011::new(Ldpm2011Params::default()).unwrap();
+        let e = [2e-5, 1e-5, -1.5e-5];
+        for regime_strain in [e, [2e-4, 1e-4, -1.5e-4]] {
+            let st = law.update(
+                &info(10.0),
+                &Ldpm2011State::default(),
+                &FacetStrain {
+                    e: regime_strain,
+                    e_v: 0.0,
+                },
+            );
+            let k = law.tangent(&info(10.0), &st);
+            // forward finite difference of the update from the state (continued loading).
+            let h = 1e-9;
+            for j in 0..3 {
+                let mut x = regime_strain;
+                x[j] += h * regime_strain[j].signum();
+                let s2 = law.update(&info(10.0), &st, &FacetStrain { e: x, e_v: 0.0 });
+                for i in 0..3 {
+                    let fd = (s2.sigma[i] - st.sigma[i]) / (h * regime_strain[j].signum());
+                    let scale = k.abs().max();
+                    assert!(
+                        (fd - k[(i, j)]).abs() < 1e-3 * scale,
+                        "{i}{j}: fd {fd} vs {}",
+                        k[(i, j)]
+                    );
+                }
+            }
+        }
+    }
+}

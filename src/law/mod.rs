@@ -20,9 +20,9 @@ pub mod elastic;
 pub mod ldpm2011;
 pub mod params;
 
-pub use elastic::Elastic;
-pub use ldpm2011::{Ldpm2011, Ldpm2011State};
-pub use params::{Ldpm2011Params, LawVariants};
+pub use elastic::{Elastic, ElasticState};
+pub use ldpm2011::{Ldpm2011, Ldpm2011State, Regime};
+pub use params::{FrictionSigmaN, HcVariant, LawVariants, Ldpm2011Params, RdvVariant};
 
 /// Constant data of one facet that a law may need.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -60,7 +60,12 @@ pub trait FacetLaw: Send + Sync {
         + serde::de::DeserializeOwned;
 
     /// Trial update from the committed state to the new total strain.
-    fn update(&self, info: &FacetInfo, committed: &Self::State, strain: &FacetStrain) -> Self::State;
+    fn update(
+        &self,
+        info: &FacetInfo,
+        committed: &Self::State,
+        strain: &FacetStrain,
+    ) -> Self::State;
 
     /// Traction `[σ_N, σ_M, σ_L]` of a state, MPa.
     fn traction(state: &Self::State) -> Vec3;
