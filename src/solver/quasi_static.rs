@@ -1,0 +1,1096 @@
+//! Quasi-static incremental Newton solver (formulation §5.1 in static form, §7.2).
+//!
+//! Equilibrium of every free DOF, `F_int(Q) = λ F̂_ext`, is followed in load steps of a control
+//! parameter: the load factor λ itself (displacement control: every prescribed DOF is `λ·value`,
+//! the external forces `λ·F̂`), or — indirect (arc-length type) control — a linear combination of
+//! displacements `τ = c·Q` (a crack-mouth opening, a lateral expansion, a gauge elongation) that
+//! is increased step by step while λ becomes an unknown, so that softening and snap-back in λ
+//! can be followed.
+//!
+//! Each step runs Newton iterations on the law's *trial* states (`Model::internal_forces` updates
+//! every facet from its committed history); the history is committed only when the step
+//! converges, and a failed attempt is reverted, cut in half and retried (up to
+//! [`QuasiStaticOptions::max_cuts`] times), so failed iterations never touch the history.
+//!
+//! Per iteration, with the tangent `K` (elastic, secant or the law's consistent tangent, §5.1
+//! `K_f = ℓA* Bᵀ D B`) restricted to the free DOFs `f`, prescribed DOFs `p` and the prescribed
+//! pattern `û`:
+//!
+//! ```text
+//!   r   = λ F̂_f − F_int,f(Q)                    residual of the free DOFs
+//!   δa  = K_ff⁻¹ r,   δb = K_ff⁻¹ (F̂_f − K_fp û_p)
+//!   δQ_f = δa + δλ δb,   δQ_p = δλ û_p
+//!   displacement control: δλ = Δλ in the predictor, 0 afterwards
+//!   indirect control:     δλ = (τ_target − c·Q − c_f·δa) / (c_f·δb + c_p·û_p)
+//! ```
+//!
+//! The first iteration of a step (the predictor) uses the tangent of the committed state. A
+//! backtracking line search on `‖r‖` scales the later corrections. A step has converged when
+//! `‖r‖ ≤ tol_r · F_ref` (F_ref the larger of `‖F_int‖`, `‖λF̂‖` and a fraction of the largest
+//! such norm seen so far) *and* the work of the residual on the next correction is small,
+//! `|δQ_f · r| ≤ tol_e · F_ref · ‖ΔQ‖` (ΔQ the displacement increment of the step).
+
+use super::linear::{BlockPattern, FactorKind, FactorMode, FreeSystem, LinearSolverKind};
+use crate::error::{check_positive, Error, Result};
+use crate::law::FacetLaw;
+use crate::math::{Mat3, Vec3, Vec6};
+use crate::mechanics::Model;
+use std::time::Instant;
+
+#[cfg(feature = "parallel")]
+use rayon::prelude::*;
+
+/// A prescribed DOF: `Q[dof] = λ · value` (mm or rad); `value = 0` fixes the DOF.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Prescribed {
+    /// Global DOF index `6·node + c`, c = 0..2 translations x, y, z, 3..5 rotations x, y, z.
+    pub dof: usize,
+    /// Value at load factor λ = 1, mm (translations) or rad (rotations).
+    pub value: f64,
+}
+
+impl Prescribed {
+    /// `Q[6·node + component] = λ · value`.
+    pub fn new(node: usize, component: usize, value: f64) -> Self {
+        Prescribed {
+            dof: 6 * node + component,
+            value,
+        }
+    }
+
+    /// `Q[6·node + component] = 0`.
+    pub fn fixed(node: usize, component: usize) -> Self {
+        Self::new(node, component, 0.0)
+    }
+}
+
+/// Constraints and loads of a quasi-static analysis, all at load factor λ = 1.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Loading {
+    /// Prescribed DOFs (each DOF at most once).
+    pub prescribed: Vec<Prescribed>,
+    /// External generalized forces `[f; m]` per node at λ = 1 (N, N·mm); `None` = no forces.
+    /// A prescribed DOF must carry no force.
+    pub force: Option<Vec<Vec6>>,
+}
+
+/// How the steps are controlled.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum Control {
+    /// The load factor λ is the step parameter (displacement control when the loading is
+    /// prescribed displacements, load control with forces).
+    #[default]
+    LoadFactor,
+    /// Indirect (arc-length type) control: the step parameter is `τ = Σ c_i Q[dof_i]` (mm or
+    /// rad, weighted), and λ is solved for. The pairs are `(dof, c_i)`; a DOF may be free or
+    /// prescribed. The combination must respond to λ (`c·∂Q/∂λ ≠ 0`).
+    Indirect(Vec<(usize, f64)>),
+}
+
+/// The tangent matrix of the Newton iterations.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum NewtonTangent {
+    /// The initial elastic stiffness, factorised once for the whole analysis (modified Newton).
+    Elastic,
+    /// The secant stiffness `D = diag(σ_α/e_α)` of every facet (clamped to
+    /// `[floor·E_α, E_max,α]`, elastic where `e_α = 0`), refactorised every iteration; always
+    /// symmetric, positive definite once the model is constrained.
+    Secant,
+    /// The law's consistent tangent `∂σ/∂e` ([`FacetLaw::tangent`]) at the current trial states,
+    /// refactorised every iteration (full Newton). Default.
+    #[default]
+    Consistent,
+}
+
+/// Options of the [`QuasiStatic`] solver; `Default` gives the documented values.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct QuasiStaticOptions {
+    /// Tangent of the iterations (default [`NewtonTangent::Consistent`]).
+    pub tangent: NewtonTangent,
+    /// Tangents tried, in order, on the same increment when an attempt with `tangent` fails,
+    /// before the increment is cut (default `[Secant]`).
+    pub fallback: Vec<NewtonTangent>,
+    /// Newton corrections per attempt, the predictor included (default 25).
+    pub max_iterations: usize,
+    /// Relative residual tolerance tol_r on the free DOFs (default 1e-6).
+    pub residual_tolerance: f64,
+    /// Energy-norm tolerance tol_e: the work `|δQ_f·r|` of the residual on the next correction
+    /// must not exceed `tol_e · F_ref · ‖ΔQ‖` (‖ΔQ‖ the step's displacement increment; default
+    /// 1e-9).
+    pub energy_tolerance: f64,
+    /// The force reference never falls below this fraction of the largest reference seen so
+    /// far, so that far past the peak the tolerance stays meaningful (default 1e-2).
+    pub reference_floor: f64,
+    /// Backtracking steps of the line search on ‖r‖ (0 = full Newton steps; default 4).
+    pub line_search: usize,
+    /// Halvings of a failing increment before [`Error::NoConvergence`] (default 8).
+    pub max_cuts: usize,
+    /// Increment growth factor after an easy step (default 1.5).
+    pub growth: f64,
+    /// A step is easy when it converged in at most this many iterations without cuts (default 4).
+    pub easy_iterations: usize,
+    /// Increments of [`QuasiStatic::run_to`] never exceed this multiple of its initial increment
+    /// (default 4).
+    pub max_increment_factor: f64,
+    /// Smallest diagonal entry of a secant or consistent facet tangent, as a fraction of the
+    /// elastic modulus: a smaller |entry| (an open crack) is raised to it, so that a node whose
+    /// facets are all open keeps a tiny stiffness (default 1e-6).
+    pub tangent_floor: f64,
+    /// Linear solver (default sparse direct).
+    pub linear: LinearSolverKind,
+    /// Parallel factorisations and solves (faer over the current rayon pool; default true).
+    pub parallel_linear: bool,
+}
+
+impl Default for QuasiStaticOptions {
+    fn default() -> Self {
+        QuasiStaticOptions {
+            tangent: NewtonTangent::Consistent,
+            fallback: vec![NewtonTangent::Secant],
+            max_iterations: 25,
+            residual_tolerance: 1e-6,
+            energy_tolerance: 1e-9,
+            reference_floor: 1e-2,
+            line_search: 4,
+            max_cuts: 8,
+            growth: 1.5,
+            easy_iterations: 4,
+            max_increment_factor: 4.0,
+            tangent_floor: 1e-6,
+            linear: LinearSolverKind::Direct,
+            parallel_linear: true,
+        }
+    }
+}
+
+impl QuasiStaticOptions {
+    /// Checks every option; the error names the option and its value.
+    pub fn validate(&self) -> Result<()> {
+        if self.max_iterations == 0 {
+            return Err(Error::param("max_iterations", 0, "must be >= 1"));
+        }
+        check_positive("residual_tolerance", self.residual_tolerance)?;
+        check_positive("energy_tolerance", self.energy_tolerance)?;
+        if !(self.reference_floor.is_finite() && (0.0..=1.0).contains(&self.reference_floor)) {
+            return Err(Error::param(
+                "reference_floor",
+                self.reference_floor,
+                "must be in [0, 1]",
+            ));
+        }
+        if !(self.growth.is_finite() && self.growth >= 1.0) {
+            return Err(Error::param(
+                "growth",
+                self.growth,
+                "must be finite and >= 1",
+            ));
+        }
+        if !(self.max_increment_factor.is_finite() && self.max_increment_factor >= 1.0) {
+            return Err(Error::param(
+                "max_increment_factor",
+                self.max_increment_factor,
+                "must be finite and >= 1",
+            ));
+        }
+        if !(self.tangent_floor.is_finite() && (0.0..1.0).contains(&self.tangent_floor)) {
+            return Err(Error::param(
+                "tangent_floor",
+                self.tangent_floor,
+                "must be in [0, 1)",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The outcome of one converged step.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StepResult {
+    /// Step number (1-based, converged steps only).
+    pub step: usize,
+    /// Load factor λ at the end of the step.
+    pub lambda: f64,
+    /// Control value at the end of the step: λ for [`Control::LoadFactor`], `c·Q` for
+    /// [`Control::Indirect`].
+    pub control: f64,
+    /// Increment of the control value taken by this step (after cuts).
+    pub increment: f64,
+    /// Newton corrections of the converged attempt, the predictor included (1 for a linear law).
+    pub iterations: usize,
+    /// Halvings of the increment before it converged.
+    pub cuts: usize,
+    /// Failed attempts in this step (cuts and tangent fallbacks).
+    pub failed_attempts: usize,
+    /// Tangent of the converged attempt.
+    pub tangent: NewtonTangent,
+    /// Relative residual norms `‖r‖/F_ref` of the converged attempt, one per evaluation at an
+    /// accepted iterate.
+    pub residuals: Vec<f64>,
+    /// Final energy-norm ratio `|δQ_f·r| / (F_ref ‖ΔQ‖)`.
+    pub energy_ratio: f64,
+    /// Reaction force at every prescribed DOF, in the order of [`Loading::prescribed`]
+    /// (`F_int` there: N or N·mm, the force the support exerts on the model).
+    pub reactions: Vec<f64>,
+    /// Internal-force evaluations in the step (all attempts, line search included).
+    pub evaluations: usize,
+    /// Numeric factorisations in the step (all attempts).
+    pub factorizations: usize,
+    /// Wall time of assembly (material matrices + stiffness), s.
+    pub assembly_time: f64,
+    /// Wall time of factorisations and linear solves, s.
+    pub linear_time: f64,
+    /// Wall time of the whole step, s.
+    pub wall_time: f64,
+    /// Factorisation used in the last iteration.
+    pub factor: Option<FactorKind>,
+}
+
+/// Totals over all steps so far.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Statistics {
+    /// Converged steps.
+    pub steps: usize,
+    /// Newton corrections of the converged attempts.
+    pub iterations: usize,
+    /// Increment halvings.
+    pub cuts: usize,
+    /// Failed attempts (cuts and tangent fallbacks).
+    pub failed_attempts: usize,
+    /// Internal-force evaluations.
+    pub evaluations: usize,
+    /// Numeric factorisations.
+    pub factorizations: usize,
+    /// Assembly wall time, s.
+    pub assembly_time: f64,
+    /// Factorisation and solve wall time, s.
+    pub linear_time: f64,
+}
+
+/// Why an attempt failed (recorded in the error message).
+enum Failure {
+    Iterations,
+    Diverged(String),
+    Linear(String),
+    Control(String),
+}
+
+impl std::fmt::Display for Failure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Failure::Iterations => write!(f, "iteration limit reached"),
+            Failure::Diverged(m) => write!(f, "diverged: {m}"),
+            Failure::Linear(m) => write!(f, "linear solve failed: {m}"),
+            Failure::Control(m) => write!(f, "indirect control failed: {m}"),
+        }
+    }
+}
+
+/// Converged attempt data.
+struct Converged {
+    iterations: usize,
+    residuals: Vec<f64>,
+    energy_ratio: f64,
+}
+
+/// The quasi-static solver: a model, its loading and control, and the converged state.
+///
+/// ```no_run
+/// # use ldpm::solver::quasi_static::*;
+/// # fn f<L: ldpm::law::FacetLaw>(model: ldpm::mechanics::Model<L>) -> ldpm::Result<()> {
+/// let loading = Loading {
+///     prescribed: vec![Prescribed::fixed(0, 0), Prescribed::new(7, 2, 0.01)],
+///     force: None,
+/// };
+/// let mut qs = QuasiStatic::new(model, loading, Control::LoadFactor, QuasiStaticOptions::default())?;
+/// for s in qs.run_to(1.0, 0.05)? {
+///     println!("λ = {} reaction = {} ({} iterations)", s.lambda, s.reactions[1], s.iterations);
+/// }
+/// # Ok(()) }
+/// ```
+#[derive(Debug)]
+pub struct QuasiStatic<L: FacetLaw> {
+    model: Model<L>,
+    loading: Loading,
+    control: Control,
+    opts: QuasiStaticOptions,
+    n_dofs: usize,
+    /// Prescribed pattern û (full length, zero on free DOFs).
+    uhat: Vec<f64>,
+    /// External force pattern F̂ (full length).
+    fhat: Vec<f64>,
+    pattern: BlockPattern,
+    system: FreeSystem,
+    kvals: Vec<f64>,
+    dmat: Vec<Mat3>,
+    /// Whether the current factorisation is of the elastic tangent (reusable).
+    elastic_factored: bool,
+    /// δb = K_ff⁻¹(F̂_f − K_fp û_p) of the current factorisation.
+    db: Option<Vec<f64>>,
+    /// Committed DOFs (flat, 6 per node).
+    q: Vec<f64>,
+    lambda: f64,
+    /// Free residual at the committed state.
+    r_committed: Vec<f64>,
+    /// Internal forces of the committed state (flat).
+    fint_committed: Vec<f64>,
+    // Work arrays of the current iterate.
+    qt: Vec<f64>,
+    fint: Vec<f64>,
+    r: Vec<f64>,
+    q6: Vec<Vec6>,
+    f6: Vec<Vec6>,
+    max_ref: f64,
+    step: usize,
+    stats: Statistics,
+    // Per-step counters.
+    evals: usize,
+    assembly_time: f64,
+}
+
+impl<L: FacetLaw> QuasiStatic<L> {
+    /// A solver for `model` (whose committed state must be the undeformed one, Q = 0) under
+    /// `loading` with `control`.
+    ///
+    /// Errors: a prescribed DOF out of range (`≥ 6·n_nodes`), listed twice or with a non-finite
+    /// value; a force vector of the wrong length, non-finite, or non-zero on a prescribed DOF; an
+    /// indirect control with an out-of-range DOF, non-finite or all-zero coefficients, or
+    /// without any load pattern; invalid options.
+    pub fn new(
+        model: Model<L>,
+        loading: Loading,
+        control: Control,
+        options: QuasiStaticOptions,
+    ) -> Result<Self> {
+        options.validate()?;
+        let nn = model.n_nodes();
+        let nd = 6 * nn;
+        let mut fixed = vec![false; nd];
+        let mut uhat = vec![0.0; nd];
+        for (i, p) in loading.prescribed.iter().enumerate() {
+            if p.dof >= nd {
+                return Err(Error::param(
+                    &format!("prescribed[{i}].dof"),
+                    p.dof,
+                    &format!("must be < 6·n_nodes = {nd}"),
+                ));
+            }
+            if !p.value.is_finite() {
+                return Err(Error::param(
+                    &format!("prescribed[{i}].value"),
+                    p.value,
+                    "must be finite",
+                ));
+            }
+            if fixed[p.dof] {
+                return Err(Error::Invalid(format!(
+                    "DOF {} (node {}, component {}) is prescribed twice",
+                    p.dof,
+                    p.dof / 6,
+                    p.dof % 6
+                )));
+            }
+            fixed[p.dof] = true;
+            uhat[p.dof] = p.value;
+        }
+        let mut fhat = vec![0.0; nd];
+        if let Some(f) = &loading.force {
+            if f.len() != nn {
+                return Err(Error::Invalid(format!(
+                    "loading.force has {} entries for {nn} nodes",
+                    f.len()
+                )));
+            }
+            for (n, fv) in f.iter().enumerate() {
+                for c in 0..6 {
+                    let v = fv[c];
+                    if !v.is_finite() {
+                        return Err(Error::param(
+                            &format!("force[{n}][{c}]"),
+                            v,
+                            "must be finite",
+                        ));
+                    }
+                    if v != 0.0 && fixed[6 * n + c] {
+                        return Err(Error::Invalid(format!(
+                            "DOF {} (node {n}, component {c}) is both prescribed and loaded \
+                             (force {v})",
+                            6 * n + c
+                        )));
+                    }
+                    fhat[6 * n + c] = v;
+                }
+            }
+        }
+        if let Control::Indirect(c) = &control {
+            if c.is_empty() || c.iter().all(|&(_, w)| w == 0.0) {
+                return Err(Error::Invalid(
+                    "indirect control: the combination has no non-zero coefficient".into(),
+                ));
+            }
+            for (i, &(dof, w)) in c.iter().enumerate() {
+                if dof >= nd {
+                    return Err(Error::param(
+                        &format!("control[{i}].dof"),
+                        dof,
+                        &format!("must be < 6·n_nodes = {nd}"),
+                    ));
+                }
+                if !w.is_finite() {
+                    return Err(Error::param(
+                        &format!("control[{i}].coefficient"),
+                        w,
+                        "must be finite",
+                    ));
+                }
+            }
+            if uhat.iter().all(|&v| v == 0.0) && fhat.iter().all(|&v| v == 0.0) {
+                return Err(Error::Invalid(
+                    "indirect control needs a load pattern: a non-zero prescribed value or force"
+                        .into(),
+                ));
+            }
+        }
+        let pattern = BlockPattern::new(&model);
+        let system = FreeSystem::new(&pattern, &fixed, options.linear, options.parallel_linear)?;
+        let nfree = system.n_free();
+        let nf = model.n_facets();
+        let mut s = QuasiStatic {
+            model,
+            loading,
+            control,
+            opts: options,
+            n_dofs: nd,
+            uhat,
+            fhat,
+            pattern,
+            system,
+            kvals: Vec::new(),
+            dmat: vec![Mat3::zeros(); nf],
+            elastic_factored: false,
+            db: None,
+            q: vec![0.0; nd],
+            lambda: 0.0,
+            r_committed: vec![0.0; nfree],
+            fint_committed: vec![0.0; nd],
+            qt: vec![0.0; nd],
+            fint: vec![0.0; nd],
+            r: vec![0.0; nfree],
+            q6: vec![Vec6::zeros(); nn],
+            f6: vec![Vec6::zeros(); nn],
+            max_ref: 0.0,
+            step: 0,
+            stats: Statistics::default(),
+            evals: 0,
+            assembly_time: 0.0,
+        };
+        // Residual of the initial state (zero for a virgin model).
+        s.qt.copy_from_slice(&s.q);
+        s.evaluate(0.0).map_err(|f| Error::Invalid(f.to_string()))?;
+        s.model.revert();
+        s.r_committed.copy_from_slice(&s.r);
+        s.fint_committed.copy_from_slice(&s.fint);
+        s.evals = 0;
+        Ok(s)
+    }
+
+    /// The model (committed states after the last converged step).
+    pub fn model(&self) -> &Model<L> {
+        &self.model
+    }
+
+    /// Gives the model back.
+    pub fn into_model(self) -> Model<L> {
+        self.model
+    }
+
+    /// The loading.
+    pub fn loading(&self) -> &Loading {
+        &self.loading
+    }
+
+    /// The options.
+    pub fn options(&self) -> &QuasiStaticOptions {
+        &self.opts
+    }
+
+    /// Replaces the options for the following steps (validated; a change of the linear solver
+    /// rebuilds the free-DOF system).
+    pub fn set_options(&mut self, options: QuasiStaticOptions) -> Result<()> {
+        options.validate()?;
+        if options.linear != self.opts.linear
+            || options.parallel_linear != self.opts.parallel_linear
+        {
+            let mut fixed = vec![false; self.n_dofs];
+            for p in &self.loading.prescribed {
+                fixed[p.dof] = true;
+            }
+            self.system = FreeSystem::new(
+                &self.pattern,
+                &fixed,
+                options.linear,
+                options.parallel_linear,
+            )?;
+            self.elastic_factored = false;
+            self.db = None;
+        }
+        self.opts = options;
+        Ok(())
+    }
+
+    /// Committed load factor λ.
+    pub fn lambda(&self) -> f64 {
+        self.lambda
+    }
+
+    /// Committed DOFs, flat (`6·node + c`; mm and rad).
+    pub fn dofs(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// Committed DOFs per node `[u; θ]` (mm, rad).
+    pub fn displacements(&self) -> Vec<Vec6> {
+        self.q
+            .chunks_exact(6)
+            .map(Vec6::from_column_slice)
+            .collect()
+    }
+
+    /// Committed internal forces, flat (N, N·mm).
+    pub fn internal_forces(&self) -> &[f64] {
+        &self.fint_committed
+    }
+
+    /// Reactions of the committed state at the prescribed DOFs, in the order of
+    /// [`Loading::prescribed`] (N or N·mm).
+    pub fn reactions(&self) -> Vec<f64> {
+        self.loading
+            .prescribed
+            .iter()
+            .map(|p| self.fint_committed[p.dof])
+            .collect()
+    }
+
+    /// The control value of the committed state: λ, or `c·Q` for the indirect control.
+    pub fn control_value(&self) -> f64 {
+        self.control_of(&self.q, self.lambda)
+    }
+
+    /// Totals over all steps.
+    pub fn statistics(&self) -> Statistics {
+        self.stats
+    }
+
+    /// Converged steps so far.
+    pub fn steps(&self) -> usize {
+        self.step
+    }
+
+    fn control_of(&self, q: &[f64], lambda: f64) -> f64 {
+        match &self.control {
+            Control::LoadFactor => lambda,
+            Control::Indirect(c) => c.iter().map(|&(d, w)| w * q[d]).sum(),
+        }
+    }
+
+    /// Internal forces at `self.qt`, residual of the free DOFs at load factor `lambda` into
+    /// `self.r`; returns `(‖r‖, F_ref)`.
+    fn evaluate(&mut self, lambda: f64) -> std::result::Result<(f64, f64), Failure> {
+        for (n, q) in self.q6.iter_mut().enumerate() {
+            *q = Vec6::from_column_slice(&self.qt[6 * n..6 * n + 6]);
+        }
+        self.evals += 1;
+        self.model.set_clock(self.step + 1, lambda);
+        self.model
+            .internal_forces(&self.q6, &mut self.f6)
+            .map_err(|e| Failure::Diverged(e.to_string()))?;
+        for (n, f) in self.f6.iter().enumerate() {
+            self.fint[6 * n..6 * n + 6].copy_from_slice(f.as_slice());
+        }
+        let free = self.system.free_dofs();
+        let mut rr = 0.0;
+        for (i, &g) in free.iter().enumerate() {
+            let v = lambda * self.fhat[g] - self.fint[g];
+            self.r[i] = v;
+            rr += v * v;
+        }
+        let fi: f64 = self.fint.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let fe: f64 = lambda.abs() * self.fhat.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let reference = fi.max(fe);
+        let norm = rr.sqrt();
+        if !norm.is_finite() {
+            return Err(Failure::Diverged("non-finite residual".into()));
+        }
+        Ok((norm, reference))
+    }
+
+    /// Material matrices of every facet for `tangent` at the model's current states into
+    /// `self.dmat`; returns whether all are symmetric.
+    fn material_matrices(&mut self, tangent: NewtonTangent) -> bool {
+        let model = &self.model;
+        let law = model.law();
+        let (en, et) = law.elastic_moduli();
+        let emax = law.max_normal_modulus().max(en);
+        let floor = self.opts.tangent_floor;
+        let elastic = Mat3::from_diagonal(&Vec3::new(en, et, et));
+        let states = model.states();
+        let strains = model.strains();
+        let f = |k: usize| -> Mat3 {
+            match tangent {
+                NewtonTangent::Elastic => elastic,
+                NewtonTangent::Secant => {
+                    let s = L::traction(&states[k]);
+                    let e = strains[k];
+                    let lim = [(en, emax), (et, et), (et, et)];
+                    let mut d = Vec3::zeros();
+                    for a in 0..3 {
+                        let (e0, hi) = lim[a];
+                        d[a] = if e[a] != 0.0 {
+                            (s[a] / e[a]).clamp(floor * e0, hi)
+                        } else {
+                            e0
+                        };
+                    }
+                    Mat3::from_diagonal(&d)
+                }
+                NewtonTangent::Consistent => {
+                    let mut d = law.tangent(model.facet_info(k), &states[k]);
+                    for a in 0..3 {
+                        let lo = floor * elastic[(a, a)];
+                        if d[(a, a)].abs() < lo {
+                            d[(a, a)] = lo;
+                        }
+                    }
+                    d
+                }
+            }
+        };
+        #[cfg(feature = "parallel")]
+        self.dmat
+            .par_iter_mut()
+            .with_min_len(1024)
+            .enumerate()
+            .for_each(|(k, d)| *d = f(k));
+        #[cfg(not(feature = "parallel"))]
+        self.dmat
+            .iter_mut()
+            .enumerate()
+            .for_each(|(k, d)| *d = f(k));
+        self.dmat.iter().all(|d| {
+            let scale = d.abs().max();
+            let asym = (d - d.transpose()).abs().max();
+            asym <= 1e-12 * scale
+        })
+    }
+
+    /// Assembles and factorises the tangent at the model's current states.
+    fn factor(&mut self, tangent: NewtonTangent) -> std::result::Result<(), Failure> {
+        if tangent == NewtonTangent::Elastic && self.elastic_factored {
+            return Ok(());
+        }
+        let t0 = Instant::now();
+        let symmetric = self.material_matrices(tangent);
+        let dmat = &self.dmat;
+        self.pattern
+            .assemble(&self.model, &|k| dmat[k], &mut self.kvals);
+        self.assembly_time += t0.elapsed().as_secs_f64();
+        self.elastic_factored = false;
+        self.db = None;
+        let mode = match (tangent, symmetric) {
+            (NewtonTangent::Consistent, true) => FactorMode::Symmetric,
+            (NewtonTangent::Consistent, false) => FactorMode::General,
+            _ => FactorMode::Spd,
+        };
+        self.system
+            .factor(&self.kvals, mode)
+            .map_err(|e| Failure::Linear(e.to_string()))?;
+        self.elastic_factored = tangent == NewtonTangent::Elastic;
+        Ok(())
+    }
+
+    /// `δb = K_ff⁻¹ (F̂_f − K_fp û_p)` for the current factorisation (cached).
+    fn load_direction(&mut self) -> std::result::Result<Vec<f64>, Failure> {
+        if let Some(db) = &self.db {
+            return Ok(db.clone());
+        }
+        let mut ku = vec![0.0; self.n_dofs];
+        if self.uhat.iter().any(|&v| v != 0.0) {
+            self.pattern.mul_vec(&self.kvals, &self.uhat, &mut ku);
+        }
+        let mut b: Vec<f64> = self
+            .system
+            .free_dofs()
+            .iter()
+            .map(|&g| self.fhat[g] - ku[g])
+            .collect();
+        self.system
+            .solve(&mut b)
+            .map_err(|e| Failure::Linear(e.to_string()))?;
+        self.db = Some(b.clone());
+        Ok(b)
+    }
+
+    /// The correction `(δQ_f, δλ)` from the residual `self.r` with the current factorisation.
+    /// `predictor_dl` is the load-factor increment of a displacement-controlled predictor;
+    /// `target` the control target of an indirect step.
+    fn correction(
+        &mut self,
+        predictor_dl: Option<f64>,
+        target: f64,
+    ) -> std::result::Result<(Vec<f64>, f64), Failure> {
+        let mut da = self.r.clone();
+        if da.iter().any(|&v| v != 0.0) {
+            self.system
+                .solve(&mut da)
+                .map_err(|e| Failure::Linear(e.to_string()))?;
+        }
+        match &self.control {
+            Control::LoadFactor => match predictor_dl {
+                None => Ok((da, 0.0)),
+                Some(dl) => {
+                    let db = self.load_direction()?;
+                    for (a, b) in da.iter_mut().zip(&db) {
+                        *a += dl * b;
+                    }
+                    Ok((da, dl))
+                }
+            },
+            Control::Indirect(c) => {
+                let c = c.clone();
+                let db = self.load_direction()?;
+                let mut num = target - self.control_of(&self.qt, 0.0);
+                let mut den = 0.0;
+                for &(d, w) in &c {
+                    match self.system.free_index(d) {
+                        Some(i) => {
+                            num -= w * da[i];
+                            den += w * db[i];
+                        }
+                        None => den += w * self.uhat[d],
+                    }
+                }
+                let scale: f64 = c.iter().map(|&(_, w)| w.abs()).sum();
+                if !(den.is_finite() && den.abs() > 1e-300 && den.abs() > 1e-14 * scale) {
+                    return Err(Failure::Control(format!(
+                        "the controlled combination does not respond to the load factor \
+                         (c·∂Q/∂λ = {den:e})"
+                    )));
+                }
+                let dl = num / den;
+                for (a, b) in da.iter_mut().zip(&db) {
+                    *a += dl * b;
+                }
+                Ok((da, dl))
+            }
+        }
+    }
+
+    /// `qt = base + s·δ` on the free DOFs and the prescribed DOFs at `λ` (`qt` already holds the
+    /// prescribed values of `base`).
+    fn set_iterate(&mut self, base: &[f64], delta: &[f64], s: f64, lambda: f64) {
+        for (i, &g) in self.system.free_dofs().iter().enumerate() {
+            self.qt[g] = base[g] + s * delta[i];
+        }
+        for p in &self.loading.prescribed {
+            self.qt[p.dof] = lambda * p.value;
+        }
+    }
+
+    /// One Newton attempt of `increment` with `tangent`.
+    fn attempt(
+        &mut self,
+        increment: f64,
+        tangent: NewtonTangent,
+    ) -> std::result::Result<Converged, (Failure, Vec<f64>)> {
+        let mut hist = Vec::new();
+        let fail = |f: Failure, h: &Vec<f64>| Err((f, h.clone()));
+        let target = self.control_value() + increment;
+        // Predictor: tangent of the committed state.
+        self.model.revert();
+        if let Err(f) = self.factor(tangent) {
+            return fail(f, &hist);
+        }
+        self.r.copy_from_slice(&self.r_committed);
+        self.qt.copy_from_slice(&self.q);
+        let pred = match self.control {
+            Control::LoadFactor => Some(increment),
+            Control::Indirect(_) => None,
+        };
+        let (delta, dl) = match self.correction(pred, target) {
+            Ok(x) => x,
+            Err(f) => return fail(f, &hist),
+        };
+        let mut lambda = self.lambda + dl;
+        let base = self.q.clone();
+        self.set_iterate(&base, &delta, 1.0, lambda);
+        let mut iterations = 1;
+        let (mut norm, mut reference) = match self.evaluate(lambda) {
+            Ok(x) => x,
+            Err(f) => return fail(f, &hist),
+        };
+        let mut stalls = 0;
+        loop {
+            let fref = reference
+                .max(self.opts.reference_floor * self.max_ref)
+                .max(f64::MIN_POSITIVE);
+            hist.push(norm / fref);
+            let control_ok = match self.control {
+                Control::LoadFactor => true,
+                Control::Indirect(_) => {
+                    let c = self.control_of(&self.qt, lambda);
+                    (c - target).abs() <= 1e-9 * increment.abs().max(target.abs() * 1e-6)
+                }
+            };
+            if norm <= self.opts.residual_tolerance * fref && control_ok {
+                // Energy norm of the next correction, with the current factorisation.
+                let (d, dlc) = match self.correction(None, target) {
+                    Ok(x) => x,
+                    Err(f) => return fail(f, &hist),
+                };
+                let e: f64 = d.iter().zip(&self.r).map(|(a, b)| a * b).sum::<f64>().abs();
+                let dq: f64 = self
+                    .qt
+                    .iter()
+                    .zip(&self.q)
+                    .map(|(a, b)| (a - b) * (a - b))
+                    .sum::<f64>()
+                    .sqrt();
+                let ratio = e / (fref * dq).max(f64::MIN_POSITIVE);
+                if ratio <= self.opts.energy_tolerance || norm == 0.0 {
+                    self.lambda = lambda;
+                    self.max_ref = self.max_ref.max(reference);
+                    return Ok(Converged {
+                        iterations,
+                        residuals: hist,
+                        energy_ratio: ratio,
+                    });
+                }
+                if iterations >= self.opts.max_iterations {
+                    return fail(Failure::Iterations, &hist);
+                }
+                let cur = self.qt.clone();
+                lambda += dlc;
+                self.set_iterate(&cur, &d, 1.0, lambda);
+                iterations += 1;
+                match self.evaluate(lambda) {
+                    Ok((n, r)) => {
+                        norm = n;
+                        reference = r;
+                    }
+                    Err(f) => return fail(f, &hist),
+                }
+                continue;
+            }
+            if iterations >= self.opts.max_iterations {
+                return fail(Failure::Iterations, &hist);
+            }
+            if tangent != NewtonTangent::Elastic {
+                if let Err(f) = self.factor(tangent) {
+                    return fail(f, &hist);
+                }
+            }
+            let (d, dlc) = match self.correction(None, target) {
+                Ok(x) => x,
+                Err(f) => return fail(f, &hist),
+            };
+            // Backtracking line search on ‖r‖ along (δQ, δλ).
+            let cur = self.qt.clone();
+            let lam_cur = lambda;
+            let m0 = 0.5 * norm * norm;
+            let mut s = 1.0;
+            let mut best = (f64::INFINITY, 1.0, 0.0);
+            let mut accepted = None;
+            for ls in 0..=self.opts.line_search {
+                self.set_iterate(&cur, &d, s, lam_cur + s * dlc);
+                match self.evaluate(lam_cur + s * dlc) {
+                    Ok((n, r)) => {
+                        if n <= (1.0 - 1e-4 * s) * norm {
+                            accepted = Some((n, r, s));
+                            break;
+                        }
+                        if n < best.0 {
+                            best = (n, s, r);
+                        }
+                        if ls < self.opts.line_search {
+                            // Quadratic model of ½‖r(s)‖² with slope −‖r‖² at s = 0.
+                            let ms = 0.5 * n * n;
+                            let a = (ms - m0 + 2.0 * m0 * s) / (s * s);
+                            let snew = if a > 0.0 { m0 / a } else { 0.5 * s };
+                            s = snew.clamp(0.1 * s, 0.5 * s);
+                        }
+                    }
+                    Err(_) if ls < self.opts.line_search => {
+                        s *= 0.25;
+                    }
+                    Err(f) => return fail(f, &hist),
+                }
+            }
+            let (n_new, r_new, s_acc) = match accepted {
+                Some(a) => a,
+                None => {
+                    stalls += 1;
+                    if stalls > 3 {
+                        return fail(Failure::Iterations, &hist);
+                    }
+                    // No sufficient decrease: take the best trial if it reduced ‖r‖, else the
+                    // full step (non-monotone), and re-evaluate there.
+                    let s_take = if best.0 < norm { best.1 } else { 1.0 };
+                    self.set_iterate(&cur, &d, s_take, lam_cur + s_take * dlc);
+                    match self.evaluate(lam_cur + s_take * dlc) {
+                        Ok((n, r)) => (n, r, s_take),
+                        Err(f) => return fail(f, &hist),
+                    }
+                }
+            };
+            lambda = lam_cur + s_acc * dlc;
+            norm = n_new;
+            reference = r_new;
+            iterations += 1;
+        }
+    }
+
+    /// Advances the control value by `increment` (λ, or τ for the indirect control) in one
+    /// converged step, halving the increment on failure (at most
+    /// [`QuasiStaticOptions::max_cuts`] times; the step then covers less than `increment`, see
+    /// [`StepResult::increment`]). On each increment the tangents `[tangent, fallback...]` are
+    /// tried in turn.
+    ///
+    /// Errors: a zero or non-finite increment; [`Error::NoConvergence`] with the residual history
+    /// of the last attempt when all cuts are exhausted (the committed state is unchanged).
+    pub fn advance(&mut self, increment: f64) -> Result<StepResult> {
+        if !(increment.is_finite() && increment != 0.0) {
+            return Err(Error::param(
+                "increment",
+                increment,
+                "must be finite and non-zero",
+            ));
+        }
+        let t0 = Instant::now();
+        self.evals = 0;
+        self.assembly_time = 0.0;
+        let lin0 = self.system.time;
+        let fac0 = self.system.factorizations;
+        let mut inc = increment;
+        let mut cuts = 0;
+        let mut failed = 0;
+        let mut tangents = vec![self.opts.tangent];
+        for t in &self.opts.fallback {
+            if !tangents.contains(t) {
+                tangents.push(*t);
+            }
+        }
+        loop {
+            let mut last = None;
+            for &t in &tangents {
+                match self.attempt(inc, t) {
+                    Ok(c) => {
+                        self.model.commit();
+                        self.q.copy_from_slice(&self.qt);
+                        self.r_committed.copy_from_slice(&self.r);
+                        self.fint_committed.copy_from_slice(&self.fint);
+                        self.step += 1;
+                        let res = StepResult {
+                            step: self.step,
+                            lambda: self.lambda,
+                            control: self.control_value(),
+                            increment: inc,
+                            iterations: c.iterations,
+                            cuts,
+                            failed_attempts: failed,
+                            tangent: t,
+                            residuals: c.residuals,
+                            energy_ratio: c.energy_ratio,
+                            reactions: self.reactions(),
+                            evaluations: self.evals,
+                            factorizations: self.system.factorizations - fac0,
+                            assembly_time: self.assembly_time,
+                            linear_time: self.system.time - lin0,
+                            wall_time: t0.elapsed().as_secs_f64(),
+                            factor: self.system.current(),
+                        };
+                        let st = &mut self.stats;
+                        st.steps += 1;
+                        st.iterations += res.iterations;
+                        st.cuts += cuts;
+                        st.failed_attempts += failed;
+                        st.evaluations += res.evaluations;
+                        st.factorizations += res.factorizations;
+                        st.assembly_time += res.assembly_time;
+                        st.linear_time += res.linear_time;
+                        return Ok(res);
+                    }
+                    Err((f, h)) => {
+                        self.model.revert();
+                        failed += 1;
+                        last = Some((f, h, t));
+                    }
+                }
+            }
+            let (f, h, t) = last.expect("at least one tangent");
+            if cuts >= self.opts.max_cuts {
+                self.stats.failed_attempts += failed;
+                self.stats.cuts += cuts;
+                return Err(Error::NoConvergence {
+                    step: self.step + 1,
+                    message: format!(
+                        "control increment {inc:e} (after {cuts} cuts of {increment:e}) from \
+                         λ = {:e}, control {:e}; last attempt ({t:?} tangent): {f}",
+                        self.lambda,
+                        self.control_value()
+                    ),
+                    residuals: h,
+                });
+            }
+            cuts += 1;
+            inc *= 0.5;
+        }
+    }
+
+    /// Runs steps until the control value reaches `end` (λ, or τ for the indirect control),
+    /// starting with `increment` (its sign is taken from `end − current`): after an easy step
+    /// the increment grows by [`QuasiStaticOptions::growth`] (up to
+    /// [`QuasiStaticOptions::max_increment_factor`] × `increment`); after cuts it continues from
+    /// the increment that converged. The last step lands exactly on `end`.
+    pub fn run_to(&mut self, end: f64, increment: f64) -> Result<Vec<StepResult>> {
+        let mut out = Vec::new();
+        self.run_to_with(end, increment, |s| {
+            out.push(s.clone());
+            true
+        })?;
+        Ok(out)
+    }
+
+    /// As [`QuasiStatic::run_to`], calling `on_step` after every converged step; the run stops
+    /// early when it returns `false`. Returns the number of steps taken.
+    pub fn run_to_with(
+        &mut self,
+        end: f64,
+        increment: f64,
+        mut on_step: impl FnMut(&StepResult) -> bool,
+    ) -> Result<usize> {
+        if !end.is_finite() {
+            return Err(Error::param("end", end, "must be finite"));
+        }
+        check_positive("increment", increment.abs())?;
+        let start = self.control_value();
+        let dir = (end - start).signum();
+        let max_inc = increment.abs() * self.opts.max_increment_factor;
+        let mut inc = increment.abs();
+        let tol = 1e-12 * (end.abs().max(start.abs())).max(increment.abs());
+        let mut n = 0;
+        while dir * (end - self.control_value()) > tol {
+            let remaining = (end - self.control_value()).abs();
+            let take = inc.min(remaining);
+            let res = self.advance(dir * take)?;
+            n += 1;
+            if res.cuts > 0 {
+                inc = res.increment.abs();
+            } else if res.iterations <= self.opts.easy_iterations && take == inc {
+                inc = (inc * self.opts.growth).min(max_inc);
+            }
+            if !on_step(&res) {
+                break;
+            }
+        }
+        Ok(n)
+    }
+}

@@ -1,0 +1,643 @@
+//! Integration tests of the quasi-static Newton solver (formulation §5.1 static form, §7.2).
+//!
+//! References: a linear law must converge in one Newton correction per step, to the solution
+//! of `K_ff u_f = F_f − K_fp u_p` by an independent dense solve of the stiffness assembled by
+//! `Model::assemble_stiffness`; the softening runs are checked against identities (global
+//! equilibrium, internal work = external work of the reactions, monotone control value), not
+//! against numbers printed by the solver.
+
+mod common;
+use common::*;
+
+use ldpm::law::{Elastic, Ldpm2011, Ldpm2011Params};
+use ldpm::math::Vec6;
+use ldpm::mechanics::{Model, Tangent};
+use ldpm::solver::linear::{BlockPattern, FactorKind, FactorMode, FreeSystem, LinearSolverKind};
+use ldpm::solver::quasi_static::*;
+use ldpm::Error;
+use nalgebra::{DMatrix, DVector};
+
+const H: f64 = 4.0;
+
+fn elastic_law() -> Elastic {
+    Elastic::new(30_000.0, 0.25).unwrap()
+}
+
+fn softening_law() -> Ldpm2011 {
+    Ldpm2011::new(Ldpm2011Params::benchmark_2026()).unwrap()
+}
+
+/// Bottom (z = 0) nodes fixed in all 6 DOFs; top (z = L) nodes: u_z = λ·1 mm, the other 5 DOFs
+/// fixed (bonded grips). Returns the loading and the indices (in `prescribed`) of the top u_z.
+fn grips<L: ldpm::law::FacetLaw>(model: &Model<L>, length: f64) -> (Loading, Vec<usize>) {
+    let mut prescribed = Vec::new();
+    for n in nodes_at(model, 2, 0.0) {
+        for c in 0..6 {
+            prescribed.push(Prescribed::fixed(n, c));
+        }
+    }
+    let mut top = Vec::new();
+    for n in nodes_at(model, 2, length) {
+        for c in 0..6 {
+            if c == 2 {
+                top.push(prescribed.len());
+                prescribed.push(Prescribed::new(n, 2, 1.0));
+            } else {
+                prescribed.push(Prescribed::fixed(n, c));
+            }
+        }
+    }
+    (
+        Loading {
+            prescribed,
+            force: None,
+        },
+        top,
+    )
+}
+
+fn top_force(steps: &[StepResult], top: &[usize]) -> Vec<f64> {
+    steps
+        .iter()
+        .map(|s| top.iter().map(|&i| s.reactions[i]).sum())
+        .collect()
+}
+
+fn dense(k: &ldpm::mechanics::CsrMatrix) -> DMatrix<f64> {
+    let mut d = DMatrix::zeros(k.nrows, k.ncols);
+    for (r, c, v) in k.triplets() {
+        d[(r, c)] += v;
+    }
+    d
+}
+
+#[test]
+fn elastic_converges_in_one_iteration_to_the_dense_solution() {
+    let n = [2, 2, 3];
+    let len = 3.0 * H;
+    let model = box_model(elastic_law(), n, H, 0.2, 7);
+    let (mut loading, _) = grips(&model, len);
+    // Free the top x translations and load one top node laterally as well.
+    let top = nodes_at(&model, 2, len);
+    loading
+        .prescribed
+        .retain(|p| !(top.contains(&(p.dof / 6)) && p.dof % 6 == 0));
+    let mut force = vec![Vec6::zeros(); model.n_nodes()];
+    force[top[1]][0] = 25.0;
+    force[13][4] = -40.0; // a moment about y on the interior node (1, 1, 1), N·mm
+    loading.prescribed[0].value = 0.0;
+    for p in loading.prescribed.iter_mut() {
+        if p.value != 0.0 {
+            p.value = 0.004;
+        }
+    }
+    loading.force = Some(force.clone());
+    let k = dense(&model.assemble_stiffness(Tangent::Elastic));
+    let nd = 6 * model.n_nodes();
+    let mut fixed = vec![false; nd];
+    let mut up = DVector::zeros(nd);
+    for p in &loading.prescribed {
+        fixed[p.dof] = true;
+        up[p.dof] = p.value;
+    }
+    let free: Vec<usize> = (0..nd).filter(|&g| !fixed[g]).collect();
+    let kf = DMatrix::from_fn(free.len(), free.len(), |i, j| k[(free[i], free[j])]);
+    let ku = &k * &up;
+    let rhs = DVector::from_fn(free.len(), |i, _| {
+        force[free[i] / 6][free[i] % 6] - ku[free[i]]
+    });
+    let uf = kf.lu().solve(&rhs).expect("regular K_ff");
+    let mut u = up.clone();
+    for (i, &g) in free.iter().enumerate() {
+        u[g] = uf[i];
+    }
+    let reactions_ref = &k * &u;
+
+    for tangent in [
+        NewtonTangent::Consistent,
+        NewtonTangent::Secant,
+        NewtonTangent::Elastic,
+    ] {
+        let opts = QuasiStaticOptions {
+            tangent,
+            ..Default::default()
+        };
+        let mut qs = QuasiStatic::new(
+            box_model(elastic_law(), n, H, 0.2, 7),
+            loading.clone(),
+            Control::LoadFactor,
+            opts,
+        )
+        .unwrap();
+        let steps = qs.run_to(1.0, 0.25).unwrap();
+        assert!(steps.len() >= 3, "{}", steps.len());
+        for s in &steps {
+            eprintln!("{tangent:?} step {}: residuals {:?}", s.step, s.residuals);
+            assert_eq!(
+                s.iterations, 1,
+                "{tangent:?}: step {} {:?}",
+                s.step, s.residuals
+            );
+            assert_eq!(s.cuts, 0);
+        }
+        assert_eq!(qs.lambda(), 1.0);
+        let umax = u.amax();
+        for (g, &v) in qs.dofs().iter().enumerate() {
+            assert!(
+                (v - u[g]).abs() <= 1e-9 * umax,
+                "{tangent:?} dof {g}: {v} vs {}",
+                u[g]
+            );
+        }
+        let last = steps.last().unwrap();
+        let rmax = reactions_ref.amax();
+        for (i, p) in loading.prescribed.iter().enumerate() {
+            assert!(
+                (last.reactions[i] - reactions_ref[p.dof]).abs() <= 1e-8 * rmax,
+                "reaction {i}: {} vs {}",
+                last.reactions[i],
+                reactions_ref[p.dof]
+            );
+        }
+    }
+}
+
+#[test]
+fn assembly_and_linear_solvers_agree() {
+    let model = box_model(elastic_law(), [3, 3, 3], H, 0.25, 3);
+    let pattern = BlockPattern::new(&model);
+    let law = elastic_law();
+    let (en, et) = (law.e_n, law.e_t);
+    let d = nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(en, et, et));
+    let mut vals = Vec::new();
+    pattern.assemble(&model, &|_| d, &mut vals);
+    let reference = model.assemble_stiffness(Tangent::Elastic);
+    assert_eq!(reference.row_ptr, pattern.row_ptr());
+    assert_eq!(reference.col_idx, pattern.col_idx());
+    let scale = reference.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for (a, b) in vals.iter().zip(&reference.values) {
+        assert!((a - b).abs() <= 1e-12 * scale, "{a} vs {b}");
+    }
+    // Fix the bottom face; solve K_ff x = b with Cholesky, LU and CG.
+    let nd = pattern.n_dofs();
+    let mut fixed = vec![false; nd];
+    for n in nodes_at(&model, 2, 0.0) {
+        for c in 0..6 {
+            fixed[6 * n + c] = true;
+        }
+    }
+    let b: Vec<f64> = (0..nd - fixed.iter().filter(|&&f| f).count())
+        .map(|i| ((i * 7919) % 13) as f64 - 6.0)
+        .collect();
+    let mut sols = Vec::new();
+    for (kind, mode, expect) in [
+        (
+            LinearSolverKind::Direct,
+            FactorMode::Spd,
+            FactorKind::Cholesky,
+        ),
+        (
+            LinearSolverKind::Direct,
+            FactorMode::General,
+            FactorKind::Lu,
+        ),
+        (
+            LinearSolverKind::Cg {
+                tolerance: 1e-12,
+                max_iterations: 5000,
+            },
+            FactorMode::Spd,
+            FactorKind::Cg,
+        ),
+    ] {
+        let mut sys = FreeSystem::new(&pattern, &fixed, kind, true).unwrap();
+        assert_eq!(sys.factor(&vals, mode).unwrap(), expect);
+        let mut x = b.clone();
+        sys.solve(&mut x).unwrap();
+        // Residual check with the CSR product.
+        let mut xf = vec![0.0; nd];
+        for (i, &g) in sys.free_dofs().iter().enumerate() {
+            xf[g] = x[i];
+        }
+        let mut y = vec![0.0; nd];
+        reference.mul_vec(&xf, &mut y).unwrap();
+        let err = sys
+            .free_dofs()
+            .iter()
+            .enumerate()
+            .map(|(i, &g)| (y[g] - b[i]).abs())
+            .fold(0.0, f64::max);
+        let bmax = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(err <= 1e-8 * bmax, "{expect:?}: residual {err}");
+        sols.push(x);
+    }
+    let xmax = sols[0].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for s in &sols[1..] {
+        for (a, b) in s.iter().zip(&sols[0]) {
+            assert!((a - b).abs() <= 1e-8 * xmax);
+        }
+    }
+    // Sequential and parallel factorisations give the same bits.
+    let mut s1 = FreeSystem::new(&pattern, &fixed, LinearSolverKind::Direct, false).unwrap();
+    let mut s2 = FreeSystem::new(&pattern, &fixed, LinearSolverKind::Direct, true).unwrap();
+    s1.factor(&vals, FactorMode::Spd).unwrap();
+    s2.factor(&vals, FactorMode::Spd).unwrap();
+    let (mut x1, mut x2) = (b.clone(), b.clone());
+    s1.solve(&mut x1).unwrap();
+    s2.solve(&mut x2).unwrap();
+    assert_eq!(x1, x2);
+}
+
+/// Displacement-controlled tension of a softening bar (2×2×6 cubes of 4 mm, bonded grips),
+/// followed past the peak. Returns the steps and the solver.
+fn softening_bar(
+    control: Control,
+    tangent: NewtonTangent,
+    growth: f64,
+    end: f64,
+    max_iterations: usize,
+) -> (Vec<StepResult>, QuasiStatic<Ldpm2011>, Vec<usize>) {
+    let len = 6.0 * H;
+    let model = box_model(softening_law(), [2, 2, 6], H, 0.2, 11);
+    let (loading, top) = grips(&model, len);
+    let opts = QuasiStaticOptions {
+        tangent,
+        growth,
+        max_iterations,
+        ..Default::default()
+    };
+    let mut qs = QuasiStatic::new(model, loading, control, opts).unwrap();
+    let steps = qs.run_to(end, 5e-4).unwrap();
+    (steps, qs, top)
+}
+
+fn iteration_report(name: &str, steps: &[StepResult], force: &[f64]) -> (f64, f64, usize) {
+    let peak = (0..force.len())
+        .max_by(|&a, &b| force[a].total_cmp(&force[b]))
+        .unwrap();
+    let avg = |s: &[StepResult]| {
+        s.iter().map(|x| x.iterations as f64).sum::<f64>() / s.len().max(1) as f64
+    };
+    let (pre, post) = (avg(&steps[..=peak]), avg(&steps[peak + 1..]));
+    let cuts: usize = steps.iter().map(|s| s.cuts).sum();
+    eprintln!(
+        "{name}: {} steps, peak {:.3} N at step {} (u = {:.5} mm); average Newton iterations \
+         {pre:.2} before and at the peak, {post:.2} after; {cuts} cuts; max {}",
+        steps.len(),
+        force[peak],
+        peak + 1,
+        steps[peak].lambda,
+        steps.iter().map(|s| s.iterations).max().unwrap()
+    );
+    (pre, post, peak)
+}
+
+#[test]
+fn softening_bar_followed_past_peak_with_displacement_control() {
+    let (steps, qs, top) = softening_bar(
+        Control::LoadFactor,
+        NewtonTangent::Consistent,
+        1.5,
+        0.05,
+        25,
+    );
+    let force = top_force(&steps, &top);
+    let (pre, _post, peak) = iteration_report("displacement control", &steps, &force);
+    assert!(
+        peak > 0 && peak + 5 < steps.len(),
+        "peak at {peak} of {}",
+        steps.len()
+    );
+    let fpeak = force[peak];
+    assert!(*force.last().unwrap() < 0.8 * fpeak, "{:?}", force);
+    assert!(pre <= 5.0, "average pre-peak iterations {pre}");
+    // Nominal strength: facets fail at σ_t = 3.44 MPa; the bar is 8×8 mm².
+    let sigma = fpeak / 64.0;
+    assert!(
+        sigma > 0.5 * 3.44 && sigma < 2.0 * 3.44,
+        "peak stress {sigma}"
+    );
+    // Global equilibrium: the bottom reactions balance the top ones (no external forces).
+    let last = steps.last().unwrap();
+    let loading = qs.loading();
+    let bottom: f64 = loading
+        .prescribed
+        .iter()
+        .zip(&last.reactions)
+        .filter(|(p, _)| p.dof % 6 == 2 && !top.iter().any(|&i| loading.prescribed[i].dof == p.dof))
+        .map(|(_, r)| r)
+        .sum();
+    assert!(
+        (bottom + force.last().unwrap()).abs() <= 1e-5 * fpeak,
+        "{bottom} vs {}",
+        force.last().unwrap()
+    );
+    // Internal work (trapezoidal, §5.3) = external work of the reactions on the grip motion.
+    let mut w_ext = 0.0;
+    let (mut f0, mut u0) = (0.0, 0.0);
+    for (s, f) in steps.iter().zip(&force) {
+        w_ext += 0.5 * (f0 + f) * (s.lambda - u0);
+        f0 = *f;
+        u0 = s.lambda;
+    }
+    let w_int = qs.model().internal_work();
+    assert!(
+        (w_int - w_ext).abs() <= 1e-4 * w_ext,
+        "W_int {w_int} vs W_ext {w_ext}"
+    );
+    let mut m = qs.into_model();
+    let diss = m.dissipated_energy();
+    assert!(
+        diss > 0.0 && diss < w_int,
+        "dissipated {diss}, work {w_int}"
+    );
+}
+
+#[test]
+fn secant_and_elastic_tangents_reach_the_same_curve() {
+    // Up to 0.012 mm (before the peak at about 0.015 mm), fixed increments.
+    let (s_cons, _, top) = softening_bar(
+        Control::LoadFactor,
+        NewtonTangent::Consistent,
+        1.0,
+        0.012,
+        25,
+    );
+    let f_cons = top_force(&s_cons, &top);
+    let fmax = f_cons.iter().cloned().fold(0.0, f64::max);
+    iteration_report("consistent, fixed increments", &s_cons, &f_cons);
+    for t in [NewtonTangent::Secant, NewtonTangent::Elastic] {
+        let (s, _, _) = softening_bar(Control::LoadFactor, t, 1.0, 0.012, 400);
+        let f = top_force(&s, &top);
+        iteration_report(&format!("{t:?}"), &s, &f);
+        assert_eq!(s.len(), s_cons.len());
+        for (i, (a, b)) in f.iter().zip(&f_cons).enumerate() {
+            assert!((a - b).abs() <= 1e-3 * fmax, "{t:?} step {i}: {a} vs {b}");
+        }
+    }
+}
+
+#[test]
+fn indirect_control_on_the_grip_reproduces_displacement_control() {
+    let len = 6.0 * H;
+    let m = box_model(softening_law(), [2, 2, 6], H, 0.2, 11);
+    let (loading, top) = grips(&m, len);
+    let dof = loading.prescribed[top[0]].dof;
+    let (s_ind, _, _) = softening_bar(
+        Control::Indirect(vec![(dof, 1.0)]),
+        NewtonTangent::Consistent,
+        1.0,
+        0.03,
+        25,
+    );
+    let (s_dc, _, _) = softening_bar(
+        Control::LoadFactor,
+        NewtonTangent::Consistent,
+        1.0,
+        0.03,
+        25,
+    );
+    let (fi, fd) = (top_force(&s_ind, &top), top_force(&s_dc, &top));
+    let fmax = fd.iter().cloned().fold(0.0, f64::max);
+    iteration_report("indirect on the grip", &s_ind, &fi);
+    assert_eq!(s_ind.len(), s_dc.len());
+    for (i, (a, b)) in fi.iter().zip(&fd).enumerate() {
+        assert!((s_ind[i].lambda - s_dc[i].lambda).abs() <= 1e-12);
+        assert!((a - b).abs() <= 1e-4 * fmax, "step {i}: {a} vs {b}");
+    }
+}
+
+/// The bar loaded by forces on its top nodes (u_x, u_y and rotations of the top fixed, u_z free):
+/// load control cannot pass the peak, the indirect control on the mean top u_z can.
+fn force_loaded_bar(control: Control, max_cuts: usize) -> (QuasiStatic<Ldpm2011>, Vec<usize>) {
+    let len = 6.0 * H;
+    let model = box_model(softening_law(), [2, 2, 6], H, 0.2, 11);
+    let (mut loading, _) = grips(&model, len);
+    let top = nodes_at(&model, 2, len);
+    loading
+        .prescribed
+        .retain(|p| !(top.contains(&(p.dof / 6)) && p.dof % 6 == 2));
+    let mut force = vec![Vec6::zeros(); model.n_nodes()];
+    for &n in &top {
+        force[n][2] = 1.0;
+    }
+    loading.force = Some(force);
+    let opts = QuasiStaticOptions {
+        max_cuts,
+        ..Default::default()
+    };
+    (
+        QuasiStatic::new(model, loading, control, opts).unwrap(),
+        top,
+    )
+}
+
+#[test]
+fn indirect_control_follows_softening_that_load_control_cannot() {
+    let (probe, top) = force_loaded_bar(Control::LoadFactor, 3);
+    let c: Vec<(usize, f64)> = top
+        .iter()
+        .map(|&n| (6 * n + 2, 1.0 / top.len() as f64))
+        .collect();
+    drop(probe);
+    let (mut qs, _) = force_loaded_bar(Control::Indirect(c.clone()), 8);
+    let steps = qs.run_to(0.05, 1e-3).unwrap();
+    let lam: Vec<f64> = steps.iter().map(|s| s.lambda).collect();
+    let peak = (0..lam.len())
+        .max_by(|&a, &b| lam[a].total_cmp(&lam[b]))
+        .unwrap();
+    let total: Vec<f64> = lam.iter().map(|l| l * top.len() as f64).collect();
+    iteration_report("indirect on the mean top displacement", &steps, &total);
+    assert!(
+        peak > 0 && peak + 5 < lam.len(),
+        "peak at {peak} of {}",
+        lam.len()
+    );
+    assert!(*lam.last().unwrap() < 0.8 * lam[peak]);
+    // The controlled value increases monotonically and equals c·Q at every step.
+    let mut prev = 0.0;
+    for s in &steps {
+        assert!(s.control > prev);
+        prev = s.control;
+    }
+    let q = qs.dofs();
+    let cq: f64 = c.iter().map(|&(d, w)| w * q[d]).sum();
+    assert!((cq - 0.05).abs() < 1e-12, "{cq}");
+    // Load control beyond the peak load fails with NoConvergence and a residual history.
+    let (mut lc, _) = force_loaded_bar(Control::LoadFactor, 3);
+    match lc.run_to(1.05 * lam[peak], 0.1 * lam[peak]) {
+        Err(Error::NoConvergence { residuals, .. }) => assert!(!residuals.is_empty()),
+        other => panic!("expected NoConvergence, got {other:?}"),
+    }
+    assert!(lc.lambda() <= lam[peak] * 1.0000001);
+}
+
+#[test]
+fn failed_iterations_leave_the_committed_history_unchanged() {
+    let len = 6.0 * H;
+    let model = box_model(softening_law(), [2, 2, 6], H, 0.2, 11);
+    let (loading, _) = grips(&model, len);
+    let mut qs = QuasiStatic::new(
+        model,
+        loading,
+        Control::LoadFactor,
+        QuasiStaticOptions::default(),
+    )
+    .unwrap();
+    // Load into the nonlinear range first, then allow only 2 iterations and 1 cut.
+    qs.run_to(0.004, 5e-4).unwrap();
+    qs.set_options(QuasiStaticOptions {
+        max_iterations: 2,
+        max_cuts: 1,
+        fallback: vec![],
+        line_search: 0,
+        ..Default::default()
+    })
+    .unwrap();
+    let states = serde_json::to_string(qs.model().committed_states()).unwrap();
+    let strains = format!("{:?}", qs.model().strains());
+    let q = qs.dofs().to_vec();
+    let lam = qs.lambda();
+    let work = qs.model().internal_work();
+    let err = qs.advance(0.02).unwrap_err();
+    match &err {
+        Error::NoConvergence {
+            residuals, step, ..
+        } => {
+            assert!(!residuals.is_empty());
+            assert_eq!(*step, qs.steps() + 1);
+        }
+        e => panic!("expected NoConvergence, got {e}"),
+    }
+    assert!(!qs.model().has_trial());
+    assert_eq!(
+        serde_json::to_string(qs.model().committed_states()).unwrap(),
+        states
+    );
+    assert_eq!(format!("{:?}", qs.model().strains()), strains);
+    assert_eq!(qs.dofs(), &q[..]);
+    assert_eq!(qs.lambda(), lam);
+    assert_eq!(qs.model().internal_work(), work);
+}
+
+#[test]
+fn inconsistent_constraints_are_rejected() {
+    let model = || box_model(elastic_law(), [1, 1, 1], H, 0.0, 1);
+    let new = |loading: Loading, control: Control| {
+        QuasiStatic::new(model(), loading, control, QuasiStaticOptions::default())
+    };
+    let nn = model().n_nodes();
+    // Prescribed and loaded.
+    let mut force = vec![Vec6::zeros(); nn];
+    force[2][1] = 5.0;
+    let e = new(
+        Loading {
+            prescribed: vec![Prescribed::fixed(2, 1)],
+            force: Some(force),
+        },
+        Control::LoadFactor,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("both prescribed and loaded") && e.contains("node 2"),
+        "{e}"
+    );
+    // Out of range.
+    let e = new(
+        Loading {
+            prescribed: vec![Prescribed {
+                dof: 6 * nn,
+                value: 1.0,
+            }],
+            force: None,
+        },
+        Control::LoadFactor,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("prescribed[0].dof") && e.contains(&format!("{}", 6 * nn)),
+        "{e}"
+    );
+    // Twice.
+    let e = new(
+        Loading {
+            prescribed: vec![Prescribed::fixed(0, 3), Prescribed::new(0, 3, 1.0)],
+            force: None,
+        },
+        Control::LoadFactor,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("twice"), "{e}");
+    // Wrong force length, non-finite value.
+    assert!(new(
+        Loading {
+            prescribed: vec![],
+            force: Some(vec![Vec6::zeros(); nn - 1]),
+        },
+        Control::LoadFactor
+    )
+    .is_err());
+    assert!(new(
+        Loading {
+            prescribed: vec![Prescribed::new(0, 0, f64::NAN)],
+            force: None,
+        },
+        Control::LoadFactor
+    )
+    .is_err());
+    // Indirect control: out of range, no load pattern.
+    let fixed = Loading {
+        prescribed: vec![Prescribed::fixed(0, 0)],
+        force: None,
+    };
+    assert!(
+        new(fixed.clone(), Control::Indirect(vec![(6 * nn + 1, 1.0)]))
+            .unwrap_err()
+            .to_string()
+            .contains("control[0].dof")
+    );
+    assert!(new(fixed, Control::Indirect(vec![(7, 1.0)]))
+        .unwrap_err()
+        .to_string()
+        .contains("load pattern"));
+    // Options.
+    let e = QuasiStatic::new(
+        model(),
+        Loading::default(),
+        Control::LoadFactor,
+        QuasiStaticOptions {
+            residual_tolerance: -1.0,
+            ..Default::default()
+        },
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("residual_tolerance"), "{e}");
+}
+
+#[test]
+fn unconstrained_model_reports_a_singular_tangent() {
+    let model = box_model(elastic_law(), [1, 1, 1], H, 0.0, 1);
+    let mut force = vec![Vec6::zeros(); model.n_nodes()];
+    force[0][0] = 1.0;
+    let mut qs = QuasiStatic::new(
+        model,
+        Loading {
+            prescribed: vec![],
+            force: Some(force),
+        },
+        Control::LoadFactor,
+        QuasiStaticOptions {
+            max_cuts: 0,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let e = qs.advance(1.0).unwrap_err();
+    assert!(matches!(e, Error::NoConvergence { .. }), "{e}");
+    assert!(e.to_string().contains("rigid-body"), "{e}");
+    assert!(qs.advance(0.0).is_err());
+}
