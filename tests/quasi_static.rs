@@ -641,3 +641,21 @@ fn unconstrained_model_reports_a_singular_tangent() {
     assert!(e.to_string().contains("rigid-body"), "{e}");
     assert!(qs.advance(0.0).is_err());
 }
+
+#[test]
+fn runs_are_reproducible_with_sequential_and_parallel_factorisations() {
+    let len = 6.0 * H;
+    let run = |parallel_linear: bool| {
+        let model = box_model(softening_law(), [2, 2, 6], H, 0.2, 11);
+        let (loading, _) = grips(&model, len);
+        let opts = QuasiStaticOptions {
+            parallel_linear,
+            ..Default::default()
+        };
+        let mut qs = QuasiStatic::new(model, loading, Control::LoadFactor, opts).unwrap();
+        let steps = qs.run_to(0.02, 5e-4).unwrap();
+        let its: Vec<usize> = steps.iter().map(|s| s.iterations).collect();
+        (qs.dofs().to_vec(), its, qs.reactions())
+    };
+    assert_eq!(run(false), run(true));
+}

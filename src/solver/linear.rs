@@ -29,10 +29,11 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 /// Which linear solver the Newton iterations use.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum LinearSolverKind {
     /// Sparse direct: Cholesky `LLᵀ` while the (free-DOF) tangent is SPD, partial-pivoting LU
     /// when Cholesky fails (softening, non-symmetric friction coupling). Default.
+    #[default]
     Direct,
     /// Conjugate gradients preconditioned by the inverse 6×6 node blocks (free DOFs only), for
     /// large models with SPD tangents (elastic or secant). A non-SPD tangent or no convergence
@@ -44,12 +45,6 @@ pub enum LinearSolverKind {
         /// Iteration cap.
         max_iterations: usize,
     },
-}
-
-impl Default for LinearSolverKind {
-    fn default() -> Self {
-        LinearSolverKind::Direct
-    }
 }
 
 /// Which factorisation the last [`FreeSystem::factor`] produced.
@@ -677,7 +672,7 @@ impl FreeSystem {
         for it in 1..=max_it {
             self.mul_free(&p, &mut ap);
             let pap = dot(&p, &ap);
-            if !(pap > 0.0) {
+            if pap.is_nan() || pap <= 0.0 {
                 return Err(Error::Invalid(format!(
                     "CG: the tangent is not positive definite (pᵀKp = {pap:e} at iteration {it})"
                 )));
