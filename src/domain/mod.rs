@@ -1,2 +1,159 @@
 //! Specimens: the [`Domain`] trait and the built-in shapes, plus surface-node generation
 //! (formulation §2.5).
+//!
+//! Shapes (all lengths in mm):
+//!
+//! | shape | type | size |
+//! |---|---|---|
+//! | `prism` | [`Prism`] | `[0,LX]×[0,LY]×[0,LZ]` |
+//! | `cylinder` | [`Cylinder`] | diameter `D`, height `H`, axis z, centred on x = y = 0, `0 ≤ z ≤ H` |
+//! | `dogbone` | [`Dogbone`] | `W` (x) × `T` (y) × `H` (z), neck `w` over gauge length `g` |
+//! | `notched-prism` | [`NotchedPrism`] | `LX × LY × LZ`, notch of width `b` and depth `a` in face y = 0 |
+//! | `mesh` | [`MeshDomain`] | a closed, consistently oriented triangle mesh (STL or OBJ) |
+//!
+//! ## Surface nodes (§2.5)
+//!
+//! [`Domain::surface_nodes`] returns zero-size nodes lying exactly on the surface at a spacing
+//! `h` (mm), built feature by feature, as the Workbench's surface mesh does:
+//!
+//! 1. every geometric corner gets a node;
+//! 2. every sharp edge (line or circular arc; for meshes, chains of edges whose dihedral angle
+//!    exceeds 30°) gets nodes at equal arc-length spacing `L/n`, `n = max(1, round(L/h))`, so
+//!    that the spacing lies in `[2h/3, 3h/2]` for edges longer than `h/2`;
+//! 3. every face is covered by seeded dart throwing (a Poisson-disk sample): uniform random points
+//!    on the face, kept when no node of that face or of its boundary edges lies closer than
+//!    `0.85·h`, with a fixed budget of attempts proportional to the face area. Faces are
+//!    independent, so the two walls of a notch narrower than `h` are both sampled.
+//!
+//! The default spacing is [`default_surface_spacing`]`(d0) = 1.5·d0`, the middle of the
+//! Workbench's range `[d0, 2·d0]`: at `h = d0` neighbouring surface nodes (tessellation diameter
+//! `1.1·d0`) would overlap, and at `2·d0` the surface would be sampled more coarsely than the
+//! smallest particles behind it.
+
+mod cylinder;
+mod dogbone;
+mod mesh;
+mod notched_prism;
+mod parry_adapter;
+mod prism;
+mod profile;
+pub(crate) mod surface;
+
+pub use cylinder::Cylinder;
+pub use dogbone::Dogbone;
+pub use mesh::{write_stl_ascii, MeshDomain, MeshOptions};
+pub use notched_prism::NotchedPrism;
+pub use prism::Prism;
+
+use crate::error::{check_positive, Error, Result};
+use crate::math::Vec3;
+use rand::rngs::ChaCha8Rng;
+use std::path::Path;
+
+/// A specimen: a closed region of space (mm) with the queries particle placement needs.
+pub trait Domain: Send + Sync {
+    /// Short name of the shape (`"prism"`, `"cylinder"`, ...).
+    fn name(&self) -> &str;
+    /// Volume, mm³.
+    fn volume(&self) -> f64;
+    /// Surface area, mm².
+    fn surface_area(&self) -> f64;
+    /// Axis-aligned bounding box `(min, max)`, mm.
+    fn aabb(&self) -> (Vec3, Vec3);
+    /// True when `p` lies inside or on the surface.
+    fn contains(&self, p: &Vec3) -> bool;
+    /// Distance (mm) from a point inside to the surface. For a point outside the value is
+    /// `≤ 0` (for meshes minus the distance; for analytic shapes only its sign is guaranteed),
+    /// so `clearance(p) ≥ r > 0` says that the ball of radius `r` about `p` is inside.
+    fn clearance(&self, p: &Vec3) -> f64;
+    /// The point of the surface closest to `p` (inside or outside), mm.
+    fn closest_surface_point(&self, p: &Vec3) -> Vec3;
+    /// Surface nodes at spacing `spacing` (mm), deterministic for a given generator state
+    /// (see the module docs). Corners first, then edges, then faces.
+    fn surface_nodes(&self, spacing: f64, rng: &mut ChaCha8Rng) -> Result<Vec<Vec3>>;
+}
+
+/// The default surface-node spacing `h = 1.5·d0` (mm), see the module docs.
+pub fn default_surface_spacing(d0: f64) -> f64 {
+    1.5 * d0
+}
+
+/// Builds a domain from a shape name and its sizes (mm), as on the command line:
+/// `prism` LX,LY,LZ; `cylinder` D,H; `dogbone` W,H,T,G,w; `notched-prism` LX,LY,LZ,b,a;
+/// `mesh` (no sizes, `mesh` = the STL or OBJ file).
+pub fn from_spec(shape: &str, size: &[f64], mesh: Option<&Path>) -> Result<Box<dyn Domain>> {
+    let want = |n: usize, names: &str| -> Result<()> {
+        if size.len() != n {
+            return Err(Error::Invalid(format!(
+                "shape {shape} needs {n} sizes ({names}), got {}",
+                size.len()
+            )));
+        }
+        for (k, (v, name)) in size.iter().zip(names.split(',')).enumerate() {
+            let _ = k;
+            check_positive(name, *v)?;
+        }
+        Ok(())
+    };
+    if shape != "mesh" && mesh.is_some() {
+        return Err(Error::Invalid(format!(
+            "a mesh file is only used with shape mesh, not {shape}"
+        )));
+    }
+    match shape {
+        "prism" => {
+            want(3, "LX,LY,LZ")?;
+            Ok(Box::new(Prism::new(size[0], size[1], size[2])?))
+        }
+        "cylinder" => {
+            want(2, "D,H")?;
+            Ok(Box::new(Cylinder::new(size[0], size[1])?))
+        }
+        "dogbone" => {
+            want(5, "W,H,T,G,w")?;
+            Ok(Box::new(Dogbone::new(
+                size[0], size[1], size[2], size[3], size[4],
+            )?))
+        }
+        "notched-prism" => {
+            want(5, "LX,LY,LZ,b,a")?;
+            Ok(Box::new(NotchedPrism::new(
+                size[0], size[1], size[2], size[3], size[4],
+            )?))
+        }
+        "mesh" => {
+            if !size.is_empty() {
+                return Err(Error::Invalid(format!(
+                    "shape mesh takes no sizes, got {}",
+                    size.len()
+                )));
+            }
+            let path = mesh.ok_or_else(|| {
+                Error::Invalid("shape mesh needs a mesh file (STL or OBJ)".to_string())
+            })?;
+            Ok(Box::new(MeshDomain::from_file(path)?))
+        }
+        other => Err(Error::Invalid(format!(
+            "unknown shape {other:?}: expected prism, cylinder, dogbone, notched-prism or mesh"
+        ))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn from_spec_checks_names_and_counts() {
+        assert!(from_spec("prism", &[1.0, 2.0, 3.0], None).is_ok());
+        assert!(from_spec("prism", &[1.0, 2.0], None).is_err());
+        assert!(from_spec("prism", &[1.0, -2.0, 3.0], None).is_err());
+        assert!(from_spec("cylinder", &[10.0, 20.0], None).is_ok());
+        assert!(from_spec("dogbone", &[150.0, 150.0, 50.0, 10.0, 60.0], None).is_ok());
+        assert!(from_spec("notched-prism", &[100.0, 50.0, 20.0, 5.0, 10.0], None).is_ok());
+        assert!(from_spec("sphere", &[1.0], None).is_err());
+        assert!(from_spec("mesh", &[], None).is_err());
+        let e = from_spec("cube", &[], None).err().unwrap().to_string();
+        assert!(e.contains("unknown shape"), "{e}");
+    }
+}

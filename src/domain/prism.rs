@@ -1,0 +1,39 @@
+//! The rectangular prism `[0,LX]×[0,LY]×[0,LZ]` (mm).
+
+use super::profile::{extrusion_domain, Axis, Extrusion, Piece, Region};
+use crate::error::{check_positive, Result};
+
+/// A rectangular prism `[0,LX]×[0,LY]×[0,LZ]`, mm.
+#[derive(Clone, Debug)]
+pub struct Prism {
+    /// Edge lengths `[LX, LY, LZ]`, mm.
+    pub size: [f64; 3],
+    ext: Extrusion,
+}
+
+impl Prism {
+    /// A prism of edge lengths `lx`, `ly`, `lz` (mm, all > 0).
+    pub fn new(lx: f64, ly: f64, lz: f64) -> Result<Self> {
+        check_positive("LX", lx)?;
+        check_positive("LY", ly)?;
+        check_positive("LZ", lz)?;
+        let c = [[0.0, 0.0], [lx, 0.0], [lx, ly], [0.0, ly]];
+        let pieces = (0..4)
+            .map(|i| Piece::Seg {
+                a: c[i],
+                b: c[(i + 1) % 4],
+            })
+            .collect();
+        let region = Region::Rect {
+            a: lx,
+            b: ly,
+            cuts: Vec::new(),
+        };
+        Ok(Self {
+            size: [lx, ly, lz],
+            ext: Extrusion::new(region, pieces, lx * ly, Axis::Z, lz),
+        })
+    }
+}
+
+extrusion_domain!(Prism, "prism");
