@@ -22,7 +22,7 @@
 //!    that the spacing lies in `[2h/3, 3h/2]` for edges longer than `h/2`;
 //! 3. every face is covered by seeded dart throwing (a Poisson-disk sample): uniform random points
 //!    on the face, kept when no node of that face or of its boundary edges lies closer than
-//!    `0.85·h`, with a fixed budget of attempts proportional to the face area. Faces are
+//!    `0.75·h`, with a fixed budget of attempts proportional to the face area. Faces are
 //!    independent, so the two walls of a notch narrower than `h` are both sampled.
 //!
 //! The default spacing is [`default_surface_spacing`]`(d0) = 1.5·d0`, the middle of the

@@ -253,7 +253,7 @@ impl Extrusion {
         // Vertex at the end of piece i = start of piece i+1.
         let corner = |i: usize, k: usize| -> Option<usize> {
             let v = vid[i % n];
-            (v != usize::MAX).then_some(2 * v + k)
+            (v != usize::MAX).then(|| 2 * v + k)
         };
         // Edges: along the sweep at every vertex.
         let mut sweep_edge = vec![usize::MAX; n];

@@ -9,8 +9,8 @@ use rand::rngs::ChaCha8Rng;
 use std::collections::HashMap;
 
 /// Minimum distance between face nodes (and from face nodes to edge nodes), in units of `h`.
-pub(crate) const FACE_RADIUS_FACTOR: f64 = 0.85;
-/// Dart-throwing attempts per `r²` of face area (r = 0.85 h).
+pub(crate) const FACE_RADIUS_FACTOR: f64 = 0.75;
+/// Dart-throwing attempts per `r²` of face area (r = 0.75 h).
 pub(crate) const DARTS_PER_AREA: f64 = 12.0;
 /// Refuse surface samplings above this many expected nodes.
 pub(crate) const MAX_SURFACE_NODES: f64 = 5.0e7;
