@@ -408,6 +408,7 @@ impl MeshDomain {
             f.faces.push(Face {
                 area: total,
                 edges: b,
+                neighbours: Vec::new(),
                 sample: Box::new(move |rng| {
                     let x = uniform(rng, 0.0, total);
                     let k = cum.partition_point(|&c| c <= x).min(list.len() - 1);

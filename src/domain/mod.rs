@@ -17,13 +17,20 @@
 //! `h` (mm), built feature by feature, as the Workbench's surface mesh does:
 //!
 //! 1. every geometric corner gets a node;
-//! 2. every sharp edge (line or circular arc; for meshes, chains of edges whose dihedral angle
-//!    exceeds 30°) gets nodes at equal arc-length spacing `L/n`, `n = max(1, round(L/h))`, so
-//!    that the spacing lies in `[2h/3, 3h/2]` for edges longer than `h/2`;
+//! 2. every sharp edge (line, circular arc or a tangent-continuous chain of them; for meshes,
+//!    chains of edges whose dihedral angle exceeds 30°) gets nodes at equal arc-length spacing
+//!    `L/n`, `n = max(1, round(L/h))`, so that the spacing lies in `[2h/3, 3h/2]` for edges
+//!    longer than `h/2`; closed edges (circles) get at least 3 nodes;
 //! 3. every face is covered by seeded dart throwing (a Poisson-disk sample): uniform random points
-//!    on the face, kept when no node of that face or of its boundary edges lies closer than
-//!    `0.75·h`, with a fixed budget of attempts proportional to the face area. Faces are
-//!    independent, so the two walls of a notch narrower than `h` are both sampled.
+//!    on the face, kept when no node lies closer than `0.75·h` among the nodes of that face, of
+//!    its boundary edges and of the faces sampled before that touch it (share an edge or meet it
+//!    tangentially), with a fixed budget of 12 attempts per `(0.75 h)²` of face area. Faces that
+//!    do not touch do not see each other, so the two walls of a notch narrower than `h` are both
+//!    sampled.
+//!
+//! Smooth faces are never cut by edges: an arc running tangentially into a segment (the dogbone
+//! neck, the round notch tip) has no edge there. Two nodes come closer than `h/2` only across
+//! such a narrow gap or along edges shorter than `h/2`.
 //!
 //! The default spacing is [`default_surface_spacing`]`(d0) = 1.5·d0`, the middle of the
 //! Workbench's range `[d0, 2·d0]`: at `h = d0` neighbouring surface nodes (tessellation diameter

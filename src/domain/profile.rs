@@ -41,6 +41,39 @@ impl Piece {
         self.point(0.0)
     }
 
+    /// Unit tangent (direction of travel) at fraction `f`.
+    fn tangent(&self, f: f64) -> P2 {
+        match *self {
+            Piece::Seg { a, b } => {
+                let l = self.length();
+                [(b[0] - a[0]) / l, (b[1] - a[1]) / l]
+            }
+            Piece::Arc { t0, sweep, .. } => {
+                let th = t0 + sweep * f;
+                let s = sweep.signum();
+                [-th.sin() * s, th.cos() * s]
+            }
+        }
+    }
+
+    /// The piece at sweep position `e` as a curve in space.
+    fn curve(&self, ext: &Extrusion, e: f64) -> Curve {
+        match *self {
+            Piece::Seg { a, b } => Curve::Line {
+                a: ext.to3(a, e),
+                b: ext.to3(b, e),
+            },
+            Piece::Arc { c, r, t0, sweep } => Curve::Arc {
+                c: ext.to3(c, e),
+                u: ext.dir3(1.0, 0.0),
+                v: ext.dir3(0.0, 1.0),
+                r,
+                t0,
+                sweep,
+            },
+        }
+    }
+
     fn closest(&self, p: P2) -> P2 {
         match *self {
             Piece::Seg { a, b } => {
@@ -140,8 +173,8 @@ pub(crate) struct Extrusion {
     pub region: Region,
     /// Boundary loop.
     pub pieces: Vec<Piece>,
-    /// Does piece `i` start at a vertex (a corner of the profile)? Empty loop of one full
-    /// circle: no vertices.
+    /// Does piece `i` start at a vertex (a sharp corner of the profile, where the tangent
+    /// jumps)? Tangent junctions (an arc running into a segment) are not vertices.
     pub vertex: Vec<bool>,
     /// Profile area, mm².
     pub area: f64,
@@ -150,8 +183,7 @@ pub(crate) struct Extrusion {
 }
 
 impl Extrusion {
-    /// Builds an extrusion; drops zero-length pieces. Every piece start is a vertex unless the
-    /// loop is a single full circle.
+    /// Builds an extrusion; drops zero-length pieces and marks the sharp junctions.
     pub(crate) fn new(
         region: Region,
         pieces: Vec<Piece>,
@@ -160,8 +192,14 @@ impl Extrusion {
         length: f64,
     ) -> Self {
         let pieces: Vec<Piece> = pieces.into_iter().filter(|p| p.length() > 0.0).collect();
-        let closed_circle = pieces.len() == 1 && matches!(pieces[0], Piece::Arc { .. });
-        let vertex = vec![!closed_circle; pieces.len()];
+        let n = pieces.len();
+        let vertex = (0..n)
+            .map(|i| {
+                let a = pieces[(i + n - 1) % n].tangent(1.0);
+                let b = pieces[i].tangent(0.0);
+                (a[0] * b[1] - a[1] * b[0]).abs() > 1e-9 || a[0] * b[0] + a[1] * b[1] < 0.0
+            })
+            .collect();
         Self {
             region,
             pieces,
@@ -250,12 +288,11 @@ impl Extrusion {
                 f.corners.push(self.to3(q, l));
             }
         }
-        // Vertex at the end of piece i = start of piece i+1.
         let corner = |i: usize, k: usize| -> Option<usize> {
             let v = vid[i % n];
             (v != usize::MAX).then(|| 2 * v + k)
         };
-        // Edges: along the sweep at every vertex.
+        // Edges along the sweep at every vertex.
         let mut sweep_edge = vec![usize::MAX; n];
         for i in 0..n {
             if let (Some(a), Some(b)) = (corner(i, 0), corner(i, 1)) {
@@ -269,44 +306,67 @@ impl Extrusion {
                 });
             }
         }
-        // Edges: each piece at both ends of the sweep.
-        let mut cap_edges = [Vec::new(), Vec::new()];
-        for (i, piece) in self.pieces.iter().enumerate() {
+        // Chains of pieces between vertices (the whole loop when there is none).
+        let first = (0..n).find(|&i| self.vertex[i]);
+        let mut chains: Vec<Vec<usize>> = Vec::new();
+        match first {
+            None => chains.push((0..n).collect()),
+            Some(s0) => {
+                for k in 0..n {
+                    let i = (s0 + k) % n;
+                    if self.vertex[i] {
+                        chains.push(Vec::new());
+                    }
+                    if let Some(c) = chains.last_mut() {
+                        c.push(i);
+                    }
+                }
+            }
+        }
+        // Cap edges: each chain at both ends of the sweep.
+        let mut cap_edge = vec![[0usize; 2]; n];
+        for chain in &chains {
             for (k, &e) in [0.0, l].iter().enumerate() {
-                let curve = match *piece {
-                    Piece::Seg { a, b } => Curve::Line {
-                        a: self.to3(a, e),
-                        b: self.to3(b, e),
-                    },
-                    Piece::Arc { c, r, t0, sweep } => Curve::Arc {
-                        c: self.to3(c, e),
-                        u: self.dir3(1.0, 0.0),
-                        v: self.dir3(0.0, 1.0),
-                        r,
-                        t0,
-                        sweep,
-                    },
+                let parts: Vec<Curve> = chain
+                    .iter()
+                    .map(|&i| self.pieces[i].curve(self, e))
+                    .collect();
+                let curve = if parts.len() == 1 {
+                    parts.into_iter().next().unwrap_or(Curve::Line {
+                        a: Vec3::zeros(),
+                        b: Vec3::zeros(),
+                    })
+                } else {
+                    Curve::chain(parts)
                 };
-                let ends = match (corner(i, k), corner(i + 1, k)) {
+                let last = chain[chain.len() - 1];
+                let ends = match (corner(chain[0], k), corner(last + 1, k)) {
                     (Some(a), Some(b)) => Some((a, b)),
                     _ => None,
                 };
-                cap_edges[k].push(f.edges.len());
+                for &i in chain {
+                    cap_edge[i][k] = f.edges.len();
+                }
                 f.edges.push(Edge { curve, ends });
             }
         }
-        // Side faces.
+        // Side faces, one per piece; faces meeting at a tangent junction are neighbours.
         for (i, piece) in self.pieces.iter().enumerate() {
-            let mut edges = vec![cap_edges[0][i], cap_edges[1][i]];
-            for s in [sweep_edge[i], sweep_edge[(i + 1) % n]] {
+            let mut edges = vec![cap_edge[i][0], cap_edge[i][1]];
+            let mut neighbours = Vec::new();
+            for (j, s) in [(i, sweep_edge[i]), ((i + 1) % n, sweep_edge[(i + 1) % n])] {
                 if s != usize::MAX {
                     edges.push(s);
+                } else if n > 1 {
+                    // Smooth junction at the start of piece j: neighbour j−1 or j.
+                    neighbours.push(if j == i { (i + n - 1) % n } else { j });
                 }
             }
             let piece = *piece;
             f.faces.push(Face {
                 area: piece.length() * l,
                 edges,
+                neighbours,
                 sample: Box::new(move |rng| {
                     let fr = uniform(rng, 0.0, 1.0);
                     let e = uniform(rng, 0.0, l);
@@ -317,9 +377,13 @@ impl Extrusion {
         // Caps.
         let (lo, hi) = self.region.bbox();
         for (k, &e) in [0.0, l].iter().enumerate() {
+            let mut edges: Vec<usize> = cap_edge.iter().map(|c| c[k]).collect();
+            edges.sort_unstable();
+            edges.dedup();
             f.faces.push(Face {
                 area: self.area,
-                edges: cap_edges[k].clone(),
+                edges,
+                neighbours: Vec::new(),
                 sample: Box::new(move |rng| {
                     let q = [uniform(rng, lo[0], hi[0]), uniform(rng, lo[1], hi[1])];
                     (self.region.clearance(q) > 0.0).then(|| self.to3(q, e))

@@ -31,6 +31,8 @@ pub(crate) enum Curve {
     },
     /// A polyline through the given points (mesh feature chains).
     Polyline { points: Vec<Vec3>, cum: Vec<f64> },
+    /// Curves joined end to end, parametrised by total arc length.
+    Chain { parts: Vec<Curve>, cum: Vec<f64> },
 }
 
 impl Curve {
@@ -43,11 +45,20 @@ impl Curve {
         Curve::Polyline { points, cum }
     }
 
+    pub(crate) fn chain(parts: Vec<Curve>) -> Self {
+        let mut cum = vec![0.0];
+        for c in &parts {
+            let l = cum[cum.len() - 1] + c.length();
+            cum.push(l);
+        }
+        Curve::Chain { parts, cum }
+    }
+
     pub(crate) fn length(&self) -> f64 {
         match self {
             Curve::Line { a, b } => (b - a).norm(),
             Curve::Arc { r, sweep, .. } => r * sweep.abs(),
-            Curve::Polyline { cum, .. } => cum[cum.len() - 1],
+            Curve::Polyline { cum, .. } | Curve::Chain { cum, .. } => cum[cum.len() - 1],
         }
     }
 
@@ -77,6 +88,17 @@ impl Curve {
                 };
                 points[i] + (points[i + 1] - points[i]) * f
             }
+            Curve::Chain { parts, cum } => {
+                let s = t * cum[cum.len() - 1];
+                let i = cum.partition_point(|&x| x <= s).clamp(1, parts.len()) - 1;
+                let len = cum[i + 1] - cum[i];
+                let f = if len > 0.0 {
+                    ((s - cum[i]) / len).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                parts[i].point(f)
+            }
         }
     }
 }
@@ -88,10 +110,12 @@ pub(crate) struct Edge {
     pub ends: Option<(usize, usize)>,
 }
 
-/// A face: its area (mm²), the edges bounding it, and a uniform sampler (which may reject).
+/// A face: its area (mm²), the edges bounding it, the faces it meets smoothly (no edge between
+/// them), and a uniform sampler (which may reject).
 pub(crate) struct Face<'a> {
     pub area: f64,
     pub edges: Vec<usize>,
+    pub neighbours: Vec<usize>,
     pub sample: Box<dyn Fn(&mut ChaCha8Rng) -> Option<Vec3> + 'a>,
 }
 
@@ -195,13 +219,34 @@ pub(crate) fn sample(features: &Features<'_>, h: f64, rng: &mut ChaCha8Rng) -> V
         edge_nodes.push(ids);
     }
     let r = FACE_RADIUS_FACTOR * h;
-    for f in &features.faces {
+    let mut edge_faces: Vec<Vec<usize>> = vec![Vec::new(); features.edges.len()];
+    for (fi, f) in features.faces.iter().enumerate() {
+        for &e in &f.edges {
+            edge_faces[e].push(fi);
+        }
+    }
+    // Nodes of each face already sampled (index range into `nodes`).
+    let mut face_nodes: Vec<std::ops::Range<usize>> = Vec::with_capacity(features.faces.len());
+    for (fi, f) in features.faces.iter().enumerate() {
         let mut grid = PointGrid::new(r);
         for &e in &f.edges {
             for &i in &edge_nodes[e] {
                 grid.insert(nodes[i]);
             }
         }
+        // Faces sampled before that touch this one (sharing an edge or meeting smoothly).
+        let mut seen: Vec<usize> = f.neighbours.iter().copied().filter(|&nb| nb < fi).collect();
+        for &e in &f.edges {
+            seen.extend(edge_faces[e].iter().copied().filter(|&nb| nb < fi));
+        }
+        seen.sort_unstable();
+        seen.dedup();
+        for nb in seen {
+            for i in face_nodes[nb].clone() {
+                grid.insert(nodes[i]);
+            }
+        }
+        let start = nodes.len();
         let budget = (DARTS_PER_AREA * f.area / (r * r)).ceil() as usize;
         for _ in 0..budget {
             if let Some(p) = (f.sample)(rng) {
@@ -211,6 +256,7 @@ pub(crate) fn sample(features: &Features<'_>, h: f64, rng: &mut ChaCha8Rng) -> V
                 }
             }
         }
+        face_nodes.push(start..nodes.len());
     }
     nodes
 }
