@@ -17,6 +17,7 @@
 //! [`generate`] composes psd → domain → placement with one `ChaCha8Rng` seeded from the seed, in
 //! this order: diameters (§1.3), surface nodes (§2.5), particle positions.
 
+use crate::domain::surface::NEIGHBOURS;
 use crate::domain::{default_surface_spacing, Domain};
 use crate::error::{check_positive, Error, Result};
 use crate::math::Vec3;
@@ -123,9 +124,8 @@ struct Grid {
     inv: f64,
     dims: [i64; 3],
     mask: Option<usize>,
-    cells: Vec<Vec<u32>>,
-    pos: Vec<Vec3>,
-    reach: Vec<f64>,
+    /// Per cell: `[x, y, z, reach]` of its entries.
+    cells: Vec<Vec<[f64; 4]>>,
 }
 
 impl Grid {
@@ -145,14 +145,19 @@ impl Grid {
             dims,
             mask,
             cells: vec![Vec::new(); n],
-            pos: Vec::with_capacity(expected),
-            reach: Vec::with_capacity(expected),
         }
     }
 
+    #[inline]
     fn coords(&self, p: &Vec3) -> [i64; 3] {
-        let q = (p - self.lo) * self.inv;
-        [0, 1, 2].map(|k| (q[k].floor() as i64).clamp(0, self.dims[k] - 1))
+        // Truncation equals floor for the non-negative offsets; negative ones clamp to 0 anyway
+        // (and `floor` is a libm call on baseline x86-64).
+        let c = |v: f64, lo: f64, n: i64| (((v - lo) * self.inv) as i64).clamp(0, n - 1);
+        [
+            c(p.x, self.lo.x, self.dims[0]),
+            c(p.y, self.lo.y, self.dims[1]),
+            c(p.z, self.lo.z, self.dims[2]),
+        ]
     }
 
     fn index(&self, c: [i64; 3]) -> usize {
@@ -168,26 +173,30 @@ impl Grid {
     }
 
     fn insert(&mut self, p: Vec3, reach: f64) {
-        let id = self.pos.len() as u32;
-        self.pos.push(p);
-        self.reach.push(reach);
         let i = self.index(self.coords(&p));
-        self.cells[i].push(id);
+        self.cells[i].push([p.x, p.y, p.z, reach]);
     }
 
-    /// True when some entry j has `|p − x_j| < r + reach_j`.
+    /// True when some entry j has `|p − x_j| < r + reach_j`. The candidate's own cell is
+    /// searched first, then face, edge and corner neighbours (most trials are rejections).
     fn blocked(&self, p: &Vec3, r: f64) -> bool {
         let c = self.coords(p);
-        for z in (c[2] - 1).max(0)..=(c[2] + 1).min(self.dims[2] - 1) {
-            for y in (c[1] - 1).max(0)..=(c[1] + 1).min(self.dims[1] - 1) {
-                for x in (c[0] - 1).max(0)..=(c[0] + 1).min(self.dims[0] - 1) {
-                    for &j in &self.cells[self.index([x, y, z])] {
-                        let j = j as usize;
-                        let lim = r + self.reach[j];
-                        if (self.pos[j] - p).norm_squared() < lim * lim {
-                            return true;
-                        }
-                    }
+        for o in &NEIGHBOURS {
+            let (x, y, z) = (c[0] + o[0], c[1] + o[1], c[2] + o[2]);
+            if x < 0
+                || y < 0
+                || z < 0
+                || x >= self.dims[0]
+                || y >= self.dims[1]
+                || z >= self.dims[2]
+            {
+                continue;
+            }
+            for q in &self.cells[self.index([x, y, z])] {
+                let lim = r + q[3];
+                let (dx, dy, dz) = (q[0] - p.x, q[1] - p.y, q[2] - p.z);
+                if dx * dx + dy * dy + dz * dz < lim * lim {
+                    return true;
                 }
             }
         }
@@ -308,11 +317,10 @@ pub fn min_gap(positions: &[Vec3], diameters: &[f64]) -> Option<f64> {
         for z in (c[2] - 1).max(0)..=(c[2] + 1).min(grid.dims[2] - 1) {
             for y in (c[1] - 1).max(0)..=(c[1] + 1).min(grid.dims[1] - 1) {
                 for x in (c[0] - 1).max(0)..=(c[0] + 1).min(grid.dims[0] - 1) {
-                    for &j in &grid.cells[grid.index([x, y, z])] {
-                        let j = j as usize;
+                    for q in &grid.cells[grid.index([x, y, z])] {
                         // Hashed cells may hold far entries: the distance decides.
-                        let g = (grid.pos[j] - p).norm() - 0.5 * diameters[i] - grid.reach[j];
-                        best = best.min(g);
+                        let d = Vec3::new(q[0], q[1], q[2]) - p;
+                        best = best.min(d.norm() - 0.5 * diameters[i] - q[3]);
                     }
                 }
             }

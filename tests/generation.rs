@@ -594,3 +594,79 @@ fn error_cases() {
     };
     assert!(placement::generate(&dom, &f, &mix, &bad, 1).is_err());
 }
+
+/// A closed faceted cylinder: `m` segments around, radius `r`, height `h`.
+fn cylinder_mesh(m: usize, r: f64, h: f64) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+    let mut v = Vec::new();
+    for z in [0.0, h] {
+        for i in 0..m {
+            let t = 2.0 * PI * i as f64 / m as f64;
+            v.push(Vec3::new(r * t.cos(), r * t.sin(), z));
+        }
+    }
+    let (c0, c1) = (2 * m as u32, 2 * m as u32 + 1);
+    v.push(Vec3::new(0.0, 0.0, 0.0));
+    v.push(Vec3::new(0.0, 0.0, h));
+    let mut t = Vec::new();
+    for i in 0..m as u32 {
+        let j = (i + 1) % m as u32;
+        let (a, b, c, d) = (i, j, i + m as u32, j + m as u32);
+        t.push([a, b, d]);
+        t.push([a, d, c]);
+        t.push([c0, b, a]);
+        t.push([c1, c, d]);
+    }
+    (v, t)
+}
+
+#[test]
+fn faceted_cylinder_mesh_has_two_rim_loops_and_no_corners() {
+    // 48 facets around: 7.5° between side facets (smooth), 90° at the rims (feature loops).
+    let (r, hh, m) = (20.0, 30.0, 48);
+    let (v, t) = cylinder_mesh(m, r, hh);
+    let dom = MeshDomain::from_triangles(v, t, MeshOptions::default()).unwrap();
+    let polygon_area = 0.5 * m as f64 * r * r * (2.0 * PI / m as f64).sin();
+    assert!((dom.volume() - polygon_area * hh).abs() < 1e-6);
+    let h = 4.0;
+    let surf = check_surface_nodes_on_surface(&dom, h, 8);
+    check_surface_spacing(&surf, h);
+    // Each rim is a closed loop of perimeter P sampled with round(P/h) equally spaced nodes.
+    let perimeter = m as f64 * 2.0 * r * (PI / m as f64).sin();
+    for z in [0.0, hh] {
+        let rim: Vec<&Vec3> = surf
+            .iter()
+            .filter(|s| (s.z - z).abs() < 1e-9 && (s.x * s.x + s.y * s.y).sqrt() > r - 1.0)
+            .filter(|s| {
+                // On the polygon boundary: on the chord between two consecutive vertices.
+                let t = s.y.atan2(s.x).rem_euclid(2.0 * PI);
+                let k = (t / (2.0 * PI / m as f64)).floor();
+                let half = PI / m as f64;
+                let mid = (k + 0.5) * 2.0 * half;
+                let n = Vec3::new(mid.cos(), mid.sin(), 0.0);
+                (s.dot(&n) - r * half.cos()).abs() < 1e-9
+            })
+            .collect();
+        assert_eq!(rim.len(), (perimeter / h).round() as usize, "rim z = {z}");
+    }
+    // With a 5° threshold the side facets become faces of their own, with edges between them.
+    let (v, t) = cylinder_mesh(m, r, hh);
+    let sharp = MeshDomain::from_triangles(
+        v,
+        t,
+        MeshOptions {
+            feature_angle_deg: 5.0,
+        },
+    )
+    .unwrap();
+    let n_sharp = sharp
+        .surface_nodes(h, &mut ChaCha8Rng::seed_from_u64(8))
+        .unwrap();
+    for (x, y) in (0..m).map(|i| {
+        let a = 2.0 * PI * i as f64 / m as f64;
+        (r * a.cos(), r * a.sin())
+    }) {
+        assert!(n_sharp
+            .iter()
+            .any(|s| (s - Vec3::new(x, y, 0.0)).norm() < 1e-12));
+    }
+}

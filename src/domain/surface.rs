@@ -127,48 +127,89 @@ pub(crate) struct Features<'a> {
     pub faces: Vec<Face<'a>>,
 }
 
+/// A multiplicative hasher for integer cell keys (SipHash is several times slower here).
+#[derive(Default, Clone, Copy)]
+pub(crate) struct CellHasher(u64);
+
+impl std::hash::Hasher for CellHasher {
+    fn finish(&self) -> u64 {
+        self.0 ^ (self.0 >> 31)
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0.rotate_left(5) ^ b as u64).wrapping_mul(0x517c_c1b7_2722_0a95);
+        }
+    }
+    fn write_i64(&mut self, i: i64) {
+        self.0 = (self.0.rotate_left(5) ^ i as u64).wrapping_mul(0x517c_c1b7_2722_0a95);
+    }
+}
+
+type CellMap<V> = HashMap<(i64, i64, i64), V, std::hash::BuildHasherDefault<CellHasher>>;
+
 /// A uniform hash grid of points for dart throwing (lookups only: no iteration order leaks).
 pub(crate) struct PointGrid {
     cell: f64,
-    map: HashMap<(i64, i64, i64), Vec<Vec3>>,
+    map: CellMap<Vec<Vec3>>,
 }
 
 impl PointGrid {
     pub(crate) fn new(cell: f64) -> Self {
         Self {
             cell,
-            map: HashMap::new(),
+            map: CellMap::default(),
         }
     }
     fn key(&self, p: &Vec3) -> (i64, i64, i64) {
-        (
-            (p.x / self.cell).floor() as i64,
-            (p.y / self.cell).floor() as i64,
-            (p.z / self.cell).floor() as i64,
-        )
+        // floor without the libm call.
+        let f = |v: f64| {
+            let t = v as i64;
+            t - ((t as f64) > v) as i64
+        };
+        (f(p.x / self.cell), f(p.y / self.cell), f(p.z / self.cell))
     }
     pub(crate) fn insert(&mut self, p: Vec3) {
         let k = self.key(&p);
         self.map.entry(k).or_default().push(p);
     }
-    /// True when some stored point lies closer than `r` (≤ cell) to `p`.
+    /// True when some stored point lies closer than `r` (≤ cell) to `p` (nearest cells first).
     pub(crate) fn any_within(&self, p: &Vec3, r: f64) -> bool {
         let (i, j, k) = self.key(p);
         let r2 = r * r;
-        for a in i - 1..=i + 1 {
-            for b in j - 1..=j + 1 {
-                for c in k - 1..=k + 1 {
-                    if let Some(v) = self.map.get(&(a, b, c)) {
-                        if v.iter().any(|q| (q - p).norm_squared() < r2) {
-                            return true;
-                        }
-                    }
+        for o in &NEIGHBOURS {
+            if let Some(v) = self.map.get(&(i + o[0], j + o[1], k + o[2])) {
+                if v.iter().any(|q| (q - p).norm_squared() < r2) {
+                    return true;
                 }
             }
         }
         false
     }
 }
+
+/// The 27 cell offsets, nearest first.
+pub(crate) const NEIGHBOURS: [[i64; 3]; 27] = {
+    let mut out = [[0i64; 3]; 27];
+    let mut n = 0;
+    let mut k = 0;
+    while k <= 3 {
+        let mut i = 0;
+        while i < 27 {
+            let o = [
+                (i % 3) as i64 - 1,
+                ((i / 3) % 3) as i64 - 1,
+                (i / 9) as i64 - 1,
+            ];
+            if o[0].abs() + o[1].abs() + o[2].abs() == k {
+                out[n] = o;
+                n += 1;
+            }
+            i += 1;
+        }
+        k += 1;
+    }
+    out
+};
 
 /// Checks a spacing and the node count it would produce for `area` (mm²).
 pub(crate) fn check_spacing(spacing: f64, area: f64) -> Result<()> {
