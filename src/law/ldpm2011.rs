@@ -72,6 +72,9 @@ pub struct Ldpm2011State {
     pub damage: f64,
     /// Branch of the last update.
     pub regime: Regime,
+    /// Effective strain ε and stress σ̂ (MPa) of the last update when it was in the tension
+    /// branch (a cache of values recomputable from `e` and `sigma`, §6 state list).
+    pub eff: [f64; 2],
 }
 
 /// The LDPM 2011 facet law: validated parameters, variants and derived constants.
@@ -89,6 +92,12 @@ pub struct Ldpm2011 {
     h_c1: f64,
     h_s: f64,
     sqrt_alpha: f64,
+    inv_e0: f64,
+    inv_et: f64,
+    inv_ed: f64,
+    inv_alpha: f64,
+    /// 4α (σ_t/σ_s)² for the unguarded strength.
+    four_alpha_q2: f64,
 }
 
 impl Ldpm2011 {
@@ -116,6 +125,11 @@ impl Ldpm2011 {
             h_c1: p.h_c1_ratio * p.e0,
             h_s: p.r_s * p.e0,
             sqrt_alpha: p.alpha.sqrt(),
+            inv_e0: 1.0 / p.e0,
+            inv_et: 1.0 / (p.alpha * p.e0),
+            inv_ed: 1.0 / (p.e_d_ratio * p.e0),
+            inv_alpha: 1.0 / p.alpha,
+            four_alpha_q2: 4.0 * p.alpha / (p.r_st * p.r_st),
         })
     }
 
@@ -133,13 +147,21 @@ impl Ldpm2011 {
     /// `sigma_t` (MPa), shear strength σ_s = r_st σ_t of the parameters (§6.2, stable form).
     pub fn sigma0(&self, omega: f64, sigma_t: f64) -> f64 {
         let (s, c) = omega.sin_cos();
-        self.sigma0_sc(s, c, sigma_t)
+        let q = sigma_t / self.sigma_s;
+        Self::sigma0_sc(s, c, sigma_t, 4.0 * self.p.alpha * q * q)
     }
 
-    #[inline]
-    fn sigma0_sc(&self, s: f64, c: f64, sigma_t: f64) -> f64 {
-        let q = sigma_t / self.sigma_s;
-        2.0 * sigma_t / (s + (s * s + 4.0 * self.p.alpha * c * c * q * q).sqrt())
+    /// σ0 from sin ω, cos ω, σ_t and `faq2` = 4α (σ_t/σ_s)².
+    #[inline(always)]
+    fn sigma0_sc(s: f64, c: f64, sigma_t: f64, faq2: f64) -> f64 {
+        2.0 * sigma_t / (s + (s * s + faq2 * c * c).sqrt())
+    }
+
+    /// (σ0, 1/σ0) from sin ω, cos ω, σ_t and `faq2` (one division).
+    #[inline(always)]
+    fn sigma0_and_inverse(s: f64, c: f64, sigma_t: f64, faq2: f64) -> (f64, f64) {
+        let d = s + (s * s + faq2 * c * c).sqrt();
+        (2.0 * sigma_t / d, d / (2.0 * sigma_t))
     }
 
     /// Effective tensile strength σ_t' (MPa) and softening modulus H_t (MPa) of an edge of length
@@ -147,21 +169,64 @@ impl Ldpm2011 {
     /// σ_t' = σ_t √(χ l_t/ℓ) and H_t = 2E0/(1/χ − 1).
     #[inline]
     pub fn tensile_strength_and_modulus(&self, ell: f64) -> (f64, f64) {
+        let (st, ht, _) = self.tensile_constants(ell);
+        (st, ht)
+    }
+
+    /// (σ_t', H_t, 4α(σ_t'/σ_s)²) for an edge of length `ell`.
+    #[inline(always)]
+    fn tensile_constants(&self, ell: f64) -> (f64, f64, f64) {
         let p = &self.p;
         let chi = self.v.guard_chi;
         if self.v.long_facet_guard && ell >= chi * p.l_t {
-            (
-                p.sigma_t * (chi * p.l_t / ell).sqrt(),
-                2.0 * p.e0 / (1.0 / chi - 1.0),
-            )
+            let st = p.sigma_t * (chi * p.l_t / ell).sqrt();
+            let q = st / self.sigma_s;
+            (st, 2.0 * p.e0 / (1.0 / chi - 1.0), 4.0 * p.alpha * q * q)
         } else {
-            (p.sigma_t, 2.0 * p.e0 / (p.l_t / ell - 1.0))
+            (
+                p.sigma_t,
+                2.0 * p.e0 * ell / (p.l_t - ell),
+                self.four_alpha_q2,
+            )
         }
     }
 
-    /// Tensile boundary σ_bt (MPa, before the k_t rule) and σ0 for strains with
-    /// e_N ≥ 0, effective strain `eps` > 0 and history maxima `(e_n_max, e_t_max)`.
-    #[inline]
+    /// (σ0(ω), 1/σ0) (MPa, 1/MPa) for e_N ≥ 0, e_T, with `inv_eps` = 1/ε.
+    #[inline(always)]
+    fn strength(&self, ell: f64, e_n: f64, et: f64, inv_eps: f64) -> (f64, f64) {
+        let p = &self.p;
+        let sin = e_n * inv_eps;
+        let cos = self.sqrt_alpha * et * inv_eps;
+        if self.v.long_facet_guard && ell >= self.v.guard_chi * p.l_t {
+            let (st_eff, _, faq2) = self.tensile_constants(ell);
+            Self::sigma0_and_inverse(sin, cos, st_eff, faq2)
+        } else {
+            Self::sigma0_and_inverse(sin, cos, p.sigma_t, self.four_alpha_q2)
+        }
+    }
+
+    /// Strength ratio σ_bt/σ0 = exp(−H0(ω)(ε_max − ε0)/σ0) for ε_max > ε0 (§6.2), with
+    /// `inv_s0` = 1/σ0.
+    #[inline(always)]
+    fn soften(&self, ell: f64, inv_s0: f64, eps0: f64, emax: f64, e_n: f64, et: f64) -> f64 {
+        let (_, ht, _) = self.tensile_constants(ell);
+        // (2ω/π)^n_t, exact at the pure-tension and pure-shear ends.
+        let f = if et == 0.0 {
+            1.0
+        } else if e_n == 0.0 {
+            0.0f64.powf(self.p.n_t)
+        } else {
+            let omega = e_n.atan2(self.sqrt_alpha * et);
+            // x^n = exp(n ln x): same accuracy here, cheaper than powf.
+            (self.p.n_t * (omega * std::f64::consts::FRAC_2_PI).ln()).exp()
+        };
+        let hs_a = self.h_s * self.inv_alpha;
+        let h0 = hs_a + (ht - hs_a) * f;
+        (-h0 * (emax - eps0) * inv_s0).exp()
+    }
+
+    /// Tensile boundary σ_bt (MPa, before the k_t rule) for strains with e_N ≥ 0, effective
+    /// strain `eps` > 0 and history maxima `(e_n_max, e_t_max)`.
     fn tensile_boundary(
         &self,
         ell: f64,
@@ -170,34 +235,26 @@ impl Ldpm2011 {
         eps: f64,
         e_n_max: f64,
         e_t_max: f64,
-    ) -> (f64, f64) {
-        let a = self.p.alpha;
-        let (st_eff, ht) = self.tensile_strength_and_modulus(ell);
-        let sin = e_n / eps;
-        let cos = self.sqrt_alpha * et / eps;
-        let s0 = self.sigma0_sc(sin, cos, st_eff);
-        let eps0 = s0 / self.p.e0;
-        let emax = (e_n_max * e_n_max + a * e_t_max * e_t_max).sqrt();
-        let sbt = if emax > eps0 {
-            let omega = e_n.atan2(self.sqrt_alpha * et);
-            let f = (2.0 * omega / std::f64::consts::PI).powf(self.p.n_t);
-            let hs_a = self.h_s / a;
-            let h0 = hs_a + (ht - hs_a) * f;
-            s0 * (-h0 * (emax - eps0) / s0).exp()
+    ) -> f64 {
+        let (s0, inv_s0) = self.strength(ell, e_n, et, 1.0 / eps);
+        let eps0 = s0 * self.inv_e0;
+        let emax = (e_n_max * e_n_max + self.p.alpha * e_t_max * e_t_max).sqrt();
+        if emax > eps0 {
+            s0 * self.soften(ell, inv_s0, eps0, emax, e_n, et)
         } else {
             s0
-        };
-        (sbt, s0)
+        }
     }
 
     /// Records the new strain and stress, accumulating the dissipated energy (§5.3).
-    #[inline]
-    fn commit(&self, ell: f64, st: &mut Ldpm2011State, e: [f64; 3], sig: [f64; 3], e_nc: f64) {
+    /// `inv_enc` = 1/E_Nc.
+    #[inline(always)]
+    fn commit(&self, ell: f64, st: &mut Ldpm2011State, e: [f64; 3], sig: [f64; 3], inv_enc: f64) {
         let mut w = 0.0;
-        let moduli = [e_nc, self.e_t, self.e_t];
+        let inv = [inv_enc, self.inv_et, self.inv_et];
         for i in 0..3 {
             let ds = sig[i] - st.sigma[i];
-            let de_inel = (e[i] - st.e[i]) - ds / moduli[i];
+            let de_inel = (e[i] - st.e[i]) - ds * inv[i];
             w += 0.5 * (sig[i] + st.sigma[i]) * de_inel;
         }
         st.dissipated += ell * w;
@@ -205,34 +262,50 @@ impl Ldpm2011 {
         st.sigma = sig;
     }
 
-    /// Tension branch (§6.2) from `st` to the strain `e` (e_N ≥ 0).
-    fn tension(&self, ell: f64, st: &mut Ldpm2011State, e: [f64; 3]) {
+    /// Tension branch (§6.2) from `st` to the strain `e` (e_N ≥ 0, `et` = hypot(e_M, e_L)).
+    #[inline(always)]
+    fn tension(&self, ell: f64, st: &mut Ldpm2011State, e: [f64; 3], et: f64) {
         let a = self.p.alpha;
-        let e0 = self.p.e0;
         let [en, em, el] = e;
-        let et2 = em * em + el * el;
-        let eps = (en * en + a * et2).sqrt();
+        let eps = (en * en + a * et * et).sqrt();
         if eps == 0.0 {
-            self.commit(ell, st, e, [0.0; 3], e0);
+            self.commit(ell, st, e, [0.0; 3], self.inv_e0);
             st.regime = Regime::TensionOpen;
+            st.eff = [0.0; 2];
             return;
         }
-        let et = et2.sqrt();
-        let (mut sbt, s0) = self.tensile_boundary(ell, en, et, eps, st.e_n_max, st.e_t_max);
-        st.damage = st.damage.max(1.0 - sbt / s0);
-        let emax = (st.e_n_max * st.e_n_max + a * st.e_t_max * st.e_t_max).sqrt();
-        if self.p.k_t * (emax - sbt / e0) > eps {
+        let inv_eps = 1.0 / eps;
+        let (s0, inv_s0) = self.strength(ell, en, et, inv_eps);
+        let eps0 = s0 * self.inv_e0;
+        let emax2 = st.e_n_max * st.e_n_max + a * st.e_t_max * st.e_t_max;
+        let mut sbt = s0;
+        if emax2 > eps0 * eps0 {
+            let ratio = self.soften(ell, inv_s0, eps0, emax2.sqrt(), en, et);
+            sbt = s0 * ratio;
+            st.damage = st.damage.max(1.0 - ratio);
+        }
+        if self.p.k_t > 0.0 && self.p.k_t * (emax2.sqrt() - sbt * self.inv_e0) > eps {
             sbt = 0.0;
         }
-        let (eno, sno) = if self.v.split_at_crossing {
-            (st.e[0].max(0.0), st.sigma[0].max(0.0))
+        let [eps_old, sig_old] = if matches!(
+            st.regime,
+            Regime::TensionElastic | Regime::TensionBoundary | Regime::TensionOpen
+        ) {
+            st.eff
         } else {
-            (st.e[0], st.sigma[0])
+            let (eno, sno) = if self.v.split_at_crossing {
+                (st.e[0].max(0.0), st.sigma[0].max(0.0))
+            } else {
+                (st.e[0], st.sigma[0])
+            };
+            [
+                (eno * eno + a * (st.e[1] * st.e[1] + st.e[2] * st.e[2])).sqrt(),
+                (sno * sno
+                    + (st.sigma[1] * st.sigma[1] + st.sigma[2] * st.sigma[2]) * self.inv_alpha)
+                    .sqrt(),
+            ]
         };
-        let eps_old = (eno * eno + a * (st.e[1] * st.e[1] + st.e[2] * st.e[2])).sqrt();
-        let sig_old =
-            (sno * sno + (st.sigma[1] * st.sigma[1] + st.sigma[2] * st.sigma[2]) / a).sqrt();
-        let trial = sig_old + e0 * (eps - eps_old);
+        let trial = sig_old + self.p.e0 * (eps - eps_old);
         let sg = sbt.min(trial.max(0.0));
         st.regime = if sg <= 0.0 {
             Regime::TensionOpen
@@ -241,8 +314,9 @@ impl Ldpm2011 {
         } else {
             Regime::TensionElastic
         };
-        let k = sg / eps;
-        self.commit(ell, st, e, [k * en, a * k * em, a * k * el], e0);
+        st.eff = [eps, sg];
+        let k = sg * inv_eps;
+        self.commit(ell, st, e, [k * en, a * k * em, a * k * el], self.inv_e0);
     }
 
     /// Compressive boundary σ_bc (MPa, positive) and its slope dσ_bc/dx (x = −e_DV) (§6.3).
@@ -306,11 +380,10 @@ impl Ldpm2011 {
     /// Compression and friction branch (§6.3, §6.4) from `st` to `e` (e_N ≤ 0).
     fn compression(&self, ell: f64, st: &mut Ldpm2011State, e: [f64; 3], e_v: f64) {
         let [en, em, el] = e;
-        let (sbc, _) = self.compressive_boundary(en, e_v);
-        let e_nc = if st.sigma[0] > -self.p.sigma_c0 {
-            self.p.e0
+        let (e_nc, inv_enc) = if st.sigma[0] > -self.p.sigma_c0 {
+            (self.p.e0, self.inv_e0)
         } else {
-            self.e_d
+            (self.e_d, self.inv_ed)
         };
         let (sno, eno) = if self.v.split_at_crossing {
             (st.sigma[0].min(0.0), st.e[0].min(0.0))
@@ -318,16 +391,26 @@ impl Ldpm2011 {
             (st.sigma[0], st.e[0])
         };
         let trial_n = sno + e_nc * (en - eno);
-        let cap = trial_n < -sbc;
-        let s_n = trial_n.max(-sbc).min(0.0);
+        // σ_bc ≥ σ_c0 (H_c ≥ 0), so the boundary is needed only below −σ_c0.
+        let (cap, s_n) = if trial_n < -self.p.sigma_c0 {
+            let (sbc, _) = self.compressive_boundary(en, e_v);
+            (trial_n < -sbc, trial_n.max(-sbc))
+        } else {
+            (false, trial_n.min(0.0))
+        };
         let s_nf = match self.v.friction_sigma_n {
             FrictionSigmaN::New => s_n,
             FrictionSigmaN::Old => st.sigma[0],
         };
-        let (sbs, _) = self.friction_boundary(s_nf, st);
         let tm = st.sigma[1] + self.e_t * (em - st.e[1]);
         let tl = st.sigma[2] + self.e_t * (el - st.e[2]);
-        let tt = tm.hypot(tl);
+        let tt = (tm * tm + tl * tl).sqrt();
+        // σ_bs ≥ σ_s for σ_N ≤ 0 without shear softening: skip it for small trials.
+        let sbs = if tt <= self.sigma_s && s_nf <= 0.0 && self.h_s == 0.0 {
+            self.sigma_s
+        } else {
+            self.friction_boundary(s_nf, st).0
+        };
         let slip = tt > sbs;
         let (s_m, s_l) = if slip {
             let k = sbs / tt;
@@ -336,7 +419,7 @@ impl Ldpm2011 {
             (tm, tl)
         };
         st.regime = Regime::Compression { cap, slip };
-        self.commit(ell, st, e, [s_n, s_m, s_l], e_nc);
+        self.commit(ell, st, e, [s_n, s_m, s_l], inv_enc);
     }
 
     /// Derivative of the loading tensile boundary σ_bt(e) (history maxima following e), by
@@ -345,12 +428,12 @@ impl Ldpm2011 {
         let a = self.p.alpha;
         let f = |x: [f64; 3]| {
             let en = x[0].max(0.0);
-            let et = x[1].hypot(x[2]);
+            let et = (x[1] * x[1] + x[2] * x[2]).sqrt();
             let eps = (en * en + a * et * et).sqrt();
             if eps == 0.0 {
                 return 0.0;
             }
-            self.tensile_boundary(ell, en, et, eps, en, et).0
+            self.tensile_boundary(ell, en, et, eps, en, et)
         };
         let eps = (e[0] * e[0] + a * (e[1] * e[1] + e[2] * e[2])).sqrt();
         let h = 1e-6 * eps;
@@ -380,7 +463,7 @@ impl FacetLaw for Ldpm2011 {
         let e = s.e;
         if self.p.elastic_only {
             let sig = [self.p.e0 * e[0], self.e_t * e[1], self.e_t * e[2]];
-            self.commit(ell, &mut st, e, sig, self.p.e0);
+            self.commit(ell, &mut st, e, sig, self.inv_e0);
             st.e_v = s.e_v;
             st.regime = Regime::Elastic;
             return st;
@@ -393,23 +476,25 @@ impl FacetLaw for Ldpm2011 {
                 st.e[1] + lam * (e[1] - st.e[1]),
                 st.e[2] + lam * (e[2] - st.e[2]),
             ];
-            st.e_t_max = st.e_t_max.max(mid[1].hypot(mid[2]));
-            self.tension(ell, &mut st, mid);
+            let et_mid = (mid[1] * mid[1] + mid[2] * mid[2]).sqrt();
+            st.e_t_max = st.e_t_max.max(et_mid);
+            self.tension(ell, &mut st, mid, et_mid);
         }
+        let et = (e[1] * e[1] + e[2] * e[2]).sqrt();
         st.e_n_max = st.e_n_max.max(e[0]);
-        st.e_t_max = st.e_t_max.max(e[1].hypot(e[2]));
+        st.e_t_max = st.e_t_max.max(et);
         if e[0] > 0.0 {
-            self.tension(ell, &mut st, e);
+            self.tension(ell, &mut st, e, et);
         } else if !self.v.no_zero_strain_shortcut && e[0] == 0.0 && e[1] == 0.0 && e[2] == 0.0 {
-            self.commit(ell, &mut st, e, [0.0; 3], self.p.e0);
+            self.commit(ell, &mut st, e, [0.0; 3], self.inv_e0);
             st.regime = Regime::Elastic;
         } else {
             self.compression(ell, &mut st, e, s.e_v);
         }
         st.e_v = s.e_v;
-        let wn = e[0] - st.sigma[0] / self.p.e0;
-        let wm = e[1] - st.sigma[1] / self.e_t;
-        let wl = e[2] - st.sigma[2] / self.e_t;
+        let wn = e[0] - st.sigma[0] * self.inv_e0;
+        let wm = e[1] - st.sigma[1] * self.inv_et;
+        let wl = e[2] - st.sigma[2] * self.inv_et;
         st.crack_opening = ell * (wn * wn + wm * wm + wl * wl).sqrt();
         st
     }
