@@ -513,7 +513,8 @@ impl FacetLaw for Ldpm2011 {
     /// - compression: normal entry E0 or E_d (by the current σ_N) inside the cap, and on the cap
     ///   the slope dσ_bc/dx of the boundary along a path of constant e_D (0 on the flat part);
     ///   shear: αE0·I when sticking, αE0 (I − t tᵀ) when slipping (t = σ_T direction), plus the
-    ///   coupling ∂σ_T/∂e_N = −(dσ_bs/dσ_N)·K_NN t for the default friction variant.
+    ///   coupling ∂σ_T/∂e_N = (dσ_bs/dσ_N)·K_NN t for the default friction variant (the slope for
+    ///   continued slip; an increment towards more compression enlarges σ_bs and sticks).
     fn tangent(&self, info: &FacetInfo, st: &Ldpm2011State) -> Mat3 {
         let a = self.p.alpha;
         let e0 = self.p.e0;
@@ -647,6 +648,39 @@ mod tests {
                     assert!(
                         (fd - k[(i, j)]).abs() < 1e-3 * scale,
                         "{i}{j}: fd {fd} vs {}",
+                        k[(i, j)]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn compression_tangent_matches_finite_difference() {
+        // Sticking (elastic) and slipping states at fixed e_V; continuation differences from the
+        // state itself in the loading direction.
+        let law = Ldpm2011::new(Ldpm2011Params::default()).unwrap();
+        for e in [[-1e-3, 2e-4, -1e-4], [-1e-3, 2e-3, 1e-3]] {
+            let e_v = -1e-3;
+            let st = law.update(
+                &info(10.0),
+                &Ldpm2011State::default(),
+                &FacetStrain { e, e_v },
+            );
+            let k = law.tangent(&info(10.0), &st);
+            let h = 1e-9;
+            for j in 0..3 {
+                // shear: further loading; normal: towards e_N = 0, where σ_bs shrinks and the
+                // facet keeps slipping (in the other direction it sticks, see the tangent doc).
+                let dir = if j > 0 && e[j] < 0.0 { -1.0 } else { 1.0 };
+                let mut x = e;
+                x[j] += dir * h;
+                let s2 = law.update(&info(10.0), &st, &FacetStrain { e: x, e_v });
+                for i in 0..3 {
+                    let fd = (s2.sigma[i] - st.sigma[i]) / (dir * h);
+                    assert!(
+                        (fd - k[(i, j)]).abs() < 1e-4 * law.p.e0,
+                        "{e:?} {i}{j}: fd {fd} vs {}",
                         k[(i, j)]
                     );
                 }
