@@ -4,6 +4,7 @@
 pub mod cells;
 pub mod delaunay;
 pub mod facet;
+pub mod hilbert;
 pub mod predicates;
 pub mod tessellation;
 pub mod validate;

@@ -1,0 +1,345 @@
+//! Delaunay tetrahedralization on random and maximally degenerate LDPM-like point sets
+//! (formulation §3.1): validity layers, exact convex hull, volumes, determinism, errors.
+
+use ldpm::geometry::delaunay::{Delaunay, NO_NEIGHBOR};
+use ldpm::geometry::predicates::{orient3d, tet_volume};
+use ldpm::geometry::validate::*;
+use ldpm::math::Vec3;
+use rand::rngs::ChaCha8Rng;
+use rand::{RngExt, SeedableRng};
+
+fn random_cube(n: usize, seed: u64) -> Vec<Vec3> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..n)
+        .map(|_| Vec3::new(rng.random(), rng.random(), rng.random()))
+        .collect()
+}
+
+/// Full validity: topology (ball), geometry (exact positive, not flat), Delaunay (local, and brute
+/// force when small), exact convex hull (every point behind every hull face).
+fn assert_valid(pts: &[Vec3], dt: &Delaunay) {
+    let tets = dt.tets();
+    let nb = dt.neighbors();
+    let topo = topology_report(pts.len(), tets, Some(nb));
+    assert!(topo.is_ball(), "{topo:?}");
+    assert_eq!(topo.n_vertices, pts.len(), "every point must be a vertex");
+    let geo = geometry_report(pts, tets, 1e-12);
+    assert!(geo.is_ok(), "{geo:?}");
+    let loc = delaunay_report_local(pts, tets, nb);
+    assert!(
+        loc.is_ok(),
+        "{:?}",
+        &loc.violations[..loc.violations.len().min(10)]
+    );
+    if pts.len() <= 2000 {
+        let bf = delaunay_report_brute(pts, tets);
+        assert!(
+            bf.is_ok(),
+            "{:?}",
+            &bf.violations[..bf.violations.len().min(10)]
+        );
+    }
+    // Exact convex hull: each hull face has every point on or behind its plane.
+    let hull = dt.hull_faces();
+    assert_eq!(hull.len(), topo.n_boundary_faces);
+    if pts.len() <= 3000 {
+        for f in &hull {
+            let (a, b, c) = (
+                &pts[f[0] as usize],
+                &pts[f[1] as usize],
+                &pts[f[2] as usize],
+            );
+            for p in pts {
+                assert!(
+                    orient3d(a, b, c, p) <= 0.0,
+                    "hull face {f:?} has a point outside"
+                );
+            }
+        }
+    }
+}
+
+/// Volume enclosed by the hull faces (divergence theorem), mm³.
+fn hull_volume(pts: &[Vec3], dt: &Delaunay) -> f64 {
+    let o = Vec3::zeros();
+    dt.hull_faces()
+        .iter()
+        .map(|f| {
+            tet_volume(
+                &o,
+                &pts[f[0] as usize],
+                &pts[f[1] as usize],
+                &pts[f[2] as usize],
+            )
+        })
+        .sum()
+}
+
+fn canonical(tets: &[[u32; 4]]) -> Vec<[u32; 4]> {
+    let mut v: Vec<[u32; 4]> = tets
+        .iter()
+        .map(|t| {
+            let mut s = *t;
+            s.sort_unstable();
+            s
+        })
+        .collect();
+    v.sort_unstable();
+    v
+}
+
+/// Box [0,a]×[0,b]×[0,c] with a regular grid of nodes on its faces (corners and edges included,
+/// spacing h) and `n_in` random interior points: the LDPM surface-node layout.
+fn box_with_face_grid(a: f64, b: f64, c: f64, h: f64, n_in: usize, seed: u64) -> Vec<Vec3> {
+    let (na, nb, nc) = (
+        (a / h).round() as usize,
+        (b / h).round() as usize,
+        (c / h).round() as usize,
+    );
+    let mut pts = Vec::new();
+    for i in 0..=na {
+        for j in 0..=nb {
+            for k in 0..=nc {
+                if i == 0 || j == 0 || k == 0 || i == na || j == nb || k == nc {
+                    pts.push(Vec3::new(
+                        a * i as f64 / na as f64,
+                        b * j as f64 / nb as f64,
+                        c * k as f64 / nc as f64,
+                    ));
+                }
+            }
+        }
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    for _ in 0..n_in {
+        pts.push(Vec3::new(
+            a * (0.02 + 0.96 * rng.random::<f64>()),
+            b * (0.02 + 0.96 * rng.random::<f64>()),
+            c * (0.02 + 0.96 * rng.random::<f64>()),
+        ));
+    }
+    pts
+}
+
+#[test]
+fn random_2000_is_delaunay_and_exact_hull() {
+    let pts = random_cube(2000, 1);
+    let dt = Delaunay::build(&pts).unwrap();
+    assert_valid(&pts, &dt);
+    assert!((dt.volume() - hull_volume(&pts, &dt)).abs() < 1e-12);
+}
+
+#[test]
+fn regular_grid_10_cubed() {
+    // 1000 points, every cube's 8 corners co-spherical.
+    let mut pts = Vec::new();
+    for i in 0..10 {
+        for j in 0..10 {
+            for k in 0..10 {
+                pts.push(Vec3::new(i as f64, j as f64, k as f64));
+            }
+        }
+    }
+    let dt = Delaunay::build(&pts).unwrap();
+    assert_valid(&pts, &dt);
+    // Box of 9³ mm³ exactly filled.
+    assert!((dt.volume() - 729.0).abs() < 1e-10 * 729.0);
+    // Hull: each of the 6 faces is a 10×10 planar grid, triangulated with 2·9² triangles
+    // (a planar triangulation of n points, h of them on its boundary, has 2n − h − 2 triangles).
+    assert_eq!(dt.hull_faces().len(), 6 * (2 * 100 - 36 - 2));
+    // Every tet lies in one grid cell: a Delaunay tet of this grid never spans two cells.
+    for t in dt.tets() {
+        for ax in 0..3 {
+            let c: Vec<f64> = t.iter().map(|&i| pts[i as usize][ax]).collect();
+            let span = c.iter().cloned().fold(f64::MIN, f64::max)
+                - c.iter().cloned().fold(f64::MAX, f64::min);
+            assert!(span <= 1.0);
+        }
+    }
+}
+
+#[test]
+fn grid_with_scaled_non_binary_spacing() {
+    // Spacing 0.1 (not exact in binary): points are only nearly co-spherical, must still be valid.
+    let mut pts = Vec::new();
+    for i in 0..8 {
+        for j in 0..8 {
+            for k in 0..8 {
+                pts.push(Vec3::new(0.1 * i as f64, 0.1 * j as f64, 0.1 * k as f64));
+            }
+        }
+    }
+    let dt = Delaunay::build(&pts).unwrap();
+    assert_valid(&pts, &dt);
+    let v = 0.7f64.powi(3);
+    assert!((dt.volume() - v).abs() < 1e-10 * v);
+}
+
+#[test]
+fn box_with_face_nodes_fills_the_box() {
+    let (a, b, c) = (40.0, 30.0, 20.0);
+    let pts = box_with_face_grid(a, b, c, 2.5, 1500, 7);
+    let dt = Delaunay::build(&pts).unwrap();
+    assert_valid(&pts, &dt);
+    let v = a * b * c;
+    assert!((dt.volume() - v).abs() < 1e-10 * v, "{}", dt.volume());
+}
+
+#[test]
+fn coplanar_random_face_nodes() {
+    // Random nodes on the 6 planar faces of the unit cube (exactly coplanar per face) + corners.
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let mut pts: Vec<Vec3> = (0..8)
+        .map(|i| Vec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64))
+        .collect();
+    for f in 0..6 {
+        for _ in 0..60 {
+            let (u, w): (f64, f64) = (rng.random(), rng.random());
+            let s = (f % 2) as f64;
+            pts.push(match f / 2 {
+                0 => Vec3::new(s, u, w),
+                1 => Vec3::new(u, s, w),
+                _ => Vec3::new(u, w, s),
+            });
+        }
+    }
+    // Nodes on the 12 edges, some at the same parameters on parallel edges.
+    for e in 0..12 {
+        for k in 1..5 {
+            let t = k as f64 / 5.0;
+            let (s1, s2) = ((e & 1) as f64, ((e >> 1) & 1) as f64);
+            pts.push(match e / 4 {
+                0 => Vec3::new(t, s1, s2),
+                1 => Vec3::new(s1, t, s2),
+                _ => Vec3::new(s1, s2, t),
+            });
+        }
+    }
+    pts.extend(random_cube(300, 4));
+    let dt = Delaunay::build(&pts).unwrap();
+    assert_valid(&pts, &dt);
+    assert!((dt.volume() - 1.0).abs() < 1e-10);
+}
+
+#[test]
+fn exactly_cospherical_points() {
+    // All integer points on the sphere x² + y² + z² = 25² (exactly co-spherical), plus the centre.
+    let r2 = 625i64;
+    let mut pts = Vec::new();
+    for x in -25i64..=25 {
+        for y in -25i64..=25 {
+            let z2 = r2 - x * x - y * y;
+            if z2 < 0 {
+                continue;
+            }
+            let z = (z2 as f64).sqrt().round() as i64;
+            if z * z == z2 {
+                pts.push(Vec3::new(x as f64, y as f64, z as f64));
+                if z != 0 {
+                    pts.push(Vec3::new(x as f64, y as f64, -z as f64));
+                }
+            }
+        }
+    }
+    assert!(pts.len() > 100);
+    let dt = Delaunay::build(&pts).unwrap();
+    assert_valid(&pts, &dt);
+    assert!((dt.volume() - hull_volume(&pts, &dt)).abs() < 1e-9 * dt.volume());
+    // With the centre: still valid, and every tet's circumsphere is empty.
+    pts.push(Vec3::zeros());
+    let dt = Delaunay::build(&pts).unwrap();
+    assert_valid(&pts, &dt);
+}
+
+#[test]
+fn duplicates_are_rejected_with_both_indices() {
+    let mut pts = random_cube(100, 5);
+    pts.push(pts[42]);
+    let e = Delaunay::build(&pts).unwrap_err();
+    assert!(matches!(e, ldpm::Error::Geometry(_)));
+    let msg = e.to_string();
+    assert!(msg.contains("42") && msg.contains("100"), "{msg}");
+    // Through incremental insertion too, and the triangulation is left unchanged.
+    let mut dt = Delaunay::build(&pts[..100]).unwrap();
+    let before = dt.tets().to_vec();
+    let msg = dt
+        .insert(&[Vec3::new(2.0, 2.0, 2.0), pts[7]])
+        .unwrap_err()
+        .to_string();
+    assert!(msg.contains("7") && msg.contains("101"), "{msg}");
+    assert_eq!(dt.tets(), &before[..]);
+    assert_eq!(dt.n_points(), 100);
+}
+
+#[test]
+fn too_few_or_coplanar_points_are_errors() {
+    assert!(Delaunay::build(&random_cube(3, 1)).is_err());
+    assert!(Delaunay::build(&[]).is_err());
+    let plane: Vec<Vec3> = random_cube(50, 2)
+        .iter()
+        .map(|p| Vec3::new(p.x, p.y, 0.5))
+        .collect();
+    assert!(Delaunay::build(&plane).is_err());
+    let line: Vec<Vec3> = (0..20)
+        .map(|i| Vec3::new(i as f64, 2.0 * i as f64, 0.0))
+        .collect();
+    assert!(Delaunay::build(&line).is_err());
+}
+
+#[test]
+fn output_is_deterministic_and_insertion_independent() {
+    let pts = box_with_face_grid(10.0, 10.0, 10.0, 1.0, 400, 11);
+    let a = Delaunay::build(&pts).unwrap();
+    let b = Delaunay::build(&pts).unwrap();
+    assert_eq!(a.tets(), b.tets());
+    assert_eq!(a.neighbors(), b.neighbors());
+    // The perturbed Delaunay triangulation is unique: inserting the last 300 points afterwards
+    // gives the same set of tets (degenerate grid included).
+    let k = pts.len() - 300;
+    let mut c = Delaunay::build(&pts[..k]).unwrap();
+    let range = c.insert(&pts[k..]).unwrap();
+    assert_eq!(range, k..pts.len());
+    assert_valid(&pts, &c);
+    assert_eq!(canonical(c.tets()), canonical(a.tets()));
+}
+
+#[test]
+fn neighbours_are_opposite_faces() {
+    let pts = random_cube(500, 9);
+    let dt = Delaunay::build(&pts).unwrap();
+    for (t, nb) in dt.neighbors().iter().enumerate() {
+        for i in 0..4 {
+            if nb[i] == NO_NEIGHBOR {
+                continue;
+            }
+            let o = dt.tets()[nb[i] as usize];
+            let v = dt.tets()[t];
+            let shared = v.iter().filter(|x| o.contains(x)).count();
+            assert_eq!(shared, 3);
+            assert!(!o.contains(&v[i]));
+        }
+    }
+    // Hull faces point outward: the cube's centre is behind every one.
+    let c = Vec3::new(0.5, 0.5, 0.5);
+    for f in dt.hull_faces() {
+        assert!(
+            orient3d(
+                &pts[f[0] as usize],
+                &pts[f[1] as usize],
+                &pts[f[2] as usize],
+                &c
+            ) < 0.0
+        );
+    }
+}
+
+#[test]
+#[ignore = "about 1-2 s: 100k points, local Delaunay and topology checks"]
+fn random_100k_valid() {
+    let pts = random_cube(100_000, 2);
+    let dt = Delaunay::build(&pts).unwrap();
+    assert!(check_topology(pts.len(), dt.tets(), Some(dt.neighbors())));
+    assert!(check_geometry(&pts, dt.tets(), 1e-12));
+    assert!(check_delaunay_local(&pts, dt.tets(), dt.neighbors()));
+    assert!((dt.volume() - hull_volume(&pts, &dt)).abs() < 1e-10);
+}
