@@ -343,3 +343,385 @@ fn random_100k_valid() {
     assert!(check_delaunay_local(&pts, dt.tets(), dt.neighbors()));
     assert!((dt.volume() - hull_volume(&pts, &dt)).abs() < 1e-10);
 }
+
+// ---------------------------------------------------------------------------------------------
+// Non-convex regions (design.md §9): L-shaped box, box with a slot narrower than the node spacing,
+// prism with a rounded-tip notch. Regions and their surface nodes are defined here.
+// ---------------------------------------------------------------------------------------------
+
+use ldpm::geometry::region::{sagitta, tetrahedralize_region, RecoveryOptions, Region};
+
+/// Piece of a region's boundary.
+#[derive(Clone, Copy)]
+enum Piece {
+    /// Axis-aligned rectangle: normal axis `n`, at coordinate `c`, spanning `lo..hi` on the other
+    /// two axes (in increasing axis order).
+    Rect {
+        n: usize,
+        c: f64,
+        lo: [f64; 2],
+        hi: [f64; 2],
+    },
+    /// Half cylinder along y: centre (x0, z0), radius r, the half with z ≥ z0, y in [0, ly].
+    HalfCyl { x0: f64, z0: f64, r: f64, ly: f64 },
+}
+
+fn others(n: usize) -> [usize; 2] {
+    match n {
+        0 => [1, 2],
+        1 => [0, 2],
+        _ => [0, 1],
+    }
+}
+
+impl Piece {
+    fn closest(&self, p: &Vec3) -> Vec3 {
+        match *self {
+            Piece::Rect { n, c, lo, hi } => {
+                let [a, b] = others(n);
+                let mut q = *p;
+                q[n] = c;
+                q[a] = p[a].clamp(lo[0], hi[0]);
+                q[b] = p[b].clamp(lo[1], hi[1]);
+                q
+            }
+            Piece::HalfCyl { x0, z0, r, ly } => {
+                let (dx, dz) = (p.x - x0, p.z - z0);
+                let th = if dz >= 0.0 || (dx == 0.0 && dz == 0.0) {
+                    dz.atan2(dx).max(0.0)
+                } else if dx >= 0.0 {
+                    0.0
+                } else {
+                    std::f64::consts::PI
+                };
+                let th = if dz >= 0.0 && dx == 0.0 && dz == 0.0 {
+                    std::f64::consts::FRAC_PI_2
+                } else {
+                    th
+                };
+                Vec3::new(x0 + r * th.cos(), p.y.clamp(0.0, ly), z0 + r * th.sin())
+            }
+        }
+    }
+}
+
+struct PolyRegion {
+    inside: fn(&Vec3) -> bool,
+    /// Whether a boundary point found by a piece's projection is really on the boundary
+    /// (false for projections landing in an opening cut into that piece).
+    on_boundary: fn(&Vec3) -> bool,
+    pieces: Vec<Piece>,
+    volume: f64,
+}
+
+impl Region for PolyRegion {
+    fn contains(&self, p: &Vec3) -> bool {
+        (self.inside)(p)
+    }
+    fn closest_surface_point(&self, p: &Vec3) -> Vec3 {
+        let mut best = (f64::INFINITY, *p);
+        for pc in &self.pieces {
+            let q = pc.closest(p);
+            if !(self.on_boundary)(&q) {
+                continue;
+            }
+            let d = (q - p).norm();
+            if d < best.0 {
+                best = (d, q);
+            }
+        }
+        best.1
+    }
+}
+
+/// Surface nodes: a grid of spacing ≤ h on every rectangle (edges included), arcs sampled at
+/// `arc_h`, filtered by `on_boundary`, deduplicated; then interior nodes on a jittered grid.
+fn sample_region(reg: &PolyRegion, h: f64, arc_h: f64, bbox: [f64; 3], seed: u64) -> Vec<Vec3> {
+    let mut surf: Vec<Vec3> = Vec::new();
+    for pc in &reg.pieces {
+        match *pc {
+            Piece::Rect { n, c, lo, hi } => {
+                let [a, b] = others(n);
+                let na = ((hi[0] - lo[0]) / h).ceil().max(1.0) as usize;
+                let nb = ((hi[1] - lo[1]) / h).ceil().max(1.0) as usize;
+                for i in 0..=na {
+                    for j in 0..=nb {
+                        let mut q = Vec3::zeros();
+                        q[n] = c;
+                        q[a] = lo[0] + (hi[0] - lo[0]) * i as f64 / na as f64;
+                        q[b] = lo[1] + (hi[1] - lo[1]) * j as f64 / nb as f64;
+                        surf.push(q);
+                    }
+                }
+            }
+            Piece::HalfCyl { x0, z0, r, ly } => {
+                let nt = (std::f64::consts::PI * r / arc_h).ceil() as usize;
+                let ny = (ly / h).ceil() as usize;
+                for i in 0..=nt {
+                    let th = std::f64::consts::PI * i as f64 / nt as f64;
+                    for j in 0..=ny {
+                        surf.push(Vec3::new(
+                            x0 + r * th.cos(),
+                            ly * j as f64 / ny as f64,
+                            z0 + r * th.sin(),
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    // Keep boundary points, drop grid points too close to an already kept one (shared edges,
+    // grid points next to a notch profile): first come first kept, arcs and walls are listed
+    // before the faces they cut.
+    let mut kept: Vec<Vec3> = Vec::new();
+    for q in surf {
+        if !(reg.on_boundary)(&q) {
+            continue;
+        }
+        if kept.iter().any(|k| (k - q).norm() < 0.3 * arc_h.min(h)) {
+            continue;
+        }
+        kept.push(q);
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let n = [
+        (bbox[0] / h).round() as usize,
+        (bbox[1] / h).round() as usize,
+        (bbox[2] / h).round() as usize,
+    ];
+    for i in 0..n[0] {
+        for j in 0..n[1] {
+            for k in 0..n[2] {
+                let q = Vec3::new(
+                    (i as f64 + 0.5 + 0.5 * (rng.random::<f64>() - 0.5)) * h,
+                    (j as f64 + 0.5 + 0.5 * (rng.random::<f64>() - 0.5)) * h,
+                    (k as f64 + 0.5 + 0.5 * (rng.random::<f64>() - 0.5)) * h,
+                );
+                if reg.contains(&q) && (reg.closest_surface_point(&q) - q).norm() > 0.3 * h {
+                    kept.push(q);
+                }
+            }
+        }
+    }
+    kept
+}
+
+fn rect(n: usize, c: f64, lo: [f64; 2], hi: [f64; 2]) -> Piece {
+    Piece::Rect { n, c, lo, hi }
+}
+
+/// Checks of a recovered region mesh against the region itself (independent of the sampling the
+/// recovery uses: edges are sampled 10× denser here).
+fn assert_region_mesh(reg: &PolyRegion, pts: &[Vec3], tets: &[[u32; 4]], tol: f64, fine: f64) {
+    let topo = topology_report(pts.len(), tets, None);
+    assert!(topo.is_ok(), "{topo:?}");
+    let geo = geometry_report(pts, tets, 1e-12);
+    assert!(geo.is_ok(), "{geo:?}");
+    let rel = (geo.total_volume - reg.volume).abs() / reg.volume;
+    assert!(
+        rel < 5e-3,
+        "volume {} vs {} (rel {rel})",
+        geo.total_volume,
+        reg.volume
+    );
+    for t in tets {
+        let p: Vec<Vec3> = t.iter().map(|&i| pts[i as usize]).collect();
+        let c = (p[0] + p[1] + p[2] + p[3]) / 4.0;
+        assert!(reg.contains(&c), "centroid {c:?} outside");
+        for i in 0..4 {
+            for j in i + 1..4 {
+                let n = ((p[j] - p[i]).norm() / fine).ceil() as usize;
+                for k in 1..n {
+                    let q = p[i] + (p[j] - p[i]) * (k as f64 / n as f64);
+                    if !reg.contains(&q) {
+                        let d = (reg.closest_surface_point(&q) - q).norm();
+                        assert!(
+                            d <= tol + 1e-12,
+                            "edge {i}-{j} of {t:?} leaves the region by {d}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn l_shaped_box() {
+    let reg = PolyRegion {
+        inside: |p| {
+            (0.0..=2.0).contains(&p.x)
+                && (0.0..=2.0).contains(&p.y)
+                && (0.0..=1.0).contains(&p.z)
+                && !(p.x > 1.0 && p.y > 1.0)
+        },
+        on_boundary: |_| true,
+        pieces: vec![
+            rect(0, 1.0, [1.0, 0.0], [2.0, 1.0]), // re-entrant faces first
+            rect(1, 1.0, [1.0, 0.0], [2.0, 1.0]),
+            rect(2, 0.0, [0.0, 0.0], [2.0, 1.0]),
+            rect(2, 0.0, [0.0, 1.0], [1.0, 2.0]),
+            rect(2, 1.0, [0.0, 0.0], [2.0, 1.0]),
+            rect(2, 1.0, [0.0, 1.0], [1.0, 2.0]),
+            rect(1, 0.0, [0.0, 0.0], [2.0, 1.0]),
+            rect(0, 0.0, [0.0, 0.0], [2.0, 1.0]),
+            rect(0, 2.0, [0.0, 0.0], [1.0, 1.0]),
+            rect(1, 2.0, [0.0, 0.0], [1.0, 1.0]),
+        ],
+        volume: 3.0,
+    };
+    let pts = sample_region(&reg, 0.2, 0.2, [2.0, 2.0, 1.0], 1);
+    let opt = RecoveryOptions::new(0.05, 0.0);
+    let (all, tets, rep) = tetrahedralize_region(&pts, &reg, &opt).unwrap();
+    assert_eq!(all.len(), pts.len() + rep.added_nodes);
+    assert_eq!(&all[..pts.len()], &pts[..]);
+    assert_eq!(*rep.violations_per_round.last().unwrap(), 0);
+    assert_region_mesh(&reg, &all, &tets, 0.0, 0.005);
+    // The L is a ball: Euler characteristic 1, sphere boundary.
+    assert!(topology_report(all.len(), &tets, None).is_ball());
+}
+
+fn slot_region() -> PolyRegion {
+    // Box 4 × 2 × 2 with a slot 0.1 wide (x in [1.95, 2.05]) cut from the top down to z = 0.8.
+    PolyRegion {
+        inside: |p| {
+            (0.0..=4.0).contains(&p.x)
+                && (0.0..=2.0).contains(&p.y)
+                && (0.0..=2.0).contains(&p.z)
+                && !((p.x - 2.0).abs() < 0.05 && p.z > 0.8)
+        },
+        on_boundary: |_| true,
+        pieces: vec![
+            rect(0, 1.95, [0.0, 0.8], [2.0, 2.0]),
+            rect(0, 2.05, [0.0, 0.8], [2.0, 2.0]),
+            rect(2, 0.8, [1.95, 0.0], [2.05, 2.0]),
+            rect(2, 0.0, [0.0, 0.0], [4.0, 2.0]),
+            rect(2, 2.0, [0.0, 0.0], [1.95, 2.0]),
+            rect(2, 2.0, [2.05, 0.0], [4.0, 2.0]),
+            rect(1, 0.0, [0.0, 0.0], [4.0, 0.8]),
+            rect(1, 0.0, [0.0, 0.8], [1.95, 2.0]),
+            rect(1, 0.0, [2.05, 0.8], [4.0, 2.0]),
+            rect(1, 2.0, [0.0, 0.0], [4.0, 0.8]),
+            rect(1, 2.0, [0.0, 0.8], [1.95, 2.0]),
+            rect(1, 2.0, [2.05, 0.8], [4.0, 2.0]),
+            rect(0, 0.0, [0.0, 0.0], [2.0, 2.0]),
+            rect(0, 4.0, [0.0, 0.0], [2.0, 2.0]),
+        ],
+        volume: 16.0 - 0.1 * 2.0 * 1.2,
+    }
+}
+
+/// Does the xz-projection of triangle `t` overlap the open rectangle (x0, x1) × (z0, +∞) with
+/// positive area? (Sutherland–Hodgman clipping.)
+fn tri_hits_slot(t: [(f64, f64); 3], x0: f64, x1: f64, z0: f64) -> bool {
+    let mut poly: Vec<(f64, f64)> = t.to_vec();
+    let planes: [(f64, f64, f64); 3] = [(1.0, 0.0, x0), (-1.0, 0.0, -x1), (0.0, 1.0, z0)];
+    for (a, b, c) in planes {
+        let f = |p: &(f64, f64)| a * p.0 + b * p.1 - c;
+        let mut out = Vec::new();
+        for i in 0..poly.len() {
+            let (p, q) = (poly[i], poly[(i + 1) % poly.len()]);
+            let (fp, fq) = (f(&p), f(&q));
+            if fp >= 0.0 {
+                out.push(p);
+            }
+            if (fp >= 0.0) != (fq >= 0.0) {
+                let s = fp / (fp - fq);
+                out.push((p.0 + s * (q.0 - p.0), p.1 + s * (q.1 - p.1)));
+            }
+        }
+        poly = out;
+        if poly.len() < 3 {
+            return false;
+        }
+    }
+    let mut area = 0.0;
+    for i in 0..poly.len() {
+        let (p, q) = (poly[i], poly[(i + 1) % poly.len()]);
+        area += p.0 * q.1 - q.0 * p.1;
+    }
+    area.abs() / 2.0 > 1e-12
+}
+
+#[test]
+fn slot_narrower_than_node_spacing_stays_open() {
+    let reg = slot_region();
+    let h = 0.25; // node spacing 2.5 × the slot width
+    let pts = sample_region(&reg, h, h, [4.0, 2.0, 2.0], 2);
+    // The plain Delaunay bridges the slot.
+    let dt = Delaunay::build(&pts).unwrap();
+    let bridges = |pts: &[Vec3], tets: &[[u32; 4]]| {
+        tets.iter()
+            .filter(|t| {
+                let q: Vec<(f64, f64)> = t
+                    .iter()
+                    .map(|&i| (pts[i as usize].x, pts[i as usize].z))
+                    .collect();
+                (0..4).any(|skip| {
+                    let tri: Vec<(f64, f64)> =
+                        (0..4).filter(|&k| k != skip).map(|k| q[k]).collect();
+                    tri_hits_slot([tri[0], tri[1], tri[2]], 1.95, 2.05, 0.8)
+                })
+            })
+            .count()
+    };
+    assert!(bridges(&pts, dt.tets()) > 0);
+    let opt = RecoveryOptions::new(0.025, 0.0);
+    let (all, tets, rep) = tetrahedralize_region(&pts, &reg, &opt).unwrap();
+    assert!(rep.added_nodes > 0);
+    assert_region_mesh(&reg, &all, &tets, 0.0, 0.005);
+    // Exact geometric check: no tet's projection overlaps the slot's cross-section.
+    assert_eq!(bridges(&all, &tets), 0);
+    assert!(topology_report(all.len(), &tets, None).is_ball());
+}
+
+#[test]
+fn prism_with_rounded_notch() {
+    // Prism 4 × 1 × 2; notch from the bottom: |x − 2| < 0.1 up to z = 0.5, tip a half cylinder
+    // of radius 0.1 centred at (x, z) = (2, 0.5).
+    fn in_notch_by(p: &Vec3, m: f64) -> bool {
+        ((p.x - 2.0).abs() < 0.1 - m && p.z < 0.5)
+            || ((p.x - 2.0).powi(2) + (p.z - 0.5).powi(2) < (0.1 - m) * (0.1 - m))
+    }
+    fn in_notch(p: &Vec3) -> bool {
+        in_notch_by(p, 0.0)
+    }
+    let r = 0.1;
+    let reg = PolyRegion {
+        inside: |p| {
+            (0.0..=4.0).contains(&p.x)
+                && (0.0..=1.0).contains(&p.y)
+                && (0.0..=2.0).contains(&p.z)
+                && !in_notch(p)
+        },
+        // Projections onto the outer faces that land in the notch opening are not on the surface
+        // (with a margin: the walls and the arc themselves are).
+        on_boundary: |q| !in_notch_by(q, 1e-9),
+        pieces: vec![
+            Piece::HalfCyl {
+                x0: 2.0,
+                z0: 0.5,
+                r,
+                ly: 1.0,
+            },
+            rect(0, 1.9, [0.0, 0.0], [1.0, 0.5]),
+            rect(0, 2.1, [0.0, 0.0], [1.0, 0.5]),
+            rect(2, 0.0, [0.0, 0.0], [4.0, 1.0]),
+            rect(2, 2.0, [0.0, 0.0], [4.0, 1.0]),
+            rect(1, 0.0, [0.0, 0.0], [4.0, 2.0]),
+            rect(1, 1.0, [0.0, 0.0], [4.0, 2.0]),
+            rect(0, 0.0, [0.0, 0.0], [1.0, 2.0]),
+            rect(0, 4.0, [0.0, 0.0], [1.0, 2.0]),
+        ],
+        volume: 8.0 - (0.2 * 0.5 + std::f64::consts::PI * r * r / 2.0),
+    };
+    let (h, arc_h) = (0.2, 0.05);
+    let pts = sample_region(&reg, h, arc_h, [4.0, 1.0, 2.0], 3);
+    // The tip's arc chords (≤ arc_h long) sag by at most arc_h²/8R; allow twice that.
+    let tol = 2.0 * sagitta(arc_h, r);
+    let opt = RecoveryOptions::new(0.02, tol);
+    let (all, tets, rep) = tetrahedralize_region(&pts, &reg, &opt).unwrap();
+    assert!(rep.max_excursion <= tol);
+    assert_region_mesh(&reg, &all, &tets, tol, 0.002);
+    assert!(topology_report(all.len(), &tets, None).is_ball());
+}

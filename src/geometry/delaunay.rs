@@ -62,6 +62,7 @@ struct EdgeTable {
     gen: Vec<u32>,
     cur: u32,
     mask: usize,
+    shift: u32,
 }
 
 impl EdgeTable {
@@ -73,6 +74,7 @@ impl EdgeTable {
             self.gen = vec![0; need];
             self.cur = 0;
             self.mask = need - 1;
+            self.shift = 64 - need.trailing_zeros();
         }
         self.cur = self.cur.wrapping_add(1);
         if self.cur == 0 {
@@ -84,7 +86,8 @@ impl EdgeTable {
     /// Inserts `(key, val)`, or, if `key` is present, removes and returns its value.
     #[inline]
     fn pair(&mut self, key: u64, val: (u32, u8)) -> Option<(u32, u8)> {
-        let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 20) as usize & self.mask;
+        // Fibonacci hashing: the top bits of the product depend on every bit of the key.
+        let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> self.shift) as usize;
         loop {
             if self.gen[h] != self.cur {
                 self.gen[h] = self.cur;

@@ -1,0 +1,413 @@
+//! Tetrahedralization of non-convex regions (dogbone, notched prism, meshes) without a
+//! constrained-Delaunay library: the conforming route of design.md §9 (formulation §3.1).
+//!
+//! 1. Delaunay of all nodes ([`Delaunay`]).
+//! 2. Delete every tet whose centroid lies outside the region.
+//! 3. Sample every remaining tet edge and face (spacing [`RecoveryOptions::sample_spacing`]); a
+//!    sample outside the region by more than [`RecoveryOptions::tolerance`] (the chord sagitta
+//!    `h²/8R` that straight chords between surface nodes necessarily have on a curved surface,
+//!    see [`sagitta`]; 0 for planar faces) is a violation.
+//! 4. Insert a surface node at the projection onto the surface of each element's worst sample
+//!    (incrementally), and repeat from 2 until nothing is violated.
+//!
+//! The region is described by the small [`Region`] trait (inside test + closest surface point),
+//! which the domain layer implements for its specimens.
+
+use std::collections::HashMap;
+
+use super::delaunay::Delaunay;
+use crate::error::{check_non_negative, check_positive, Error, Result};
+use crate::math::Vec3;
+
+/// A solid region of space (mm), as far as tetrahedralization needs it.
+pub trait Region {
+    /// Whether `p` lies inside the region (points on the surface may answer either way).
+    fn contains(&self, p: &Vec3) -> bool;
+    /// The point of the region's surface closest to `p` (for `p` inside or outside), mm.
+    fn closest_surface_point(&self, p: &Vec3) -> Vec3;
+}
+
+/// Chord sagitta `h² / (8 R)` (mm): how far the midpoint of a straight chord of length `h` lies
+/// from a circle of radius `R` (both mm). The natural [`RecoveryOptions::tolerance`] for a curved
+/// surface sampled at spacing `h`.
+pub fn sagitta(h: f64, r: f64) -> f64 {
+    h * h / (8.0 * r)
+}
+
+/// Options of [`tetrahedralize_region`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecoveryOptions {
+    /// Allowed excursion of a tet edge or face outside the region, mm (≥ 0; use [`sagitta`] for
+    /// curved surfaces, 0 for planar ones). A floor of 10⁻⁹ × the diagonal of the points'
+    /// bounding box absorbs round-off.
+    pub tolerance: f64,
+    /// Largest spacing between sample points along edges and across faces, mm (> 0). Must be
+    /// smaller than the thinnest feature to resolve (e.g. a notch width).
+    pub sample_spacing: f64,
+    /// New nodes of one round closer than this to one another are merged (only the deepest
+    /// violation's node is kept), mm (≥ 0).
+    pub merge_distance: f64,
+    /// Maximum number of insert-and-check rounds.
+    pub max_rounds: usize,
+    /// Maximum number of surface nodes added in total.
+    pub max_added: usize,
+}
+
+impl RecoveryOptions {
+    /// Options with the given sampling spacing and tolerance (mm); merge distance
+    /// `sample_spacing / 2`, at most 50 rounds and 10⁶ added nodes.
+    pub fn new(sample_spacing: f64, tolerance: f64) -> Self {
+        RecoveryOptions {
+            tolerance,
+            sample_spacing,
+            merge_distance: 0.5 * sample_spacing,
+            max_rounds: 50,
+            max_added: 1_000_000,
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        check_non_negative("tolerance", self.tolerance)?;
+        check_positive("sample_spacing", self.sample_spacing)?;
+        check_non_negative("merge_distance", self.merge_distance)?;
+        if self.max_rounds == 0 {
+            return Err(Error::param("max_rounds", 0, "must be >= 1"));
+        }
+        Ok(())
+    }
+}
+
+/// What [`tetrahedralize_region`] did.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RecoveryReport {
+    /// Surface nodes added (appended after the input points).
+    pub added_nodes: usize,
+    /// Rounds of check-and-insert performed (1 when the first Delaunay was already clean).
+    pub rounds: usize,
+    /// Tets of the final Delaunay triangulation deleted because their centroid is outside.
+    pub removed_outside: usize,
+    /// Violating edges and faces found per round (the last entry is 0).
+    pub violations_per_round: Vec<usize>,
+    /// Largest excursion outside the region of any sample of the final tets, mm
+    /// (≤ the tolerance).
+    pub max_excursion: f64,
+}
+
+/// Samples of segment `a → b` (interior points, spacing ≤ `s`).
+fn edge_samples(a: &Vec3, b: &Vec3, s: f64, out: &mut Vec<Vec3>) {
+    let n = ((b - a).norm() / s).ceil().max(1.0) as usize;
+    for k in 1..n {
+        out.push(a + (b - a) * (k as f64 / n as f64));
+    }
+}
+
+/// Samples of the interior of triangle `a, b, c` on a barycentric lattice (spacing ≤ `s`).
+fn face_samples(a: &Vec3, b: &Vec3, c: &Vec3, s: f64, out: &mut Vec<Vec3>) {
+    let l = (b - a).norm().max((c - b).norm()).max((a - c).norm());
+    let n = (l / s).ceil().max(1.0) as usize;
+    if n < 3 {
+        out.push((a + b + c) / 3.0);
+        return;
+    }
+    for i in 1..n {
+        for j in 1..n - i {
+            let (u, v) = (i as f64 / n as f64, j as f64 / n as f64);
+            out.push(a + (b - a) * u + (c - a) * v);
+        }
+    }
+}
+
+/// Worst violation among `samples` (excursion above `tol`): returns the excursion and the new
+/// surface node that should fix it.
+///
+/// The node is the projection of the worst sample onto the surface, except where the outside
+/// samples project onto surface parts with clearly different normals (the element cuts across a
+/// re-entrant edge or a curved patch): then it is the surface point nearest to the intersection of
+/// the two tangent planes, i.e. a node *on* the feature edge. Projections alone would creep towards
+/// such an edge forever without reaching it.
+fn worst<R: Region + ?Sized>(
+    region: &R,
+    samples: &[Vec3],
+    tol: f64,
+    scratch: &mut Vec<(f64, Vec3, Vec3)>,
+) -> Option<(f64, Vec3)> {
+    scratch.clear();
+    let mut iw = usize::MAX;
+    let mut dw = tol;
+    for q in samples {
+        if region.contains(q) {
+            continue;
+        }
+        let c = region.closest_surface_point(q);
+        let d = (q - c).norm();
+        if d > 0.0 {
+            if d > dw {
+                dw = d;
+                iw = scratch.len();
+            }
+            scratch.push((d, *q, c));
+        }
+    }
+    if iw == usize::MAX {
+        return None;
+    }
+    let (_, qw, cw) = scratch[iw];
+    let nw = (cw - qw) / dw;
+    // The outside sample whose surface normal differs most from the worst one's.
+    let mut best: Option<(f64, Vec3, Vec3)> = None;
+    for &(d, q, c) in scratch.iter() {
+        if d <= 1e-6 * dw {
+            continue; // too close to the surface for a reliable normal
+        }
+        let n = (c - q) / d;
+        let g = n.dot(&nw);
+        if best.is_none_or(|(bg, _, _)| g < bg) {
+            best = Some((g, n, c));
+        }
+    }
+    if let Some((g, ni, ci)) = best {
+        if g < 0.94 {
+            // Closest point to qw on the line {nw·(x − cw) = 0} ∩ {ni·(x − ci) = 0}.
+            let (sw, si) = (nw.dot(&(qw - cw)), ni.dot(&(qw - ci)));
+            let det = 1.0 - g * g;
+            let a = (sw - g * si) / det;
+            let b = (si - g * sw) / det;
+            let x = qw - nw * a - ni * b;
+            let span = samples.iter().map(|p| (p - qw).norm()).fold(0.0, f64::max);
+            if x.iter().all(|v| v.is_finite()) && (x - qw).norm() <= 2.0 * span + dw {
+                return Some((dw, region.closest_surface_point(&x)));
+            }
+        }
+    }
+    Some((dw, cw))
+}
+
+/// Tetrahedralizes the region sampled by `points` (surface nodes and interior nodes, mm) and
+/// recovers its boundary by inserting surface nodes (design.md §9).
+///
+/// Returns the points (the input first, then the added surface nodes), the kept tets (positively
+/// oriented, centroid inside, no edge or face sample outside by more than `options.tolerance`)
+/// and a [`RecoveryReport`].
+///
+/// # Errors
+/// Invalid options; the errors of [`Delaunay::build`] (duplicates, < 4 points, coplanar);
+/// [`Error::Geometry`] when violations remain after `max_rounds`, when more than `max_added` nodes
+/// would be needed, or when a round cannot add any node (the sampling of the surface is too
+/// coarse for the region's features).
+pub fn tetrahedralize_region<R: Region + ?Sized>(
+    points: &[Vec3],
+    region: &R,
+    options: &RecoveryOptions,
+) -> Result<(Vec<Vec3>, Vec<[u32; 4]>, RecoveryReport)> {
+    options.validate()?;
+    let mut dt = Delaunay::build(points)?;
+    let mut report = RecoveryReport::default();
+    let s = options.sample_spacing;
+    // Round-off floor: samples computed on a planar face can sit 1 ulp outside it.
+    let (lo, hi) = points.iter().fold(
+        (Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY)),
+        |(lo, hi), p| (lo.inf(p), hi.sup(p)),
+    );
+    let tol = options.tolerance.max(1e-9 * (hi - lo).norm());
+    let mut samples = Vec::new();
+    let mut scratch = Vec::new();
+    loop {
+        report.rounds += 1;
+        let pts = dt.points();
+        let kept: Vec<[u32; 4]> = dt
+            .tets()
+            .iter()
+            .filter(|t| {
+                let c = (pts[t[0] as usize]
+                    + pts[t[1] as usize]
+                    + pts[t[2] as usize]
+                    + pts[t[3] as usize])
+                    / 4.0;
+                region.contains(&c)
+            })
+            .copied()
+            .collect();
+        // Unique edges and faces of the kept tets, in sorted (deterministic) order.
+        let mut edges: Vec<[u32; 2]> = Vec::with_capacity(6 * kept.len());
+        let mut faces: Vec<[u32; 3]> = Vec::with_capacity(4 * kept.len());
+        for t in &kept {
+            for i in 0..4 {
+                for j in i + 1..4 {
+                    edges.push([t[i].min(t[j]), t[i].max(t[j])]);
+                }
+                let mut f = [t[(i + 1) % 4], t[(i + 2) % 4], t[(i + 3) % 4]];
+                f.sort_unstable();
+                faces.push(f);
+            }
+        }
+        edges.sort_unstable();
+        edges.dedup();
+        faces.sort_unstable();
+        faces.dedup();
+        // (excursion, element order, projection)
+        let mut cands: Vec<(f64, usize, Vec3)> = Vec::new();
+        let mut max_exc = 0.0f64;
+        for (k, e) in edges.iter().enumerate() {
+            samples.clear();
+            edge_samples(&pts[e[0] as usize], &pts[e[1] as usize], s, &mut samples);
+            if let Some((d, c)) = worst(region, &samples, tol, &mut scratch) {
+                cands.push((d, k, c));
+            }
+            max_exc = max_exc.max(excursion(region, &samples));
+        }
+        for (k, f) in faces.iter().enumerate() {
+            samples.clear();
+            face_samples(
+                &pts[f[0] as usize],
+                &pts[f[1] as usize],
+                &pts[f[2] as usize],
+                s,
+                &mut samples,
+            );
+            if let Some((d, c)) = worst(region, &samples, tol, &mut scratch) {
+                cands.push((d, edges.len() + k, c));
+            }
+            max_exc = max_exc.max(excursion(region, &samples));
+        }
+        report.violations_per_round.push(cands.len());
+        if cands.is_empty() {
+            report.removed_outside = dt.tets().len() - kept.len();
+            report.max_excursion = max_exc;
+            let pts = dt.points().to_vec();
+            return Ok((pts, kept, report));
+        }
+        if report.rounds >= options.max_rounds {
+            return Err(Error::Geometry(format!(
+                "boundary recovery: {} tet edges/faces still leave the region by more than \
+                 {tol} mm after {} rounds ({} nodes added)",
+                cands.len(),
+                report.rounds,
+                report.added_nodes
+            )));
+        }
+        // Deepest violations first; merge close candidates; skip existing points.
+        cands.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        let cell = options.merge_distance.max(1e-300);
+        let key = |p: &Vec3| {
+            (
+                (p.x / cell).floor() as i64,
+                (p.y / cell).floor() as i64,
+                (p.z / cell).floor() as i64,
+            )
+        };
+        let mut grid: HashMap<(i64, i64, i64), Vec<usize>> = HashMap::new();
+        let mut accepted: Vec<Vec3> = Vec::new();
+        let existing: std::collections::HashSet<[u64; 3]> = pts
+            .iter()
+            .map(|p| {
+                [
+                    (p.x + 0.0).to_bits(),
+                    (p.y + 0.0).to_bits(),
+                    (p.z + 0.0).to_bits(),
+                ]
+            })
+            .collect();
+        for (_, _, c) in &cands {
+            if !(c.x.is_finite() && c.y.is_finite() && c.z.is_finite()) {
+                return Err(Error::Geometry(format!(
+                    "boundary recovery: closest_surface_point returned a non-finite point {c:?}"
+                )));
+            }
+            if existing.contains(&[
+                (c.x + 0.0).to_bits(),
+                (c.y + 0.0).to_bits(),
+                (c.z + 0.0).to_bits(),
+            ]) {
+                continue;
+            }
+            let (i, j, k) = key(c);
+            let mut near = false;
+            'look: for di in -1..=1 {
+                for dj in -1..=1 {
+                    for dk in -1..=1 {
+                        if let Some(v) = grid.get(&(i + di, j + dj, k + dk)) {
+                            if v.iter().any(|&a| {
+                                let d = (accepted[a] - c).norm();
+                                d <= options.merge_distance || d == 0.0
+                            }) {
+                                near = true;
+                                break 'look;
+                            }
+                        }
+                    }
+                }
+            }
+            if near {
+                continue;
+            }
+            grid.entry((i, j, k)).or_default().push(accepted.len());
+            accepted.push(*c);
+        }
+        if accepted.is_empty() {
+            return Err(Error::Geometry(format!(
+                "boundary recovery: {} violations but every new surface node coincides with an \
+                 existing node (round {})",
+                cands.len(),
+                report.rounds
+            )));
+        }
+        if report.added_nodes + accepted.len() > options.max_added {
+            return Err(Error::Geometry(format!(
+                "boundary recovery would add more than max_added = {} nodes",
+                options.max_added
+            )));
+        }
+        report.added_nodes += accepted.len();
+        dt.insert(&accepted)?;
+    }
+}
+
+/// Largest distance outside the region among `samples` (0 if all inside).
+fn excursion<R: Region + ?Sized>(region: &R, samples: &[Vec3]) -> f64 {
+    samples
+        .iter()
+        .filter(|q| !region.contains(q))
+        .map(|q| (q - region.closest_surface_point(q)).norm())
+        .fold(0.0, f64::max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Ball(f64);
+    impl Region for Ball {
+        fn contains(&self, p: &Vec3) -> bool {
+            p.norm() < self.0
+        }
+        fn closest_surface_point(&self, p: &Vec3) -> Vec3 {
+            if p.norm() == 0.0 {
+                Vec3::new(self.0, 0.0, 0.0)
+            } else {
+                p * (self.0 / p.norm())
+            }
+        }
+    }
+
+    #[test]
+    fn sagitta_formula() {
+        // Chord h = R·√2... use the exact identity: for h = 2R sin(θ/2), sagitta = R(1 − cos(θ/2)).
+        let (r, th) = (10.0f64, 0.1f64);
+        let h = 2.0 * r * (th / 2.0).sin();
+        let exact = r * (1.0 - (th / 2.0).cos());
+        assert!((sagitta(h, r) - exact).abs() < 1e-3 * exact);
+    }
+
+    #[test]
+    fn options_are_validated() {
+        let b = Ball(1.0);
+        let pts: Vec<Vec3> = (0..8)
+            .map(|i| Vec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64))
+            .collect();
+        let mut o = RecoveryOptions::new(0.1, 0.0);
+        o.sample_spacing = 0.0;
+        assert!(tetrahedralize_region(&pts, &b, &o).is_err());
+        o = RecoveryOptions::new(0.1, -1.0);
+        assert!(tetrahedralize_region(&pts, &b, &o).is_err());
+    }
+}
