@@ -1,7 +1,7 @@
 //! Delaunay tetrahedralization on random and maximally degenerate LDPM-like point sets
 //! (formulation §3.1): validity layers, exact convex hull, volumes, determinism, errors.
 
-use ldpm::geometry::delaunay::{Delaunay, NO_NEIGHBOR};
+use ldpm::geometry::delaunay::{remove_flat_tets, Delaunay, NO_NEIGHBOR};
 use ldpm::geometry::predicates::{orient3d, tet_volume};
 use ldpm::geometry::validate::*;
 use ldpm::math::Vec3;
@@ -724,4 +724,47 @@ fn prism_with_rounded_notch() {
     assert!(rep.max_excursion <= tol);
     assert_region_mesh(&reg, &all, &tets, tol, 0.002);
     assert!(topology_report(all.len(), &tets, None).is_ball());
+}
+
+/// A rotated box with nodes on its faces: the faces are planar only up to round-off.
+fn rotated_box_nodes(seed: u64) -> (Vec<Vec3>, f64) {
+    let (a, b, c) = (4.0, 3.0, 2.0);
+    let pts = box_with_face_grid(a, b, c, 0.25, 800, seed);
+    let rot = nalgebra::Rotation3::from_euler_angles(0.3, -0.7, 1.1);
+    (
+        pts.iter()
+            .map(|p| rot * p + Vec3::new(0.1, 0.2, 0.3))
+            .collect(),
+        a * b * c,
+    )
+}
+
+#[test]
+fn rotated_box_flat_slivers_are_mostly_peeled() {
+    let (pts, v) = rotated_box_nodes(5);
+    let dt = Delaunay::build(&pts).unwrap();
+    assert!(check_delaunay_local(&pts, dt.tets(), dt.neighbors()));
+    // Round-off makes the faces slightly non-planar: the exact hull carries slivers.
+    let geo = geometry_report(&pts, dt.tets(), 1e-12);
+    assert!(geo.non_positive.is_empty());
+    assert!(!geo.flat.is_empty());
+    let (tets, rep) = remove_flat_tets(&pts, dt.tets(), 1e-12);
+    assert_eq!(rep.removed + rep.remaining, geo.flat.len());
+    assert_eq!(tets.len(), dt.tets().len() - rep.removed);
+    // Known limitation: slivers whose removal would pinch the boundary stay (a few %).
+    assert!(
+        rep.remaining * 20 < geo.flat.len(),
+        "{rep:?} of {}",
+        geo.flat.len()
+    );
+    let after = geometry_report(&pts, &tets, 1e-12);
+    assert_eq!(after.flat.len(), rep.remaining);
+    assert!(
+        (after.total_volume - v).abs() < 1e-10 * v,
+        "{}",
+        after.total_volume
+    );
+    let topo = topology_report(pts.len(), &tets, None);
+    assert!(topo.is_ball(), "{topo:?}");
+    assert_eq!(topo.n_vertices, pts.len());
 }

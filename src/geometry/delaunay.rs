@@ -684,6 +684,133 @@ pub fn outward_face(v: &[u32; 4], i: usize) -> [u32; 3] {
     }
 }
 
+/// What [`remove_flat_tets`] did.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct FlatRemoval {
+    /// Flat tets peeled off the boundary.
+    pub removed: usize,
+    /// Flat tets left because removing them would pinch the boundary or orphan a vertex.
+    pub remaining: usize,
+}
+
+/// Peels flat boundary tets (`V < rel_tol · ℓ³`, ℓ the tet's longest edge; formulation §3.1:
+/// "flat or zero-volume tets between coplanar surface nodes are removed").
+///
+/// With exactly coplanar surface nodes the Delaunay has no flat tets; they appear where surface
+/// nodes are coplanar only up to round-off (a rotated or tilted planar face), as slivers on the
+/// convex hull. A flat tet is removed only when it touches the boundary in a disk (one boundary
+/// face whose opposite vertex is interior, or two boundary faces whose other edge is interior),
+/// so the complex stays a ball and no node is lost; this is repeated until nothing changes.
+/// Returns the kept tets (input order) and counts.
+pub fn remove_flat_tets(
+    points: &[Vec3],
+    tets: &[[u32; 4]],
+    rel_tol: f64,
+) -> (Vec<[u32; 4]>, FlatRemoval) {
+    use std::collections::HashMap;
+    let is_flat = |t: &[u32; 4]| {
+        let p = |i: usize| &points[t[i] as usize];
+        let v = super::predicates::tet_volume(p(0), p(1), p(2), p(3));
+        let mut l2 = 0.0f64;
+        for i in 0..4 {
+            for j in i + 1..4 {
+                l2 = l2.max((p(i) - p(j)).norm_squared());
+            }
+        }
+        !(v >= rel_tol * l2 * l2.sqrt())
+    };
+    let flat: Vec<usize> = (0..tets.len()).filter(|&t| is_flat(&tets[t])).collect();
+    if flat.is_empty() {
+        return (tets.to_vec(), FlatRemoval::default());
+    }
+    let mut nb = super::validate::neighbors_from_tets(tets);
+    let mut alive = vec![true; tets.len()];
+    let mut vcount = vec![0u32; points.len()];
+    let mut ecount: HashMap<u64, u32> = HashMap::new();
+    let face_of = |t: &[u32; 4], i: usize| {
+        let mut f = [0u32; 3];
+        let mut m = 0;
+        for (k, &x) in t.iter().enumerate() {
+            if k != i {
+                f[m] = x;
+                m += 1;
+            }
+        }
+        f
+    };
+    let touch = |f: [u32; 3], d: i32, vcount: &mut Vec<u32>, ecount: &mut HashMap<u64, u32>| {
+        for &v in &f {
+            vcount[v as usize] = (vcount[v as usize] as i32 + d) as u32;
+        }
+        for (a, b) in [(f[0], f[1]), (f[1], f[2]), (f[0], f[2])] {
+            let e = ecount.entry(edge_key(a, b)).or_insert(0);
+            *e = (*e as i32 + d) as u32;
+        }
+    };
+    for (t, n) in nb.iter().enumerate() {
+        for i in 0..4 {
+            if n[i] == NO_NEIGHBOR {
+                touch(face_of(&tets[t], i), 1, &mut vcount, &mut ecount);
+            }
+        }
+    }
+    let mut removed = 0usize;
+    // Sweeps that peel two-face slivers first (they never expose a vertex), then one-face ones.
+    let mut allow_one = false;
+    loop {
+        let mut changed = false;
+        for &t in &flat {
+            if !alive[t] {
+                continue;
+            }
+            let v = tets[t];
+            let bf: Vec<usize> = (0..4).filter(|&i| nb[t][i] == NO_NEIGHBOR).collect();
+            let ok = match bf.len() {
+                1 => allow_one && vcount[v[bf[0]] as usize] == 0,
+                2 => {
+                    let (i, j) = (bf[0], bf[1]);
+                    ecount.get(&edge_key(v[i], v[j])).copied().unwrap_or(0) == 0
+                }
+                _ => false,
+            };
+            if !ok {
+                continue;
+            }
+            alive[t] = false;
+            removed += 1;
+            changed = true;
+            for i in 0..4 {
+                let f = face_of(&v, i);
+                let n = nb[t][i];
+                if n == NO_NEIGHBOR {
+                    touch(f, -1, &mut vcount, &mut ecount);
+                } else {
+                    for x in nb[n as usize].iter_mut() {
+                        if *x == t as u32 {
+                            *x = NO_NEIGHBOR;
+                        }
+                    }
+                    touch(f, 1, &mut vcount, &mut ecount);
+                }
+                nb[t][i] = NO_NEIGHBOR;
+            }
+        }
+        if changed {
+            allow_one = false;
+        } else if !allow_one {
+            allow_one = true;
+        } else {
+            break;
+        }
+    }
+    let remaining = flat.iter().filter(|&&t| alive[t]).count();
+    let kept = (0..tets.len())
+        .filter(|&t| alive[t])
+        .map(|t| tets[t])
+        .collect();
+    (kept, FlatRemoval { removed, remaining })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
