@@ -23,6 +23,8 @@
 //! Storage is a flat `Vec<[u32; 4]>` of vertices and one of neighbours, neighbour `i` opposite
 //! vertex `i`. Coordinates are in mm.
 
+#![allow(clippy::needless_range_loop)] // index loops over the 4 vertices read best here
+
 use super::hilbert::brio_order;
 use super::predicates::{insphere_raw, orient3d_raw, to_raw};
 use crate::error::{Error, Result};
@@ -235,7 +237,7 @@ impl Tds {
                 }
                 // Co-spherical: the highest-ranked point among the five decides.
                 let mut order = [(v[0], 0usize), (v[1], 1), (v[2], 2), (v[3], 3)];
-                order.sort_unstable_by(|a, b| b.0.cmp(&a.0));
+                order.sort_unstable_by_key(|o| std::cmp::Reverse(o.0));
                 for &(vi, j) in &order {
                     if vi < pi {
                         return false; // the new point has the largest perturbation: outside
@@ -279,7 +281,7 @@ impl Tds {
                         m += 1;
                     }
                 }
-                order.sort_unstable_by(|a, b| b.0.cmp(&a.0));
+                order.sort_unstable_by_key(|o| std::cmp::Reverse(o.0));
                 for &(vi, j) in &order {
                     if vi < pi {
                         return false;
@@ -717,7 +719,8 @@ pub fn remove_flat_tets(
                 l2 = l2.max((p(i) - p(j)).norm_squared());
             }
         }
-        !(v >= rel_tol * l2 * l2.sqrt())
+        let lim = rel_tol * l2 * l2.sqrt();
+        v.is_nan() || v < lim
     };
     let flat: Vec<usize> = (0..tets.len()).filter(|&t| is_flat(&tets[t])).collect();
     if flat.is_empty() {

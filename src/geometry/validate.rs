@@ -18,6 +18,8 @@
 //! Lengths in mm, volumes in mm³. All tets are expected positively oriented
 //! (`det[x1 − x0, x2 − x0, x3 − x0] > 0`), as [`super::delaunay::Delaunay`] produces them.
 
+#![allow(clippy::needless_range_loop)] // index loops over the 4 vertices read best here
+
 use super::delaunay::{outward_face, NO_NEIGHBOR};
 use super::predicates::{circumcenter, insphere, orient3d, tet_volume};
 use crate::math::Vec3;
@@ -320,7 +322,7 @@ fn geometry_impl(
             if !collect {
                 return r;
             }
-        } else if !(rel >= rel_tol) {
+        } else if rel.is_nan() || rel < rel_tol {
             r.flat.push(t);
             if !collect {
                 return r;
