@@ -3,7 +3,7 @@
 //!
 //! `cargo bench --bench delaunay -- --warm-up-time 1 --measurement-time 3`
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use criterion::{criterion_group, BenchmarkId, Criterion, Throughput};
 use ldpm::geometry::delaunay::Delaunay;
 use ldpm::math::Vec3;
 use rand::rngs::ChaCha8Rng;
@@ -63,5 +63,47 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
+/// CPU time of the calling thread in seconds (Linux `/proc/thread-self/schedstat`), so that the
+/// throughput can be read on a loaded machine where wall-clock samples are inflated.
+fn thread_cpu_s() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = s.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
+}
+
+/// Prints points/s per thread-CPU-second for a few builds (set `LDPM_BENCH_CPU=0` to skip).
+fn cpu_report() {
+    if std::env::var("LDPM_BENCH_CPU").as_deref() == Ok("0") {
+        return;
+    }
+    for (name, pts, reps) in [
+        ("random_cube/10000", random_cube(10_000, 1), 20),
+        ("random_cube/100000", random_cube(100_000, 1), 5),
+        ("random_cube/1000000", random_cube(1_000_000, 1), 1),
+        ("ldpm_box/59602", ldpm_box(50_000), 5),
+    ] {
+        let (Some(c0), w0) = (thread_cpu_s(), std::time::Instant::now()) else {
+            return;
+        };
+        let mut ntets = 0;
+        for _ in 0..reps {
+            ntets = black_box(Delaunay::build(&pts).unwrap().tets().len());
+        }
+        let cpu = thread_cpu_s().unwrap_or(c0) - c0;
+        let wall = w0.elapsed().as_secs_f64();
+        let n = (pts.len() * reps) as f64;
+        println!(
+            "cpu-time {name}: {ntets} tets, {:.0} points/s per CPU-second ({:.0} points/s wall)",
+            n / cpu,
+            n / wall
+        );
+    }
+}
+
 criterion_group!(benches, bench);
-criterion_main!(benches);
+
+fn main() {
+    cpu_report();
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

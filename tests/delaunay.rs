@@ -333,6 +333,25 @@ fn neighbours_are_opposite_faces() {
     }
 }
 
+/// Reference counts from TetGen on the same point sets (rust-ecosystem.md §1.1: uniform random
+/// points in the unit cube, ChaCha8 seed 1; TetGen gave 66 597 tets for 10⁴ points and 671 895 for
+/// 10⁵). Random points are in general position, so the Delaunay tetrahedralization is unique and
+/// these counts are a property of the point set: a lost hull tet would show here.
+#[test]
+fn tet_count_matches_tetgen_10k() {
+    let pts = random_cube(10_000, 1);
+    let dt = Delaunay::build(&pts).unwrap();
+    assert_eq!(dt.tets().len(), 66_597);
+}
+
+#[test]
+#[ignore = "about 1 s"]
+fn tet_count_matches_tetgen_100k() {
+    let pts = random_cube(100_000, 1);
+    let dt = Delaunay::build(&pts).unwrap();
+    assert_eq!(dt.tets().len(), 671_895);
+}
+
 #[test]
 #[ignore = "about 1-2 s: 100k points, local Delaunay and topology checks"]
 fn random_100k_valid() {
