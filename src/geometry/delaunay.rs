@@ -42,8 +42,9 @@ const DEAD: u32 = u32::MAX - 1;
 #[derive(Debug, Clone)]
 struct Tds {
     pts: Vec<[f64; 3]>,
-    verts: Vec<[u32; 4]>,
-    nbrs: Vec<[u32; 4]>,
+    /// Vertices and neighbours of each slot, interleaved (one 32-byte record per tet, so a
+    /// visit touches one cache line).
+    cells: Vec<Cell>,
     mark: Vec<u32>,
     free: Vec<u32>,
     stamp: u32,
@@ -54,6 +55,14 @@ struct Tds {
     cavity: Vec<u32>,
     boundary: Vec<(u32, u8, u32)>,
     table: EdgeTable,
+}
+
+/// One tetrahedron slot: vertices and neighbours (neighbour `i` opposite vertex `i`).
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(32))]
+struct Cell {
+    v: [u32; 4],
+    n: [u32; 4],
 }
 
 /// Open-addressing table edge → (tet, face) used to link the new tetrahedra of one insertion.
@@ -117,8 +126,7 @@ impl Tds {
     fn new(pts: Vec<[f64; 3]>) -> Self {
         Tds {
             pts,
-            verts: Vec::new(),
-            nbrs: Vec::new(),
+            cells: Vec::new(),
             mark: Vec::new(),
             free: Vec::new(),
             stamp: 0,
@@ -141,10 +149,12 @@ impl Tds {
         if let Some(t) = self.free.pop() {
             t
         } else {
-            self.verts.push([DEAD; 4]);
-            self.nbrs.push([NO_NEIGHBOR; 4]);
+            self.cells.push(Cell {
+                v: [DEAD; 4],
+                n: [NO_NEIGHBOR; 4],
+            });
             self.mark.push(0);
-            (self.verts.len() - 1) as u32
+            (self.cells.len() - 1) as u32
         }
     }
 
@@ -185,7 +195,7 @@ impl Tds {
             v.swap(2, 3);
         }
         let t0 = self.alloc();
-        self.verts[t0 as usize] = v;
+        self.cells[t0 as usize].v = v;
         let mut ghosts = [0u32; 4];
         for j in 0..4 {
             let g = self.alloc();
@@ -199,21 +209,21 @@ impl Tds {
                 _ => (0, 1),
             };
             w.swap(a, b);
-            self.verts[g as usize] = w;
+            self.cells[g as usize].v = w;
             ghosts[j] = g;
         }
         // Link everything by brute-force face matching (5 tets).
         let all = [t0, ghosts[0], ghosts[1], ghosts[2], ghosts[3]];
         for &s in &all {
             for i in 0..4 {
-                let fs = face_sorted(&self.verts[s as usize], i);
+                let fs = face_sorted(&self.cells[s as usize].v, i);
                 for &u in &all {
                     if u == s {
                         continue;
                     }
                     for k in 0..4 {
-                        if face_sorted(&self.verts[u as usize], k) == fs {
-                            self.nbrs[s as usize][i] = u;
+                        if face_sorted(&self.cells[u as usize].v, k) == fs {
+                            self.cells[s as usize].n[i] = u;
                         }
                     }
                 }
@@ -226,7 +236,7 @@ impl Tds {
     /// tetrahedron `t` (for a ghost: strictly beyond its hull face, or on its plane and inside
     /// its circumcircle)?
     fn in_conflict(&self, t: u32, pi: u32) -> bool {
-        let v = self.verts[t as usize];
+        let v = self.cells[t as usize].v;
         let p = self.p(pi);
         let k = v.iter().position(|&x| x == INF);
         match k {
@@ -256,9 +266,9 @@ impl Tds {
                 }
                 // On the plane of the hull face: inside its circumcircle? Use the apex q of the
                 // finite neighbour across the hull face (any point off the plane would do).
-                let n = self.nbrs[t as usize][k];
-                let nv = &self.verts[n as usize];
-                let nb = &self.nbrs[n as usize];
+                let n = self.cells[t as usize].n[k];
+                let nv = &self.cells[n as usize].v;
+                let nb = &self.cells[n as usize].n;
                 let jj = (0..4).find(|&j| nb[j] == t).unwrap_or(0);
                 let q = nv[jj];
                 let mut tq = v;
@@ -300,31 +310,31 @@ impl Tds {
     fn locate(&mut self, pi: u32) -> u32 {
         let p = *self.p(pi);
         let mut t = self.last;
-        if self.verts[t as usize][0] == DEAD {
-            t = (0..self.verts.len() as u32)
-                .find(|&u| self.verts[u as usize][0] != DEAD)
+        if self.cells[t as usize].v[0] == DEAD {
+            t = (0..self.cells.len() as u32)
+                .find(|&u| self.cells[u as usize].v[0] != DEAD)
                 .unwrap_or(0);
         }
-        if let Some(k) = self.verts[t as usize].iter().position(|&x| x == INF) {
+        if let Some(k) = self.cells[t as usize].v.iter().position(|&x| x == INF) {
             if self.in_conflict(t, pi) {
                 return t;
             }
-            t = self.nbrs[t as usize][k];
+            t = self.cells[t as usize].n[k];
         }
-        let max_steps = 64 + 4 * self.verts.len();
+        let max_steps = 64 + 4 * self.cells.len();
         let mut steps = 0usize;
         'walk: loop {
             steps += 1;
             if steps > max_steps {
                 break;
             }
-            let v = self.verts[t as usize];
+            let v = self.cells[t as usize].v;
             let start = (self.next_rand() >> 60) as usize;
             for jj in 0..4 {
                 let j = (start + jj) & 3;
                 if self.orient_replaced(&v, j, &p) < 0.0 {
-                    t = self.nbrs[t as usize][j];
-                    if self.verts[t as usize].contains(&INF) {
+                    t = self.cells[t as usize].n[j];
+                    if self.cells[t as usize].v.contains(&INF) {
                         return t;
                     }
                     continue 'walk;
@@ -333,8 +343,8 @@ impl Tds {
             return t;
         }
         // Fallback (never expected): exhaustive search.
-        (0..self.verts.len() as u32)
-            .find(|&u| self.verts[u as usize][0] != DEAD && self.in_conflict(u, pi))
+        (0..self.cells.len() as u32)
+            .find(|&u| self.cells[u as usize].v[0] != DEAD && self.in_conflict(u, pi))
             .unwrap_or(t)
     }
 
@@ -355,7 +365,7 @@ impl Tds {
         self.stack.push(t0);
         while let Some(t) = self.stack.pop() {
             for j in 0..4 {
-                let n = self.nbrs[t as usize][j];
+                let n = self.cells[t as usize].n[j];
                 let m = self.mark[n as usize];
                 if m == inside {
                     continue;
@@ -376,13 +386,13 @@ impl Tds {
         for bi in 0..nb {
             let (c, j, n) = self.boundary[bi];
             let j = j as usize;
-            let mut v = self.verts[c as usize];
+            let mut v = self.cells[c as usize].v;
             v[j] = pi;
             let nt = self.alloc();
-            self.verts[nt as usize] = v;
-            self.nbrs[nt as usize] = [NO_NEIGHBOR; 4];
-            self.nbrs[nt as usize][j] = n;
-            let nn = &mut self.nbrs[n as usize];
+            self.cells[nt as usize].v = v;
+            self.cells[nt as usize].n = [NO_NEIGHBOR; 4];
+            self.cells[nt as usize].n[j] = n;
+            let nn = &mut self.cells[n as usize].n;
             for x in nn.iter_mut() {
                 if *x == c {
                     *x = nt;
@@ -402,8 +412,8 @@ impl Tds {
                     }
                 }
                 if let Some((ot, oi)) = self.table.pair(edge_key(e[0], e[1]), (nt, i as u8)) {
-                    self.nbrs[nt as usize][i] = ot;
-                    self.nbrs[ot as usize][oi as usize] = nt;
+                    self.cells[nt as usize].n[i] = ot;
+                    self.cells[ot as usize].n[oi as usize] = nt;
                 }
             }
             if last_finite.is_none() && !v.contains(&INF) {
@@ -412,7 +422,7 @@ impl Tds {
         }
         for ci in 0..self.cavity.len() {
             let c = self.cavity[ci];
-            self.verts[c as usize] = [DEAD; 4];
+            self.cells[c as usize].v = [DEAD; 4];
             self.free.push(c);
         }
         if let Some(t) = last_finite {
@@ -547,8 +557,7 @@ impl Delaunay {
             return Err(Error::Geometry(format!("all {n} points are coplanar")));
         };
         let mut tds = Tds::new(raw);
-        tds.verts.reserve(7 * n);
-        tds.nbrs.reserve(7 * n);
+        tds.cells.reserve(7 * n);
         tds.mark.reserve(7 * n);
         tds.init([i0, i1, i2, i3]);
         for &i in &order {
@@ -601,10 +610,10 @@ impl Delaunay {
 
     /// Rebuilds the finite tet list and neighbour table (slot order: deterministic).
     fn compact(&mut self) {
-        let nt = self.tds.verts.len();
+        let nt = self.tds.cells.len();
         let mut id = vec![NO_NEIGHBOR; nt];
         self.tets.clear();
-        for (t, v) in self.tds.verts.iter().enumerate() {
+        for (t, v) in self.tds.cells.iter().map(|c| &c.v).enumerate() {
             if v[0] != DEAD && !v.contains(&INF) {
                 id[t] = self.tets.len() as u32;
                 self.tets.push(*v);
@@ -612,10 +621,10 @@ impl Delaunay {
         }
         self.neighbors.clear();
         self.neighbors.reserve(self.tets.len());
-        for (t, v) in self.tds.verts.iter().enumerate() {
+        for (t, v) in self.tds.cells.iter().map(|c| &c.v).enumerate() {
             if id[t] != NO_NEIGHBOR {
                 let _ = v;
-                let nb = self.tds.nbrs[t];
+                let nb = self.tds.cells[t].n;
                 self.neighbors.push([
                     id[nb[0] as usize],
                     id[nb[1] as usize],
