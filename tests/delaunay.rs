@@ -688,10 +688,47 @@ fn slot_narrower_than_node_spacing_stays_open() {
     let opt = RecoveryOptions::new(0.025, 0.0);
     let (all, tets, rep) = tetrahedralize_region(&pts, &reg, &opt).unwrap();
     assert!(rep.added_nodes > 0);
+    assert_eq!(*rep.violations_per_round.last().unwrap(), 0);
     assert_region_mesh(&reg, &all, &tets, 0.0, 0.005);
+    // Deterministic: same input, same nodes and tets in the same order.
+    let (all2, tets2, rep2) = tetrahedralize_region(&pts, &reg, &opt).unwrap();
+    assert_eq!(all, all2);
+    assert_eq!(tets, tets2);
+    assert_eq!(rep, rep2);
     // Exact geometric check: no tet's projection overlaps the slot's cross-section.
     assert_eq!(bridges(&all, &tets), 0);
     assert!(topology_report(all.len(), &tets, None).is_ball());
+}
+
+#[test]
+fn convex_box_region_needs_no_recovery() {
+    // A plain box: every Delaunay tet is inside, nothing is added, the box is filled exactly.
+    let reg = PolyRegion {
+        inside: |p| {
+            (0.0..=2.0).contains(&p.x) && (0.0..=1.0).contains(&p.y) && (0.0..=1.0).contains(&p.z)
+        },
+        on_boundary: |_| true,
+        pieces: vec![
+            rect(0, 0.0, [0.0, 0.0], [1.0, 1.0]),
+            rect(0, 2.0, [0.0, 0.0], [1.0, 1.0]),
+            rect(1, 0.0, [0.0, 0.0], [2.0, 1.0]),
+            rect(1, 1.0, [0.0, 0.0], [2.0, 1.0]),
+            rect(2, 0.0, [0.0, 0.0], [2.0, 1.0]),
+            rect(2, 1.0, [0.0, 0.0], [2.0, 1.0]),
+        ],
+        volume: 2.0,
+    };
+    let pts = sample_region(&reg, 0.25, 0.25, [2.0, 1.0, 1.0], 4);
+    let (all, tets, rep) =
+        tetrahedralize_region(&pts, &reg, &RecoveryOptions::new(0.05, 0.0)).unwrap();
+    assert_eq!(
+        (rep.added_nodes, rep.rounds, rep.removed_outside),
+        (0, 1, 0)
+    );
+    assert_eq!(tets, Delaunay::build(&pts).unwrap().tets());
+    assert_eq!(all.len(), pts.len());
+    let v: f64 = geometry_report(&all, &tets, 1e-12).total_volume;
+    assert!((v - 2.0).abs() < 1e-10 * 2.0);
 }
 
 #[test]

@@ -82,11 +82,12 @@ impl RecoveryOptions {
 pub struct RecoveryReport {
     /// Surface nodes added (appended after the input points).
     pub added_nodes: usize,
-    /// Rounds of check-and-insert performed (1 when the first Delaunay was already clean).
+    /// Check rounds performed: 1 when the first Delaunay was already clean; otherwise the
+    /// insertion rounds (each checking only what changed) plus a final full verification pass.
     pub rounds: usize,
     /// Tets of the final Delaunay triangulation deleted because their centroid is outside.
     pub removed_outside: usize,
-    /// Violating edges and faces found per round (the last entry is 0).
+    /// Violating edges and faces found per round (the last entry, the full pass, is 0).
     pub violations_per_round: Vec<usize>,
     /// Largest excursion outside the region of any sample of the final tets, mm
     /// (≤ the tolerance).
@@ -211,6 +212,11 @@ pub fn tetrahedralize_region<R: Region + ?Sized>(
     let tol = options.tolerance.max(1e-9 * (hi - lo).norm());
     let mut samples = Vec::new();
     let mut scratch = Vec::new();
+    // Rounds after the first check only the elements of tets created by the last insertion
+    // (those with a vertex index >= from) and the ones still violating; from = 0 checks all.
+    let mut from = 0u32;
+    let mut pending_e: Vec<[u32; 2]> = Vec::new();
+    let mut pending_f: Vec<[u32; 3]> = Vec::new();
     loop {
         report.rounds += 1;
         let pts = dt.points();
@@ -228,34 +234,59 @@ pub fn tetrahedralize_region<R: Region + ?Sized>(
             .copied()
             .collect();
         // Unique edges and faces of the kept tets, in sorted (deterministic) order.
-        let mut edges: Vec<[u32; 2]> = Vec::with_capacity(6 * kept.len());
-        let mut faces: Vec<[u32; 3]> = Vec::with_capacity(4 * kept.len());
+        // Each element carries whether it belongs to a kept tet created last round (a tet with a
+        // vertex >= from: Bowyer–Watson changes no other tet).
+        let mut edges: Vec<([u32; 2], bool)> = Vec::with_capacity(6 * kept.len());
+        let mut faces: Vec<([u32; 3], bool)> = Vec::with_capacity(4 * kept.len());
         for t in &kept {
+            let fresh = t.iter().any(|&v| v >= from);
             for i in 0..4 {
                 for j in i + 1..4 {
-                    edges.push([t[i].min(t[j]), t[i].max(t[j])]);
+                    edges.push(([t[i].min(t[j]), t[i].max(t[j])], fresh));
                 }
                 let mut f = [t[(i + 1) % 4], t[(i + 2) % 4], t[(i + 3) % 4]];
                 f.sort_unstable();
-                faces.push(f);
+                faces.push((f, fresh));
             }
         }
         edges.sort_unstable();
-        edges.dedup();
+        edges.dedup_by(|a, b| {
+            let same = a.0 == b.0;
+            if same {
+                b.1 |= a.1;
+            }
+            same
+        });
         faces.sort_unstable();
-        faces.dedup();
+        faces.dedup_by(|a, b| {
+            let same = a.0 == b.0;
+            if same {
+                b.1 |= a.1;
+            }
+            same
+        });
         // (excursion, element order, projection)
         let mut cands: Vec<(f64, usize, Vec3)> = Vec::new();
         let mut max_exc = 0.0f64;
-        for (k, e) in edges.iter().enumerate() {
+        let mut next_e: Vec<[u32; 2]> = Vec::new();
+        let mut next_f: Vec<[u32; 3]> = Vec::new();
+        for (k, (e, fresh)) in edges.iter().enumerate() {
+            // Only elements of new tets, or still violating ones.
+            if !fresh && pending_e.binary_search(e).is_err() {
+                continue;
+            }
             samples.clear();
             edge_samples(&pts[e[0] as usize], &pts[e[1] as usize], s, &mut samples);
             if let Some((d, c)) = worst(region, &samples, tol, &mut scratch) {
                 cands.push((d, k, c));
+                next_e.push(*e);
             }
             max_exc = max_exc.max(excursion(region, &samples));
         }
-        for (k, f) in faces.iter().enumerate() {
+        for (k, (f, fresh)) in faces.iter().enumerate() {
+            if !fresh && pending_f.binary_search(f).is_err() {
+                continue;
+            }
             samples.clear();
             face_samples(
                 &pts[f[0] as usize],
@@ -266,10 +297,16 @@ pub fn tetrahedralize_region<R: Region + ?Sized>(
             );
             if let Some((d, c)) = worst(region, &samples, tol, &mut scratch) {
                 cands.push((d, edges.len() + k, c));
+                next_f.push(*f);
             }
             max_exc = max_exc.max(excursion(region, &samples));
         }
         report.violations_per_round.push(cands.len());
+        if cands.is_empty() && from > 0 {
+            // Clean where it changed: verify everything once more with a full pass.
+            from = 0;
+            continue;
+        }
         if cands.is_empty() {
             report.removed_outside = dt.tets().len() - kept.len();
             report.max_excursion = max_exc;
@@ -358,6 +395,9 @@ pub fn tetrahedralize_region<R: Region + ?Sized>(
             )));
         }
         report.added_nodes += accepted.len();
+        from = dt.n_points() as u32;
+        pending_e = next_e;
+        pending_f = next_f;
         dt.insert(&accepted)?;
     }
 }
