@@ -17,3 +17,5 @@ pub use kinematics::{
 };
 pub use model::{Masses, Model, ModelOptions};
 pub use stiffness::{CsrMatrix, Tangent};
+pub mod bc;
+pub use bc::{BoundaryConditions, Constraint, Dof, History, Load, Prescribed};

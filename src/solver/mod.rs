@@ -1,1 +1,12 @@
-//! Solvers: explicit central difference and quasi-static Newton (formulation §7).
+//! Solvers: explicit central difference (formulation §7.1) with energy bookkeeping, stable time
+//! steps and observers. See docs/solver.md.
+
+pub mod energy;
+pub mod explicit;
+pub mod observer;
+pub mod timestep;
+
+pub use energy::Energy;
+pub use explicit::{Explicit, ExplicitOptions, ExplicitSummary};
+pub use observer::{EnergyRecorder, Observer, StepContext};
+pub use timestep::{gershgorin_omega_max, power_omega_max, stable_time_step};

@@ -57,18 +57,24 @@ impl Mix {
 /// Nodes and tets of an `n×n×n` cube block of edge `h` (mm), 6 Kuhn tets per cube. Interior
 /// nodes are moved by up to `jitter·h` in each direction.
 pub fn kuhn_block(n: usize, h: f64, jitter: f64, seed: u64) -> (Vec<Vec3>, Vec<[u32; 4]>) {
-    let np = n + 1;
-    let id = |i: usize, j: usize, k: usize| (i + np * (j + np * k)) as u32;
+    kuhn_box([n, n, n], h, jitter, seed)
+}
+
+/// As [`kuhn_block`] for `n[0]×n[1]×n[2]` cubes.
+pub fn kuhn_box(n: [usize; 3], h: f64, jitter: f64, seed: u64) -> (Vec<Vec3>, Vec<[u32; 4]>) {
+    let np = [n[0] + 1, n[1] + 1, n[2] + 1];
+    let id = |i: usize, j: usize, k: usize| (i + np[0] * (j + np[1] * k)) as u32;
     let mut rng = Mix(seed);
-    let mut pos = Vec::with_capacity(np * np * np);
-    for k in 0..np {
-        for j in 0..np {
-            for i in 0..np {
+    let mut pos = Vec::with_capacity(np[0] * np[1] * np[2]);
+    for k in 0..np[2] {
+        for j in 0..np[1] {
+            for i in 0..np[0] {
                 let mut p = Vec3::new(i as f64, j as f64, k as f64) * h;
-                let interior = [i, j, k].iter().all(|&c| c > 0 && c < n);
+                let c = [i, j, k];
+                let interior = (0..3).all(|a| c[a] > 0 && c[a] < n[a]);
                 if interior && jitter > 0.0 {
-                    for c in 0..3 {
-                        p[c] += (2.0 * rng.next() - 1.0) * jitter * h;
+                    for a in 0..3 {
+                        p[a] += (2.0 * rng.next() - 1.0) * jitter * h;
                     }
                 }
                 pos.push(p);
@@ -83,10 +89,10 @@ pub fn kuhn_block(n: usize, h: f64, jitter: f64, seed: u64) -> (Vec<Vec3>, Vec<[
         [2, 0, 1],
         [2, 1, 0],
     ];
-    let mut tets = Vec::with_capacity(6 * n * n * n);
-    for k in 0..n {
-        for j in 0..n {
-            for i in 0..n {
+    let mut tets = Vec::with_capacity(6 * n[0] * n[1] * n[2]);
+    for k in 0..n[2] {
+        for j in 0..n[1] {
+            for i in 0..n[0] {
                 for p in &perms {
                     let mut c = [i, j, k];
                     let mut t = [id(c[0], c[1], c[2]); 4];
@@ -199,7 +205,18 @@ pub fn elastic_block_with(
     seed: u64,
     options: ModelOptions,
 ) -> Model<TestElastic> {
-    let (pos, tets) = kuhn_block(n, h, jitter, seed);
+    elastic_box([n, n, n], h, jitter, seed, options)
+}
+
+/// An elastic model on an `n[0]×n[1]×n[2]` Kuhn box.
+pub fn elastic_box(
+    n: [usize; 3],
+    h: f64,
+    jitter: f64,
+    seed: u64,
+    options: ModelOptions,
+) -> Model<TestElastic> {
+    let (pos, tets) = kuhn_box(n, h, jitter, seed);
     let facets = all_facets(&pos, &tets);
     let lumped = lumped_masses(&pos, &facets, options.density);
     let law = TestElastic {

@@ -1,0 +1,344 @@
+//! Boundary conditions and loads on node DOFs (formulation §7.1–7.2): prescribed velocities
+//! (with the constant-acceleration start of the benchmarks), prescribed displacements and force
+//! histories.
+
+use crate::error::{Error, Result};
+
+/// One of the six DOFs of a node.
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize,
+)]
+pub enum Dof {
+    /// Translation along x, mm.
+    Ux,
+    /// Translation along y, mm.
+    Uy,
+    /// Translation along z, mm.
+    Uz,
+    /// Rotation about x, rad.
+    Rx,
+    /// Rotation about y, rad.
+    Ry,
+    /// Rotation about z, rad.
+    Rz,
+}
+
+impl Dof {
+    /// All six DOFs in storage order.
+    pub const ALL: [Dof; 6] = [Dof::Ux, Dof::Uy, Dof::Uz, Dof::Rx, Dof::Ry, Dof::Rz];
+
+    /// Index 0..6 in a node's `[u; θ]` vector.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// Whether this is a rotation.
+    pub fn is_rotation(self) -> bool {
+        self.index() >= 3
+    }
+}
+
+/// A scalar function of time `t ≥ 0` (s): a velocity (mm/s, rad/s), displacement (mm, rad) or
+/// force (N, N·mm) history.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum History {
+    /// The same value at all times.
+    Constant(f64),
+    /// Linear rise from 0 at t = 0 to `value` at `t0` (s), then constant. As a velocity history
+    /// this is the constant-acceleration start of the benchmarks (§7.1).
+    Ramp {
+        /// Final value.
+        value: f64,
+        /// Rise time, s (> 0).
+        t0: f64,
+    },
+    /// Piecewise-linear table of `(t, value)` with strictly increasing times (s), held
+    /// constant before the first and after the last point.
+    Table(Vec<(f64, f64)>),
+}
+
+impl History {
+    /// Checks the parameters; `name` is used in the error.
+    pub fn validate(&self, name: &str) -> Result<()> {
+        match self {
+            History::Constant(v) if !v.is_finite() => Err(Error::param(name, v, "must be finite")),
+            History::Ramp { value, t0 } => {
+                if !value.is_finite() {
+                    return Err(Error::param(
+                        &format!("{name}.value"),
+                        value,
+                        "must be finite",
+                    ));
+                }
+                crate::error::check_positive(&format!("{name}.t0"), *t0)
+            }
+            History::Table(pts) => {
+                if pts.is_empty() {
+                    return Err(Error::param(name, "[]", "a table needs at least one point"));
+                }
+                for (i, &(t, v)) in pts.iter().enumerate() {
+                    if !(t.is_finite() && v.is_finite()) {
+                        return Err(Error::param(
+                            &format!("{name}[{i}]"),
+                            format!("({t}, {v})"),
+                            "must be finite",
+                        ));
+                    }
+                    if i > 0 && t <= pts[i - 1].0 {
+                        return Err(Error::param(
+                            &format!("{name}[{i}].t"),
+                            t,
+                            "times must increase strictly",
+                        ));
+                    }
+                }
+                Ok(())
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// Value at time `t` (s).
+    pub fn value(&self, t: f64) -> f64 {
+        match self {
+            History::Constant(v) => *v,
+            History::Ramp { value, t0 } => value * (t / t0).clamp(0.0, 1.0),
+            History::Table(pts) => {
+                let (t_first, v_first) = pts[0];
+                if t <= t_first {
+                    return v_first;
+                }
+                for w in pts.windows(2) {
+                    let ((ta, va), (tb, vb)) = (w[0], w[1]);
+                    if t <= tb {
+                        return va + (vb - va) * (t - ta) / (tb - ta);
+                    }
+                }
+                pts[pts.len() - 1].1
+            }
+        }
+    }
+
+    /// Exact integral `∫₀ᵗ value(s) ds` (for a velocity history: the displacement).
+    pub fn integral(&self, t: f64) -> f64 {
+        match self {
+            History::Constant(v) => v * t,
+            History::Ramp { value, t0 } => {
+                if t <= *t0 {
+                    0.5 * value * t * t / t0
+                } else {
+                    value * (t - 0.5 * t0)
+                }
+            }
+            History::Table(pts) => {
+                // ∫ from 0 of the held / interpolated function.
+                let mut acc = 0.0;
+                let mut s = 0.0f64; // current lower limit
+                let (t_first, v_first) = pts[0];
+                if t_first > 0.0 {
+                    let e = t.min(t_first);
+                    if e > 0.0 {
+                        acc += v_first * e;
+                        s = e;
+                    }
+                }
+                for w in pts.windows(2) {
+                    let ((ta, _), (tb, _)) = (w[0], w[1]);
+                    let a = ta.max(s).max(0.0);
+                    let b = tb.min(t);
+                    if b > a {
+                        acc += 0.5 * (self.value(a) + self.value(b)) * (b - a);
+                        s = b;
+                    }
+                }
+                let t_last = pts[pts.len() - 1].0.max(0.0).max(s);
+                if t > t_last {
+                    acc += pts[pts.len() - 1].1 * (t - t_last);
+                }
+                acc
+            }
+        }
+    }
+}
+
+/// How a constrained DOF moves.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum Prescribed {
+    /// Velocity history (mm/s or rad/s); the DOF moves by its exact time integral from its
+    /// initial value.
+    Velocity(History),
+    /// Total displacement history from the initial configuration (mm or rad).
+    Displacement(History),
+}
+
+/// A prescribed DOF.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Constraint {
+    /// Node id.
+    pub node: u32,
+    /// Which DOF.
+    pub dof: Dof,
+    /// Its motion.
+    pub motion: Prescribed,
+}
+
+/// An external force (N) or moment (N·mm) history on one DOF.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Load {
+    /// Node id.
+    pub node: u32,
+    /// Which DOF.
+    pub dof: Dof,
+    /// Force history.
+    pub force: History,
+}
+
+/// Constraints and loads of a run.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BoundaryConditions {
+    /// Prescribed DOFs (at most one per node and DOF).
+    pub constraints: Vec<Constraint>,
+    /// External loads (several on one DOF add up).
+    pub loads: Vec<Load>,
+}
+
+impl BoundaryConditions {
+    /// No constraints, no loads.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Fixes one DOF at zero displacement.
+    pub fn fix(&mut self, node: u32, dof: Dof) -> &mut Self {
+        self.displacement(node, dof, History::Constant(0.0))
+    }
+
+    /// Fixes all six DOFs of a node.
+    pub fn fix_node(&mut self, node: u32) -> &mut Self {
+        for d in Dof::ALL {
+            self.fix(node, d);
+        }
+        self
+    }
+
+    /// Prescribes a velocity history on a DOF.
+    pub fn velocity(&mut self, node: u32, dof: Dof, h: History) -> &mut Self {
+        self.constraints.push(Constraint {
+            node,
+            dof,
+            motion: Prescribed::Velocity(h),
+        });
+        self
+    }
+
+    /// Prescribes a displacement history on a DOF.
+    pub fn displacement(&mut self, node: u32, dof: Dof, h: History) -> &mut Self {
+        self.constraints.push(Constraint {
+            node,
+            dof,
+            motion: Prescribed::Displacement(h),
+        });
+        self
+    }
+
+    /// Adds a force history on a DOF.
+    pub fn force(&mut self, node: u32, dof: Dof, h: History) -> &mut Self {
+        self.loads.push(Load {
+            node,
+            dof,
+            force: h,
+        });
+        self
+    }
+
+    /// Checks node ids against `n_nodes`, the histories, and that no DOF is constrained twice.
+    pub fn validate(&self, n_nodes: usize) -> Result<()> {
+        let mut seen: Vec<(u32, usize, usize)> = Vec::with_capacity(self.constraints.len());
+        for (i, c) in self.constraints.iter().enumerate() {
+            if c.node as usize >= n_nodes {
+                return Err(Error::param(
+                    &format!("constraints[{i}].node"),
+                    c.node,
+                    &format!("must be < {n_nodes}"),
+                ));
+            }
+            match &c.motion {
+                Prescribed::Velocity(h) | Prescribed::Displacement(h) => {
+                    h.validate(&format!("constraints[{i}]"))?
+                }
+            }
+            seen.push((c.node, c.dof.index(), i));
+        }
+        seen.sort_unstable();
+        for w in seen.windows(2) {
+            if w[0].0 == w[1].0 && w[0].1 == w[1].1 {
+                return Err(Error::Invalid(format!(
+                    "constraints[{}] and constraints[{}] both prescribe node {} DOF {:?}",
+                    w[0].2,
+                    w[1].2,
+                    w[0].0,
+                    Dof::ALL[w[0].1]
+                )));
+            }
+        }
+        for (i, l) in self.loads.iter().enumerate() {
+            if l.node as usize >= n_nodes {
+                return Err(Error::param(
+                    &format!("loads[{i}].node"),
+                    l.node,
+                    &format!("must be < {n_nodes}"),
+                ));
+            }
+            l.force.validate(&format!("loads[{i}].force"))?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ramp_integral_is_exact() {
+        let h = History::Ramp {
+            value: 2.0,
+            t0: 0.5,
+        };
+        assert_eq!(h.value(0.25), 1.0);
+        assert_eq!(h.value(3.0), 2.0);
+        assert!((h.integral(0.5) - 0.5).abs() < 1e-15);
+        assert!((h.integral(1.5) - 2.5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn table_integral_matches_trapezoids() {
+        let h = History::Table(vec![(0.1, 1.0), (0.3, 3.0), (0.4, -1.0)]);
+        assert!((h.value(0.2) - 2.0).abs() < 1e-15);
+        // ∫0^0.1 1 + ∫0.1^0.3 (1→3) + ∫0.3^0.4 (3→−1) + 0.6·(−1)
+        let expect = 0.1 + 0.4 + 0.1 - 0.6;
+        assert!((h.integral(1.0) - expect).abs() < 1e-14);
+        assert!((h.integral(0.2) - (0.1 + 0.15)).abs() < 1e-15);
+        assert!(History::Table(vec![(0.1, 1.0), (0.1, 2.0)])
+            .validate("h")
+            .is_err());
+        assert!(History::Ramp {
+            value: 1.0,
+            t0: 0.0
+        }
+        .validate("h")
+        .is_err());
+    }
+
+    #[test]
+    fn duplicate_constraints_rejected() {
+        let mut bc = BoundaryConditions::new();
+        bc.fix(0, Dof::Ux)
+            .velocity(0, Dof::Ux, History::Constant(1.0));
+        assert!(bc.validate(2).is_err());
+        let mut bc = BoundaryConditions::new();
+        bc.fix_node(1);
+        assert!(bc.validate(2).is_ok());
+        assert!(bc.validate(1).is_err());
+    }
+}

@@ -1,0 +1,488 @@
+//! Explicit central-difference (leapfrog) dynamics on lumped masses (formulation §7.1).
+//!
+//! ```text
+//! F_int^n = F_int(Q^n)                           (facet strains, law, gather: §4–5)
+//! free DOF i:        V_i^{n+½} = V_i^{n−½} + Δt (F_ext,i^n − F_int,i^n − c_i m_i V_i^{n−½}) / m_i
+//! constrained DOF i: V_i^{n+½} = (D_i(t_{n+1}) − D_i(t_n))/Δt   (prescribed motion D_i)
+//!                    R_i^n     = m_i (V_i^{n+½} − V_i^{n−½})/Δt + F_int,i^n − F_ext,i^n
+//! Q^{n+1} = Q^n + Δt V^{n+½}
+//! ```
+//!
+//! `m_i` are the lumped masses `diag(M)` of §5.2 (times the mass-scaling factor), `c_i` the
+//! mass-proportional damping coefficient of translations or rotations (1/s). The run starts with
+//! `V^{−½} = v_0 − ½Δt M⁻¹(F_ext^0 − F_int^0)` on the free DOFs, so that `V^{½}` is the
+//! second-order start. The law states are committed at every step.
+
+use super::energy::Energy;
+use super::observer::{Observer, StepContext};
+use super::timestep::stable_time_step;
+use crate::error::{check_non_negative, check_positive, check_range, Error, Result};
+use crate::law::FacetLaw;
+use crate::math::Vec6;
+use crate::mechanics::{BoundaryConditions, Model, Prescribed};
+
+/// Options of the explicit solver; `Default` gives an undamped run at 0.85 × the Gershgorin
+/// stable step without mass scaling.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ExplicitOptions {
+    /// Time step, s; `None` = `safety` × the stable estimate of
+    /// [`super::timestep::stable_time_step`] (computed with the scaled masses).
+    pub dt: Option<f64>,
+    /// Safety factor on the stable estimate, in (0, 1]; default 0.85 (§7.1: 0.8–0.9).
+    pub safety: f64,
+    /// Mass-proportional damping coefficient of translations, 1/s (default 0).
+    pub damping_translation: f64,
+    /// Mass-proportional damping coefficient of rotations, 1/s (default 0).
+    pub damping_rotation: f64,
+    /// Uniform mass-scaling factor s ≥ 1 (masses × s, stable step × √s; default 1 = none).
+    pub mass_scaling: f64,
+    /// Interval in steps at which the facet energies (elastic, dissipated) are updated; the
+    /// works and the kinetic energy are accumulated at every step regardless (default 1).
+    pub energy_every: usize,
+}
+
+impl Default for ExplicitOptions {
+    fn default() -> Self {
+        ExplicitOptions {
+            dt: None,
+            safety: 0.85,
+            damping_translation: 0.0,
+            damping_rotation: 0.0,
+            mass_scaling: 1.0,
+            energy_every: 1,
+        }
+    }
+}
+
+impl ExplicitOptions {
+    /// Checks every field, naming the offending one.
+    pub fn validate(&self) -> Result<()> {
+        if let Some(dt) = self.dt {
+            check_positive("dt", dt)?;
+        }
+        check_range("safety", self.safety, f64::MIN_POSITIVE, 1.0)?;
+        check_non_negative("damping_translation", self.damping_translation)?;
+        check_non_negative("damping_rotation", self.damping_rotation)?;
+        if !(self.mass_scaling.is_finite() && self.mass_scaling >= 1.0) {
+            return Err(Error::param(
+                "mass_scaling",
+                self.mass_scaling,
+                "must be finite and >= 1",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// What a finished run reports.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ExplicitSummary {
+    /// Steps taken in total.
+    pub steps: usize,
+    /// Time reached, s.
+    pub time: f64,
+    /// Time step used, s.
+    pub dt: f64,
+    /// Stable estimate (Gershgorin, with the scaled masses, without the safety factor), s.
+    pub stable_dt: f64,
+    /// Uniform mass-scaling factor used.
+    pub mass_scaling: f64,
+    /// Energies at the end.
+    pub energy: Energy,
+}
+
+/// The state of an explicit run (positions, velocities, forces, energies); drive it with
+/// [`Explicit::step`] or [`Explicit::run`].
+#[derive(Clone, Debug)]
+pub struct Explicit {
+    opts: ExplicitOptions,
+    bcs: BoundaryConditions,
+    dt: f64,
+    stable_dt: f64,
+    /// Lumped masses (scaled), per DOF.
+    mass: Vec<f64>,
+    /// Damping coefficient per DOF (0 on constrained DOFs), 1/s.
+    damp: Vec<f64>,
+    /// Index of the constraint of each DOF, `usize::MAX` if free.
+    constraint_of: Vec<usize>,
+    q: Vec<Vec6>,
+    v_half: Vec<Vec6>,
+    v_new: Vec<Vec6>,
+    f_int: Vec<Vec6>,
+    f_int_prev: Vec<Vec6>,
+    /// External loads plus reactions per DOF, previous and current step.
+    g_prev: Vec<f64>,
+    g_cur: Vec<f64>,
+    /// Damping forces per DOF, previous and current step.
+    d_prev: Vec<f64>,
+    d_cur: Vec<f64>,
+    reactions: Vec<f64>,
+    energy: Energy,
+    step: usize,
+    time: f64,
+    started: bool,
+}
+
+impl Explicit {
+    /// Prepares a run: validates options and boundary conditions, applies the mass scaling to
+    /// the model's masses (once), and fixes the time step. The run starts at rest in the
+    /// initial configuration unless [`Explicit::set_initial`] is called before the first step.
+    pub fn new<L: FacetLaw>(
+        model: &mut Model<L>,
+        bcs: BoundaryConditions,
+        opts: ExplicitOptions,
+    ) -> Result<Self> {
+        opts.validate()?;
+        let nn = model.n_nodes();
+        bcs.validate(nn)?;
+        if opts.mass_scaling != 1.0 {
+            model.scale_masses(opts.mass_scaling)?;
+        }
+        let stable_dt = stable_time_step(model, 1.0)?;
+        let dt = match opts.dt {
+            Some(dt) => dt,
+            None if stable_dt.is_finite() => opts.safety * stable_dt,
+            None => {
+                return Err(Error::Invalid(
+                    "explicit: the model has no stiffness; give ExplicitOptions::dt".into(),
+                ))
+            }
+        };
+        let mass: Vec<f64> = model
+            .masses()
+            .lumped
+            .iter()
+            .flat_map(|m| m.iter().copied().collect::<Vec<_>>())
+            .collect();
+        let mut constraint_of = vec![usize::MAX; 6 * nn];
+        for (i, c) in bcs.constraints.iter().enumerate() {
+            constraint_of[6 * c.node as usize + c.dof.index()] = i;
+        }
+        let damp: Vec<f64> = (0..6 * nn)
+            .map(|i| {
+                if constraint_of[i] != usize::MAX {
+                    0.0
+                } else if i % 6 < 3 {
+                    opts.damping_translation
+                } else {
+                    opts.damping_rotation
+                }
+            })
+            .collect();
+        let nc = bcs.constraints.len();
+        Ok(Explicit {
+            opts,
+            bcs,
+            dt,
+            stable_dt,
+            mass,
+            damp,
+            constraint_of,
+            q: vec![Vec6::zeros(); nn],
+            v_half: vec![Vec6::zeros(); nn],
+            v_new: vec![Vec6::zeros(); nn],
+            f_int: vec![Vec6::zeros(); nn],
+            f_int_prev: vec![Vec6::zeros(); nn],
+            g_prev: vec![0.0; 6 * nn],
+            g_cur: vec![0.0; 6 * nn],
+            d_prev: vec![0.0; 6 * nn],
+            d_cur: vec![0.0; 6 * nn],
+            reactions: vec![0.0; nc],
+            energy: Energy::default(),
+            step: 0,
+            time: 0.0,
+            started: false,
+        })
+    }
+
+    /// Sets the initial DOFs `q0` (mm, rad) and velocities `v0` (mm/s, rad/s) per node. Only
+    /// before the first step.
+    pub fn set_initial(&mut self, q0: Vec<Vec6>, v0: Vec<Vec6>) -> Result<()> {
+        if self.started {
+            return Err(Error::Invalid(
+                "set_initial: the run has already started".into(),
+            ));
+        }
+        let nn = self.q.len();
+        if q0.len() != nn || v0.len() != nn {
+            return Err(Error::Invalid(format!(
+                "set_initial: {} and {} blocks for {nn} nodes",
+                q0.len(),
+                v0.len()
+            )));
+        }
+        if q0
+            .iter()
+            .chain(&v0)
+            .any(|v| !v.iter().all(|x| x.is_finite()))
+        {
+            return Err(Error::Invalid(
+                "set_initial: non-finite initial value".into(),
+            ));
+        }
+        self.q = q0;
+        self.v_half = v0;
+        Ok(())
+    }
+
+    /// Time step, s.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Stable estimate (Gershgorin bound, scaled masses, no safety factor), s.
+    pub fn stable_dt(&self) -> f64 {
+        self.stable_dt
+    }
+
+    /// Uniform mass-scaling factor applied to the model.
+    pub fn mass_scaling(&self) -> f64 {
+        self.opts.mass_scaling
+    }
+
+    /// Current time t_n, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> usize {
+        self.step
+    }
+
+    /// Current DOFs `Q^n` per node.
+    pub fn q(&self) -> &[Vec6] {
+        &self.q
+    }
+
+    /// Last velocities `V^{n−½}` per node.
+    pub fn velocities(&self) -> &[Vec6] {
+        &self.v_half
+    }
+
+    /// Reactions of the constraints at the last step (N, N·mm), in constraint order.
+    pub fn reactions(&self) -> &[f64] {
+        &self.reactions
+    }
+
+    /// Energies up to the last step.
+    pub fn energy(&self) -> &Energy {
+        &self.energy
+    }
+
+    /// The boundary conditions.
+    pub fn boundary_conditions(&self) -> &BoundaryConditions {
+        &self.bcs
+    }
+
+    fn prescribed_velocity(&self, c: usize, t: f64) -> f64 {
+        let con = &self.bcs.constraints[c];
+        let q = self.q[con.node as usize][con.dof.index()];
+        match &con.motion {
+            Prescribed::Velocity(h) => (h.integral(t + self.dt) - h.integral(t)) / self.dt,
+            Prescribed::Displacement(h) => (h.value(t + self.dt) - q) / self.dt,
+        }
+    }
+
+    /// One leapfrog step from `Q^n` to `Q^{n+1}`; the observer's `on_step` is called with the
+    /// state at step n. A non-finite force, velocity or traction stops with
+    /// [`Error::Diverged`].
+    pub fn step<L: FacetLaw, O: Observer<L>>(
+        &mut self,
+        model: &mut Model<L>,
+        observer: &mut O,
+    ) -> Result<()> {
+        let nn = self.q.len();
+        if model.n_nodes() != nn {
+            return Err(Error::Invalid(format!(
+                "explicit: model has {} nodes, run has {nn}",
+                model.n_nodes()
+            )));
+        }
+        let (n, t, dt) = (self.step, self.time, self.dt);
+        model.set_clock(n, t);
+        model.internal_forces(&self.q, &mut self.f_int)?;
+        model.commit();
+        // Current loads; the reactions are added below.
+        let cur = &mut self.g_cur;
+        cur.iter_mut().for_each(|x| *x = 0.0);
+        for l in &self.bcs.loads {
+            cur[6 * l.node as usize + l.dof.index()] += l.force.value(t);
+        }
+        if !self.started {
+            // Half-step start on the free DOFs.
+            for i in 0..6 * nn {
+                if self.constraint_of[i] == usize::MAX {
+                    let (a, b) = (i / 6, i % 6);
+                    let acc = (cur[i] - self.f_int[a][b]) / self.mass[i];
+                    self.v_half[a][b] -= 0.5 * dt * acc;
+                }
+            }
+        }
+        // New velocities, reactions, damping forces.
+        let mut ekin = 0.0;
+        let mut bad = None;
+        for i in 0..6 * nn {
+            let (a, b) = (i / 6, i % 6);
+            let vm = self.v_half[a][b];
+            let m = self.mass[i];
+            let c = self.constraint_of[i];
+            let vp;
+            if c == usize::MAX {
+                let d = self.damp[i] * m * vm;
+                self.d_cur[i] = d;
+                vp = vm + dt * (self.g_cur[i] - self.f_int[a][b] - d) / m;
+            } else {
+                self.d_cur[i] = 0.0;
+                vp = self.prescribed_velocity(c, t);
+                let r = m * (vp - vm) / dt + self.f_int[a][b] - self.g_cur[i];
+                self.reactions[c] = r;
+                self.g_cur[i] += r;
+            }
+            if bad.is_none() && !vp.is_finite() {
+                bad = Some(i);
+            }
+            self.v_new[a][b] = vp;
+            ekin += 0.5 * m * vm * vp;
+        }
+        if let Some(i) = bad {
+            return Err(Error::Diverged {
+                step: n,
+                time: t,
+                facet: usize::MAX,
+                message: format!("non-finite velocity of node {} DOF {}", i / 6, i % 6),
+            });
+        }
+        // Work increments over [t_{n−1}, t_n], ΔQ = Δt V^{n−½}.
+        if self.started {
+            let (mut wi, mut we, mut wd) = (0.0, 0.0, 0.0);
+            for i in 0..6 * nn {
+                let (a, b) = (i / 6, i % 6);
+                let dq = dt * self.v_half[a][b];
+                wi += 0.5 * (self.f_int_prev[a][b] + self.f_int[a][b]) * dq;
+                we += 0.5 * (self.g_prev[i] + self.g_cur[i]) * dq;
+                wd += 0.5 * (self.d_prev[i] + self.d_cur[i]) * dq;
+            }
+            self.energy.internal_work += wi;
+            self.energy.external_work += we;
+            self.energy.damping_work += wd;
+        } else {
+            self.energy.initial_kinetic = ekin;
+        }
+        self.energy.kinetic = ekin;
+        let every = self.opts.energy_every.max(1);
+        if n % every == 0 {
+            self.energy.elastic = model.elastic_energy();
+            self.energy.dissipated = model.dissipated_energy();
+        }
+        self.started = true;
+        {
+            let ctx = StepContext {
+                step: n,
+                time: t,
+                dt,
+                mass_scaling: self.opts.mass_scaling,
+                model,
+                q: &self.q,
+                v: &self.v_new,
+                f_int: &self.f_int,
+                reactions: &self.reactions,
+                energy: &self.energy,
+            };
+            observer.on_step(&ctx);
+        }
+        for (qa, va) in self.q.iter_mut().zip(&self.v_new) {
+            *qa += va * dt;
+        }
+        std::mem::swap(&mut self.v_half, &mut self.v_new);
+        std::mem::swap(&mut self.f_int_prev, &mut self.f_int);
+        std::mem::swap(&mut self.g_prev, &mut self.g_cur);
+        std::mem::swap(&mut self.d_prev, &mut self.d_cur);
+        self.step += 1;
+        self.time = self.step as f64 * dt;
+        Ok(())
+    }
+
+    /// Runs `n_steps` steps (or until the observer asks to stop), calling `on_start` and
+    /// `on_finish`.
+    pub fn run<L: FacetLaw, O: Observer<L>>(
+        &mut self,
+        model: &mut Model<L>,
+        n_steps: usize,
+        observer: &mut O,
+    ) -> Result<ExplicitSummary> {
+        self.notify(model, observer, |o, c| o.on_start(c));
+        for _ in 0..n_steps {
+            let mut probe = StopProbe {
+                inner: &mut *observer,
+                stop: false,
+            };
+            self.step(model, &mut probe)?;
+            if probe.stop {
+                break;
+            }
+        }
+        self.notify(model, observer, |o, c| o.on_finish(c));
+        Ok(self.summary())
+    }
+
+    /// Runs until time `t_end` (s) is reached (or the observer stops the run).
+    pub fn run_until<L: FacetLaw, O: Observer<L>>(
+        &mut self,
+        model: &mut Model<L>,
+        t_end: f64,
+        observer: &mut O,
+    ) -> Result<ExplicitSummary> {
+        if !t_end.is_finite() {
+            return Err(Error::param("t_end", t_end, "must be finite"));
+        }
+        let remaining = ((t_end - self.time) / self.dt).ceil().max(0.0) as usize;
+        self.run(model, remaining, observer)
+    }
+
+    /// Summary of the run so far.
+    pub fn summary(&self) -> ExplicitSummary {
+        ExplicitSummary {
+            steps: self.step,
+            time: self.time,
+            dt: self.dt,
+            stable_dt: self.stable_dt,
+            mass_scaling: self.opts.mass_scaling,
+            energy: self.energy,
+        }
+    }
+
+    fn notify<L: FacetLaw, O: Observer<L>>(
+        &self,
+        model: &Model<L>,
+        observer: &mut O,
+        f: impl FnOnce(&mut O, &StepContext<'_, L>),
+    ) {
+        let ctx = StepContext {
+            step: self.step,
+            time: self.time,
+            dt: self.dt,
+            mass_scaling: self.opts.mass_scaling,
+            model,
+            q: &self.q,
+            v: &self.v_half,
+            f_int: &self.f_int_prev,
+            reactions: &self.reactions,
+            energy: &self.energy,
+        };
+        f(observer, &ctx);
+    }
+}
+
+/// Forwards `on_step` and records `should_stop`.
+struct StopProbe<'o, O> {
+    inner: &'o mut O,
+    stop: bool,
+}
+
+impl<L: FacetLaw, O: Observer<L>> Observer<L> for StopProbe<'_, O> {
+    fn on_step(&mut self, ctx: &StepContext<'_, L>) {
+        self.inner.on_step(ctx);
+        self.stop = self.inner.should_stop(ctx);
+    }
+}

@@ -1,0 +1,104 @@
+//! Stable time step of the explicit scheme (formulation §7.1).
+//!
+//! Central differences are stable for `Δt ≤ 2/ω_max`, `ω_max² = λ_max(M⁻¹K)`. Two estimates:
+//! - [`gershgorin_omega_max`]: an upper bound on ω_max from Gershgorin discs of `M_L⁻¹ K` built
+//!   facet by facet (`Σ_b |K_f,ab|` added to the row of DOF a, divided by its lumped mass), with
+//!   the normal modulus `max(E_N, E_max)` ([`crate::law::FacetLaw::max_normal_modulus`]) — so the
+//!   step `safety·2/ω_max` is always on the safe side;
+//! - [`power_omega_max`]: the actual ω_max of the unconstrained model by power iteration on
+//!   `M^{-1/2} K M^{-1/2}` (for checks and tests).
+
+use crate::error::{check_positive, Error, Result};
+use crate::law::FacetLaw;
+use crate::mechanics::{Model, Tangent};
+
+/// Upper bound of the highest circular frequency ω_max (rad/s) of `M_L⁻¹ K` (Gershgorin),
+/// with the lumped masses of the model.
+pub fn gershgorin_omega_max<L: FacetLaw>(model: &Model<L>) -> f64 {
+    let nn = model.n_nodes();
+    let mut rows = vec![0.0; 6 * nn];
+    for k in 0..model.n_facets() {
+        let kf = model.facet_stiffness(k, Tangent::MaxNormal);
+        for a in 0..12 {
+            let mut s = 0.0;
+            for b in 0..12 {
+                s += kf[(a, b)].abs();
+            }
+            rows[model.facet_dof(k, a)] += s;
+        }
+    }
+    let m = &model.masses().lumped;
+    let mut w2: f64 = 0.0;
+    for (i, r) in rows.iter().enumerate() {
+        w2 = w2.max(r / m[i / 6][i % 6]);
+    }
+    w2.sqrt()
+}
+
+/// Stable time step estimate `safety · 2/ω_max` (s) with the Gershgorin bound; `safety` in
+/// (0, 1]. Infinite for a model without stiffness.
+pub fn stable_time_step<L: FacetLaw>(model: &Model<L>, safety: f64) -> Result<f64> {
+    crate::error::check_range("safety", safety, f64::MIN_POSITIVE, 1.0)?;
+    let w = gershgorin_omega_max(model);
+    Ok(if w > 0.0 {
+        safety * 2.0 / w
+    } else {
+        f64::INFINITY
+    })
+}
+
+/// Highest circular frequency ω_max (rad/s) of the unconstrained model, `sqrt(λ_max(M_L⁻¹K))`
+/// with `K` the [`Tangent::MaxNormal`] stiffness, by power iteration on `M^{-1/2} K M^{-1/2}`
+/// (at most `max_iter` iterations, stopping when the Rayleigh quotient changes by less than
+/// `tol`, relative). The start vector is deterministic.
+pub fn power_omega_max<L: FacetLaw>(model: &Model<L>, max_iter: usize, tol: f64) -> Result<f64> {
+    check_positive("tol", tol)?;
+    let k = model.assemble_stiffness(Tangent::MaxNormal);
+    let n = k.nrows;
+    if n == 0 {
+        return Err(Error::Invalid("power_omega_max: empty model".into()));
+    }
+    let s: Vec<f64> = (0..n)
+        .map(|i| 1.0 / model.masses().lumped[i / 6][i % 6].sqrt())
+        .collect();
+    // Deterministic, non-symmetric start vector (SplitMix-like hash).
+    let mut x: Vec<f64> = (0..n as u64)
+        .map(|i| {
+            let mut z = i
+                .wrapping_mul(0x9E3779B97F4A7C15)
+                .wrapping_add(0x632BE59BD9B4E019);
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
+            z ^= z >> 31;
+            (z >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        })
+        .collect();
+    let mut y = vec![0.0; n];
+    let mut tmp = vec![0.0; n];
+    let mut lambda = 0.0;
+    for _ in 0..max_iter {
+        let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if norm == 0.0 || !norm.is_finite() {
+            return Err(Error::Invalid(
+                "power_omega_max: iteration broke down".into(),
+            ));
+        }
+        for xi in x.iter_mut() {
+            *xi /= norm;
+        }
+        for i in 0..n {
+            tmp[i] = s[i] * x[i];
+        }
+        k.mul_vec(&tmp, &mut y)?;
+        for i in 0..n {
+            y[i] *= s[i];
+        }
+        let new: f64 = x.iter().zip(&y).map(|(a, b)| a * b).sum();
+        std::mem::swap(&mut x, &mut y);
+        if (new - lambda).abs() <= tol * new.abs() {
+            lambda = new;
+            break;
+        }
+        lambda = new;
+    }
+    Ok(lambda.max(0.0).sqrt())
+}

@@ -1,0 +1,333 @@
+//! Integration tests of the explicit central-difference solver (formulation §7.1).
+
+#[path = "support/lattice.rs"]
+mod lattice;
+use lattice::*;
+use ldpm::math::Vec6;
+use ldpm::mechanics::{BoundaryConditions, Dof, History, Model, ModelOptions};
+use ldpm::solver::{
+    gershgorin_omega_max, power_omega_max, Explicit, ExplicitOptions, Observer, StepContext,
+};
+
+fn prism() -> Model<TestElastic> {
+    // 20 × 20 × 50 mm, 2×2×5 cubes of 10 mm, 120 tets, 1440 facets.
+    elastic_box([2, 2, 5], 10.0, 0.2, 3, ModelOptions::default())
+}
+
+fn initial_velocity(model: &Model<TestElastic>, seed: u64) -> Vec<Vec6> {
+    let mut r = Mix(seed);
+    model
+        .positions()
+        .iter()
+        .map(|x| {
+            let s = (std::f64::consts::PI * x.z / 50.0).sin();
+            let mut v = Vec6::from_fn(|_, _| (2.0 * r.next() - 1.0) * 5.0);
+            v[2] += 100.0 * s; // mm/s
+            for c in 3..6 {
+                v[c] *= 0.1; // rad/s
+            }
+            v
+        })
+        .collect()
+}
+
+/// Tracks the worst relative drift of E_kin + E_el from its initial value.
+#[derive(Default)]
+struct Conservation {
+    e0: Option<f64>,
+    worst: f64,
+    worst_balance: f64,
+    steps: usize,
+}
+
+impl<L: ldpm::law::FacetLaw> Observer<L> for Conservation {
+    fn on_step(&mut self, ctx: &StepContext<'_, L>) {
+        let e = ctx.energy.kinetic + ctx.energy.elastic;
+        let e0 = *self.e0.get_or_insert(e);
+        self.worst = self.worst.max((e - e0).abs() / e0);
+        self.worst_balance = self.worst_balance.max(ctx.energy.balance_error().abs());
+        self.steps += 1;
+    }
+}
+
+fn free_vibration(steps: usize) {
+    let mut model = prism();
+    let v0 = initial_velocity(&model, 1);
+    let mut run = Explicit::new(
+        &mut model,
+        BoundaryConditions::new(),
+        ExplicitOptions::default(),
+    )
+    .unwrap();
+    let nn = model.n_nodes();
+    run.set_initial(vec![Vec6::zeros(); nn], v0).unwrap();
+    let mut obs = Conservation::default();
+    let summary = run.run(&mut model, steps, &mut obs).unwrap();
+    assert_eq!(summary.steps, steps);
+    assert_eq!(obs.steps, steps);
+    // Energy really moves between kinetic and elastic.
+    assert!(summary.energy.elastic > 1e-3 * summary.energy.kinetic);
+    assert!(obs.worst < 1e-3, "E_kin + E_el drift {}", obs.worst);
+    assert!(obs.worst_balance < 1e-9, "balance {}", obs.worst_balance);
+}
+
+#[test]
+fn free_vibration_conserves_energy() {
+    free_vibration(10_000);
+}
+
+#[test]
+#[ignore = "10^5 steps (issue 5 acceptance), ~10 s"]
+fn free_vibration_conserves_energy_1e5_steps() {
+    free_vibration(100_000);
+}
+
+#[test]
+fn stable_at_estimate_and_diverges_at_1_5_critical() {
+    let mut model = prism();
+    let w_g = gershgorin_omega_max(&model);
+    let w_p = power_omega_max(&model, 50_000, 1e-13).unwrap();
+    // Gershgorin is an upper bound of the true ω_max.
+    assert!(w_g >= w_p, "{w_g} < {w_p}");
+    let dt_crit = 2.0 / w_p;
+    let v0 = initial_velocity(&model, 2);
+    let nn = model.n_nodes();
+
+    // At the estimated step: stable, energy conserved.
+    let mut m1 = model.clone();
+    let mut run = Explicit::new(
+        &mut m1,
+        BoundaryConditions::new(),
+        ExplicitOptions::default(),
+    )
+    .unwrap();
+    assert!(run.dt() < dt_crit);
+    run.set_initial(vec![Vec6::zeros(); nn], v0.clone())
+        .unwrap();
+    let mut obs = Conservation::default();
+    run.run(&mut m1, 3000, &mut obs).unwrap();
+    assert!(obs.worst < 1e-3);
+
+    // At 1.5 × the true critical step: diverges and says so.
+    let opts = ExplicitOptions {
+        dt: Some(1.5 * dt_crit),
+        ..Default::default()
+    };
+    let mut run = Explicit::new(&mut model, BoundaryConditions::new(), opts).unwrap();
+    run.set_initial(vec![Vec6::zeros(); nn], v0).unwrap();
+    match run.run(&mut model, 5000, &mut ()) {
+        Err(ldpm::Error::Diverged { step, .. }) => assert!(step < 5000),
+        other => panic!("expected divergence, got {other:?}"),
+    }
+}
+
+#[test]
+fn uniform_body_force_gives_exact_parabola() {
+    // F_i = m_i g on every x translation: rigid motion, no internal force, x = ½ g t² exactly
+    // (the leapfrog is exact for constant acceleration), W_ext = ΔE_kin.
+    let mut model = prism();
+    let g = 9810.0; // mm/s²
+    let mut bc = BoundaryConditions::new();
+    for (n, m) in model.masses().lumped.clone().iter().enumerate() {
+        bc.force(n as u32, Dof::Ux, History::Constant(m[0] * g));
+    }
+    let opts = ExplicitOptions {
+        dt: Some(1e-6),
+        ..Default::default()
+    };
+    let mut run = Explicit::new(&mut model, bc, opts).unwrap();
+    let s = run.run(&mut model, 200, &mut ()).unwrap();
+    let t = s.time;
+    for q in run.q() {
+        assert!((q[0] - 0.5 * g * t * t).abs() < 1e-12 * (0.5 * g * t * t));
+        assert!(q[1].abs() < 1e-18 && q[3].abs() < 1e-15);
+    }
+    let e = s.energy;
+    assert!(e.internal_work.abs() < 1e-12 * e.external_work);
+    assert!(e.balance_error().abs() < 1e-10);
+}
+
+#[test]
+fn damping_decays_rigid_velocity_geometrically() {
+    // Free rigid translation with mass-proportional damping c: V⁺ = (1 − cΔt) V⁻.
+    let mut model = prism();
+    let (c, dt, v0) = (1000.0, 1e-6, 50.0);
+    let opts = ExplicitOptions {
+        dt: Some(dt),
+        damping_translation: c,
+        ..Default::default()
+    };
+    let mut run = Explicit::new(&mut model, BoundaryConditions::new(), opts).unwrap();
+    let nn = model.n_nodes();
+    let v = vec![Vec6::new(0.0, v0, 0.0, 0.0, 0.0, 0.0); nn];
+    run.set_initial(vec![Vec6::zeros(); nn], v).unwrap();
+    let n = 100;
+    let s = run.run(&mut model, n, &mut ()).unwrap();
+    let expect = v0 * (1.0 - c * dt).powi(n as i32);
+    for vel in run.velocities() {
+        assert!((vel[1] - expect).abs() < 1e-10 * v0);
+    }
+    // All kinetic energy lost went into damping work.
+    assert!(s.energy.damping_work > 0.0);
+    assert!(s.energy.balance_error().abs() < 1e-10);
+}
+
+#[test]
+fn velocity_ramp_and_reactions() {
+    // Bottom face fixed, top face pulled along z with a constant-acceleration start: the top
+    // follows ∫v exactly and, loaded slowly with damping, the reactions balance.
+    let mut model = elastic_box([2, 2, 4], 10.0, 0.2, 5, ModelOptions::default());
+    let mut bc = BoundaryConditions::new();
+    let ramp = History::Ramp {
+        value: 10.0,
+        t0: 2e-4,
+    };
+    let (mut top, mut bottom) = (vec![], vec![]);
+    for (n, x) in model.positions().iter().enumerate() {
+        if x.z < 1e-9 {
+            bottom.push(bc.constraints.len() + Dof::Uz.index());
+            bc.fix_node(n as u32);
+        } else if (x.z - 40.0).abs() < 1e-9 {
+            top.push(bc.constraints.len());
+            bc.velocity(n as u32, Dof::Uz, ramp.clone());
+        }
+    }
+    let opts = ExplicitOptions {
+        damping_translation: 1e5,
+        damping_rotation: 1e5,
+        ..Default::default()
+    };
+    let mut run = Explicit::new(&mut model, bc, opts).unwrap();
+    let s = run.run_until(&mut model, 6e-4, &mut ()).unwrap();
+    let u_top = ramp.integral(s.time);
+    for (n, x) in model.positions().iter().enumerate() {
+        if (x.z - 40.0).abs() < 1e-9 {
+            assert!((run.q()[n][2] - u_top).abs() < 1e-12 * u_top);
+        }
+        if x.z < 1e-9 {
+            assert_eq!(run.q()[n], Vec6::zeros());
+        }
+    }
+    let r = run.reactions();
+    let bc = run.boundary_conditions();
+    let r_top: f64 = top.iter().map(|&c| r[c]).sum();
+    assert!(bottom.iter().all(|&c| bc.constraints[c].dof == Dof::Uz));
+    let r_bot: f64 = bottom.iter().map(|&c| r[c]).sum();
+    assert!(r_top > 0.0, "pulling needs a positive force: {r_top}");
+    assert!((r_top + r_bot).abs() < 0.02 * r_top, "{r_top} vs {r_bot}");
+    // Order of magnitude: between the affine (uniform strain) and zero-ν estimates,
+    // E ≈ E0 (2 + 3α)/(4 + α) (§6.1) over 20×20 mm, strain u/40.
+    let e_affine = 30_000.0 * (2.0 + 0.75) / 4.25;
+    let f_affine = e_affine * 400.0 * u_top / 40.0;
+    assert!(
+        r_top > 0.5 * f_affine && r_top < 1.5 * f_affine,
+        "{r_top} vs {f_affine}"
+    );
+    assert!(s.energy.balance_error().abs() < 1e-9);
+    assert!(s.energy.external_work > 0.0);
+}
+
+#[test]
+fn prescribed_displacement_is_followed() {
+    let mut model = prism();
+    let h = History::Table(vec![(0.0, 0.0), (1e-4, 1e-3), (2e-4, -5e-4)]);
+    let mut bc = BoundaryConditions::new();
+    bc.displacement(0, Dof::Ux, h.clone())
+        .displacement(0, Dof::Rz, h.clone());
+    let opts = ExplicitOptions {
+        dt: Some(1e-6),
+        ..Default::default()
+    };
+    let mut run = Explicit::new(&mut model, bc, opts).unwrap();
+    for _ in 0..150 {
+        run.step(&mut model, &mut ()).unwrap();
+        let t = run.time();
+        assert!((run.q()[0][0] - h.value(t)).abs() < 1e-15);
+        assert!((run.q()[0][5] - h.value(t)).abs() < 1e-15);
+    }
+}
+
+#[test]
+fn mass_scaling_doubles_the_step_for_four() {
+    let mut m1 = prism();
+    let mut m4 = prism();
+    let r1 = Explicit::new(
+        &mut m1,
+        BoundaryConditions::new(),
+        ExplicitOptions::default(),
+    )
+    .unwrap();
+    let opts = ExplicitOptions {
+        mass_scaling: 4.0,
+        ..Default::default()
+    };
+    let r4 = Explicit::new(&mut m4, BoundaryConditions::new(), opts).unwrap();
+    assert!((r4.dt() / r1.dt() - 2.0).abs() < 1e-12);
+    assert_eq!(r4.summary().mass_scaling, 4.0);
+    assert!((m4.masses().lumped[0][0] / m1.masses().lumped[0][0] - 4.0).abs() < 1e-14);
+    // Invalid options are rejected by name.
+    let bad = ExplicitOptions {
+        mass_scaling: 0.5,
+        ..Default::default()
+    };
+    let err = Explicit::new(&mut m1, BoundaryConditions::new(), bad).unwrap_err();
+    assert!(err.to_string().contains("mass_scaling"));
+}
+
+#[test]
+fn observer_can_stop_the_run() {
+    struct StopAt(usize, usize);
+    impl<L: ldpm::law::FacetLaw> Observer<L> for StopAt {
+        fn on_step(&mut self, _: &StepContext<'_, L>) {
+            self.1 += 1;
+        }
+        fn should_stop(&mut self, ctx: &StepContext<'_, L>) -> bool {
+            ctx.step == self.0
+        }
+    }
+    let mut model = prism();
+    let mut run = Explicit::new(
+        &mut model,
+        BoundaryConditions::new(),
+        ExplicitOptions::default(),
+    )
+    .unwrap();
+    let mut obs = StopAt(10, 0);
+    let s = run.run(&mut model, 100, &mut obs).unwrap();
+    assert_eq!(s.steps, 11);
+    assert_eq!(obs.1, 11);
+}
+
+#[cfg(feature = "parallel")]
+#[test]
+fn explicit_run_bit_identical_for_1_and_2_threads() {
+    let go = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            // 8×8×8 cubes: 36 864 facets, several chunks per thread.
+            let mut model = elastic_box([8, 8, 8], 5.0, 0.2, 9, ModelOptions::default());
+            let v0 = initial_velocity(&model, 4);
+            let nn = model.n_nodes();
+            let mut run = Explicit::new(
+                &mut model,
+                BoundaryConditions::new(),
+                ExplicitOptions::default(),
+            )
+            .unwrap();
+            run.set_initial(vec![Vec6::zeros(); nn], v0).unwrap();
+            let s = run.run(&mut model, 50, &mut ()).unwrap();
+            (run.q().to_vec(), s.energy)
+        })
+    };
+    let (q1, e1) = go(1);
+    let (q2, e2) = go(2);
+    assert!(q1.iter().zip(&q2).all(|(a, b)| a
+        .iter()
+        .zip(b.iter())
+        .all(|(x, y)| x.to_bits() == y.to_bits())));
+    assert_eq!(e1.elastic.to_bits(), e2.elastic.to_bits());
+    assert_eq!(e1.internal_work.to_bits(), e2.internal_work.to_bits());
+}
