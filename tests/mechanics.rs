@@ -299,3 +299,82 @@ fn love_weber_stress_satisfies_virtual_work() {
     assert!(s[(0, 0)] > 0.0);
     assert!(model.macro_stress(0..model.n_facets(), -1.0).is_err());
 }
+
+#[test]
+fn support_facets_match_the_tessellation_at_zero_radius() {
+    use ldpm::geometry::tessellation::tessellate_tet;
+    use ldpm::geometry::FacetNormal;
+    let (pos, tets) = kuhn_block(2, 3.0, 0.25, 8);
+    for (t, tet) in tets.iter().enumerate() {
+        let x = tet.map(|v| pos[v as usize]);
+        let ours = zero_radius_facets(&x, t as u32, *tet);
+        let theirs = tessellate_tet(&x, &[0.0; 4], t as u32, *tet, FacetNormal::Projected);
+        for (a, b) in ours.iter().zip(theirs.iter()) {
+            assert_eq!(a.nodes, b.nodes);
+            assert!((a.centroid - b.centroid).norm() < 1e-12);
+            assert!((a.projected_area - b.projected_area).abs() < 1e-12);
+            assert!((a.n - b.n).norm() < 1e-12);
+            assert!((a.sub_volumes[0] - b.sub_volumes[0]).abs() < 1e-12);
+            assert!((a.sub_volumes[1] - b.sub_volumes[1]).abs() < 1e-12);
+        }
+    }
+}
+
+#[test]
+fn model_on_tessellated_irregular_tet_reproduces_9_2() {
+    // The §9.2 tet through the real tessellation (radii d/2) and the Model.
+    use ldpm::geometry::tessellation::tessellate_tet;
+    use ldpm::geometry::FacetNormal;
+    use ldpm::law::Elastic;
+    use ldpm::mechanics::{Masses, ModelOptions};
+    let x = irregular_nodes();
+    let r = [0.3, 0.45, 0.5, 0.6];
+    let facets = tessellate_tet(&x, &r, 0, [0, 1, 2, 3], FacetNormal::Projected);
+    let masses = Masses {
+        lumped: lumped_masses(&x, &facets, 2.4e-9),
+        block: None,
+    };
+    let law = Elastic::new(30_000.0, 0.25).unwrap();
+    let mut model = Model::new(
+        law,
+        x.to_vec(),
+        vec![[0, 1, 2, 3]],
+        &facets,
+        masses,
+        ModelOptions::default(),
+    )
+    .unwrap();
+    let mut q = vec![Vec6::zeros(); 4];
+    q[1] = Vec6::new(1e-3, 2e-3, -1e-3, 5e-4, 0.0, 0.0);
+    let mut f = vec![Vec6::zeros(); 4];
+    model.internal_forces(&q, &mut f).unwrap();
+    let table = [
+        (0, 1.155620e-4, 9.374094e-4),
+        (1, 1.050459e-4, 9.591431e-4),
+        (6, 1.154013e-4, 7.375708e-4),
+        (7, 1.029481e-4, 7.607243e-4),
+        (8, -3.186813e-4, 1.185931e-3),
+        (9, -3.290860e-4, 1.191467e-3),
+    ];
+    for (k, en, et) in table {
+        let e = model.strains()[k];
+        assert!(
+            (e[0] - en).abs() < 1e-5 * en.abs(),
+            "facet {k}: {} vs {en}",
+            e[0]
+        );
+        assert!((e[1].hypot(e[2]) - et).abs() < 1e-5 * et, "facet {k}");
+    }
+    // A* of §9.2 (6 digits) and the tet volume.
+    let a_star = [
+        0.078961, 0.067104, 0.156677, 0.121385, 0.148939, 0.150923, 0.063548, 0.058480, 0.154299,
+        0.146512, 0.171965, 0.171131,
+    ];
+    for (k, a) in a_star.iter().enumerate() {
+        assert!((model.facet_info(k).area - a).abs() < 2e-6, "A*[{k}]");
+    }
+    assert!((model.tet_volumes()[0].abs() - 1.291667).abs() < 1e-6);
+    // Forces on the 4 nodes balance.
+    let sf: nalgebra::Vector3<f64> = f.iter().map(|v| Vec3::new(v[0], v[1], v[2])).sum();
+    assert!(sf.norm() < 1e-12);
+}

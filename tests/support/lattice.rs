@@ -236,3 +236,29 @@ pub fn elastic_box(
     )
     .expect("valid test model")
 }
+
+/// A model with any law on an `n[0]×n[1]×n[2]` Kuhn box (zero-radius facets, §5.2 masses).
+pub fn box_model<L: FacetLaw>(
+    law: L,
+    n: [usize; 3],
+    h: f64,
+    jitter: f64,
+    seed: u64,
+    options: ModelOptions,
+) -> Model<L> {
+    let (pos, tets) = kuhn_box(n, h, jitter, seed);
+    let facets = all_facets(&pos, &tets);
+    let lumped = lumped_masses(&pos, &facets, options.density);
+    Model::new(
+        law,
+        pos,
+        tets,
+        &facets,
+        Masses {
+            lumped,
+            block: None,
+        },
+        options,
+    )
+    .expect("valid test model")
+}
