@@ -1,36 +1,123 @@
-//! Full internal-force evaluation (strains + e_V + law + gather + commit) on a ~158 000-facet
-//! model: a 13×13×13 Kuhn block of 4 mm cubes (13 182 tets) with zero-radius facets and jittered
-//! interior nodes. Reported as facet updates per second (criterion "elements").
+//! Full internal-force evaluation (strains + e_V + law trial update + tractions + gather +
+//! commit) on a ~158 000-facet model: a 13×13×13 Kuhn block of 4 mm cubes (13 182 tets) with
+//! zero-radius facets and jittered interior nodes. Reported as facet updates per second
+//! (criterion "elements"). Laws: `Elastic`, and `Ldpm2011` (2026 benchmark set) at a random
+//! state of strain amplitude ≈ 3·σ_t/E0 (a mix of elastic, softening and compressive facets).
+//!
+//! Also one explicit leapfrog step (group `explicit`).
 //!
 //! `cargo bench --bench mechanics -- --warm-up-time 1 --measurement-time 3`
 
-use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion, Throughput};
+use ldpm::law::{Elastic, FacetLaw, Ldpm2011, Ldpm2011Params};
 use ldpm::math::Vec6;
+use ldpm::mechanics::ModelOptions;
 use std::hint::black_box;
 
 #[path = "../tests/support/lattice.rs"]
 mod lattice;
 
-fn internal_forces(c: &mut Criterion) {
-    let mut model = lattice::elastic_block(13, 4.0, 0.2, 1);
+fn bench_law<L: FacetLaw>(
+    g: &mut BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    law: L,
+    amplitude: f64,
+    step_back: bool,
+) {
+    let mut model = lattice::box_model(law, [13, 13, 13], 4.0, 0.2, 1, ModelOptions::default());
     let nn = model.n_nodes();
     let nf = model.n_facets();
     let mut rng = lattice::Mix(3);
     let q: Vec<Vec6> = (0..nn)
-        .map(|_| Vec6::from_fn(|_, _| (2.0 * rng.next() - 1.0) * 1e-3))
+        .map(|_| Vec6::from_fn(|_, _| (2.0 * rng.next() - 1.0) * amplitude))
         .collect();
     let mut f = vec![Vec6::zeros(); nn];
-    let mut g = c.benchmark_group("mechanics");
+    // Load once and commit, so the measured updates start from a damaged history.
+    model.internal_forces(&q, &mut f).unwrap();
+    model.commit();
+    let q2: Vec<Vec6> = q
+        .iter()
+        .map(|v| v * if step_back { 0.9 } else { 1.0 })
+        .collect();
     g.throughput(Throughput::Elements(nf as u64));
-    g.bench_function(format!("internal_forces_{nf}_facets_elastic"), |b| {
+    g.bench_function(format!("internal_forces_{nf}_facets_{name}"), |b| {
         b.iter(|| {
-            model.internal_forces(black_box(&q), &mut f).unwrap();
-            model.commit();
+            // Trial update from the same committed state every time (revert keeps it fixed).
+            model.internal_forces(black_box(&q2), &mut f).unwrap();
+            model.revert();
             black_box(&f);
         })
+    });
+    // The law alone on the same strains, one thread: separates law cost from the rest.
+    model.internal_forces(&q2, &mut f).unwrap();
+    let strains: Vec<ldpm::law::FacetStrain> = (0..nf)
+        .map(|k| ldpm::law::FacetStrain {
+            e: model.strains()[k],
+            e_v: model.tet_volumetric_strains()[model.facet_tet(k) as usize],
+        })
+        .collect();
+    model.revert();
+    let committed = model.committed_states().to_vec();
+    let infos: Vec<_> = (0..nf).map(|k| *model.facet_info(k)).collect();
+    let mut out = committed.clone();
+    g.bench_function(format!("law_only_{nf}_facets_{name}_1thread"), |b| {
+        b.iter(|| {
+            for k in 0..nf {
+                out[k] = model.law().update(&infos[k], &committed[k], &strains[k]);
+            }
+            black_box(&out);
+        })
+    });
+}
+
+/// One explicit leapfrog step (forces + commit + velocity/position update + energies) on the
+/// same 158k-facet block, free vibration from random velocities.
+fn explicit_step(c: &mut Criterion) {
+    use ldpm::mechanics::BoundaryConditions;
+    use ldpm::solver::{Explicit, ExplicitOptions};
+    let mut g = c.benchmark_group("explicit");
+    let mut model = lattice::box_model(
+        Elastic::new(60273.0, 0.25).unwrap(),
+        [13, 13, 13],
+        4.0,
+        0.2,
+        1,
+        ModelOptions::default(),
+    );
+    let nn = model.n_nodes();
+    let nf = model.n_facets();
+    let mut rng = lattice::Mix(5);
+    let v0: Vec<Vec6> = (0..nn)
+        .map(|_| Vec6::from_fn(|_, _| (2.0 * rng.next() - 1.0) * 10.0))
+        .collect();
+    let mut run = Explicit::new(
+        &mut model,
+        BoundaryConditions::new(),
+        ExplicitOptions::default(),
+    )
+    .unwrap();
+    run.set_initial(vec![Vec6::zeros(); nn], v0).unwrap();
+    g.throughput(Throughput::Elements(nf as u64));
+    g.bench_function(format!("step_{nf}_facets_elastic"), |b| {
+        b.iter(|| run.step(&mut model, &mut ()).unwrap())
     });
     g.finish();
 }
 
-criterion_group!(benches, internal_forces);
+fn internal_forces(c: &mut Criterion) {
+    let mut g = c.benchmark_group("mechanics");
+    bench_law(
+        &mut g,
+        "elastic",
+        Elastic::new(60273.0, 0.25).unwrap(),
+        1e-3,
+        false,
+    );
+    let p = Ldpm2011Params::benchmark_2026();
+    let amp = 3.0 * p.sigma_t / p.e0 * 4.0; // strain ≈ amplitude / h
+    bench_law(&mut g, "ldpm2011", Ldpm2011::new(p).unwrap(), amp, true);
+    g.finish();
+}
+
+criterion_group!(benches, internal_forces, explicit_step);
 criterion_main!(benches);
