@@ -331,3 +331,74 @@ fn explicit_run_bit_identical_for_1_and_2_threads() {
     assert_eq!(e1.elastic.to_bits(), e2.elastic.to_bits());
     assert_eq!(e1.internal_work.to_bits(), e2.internal_work.to_bits());
 }
+
+/// A softening tension run with the LDPM 2011 law: bottom fixed, top pulled fast enough to
+/// crack within a few hundred steps.
+fn tension_run() -> (
+    Model<ldpm::law::Ldpm2011>,
+    BoundaryConditions,
+    ExplicitOptions,
+) {
+    use ldpm::law::{Ldpm2011, Ldpm2011Params};
+    let law = Ldpm2011::new(Ldpm2011Params::benchmark_2026()).unwrap();
+    let model = box_model(law, [2, 2, 4], 10.0, 0.2, 5, ModelOptions::default());
+    let mut bc = BoundaryConditions::new();
+    for (n, x) in model.positions().iter().enumerate() {
+        if x.z < 1e-9 {
+            bc.fix_node(n as u32);
+        } else if (x.z - 40.0).abs() < 1e-9 {
+            bc.velocity(
+                n as u32,
+                Dof::Uz,
+                History::Ramp {
+                    value: 2000.0,
+                    t0: 2e-5,
+                },
+            );
+        }
+    }
+    let opts = ExplicitOptions {
+        damping_translation: 2e4,
+        damping_rotation: 2e4,
+        ..Default::default()
+    };
+    (model, bc, opts)
+}
+
+#[test]
+fn restart_from_checkpoint_is_bit_identical() {
+    let steps = 400;
+    // Uninterrupted.
+    let (mut m_a, bc, opts) = tension_run();
+    let mut a = Explicit::new(&mut m_a, bc.clone(), opts).unwrap();
+    a.run(&mut m_a, steps, &mut ()).unwrap();
+    // Interrupted at half way, through JSON.
+    let (mut m_b, _, _) = tension_run();
+    let mut b = Explicit::new(&mut m_b, bc, opts).unwrap();
+    b.run(&mut m_b, steps / 2, &mut ()).unwrap();
+    let json = serde_json::to_string(&b.checkpoint(&m_b).unwrap()).unwrap();
+    drop((b, m_b));
+    let (mut m_c, _, _) = tension_run();
+    let ckpt: ldpm::solver::ExplicitCheckpoint<_> = serde_json::from_str(&json).unwrap();
+    let back = serde_json::to_string(&ckpt).unwrap();
+    assert_eq!(back, json, "JSON round trip of the checkpoint is not exact");
+    let mut c = Explicit::restore(&mut m_c, ckpt).unwrap();
+    c.run(&mut m_c, steps - steps / 2, &mut ()).unwrap();
+    assert_eq!(c.steps(), a.steps());
+    assert!(a.q().iter().zip(c.q()).all(|(x, y)| x
+        .iter()
+        .zip(y.iter())
+        .all(|(p, q)| p.to_bits() == q.to_bits())));
+    assert_eq!(
+        serde_json::to_string(m_a.committed_states()).unwrap(),
+        serde_json::to_string(m_c.committed_states()).unwrap()
+    );
+    assert_eq!(
+        serde_json::to_string(a.energy()).unwrap(),
+        serde_json::to_string(c.energy()).unwrap()
+    );
+    // The run did crack (energy dissipated) and the balance holds.
+    let e = a.energy();
+    assert!(e.dissipated > 0.0, "no dissipation: {e:?}");
+    assert!(e.balance_error().abs() < 5e-3, "{}", e.balance_error());
+}

@@ -462,11 +462,13 @@ impl<L: FacetLaw> Model<L> {
         self.has_trial
     }
 
-    /// Replaces all committed states (e.g. from a checkpoint); drops any trial.
-    pub fn set_committed_states(
+    /// Replaces the committed history (e.g. from a checkpoint): states and strains per facet and
+    /// the accumulated facet internal work (N·mm); drops any trial.
+    pub fn restore_history(
         &mut self,
         states: Vec<L::State>,
         strains: Vec<[f64; 3]>,
+        internal_work: f64,
     ) -> Result<()> {
         if states.len() != self.n_facets() || strains.len() != self.n_facets() {
             return Err(Error::Invalid(format!(
@@ -478,8 +480,14 @@ impl<L: FacetLaw> Model<L> {
         }
         self.committed = states;
         self.strain_committed = strains;
+        self.internal_work = internal_work;
         self.has_trial = false;
         Ok(())
+    }
+
+    /// Committed facet strains `[e_N, e_M, e_L]`.
+    pub fn committed_strains(&self) -> &[[f64; 3]] {
+        &self.strain_committed
     }
 
     /// Generalized internal forces `F_int` (§5.1) of the DOFs `q` (one `[u; θ]` per node, mm and

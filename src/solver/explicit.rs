@@ -92,8 +92,8 @@ pub struct ExplicitSummary {
 }
 
 /// The state of an explicit run (positions, velocities, forces, energies); drive it with
-/// [`Explicit::step`] or [`Explicit::run`].
-#[derive(Clone, Debug)]
+/// [`Explicit::step`] or [`Explicit::run`]. Serialisable: see [`Explicit::checkpoint`].
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Explicit {
     opts: ExplicitOptions,
     bcs: BoundaryConditions,
@@ -311,10 +311,10 @@ impl Explicit {
         }
         if !self.started {
             // Half-step start on the free DOFs.
-            for i in 0..6 * nn {
+            for (i, &fi) in cur.iter().enumerate() {
                 if self.constraint_of[i] == usize::MAX {
                     let (a, b) = (i / 6, i % 6);
-                    let acc = (cur[i] - self.f_int[a][b]) / self.mass[i];
+                    let acc = (fi - self.f_int[a][b]) / self.mass[i];
                     self.v_half[a][b] -= 0.5 * dt * acc;
                 }
             }
@@ -471,6 +471,80 @@ impl Explicit {
             energy: &self.energy,
         };
         f(observer, &ctx);
+    }
+}
+
+/// A restart point of an explicit run: the solver state and the model's committed history.
+/// A run restored from it ([`Explicit::restore`]) continues bit for bit like the uninterrupted
+/// run.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+#[serde(bound = "S: serde::Serialize + serde::de::DeserializeOwned")]
+pub struct ExplicitCheckpoint<S> {
+    /// Solver state (DOFs, velocities, forces of the last step, energies, options, BCs).
+    pub solver: Explicit,
+    /// Committed law state of every facet.
+    pub states: Vec<S>,
+    /// Committed strains of every facet.
+    pub strains: Vec<[f64; 3]>,
+    /// The model's accumulated facet internal work, N·mm.
+    pub internal_work: f64,
+}
+
+impl Explicit {
+    /// Captures a restart point (between steps).
+    pub fn checkpoint<L: FacetLaw>(
+        &self,
+        model: &Model<L>,
+    ) -> Result<ExplicitCheckpoint<L::State>> {
+        if model.has_trial() {
+            return Err(Error::Invalid(
+                "checkpoint: the model has an uncommitted trial state".into(),
+            ));
+        }
+        Ok(ExplicitCheckpoint {
+            solver: self.clone(),
+            states: model.committed_states().to_vec(),
+            strains: model.committed_strains().to_vec(),
+            internal_work: model.internal_work(),
+        })
+    }
+
+    /// Restores a run from a checkpoint into `model`, a model built like the original one
+    /// (its masses either unscaled, then the checkpoint's mass scaling is applied, or already
+    /// scaled). Errors if the sizes or masses do not match.
+    pub fn restore<L: FacetLaw>(
+        model: &mut Model<L>,
+        ckpt: ExplicitCheckpoint<L::State>,
+    ) -> Result<Explicit> {
+        let solver = ckpt.solver;
+        if model.n_nodes() != solver.q.len() || solver.mass.len() != 6 * model.n_nodes() {
+            return Err(Error::Invalid(format!(
+                "restore: checkpoint has {} nodes, model {}",
+                solver.q.len(),
+                model.n_nodes()
+            )));
+        }
+        let s = solver.opts.mass_scaling;
+        let m: Vec<f64> = model
+            .masses()
+            .lumped
+            .iter()
+            .flat_map(|v| v.iter().copied().collect::<Vec<_>>())
+            .collect();
+        let same = |f: f64| {
+            m.iter()
+                .zip(&solver.mass)
+                .all(|(a, b)| (a * f - b).abs() <= 1e-12 * b.abs())
+        };
+        if s != 1.0 && same(s) {
+            model.scale_masses(s)?;
+        } else if !same(1.0) {
+            return Err(Error::Invalid(
+                "restore: the model's masses do not match the checkpoint".into(),
+            ));
+        }
+        model.restore_history(ckpt.states, ckpt.strains, ckpt.internal_work)?;
+        Ok(solver)
     }
 }
 

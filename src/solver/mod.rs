@@ -7,6 +7,6 @@ pub mod observer;
 pub mod timestep;
 
 pub use energy::Energy;
-pub use explicit::{Explicit, ExplicitOptions, ExplicitSummary};
+pub use explicit::{Explicit, ExplicitCheckpoint, ExplicitOptions, ExplicitSummary};
 pub use observer::{EnergyRecorder, Observer, StepContext};
 pub use timestep::{gershgorin_omega_max, power_omega_max, stable_time_step};

@@ -61,7 +61,7 @@ pub struct EnergyRecorder {
 
 impl<L: FacetLaw> Observer<L> for EnergyRecorder {
     fn on_step(&mut self, ctx: &StepContext<'_, L>) {
-        if self.every <= 1 || ctx.step % self.every == 0 {
+        if self.every <= 1 || ctx.step.is_multiple_of(self.every) {
             self.rows.push((ctx.step, ctx.time, *ctx.energy));
         }
     }
