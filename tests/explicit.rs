@@ -402,3 +402,90 @@ fn restart_from_checkpoint_is_bit_identical() {
     assert!(e.dissipated > 0.0, "no dissipation: {e:?}");
     assert!(e.balance_error().abs() < 5e-3, "{}", e.balance_error());
 }
+
+#[test]
+fn block_masses_free_vibration_conserves_energy_and_momentum() {
+    use ldpm::solver::MassKind;
+    let mut model = elastic_box_block([2, 2, 5], 10.0, 0.2, 3);
+    // diag(block) = lumped (support masses), and the block is not diagonal.
+    let b0 = model.masses().block.as_ref().unwrap()[13];
+    let l0 = model.masses().lumped[13];
+    assert!((b0.diagonal() - l0).norm() < 1e-12 * l0.norm());
+    assert!(b0[(0, 4)].abs() > 1e-3 * (b0[(0, 0)] * b0[(4, 4)]).sqrt());
+    let v0 = initial_velocity(&model, 6);
+    let nn = model.n_nodes();
+    let lumped = Explicit::new(
+        &mut model.clone(),
+        BoundaryConditions::new(),
+        ExplicitOptions::default(),
+    )
+    .unwrap();
+    let opts = ExplicitOptions {
+        mass: MassKind::Block,
+        ..Default::default()
+    };
+    let mut run = Explicit::new(&mut model, BoundaryConditions::new(), opts).unwrap();
+    assert!(run.stable_dt() <= lumped.stable_dt());
+    run.set_initial(vec![Vec6::zeros(); nn], v0).unwrap();
+    let blocks = model.masses().block.clone().unwrap();
+    let momentum = |v: &[Vec6]| -> ldpm::math::Vec3 {
+        v.iter()
+            .zip(&blocks)
+            .map(|(v, m)| {
+                let p = m * v;
+                ldpm::math::Vec3::new(p[0], p[1], p[2])
+            })
+            .sum()
+    };
+    // Momentum after the half-step start (internal forces sum to zero, so it is unchanged).
+    run.step(&mut model, &mut ()).unwrap();
+    let p0 = momentum(run.velocities());
+    let mut obs = Conservation::default();
+    run.run(&mut model, 5000, &mut obs).unwrap();
+    assert!(obs.worst < 1e-3, "E_kin + E_el drift {}", obs.worst);
+    let p1 = momentum(run.velocities());
+    assert!((p1 - p0).norm() < 1e-9 * p0.norm(), "{p0} → {p1}");
+}
+
+#[test]
+fn block_masses_with_constraints_follow_the_motion() {
+    use ldpm::mechanics::nodes_on_plane;
+    use ldpm::solver::MassKind;
+    let mut model = elastic_box_block([2, 2, 4], 10.0, 0.2, 5);
+    let bottom = nodes_on_plane(model.positions(), 2, 0.0, 1e-9);
+    let top = nodes_on_plane(model.positions(), 2, 40.0, 1e-9);
+    let ramp = History::Ramp {
+        value: 10.0,
+        t0: 2e-4,
+    };
+    let mut bc = BoundaryConditions::new();
+    bc.fix_nodes(&bottom).velocity_on(&top, Dof::Uz, &ramp);
+    let opts = ExplicitOptions {
+        damping_translation: 1e5,
+        damping_rotation: 1e5,
+        mass: MassKind::Block,
+        ..Default::default()
+    };
+    let mut run = Explicit::new(&mut model, bc, opts).unwrap();
+    let s = run.run_until(&mut model, 6e-4, &mut ()).unwrap();
+    let u = ramp.integral(s.time);
+    for &n in &top {
+        assert!((run.q()[n as usize][2] - u).abs() < 1e-12 * u);
+    }
+    for &n in &bottom {
+        assert_eq!(run.q()[n as usize], Vec6::zeros());
+    }
+    let r = run.reactions();
+    let nb = 6 * bottom.len();
+    let r_bot: f64 = (0..bottom.len()).map(|k| r[6 * k + 2]).sum();
+    let r_top: f64 = r[nb..].iter().sum();
+    assert!(
+        r_top > 0.0 && (r_top + r_bot).abs() < 0.02 * r_top,
+        "{r_top} {r_bot}"
+    );
+    assert!(s.energy.balance_error().abs() < 1e-9);
+    // Without block masses in the model, Block is refused by name.
+    let mut plain = prism();
+    let err = Explicit::new(&mut plain, BoundaryConditions::new(), opts).unwrap_err();
+    assert!(err.to_string().contains("mass"), "{err}");
+}

@@ -251,6 +251,30 @@ impl BoundaryConditions {
         self
     }
 
+    /// Fixes all six DOFs of every node in `nodes`.
+    pub fn fix_nodes(&mut self, nodes: &[u32]) -> &mut Self {
+        for &n in nodes {
+            self.fix_node(n);
+        }
+        self
+    }
+
+    /// Prescribes the same velocity history on one DOF of every node in `nodes`.
+    pub fn velocity_on(&mut self, nodes: &[u32], dof: Dof, h: &History) -> &mut Self {
+        for &n in nodes {
+            self.velocity(n, dof, h.clone());
+        }
+        self
+    }
+
+    /// Prescribes the same displacement history on one DOF of every node in `nodes`.
+    pub fn displacement_on(&mut self, nodes: &[u32], dof: Dof, h: &History) -> &mut Self {
+        for &n in nodes {
+            self.displacement(n, dof, h.clone());
+        }
+        self
+    }
+
     /// Checks node ids against `n_nodes`, the histories, and that no DOF is constrained twice.
     pub fn validate(&self, n_nodes: usize) -> Result<()> {
         let mut seen: Vec<(u32, usize, usize)> = Vec::with_capacity(self.constraints.len());
@@ -295,6 +319,40 @@ impl BoundaryConditions {
     }
 }
 
+/// Ids of the nodes whose initial position (mm) satisfies `pred`, ascending.
+pub fn select_nodes(
+    positions: &[crate::math::Vec3],
+    pred: impl Fn(&crate::math::Vec3) -> bool,
+) -> Vec<u32> {
+    positions
+        .iter()
+        .enumerate()
+        .filter(|(_, x)| pred(x))
+        .map(|(i, _)| i as u32)
+        .collect()
+}
+
+/// Ids of the nodes within `tol` (mm) of the plane `x[axis] = value` (axis 0, 1, 2 = x, y, z).
+pub fn nodes_on_plane(
+    positions: &[crate::math::Vec3],
+    axis: usize,
+    value: f64,
+    tol: f64,
+) -> Vec<u32> {
+    select_nodes(positions, |x| axis < 3 && (x[axis] - value).abs() <= tol)
+}
+
+/// Ids of the nodes inside the closed box `[lo, hi]` (mm).
+pub fn nodes_in_box(
+    positions: &[crate::math::Vec3],
+    lo: &crate::math::Vec3,
+    hi: &crate::math::Vec3,
+) -> Vec<u32> {
+    select_nodes(positions, |x| {
+        (0..3).all(|a| x[a] >= lo[a] && x[a] <= hi[a])
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -328,6 +386,22 @@ mod tests {
         }
         .validate("h")
         .is_err());
+    }
+
+    #[test]
+    fn node_selection() {
+        use crate::math::Vec3;
+        let p = [
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 2.0),
+            Vec3::new(0.5, 0.5, 2.0),
+        ];
+        assert_eq!(nodes_on_plane(&p, 2, 2.0, 1e-9), vec![1, 2]);
+        assert_eq!(
+            nodes_in_box(&p, &Vec3::new(0.4, 0.0, 0.0), &Vec3::new(1.0, 1.0, 3.0)),
+            vec![1, 2]
+        );
+        assert!(nodes_on_plane(&p, 3, 0.0, 1.0).is_empty());
     }
 
     #[test]

@@ -18,4 +18,7 @@ pub use kinematics::{
 pub use model::{Masses, Model, ModelOptions};
 pub use stiffness::{CsrMatrix, Tangent};
 pub mod bc;
-pub use bc::{BoundaryConditions, Constraint, Dof, History, Load, Prescribed};
+pub use bc::{
+    nodes_in_box, nodes_on_plane, select_nodes, BoundaryConditions, Constraint, Dof, History, Load,
+    Prescribed,
+};

@@ -18,8 +18,19 @@ use super::observer::{Observer, StepContext};
 use super::timestep::stable_time_step;
 use crate::error::{check_non_negative, check_positive, check_range, Error, Result};
 use crate::law::FacetLaw;
-use crate::math::Vec6;
+use crate::math::{Mat6, Vec6};
 use crate::mechanics::{BoundaryConditions, Model, Prescribed};
+
+/// The mass matrix of the explicit integrator.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum MassKind {
+    /// Lumped `diag(M)` (Chrono, JAX-LDPM; the default).
+    #[default]
+    Lumped,
+    /// The full 6×6 node blocks of §5.2 (with the first-moment coupling), from
+    /// [`crate::mechanics::Masses::block`]; each step solves one 6×6 system per node.
+    Block,
+}
 
 /// Options of the explicit solver; `Default` gives an undamped run at 0.85 × the Gershgorin
 /// stable step without mass scaling.
@@ -36,6 +47,8 @@ pub struct ExplicitOptions {
     pub damping_rotation: f64,
     /// Uniform mass-scaling factor s ≥ 1 (masses × s, stable step × √s; default 1 = none).
     pub mass_scaling: f64,
+    /// Which mass matrix the integrator uses (default lumped, §7.1).
+    pub mass: MassKind,
     /// Interval in steps at which the facet energies (elastic, dissipated) are updated; the
     /// works and the kinetic energy are accumulated at every step regardless (default 1).
     pub energy_every: usize,
@@ -49,6 +62,7 @@ impl Default for ExplicitOptions {
             damping_translation: 0.0,
             damping_rotation: 0.0,
             mass_scaling: 1.0,
+            mass: MassKind::Lumped,
             energy_every: 1,
         }
     }
@@ -101,6 +115,10 @@ pub struct Explicit {
     stable_dt: f64,
     /// Lumped masses (scaled), per DOF.
     mass: Vec<f64>,
+    /// Full 6×6 node masses (scaled) when [`MassKind::Block`] is used.
+    blocks: Option<Vec<Mat6>>,
+    /// Inverses of the blocks restricted to the free DOFs (identity on constrained ones).
+    block_inv: Option<Vec<Mat6>>,
     /// Damping coefficient per DOF (0 on constrained DOFs), 1/s.
     damp: Vec<f64>,
     /// Index of the constraint of each DOF, `usize::MAX` if free.
@@ -138,7 +156,55 @@ impl Explicit {
         if opts.mass_scaling != 1.0 {
             model.scale_masses(opts.mass_scaling)?;
         }
-        let stable_dt = stable_time_step(model, 1.0)?;
+        let (blocks, mass_diag, mu_min) = match opts.mass {
+            MassKind::Lumped => (None, None, 1.0),
+            MassKind::Block => {
+                let b = model.masses().block.clone().ok_or_else(|| {
+                    Error::param(
+                        "mass",
+                        "Block",
+                        "the model has no block masses (Masses::block)",
+                    )
+                })?;
+                let mut diag = Vec::with_capacity(6 * nn);
+                let mut mu: f64 = f64::INFINITY;
+                for (n, m) in b.iter().enumerate() {
+                    let d = m.diagonal();
+                    if !d.iter().all(|v| v.is_finite() && *v > 0.0) {
+                        return Err(Error::param(
+                            &format!("masses.block[{n}]"),
+                            format!("{:?}", d.as_slice()),
+                            "the diagonal must be finite and > 0",
+                        ));
+                    }
+                    let s = d.map(|v| 1.0 / v.sqrt());
+                    let nrm = Mat6::from_fn(|r, c| m[(r, c)] * s[r] * s[c]);
+                    let lmin = nrm.symmetric_eigenvalues().min();
+                    if lmin.is_nan() || lmin <= 0.0 {
+                        return Err(Error::param(
+                            &format!("masses.block[{n}]"),
+                            lmin,
+                            "must be symmetric positive definite",
+                        ));
+                    }
+                    mu = mu.min(lmin);
+                    diag.extend(d.iter().copied());
+                }
+                (Some(b), Some(diag), mu)
+            }
+        };
+        // λ_max(K, M) ≤ λ_max(K, D)/μ_min with D = diag(M), M ⪰ μ_min D.
+        let stable_dt = match &mass_diag {
+            None => stable_time_step(model, 1.0)?,
+            Some(d) => {
+                let w = super::timestep::gershgorin_omega_max_with(model, d);
+                if w > 0.0 {
+                    2.0 * mu_min.sqrt() / w
+                } else {
+                    f64::INFINITY
+                }
+            }
+        };
         let dt = match opts.dt {
             Some(dt) => dt,
             None if stable_dt.is_finite() => opts.safety * stable_dt,
@@ -148,12 +214,15 @@ impl Explicit {
                 ))
             }
         };
-        let mass: Vec<f64> = model
-            .masses()
-            .lumped
-            .iter()
-            .flat_map(|m| m.iter().copied().collect::<Vec<_>>())
-            .collect();
+        let mass: Vec<f64> = match mass_diag {
+            Some(d) => d,
+            None => model
+                .masses()
+                .lumped
+                .iter()
+                .flat_map(|m| m.iter().copied().collect::<Vec<_>>())
+                .collect(),
+        };
         let mut constraint_of = vec![usize::MAX; 6 * nn];
         for (i, c) in bcs.constraints.iter().enumerate() {
             constraint_of[6 * c.node as usize + c.dof.index()] = i;
@@ -169,8 +238,37 @@ impl Explicit {
                 }
             })
             .collect();
+        // Per node: the block with constrained rows/columns replaced by the identity, inverted.
+        let block_inv = match &blocks {
+            None => None,
+            Some(b) => {
+                let mut inv = Vec::with_capacity(nn);
+                for (n, m) in b.iter().enumerate() {
+                    let mut a = *m;
+                    for c in 0..6 {
+                        if constraint_of[6 * n + c] != usize::MAX {
+                            for k in 0..6 {
+                                a[(c, k)] = 0.0;
+                                a[(k, c)] = 0.0;
+                            }
+                            a[(c, c)] = 1.0;
+                        }
+                    }
+                    inv.push(a.try_inverse().ok_or_else(|| {
+                        Error::param(
+                            &format!("masses.block[{n}]"),
+                            "singular",
+                            "must be invertible",
+                        )
+                    })?);
+                }
+                Some(inv)
+            }
+        };
         let nc = bcs.constraints.len();
         Ok(Explicit {
+            blocks,
+            block_inv,
             opts,
             bcs,
             dt,
@@ -284,6 +382,71 @@ impl Explicit {
         }
     }
 
+    /// Velocity update with the 6×6 node blocks: per node
+    /// `M_ff ΔV_f = Δt (F_ext − F_int − D)_f − M_fc ΔV_c`, `ΔV_c` from the prescribed motion,
+    /// reactions `R_c = (M ΔV)_c/Δt + F_int,c − F_ext,c`. Returns E_kin and the first
+    /// non-finite DOF.
+    fn block_velocities(&mut self, t: f64) -> (f64, Option<usize>) {
+        let dt = self.dt;
+        let nn = self.q.len();
+        let mut ekin = 0.0;
+        let mut bad = None;
+        for nd in 0..nn {
+            let (m, ai) = match (&self.blocks, &self.block_inv) {
+                (Some(b), Some(i)) => (b[nd], i[nd]),
+                _ => return (0.0, None),
+            };
+            let vm = self.v_half[nd];
+            let mv = m * vm;
+            let mut dv_c = Vec6::zeros();
+            let mut r = Vec6::zeros();
+            for c in 0..6 {
+                let i = 6 * nd + c;
+                let k = self.constraint_of[i];
+                if k == usize::MAX {
+                    let d = self.damp[i] * mv[c];
+                    self.d_cur[i] = d;
+                    r[c] = dt * (self.g_cur[i] - self.f_int[nd][c] - d);
+                } else {
+                    self.d_cur[i] = 0.0;
+                    dv_c[c] = self.prescribed_velocity(k, t) - vm[c];
+                }
+            }
+            let coupling = m * dv_c;
+            for c in 0..6 {
+                if self.constraint_of[6 * nd + c] == usize::MAX {
+                    r[c] -= coupling[c];
+                } else {
+                    r[c] = 0.0;
+                }
+            }
+            let x = ai * r;
+            let mut dv = dv_c;
+            for c in 0..6 {
+                if self.constraint_of[6 * nd + c] == usize::MAX {
+                    dv[c] = x[c];
+                }
+            }
+            let vp = vm + dv;
+            let mdv = m * dv;
+            for c in 0..6 {
+                let i = 6 * nd + c;
+                let k = self.constraint_of[i];
+                if k != usize::MAX {
+                    let rc = mdv[c] / dt + self.f_int[nd][c] - self.g_cur[i];
+                    self.reactions[k] = rc;
+                    self.g_cur[i] += rc;
+                }
+                if bad.is_none() && !vp[c].is_finite() {
+                    bad = Some(i);
+                }
+            }
+            self.v_new[nd] = vp;
+            ekin += 0.5 * vm.dot(&(m * vp));
+        }
+        (ekin, bad)
+    }
+
     /// One leapfrog step from `Q^n` to `Q^{n+1}`; the observer's `on_step` is called with the
     /// state at step n. A non-finite force, velocity or traction stops with
     /// [`Error::Diverged`].
@@ -309,7 +472,25 @@ impl Explicit {
         for l in &self.bcs.loads {
             cur[6 * l.node as usize + l.dof.index()] += l.force.value(t);
         }
-        if !self.started {
+        if !self.started && self.block_inv.is_some() {
+            let inv = self.block_inv.as_ref().unwrap_or_else(|| unreachable!());
+            for (nd, ai) in inv.iter().enumerate() {
+                let rhs = Vec6::from_fn(|c, _| {
+                    let i = 6 * nd + c;
+                    if self.constraint_of[i] == usize::MAX {
+                        cur[i] - self.f_int[nd][c]
+                    } else {
+                        0.0
+                    }
+                });
+                let acc = ai * rhs;
+                for c in 0..6 {
+                    if self.constraint_of[6 * nd + c] == usize::MAX {
+                        self.v_half[nd][c] -= 0.5 * dt * acc[c];
+                    }
+                }
+            }
+        } else if !self.started {
             // Half-step start on the free DOFs.
             for (i, &fi) in cur.iter().enumerate() {
                 if self.constraint_of[i] == usize::MAX {
@@ -322,28 +503,32 @@ impl Explicit {
         // New velocities, reactions, damping forces.
         let mut ekin = 0.0;
         let mut bad = None;
-        for i in 0..6 * nn {
-            let (a, b) = (i / 6, i % 6);
-            let vm = self.v_half[a][b];
-            let m = self.mass[i];
-            let c = self.constraint_of[i];
-            let vp;
-            if c == usize::MAX {
-                let d = self.damp[i] * m * vm;
-                self.d_cur[i] = d;
-                vp = vm + dt * (self.g_cur[i] - self.f_int[a][b] - d) / m;
-            } else {
-                self.d_cur[i] = 0.0;
-                vp = self.prescribed_velocity(c, t);
-                let r = m * (vp - vm) / dt + self.f_int[a][b] - self.g_cur[i];
-                self.reactions[c] = r;
-                self.g_cur[i] += r;
+        if self.blocks.is_some() {
+            (ekin, bad) = self.block_velocities(t);
+        } else {
+            for i in 0..6 * nn {
+                let (a, b) = (i / 6, i % 6);
+                let vm = self.v_half[a][b];
+                let m = self.mass[i];
+                let c = self.constraint_of[i];
+                let vp;
+                if c == usize::MAX {
+                    let d = self.damp[i] * m * vm;
+                    self.d_cur[i] = d;
+                    vp = vm + dt * (self.g_cur[i] - self.f_int[a][b] - d) / m;
+                } else {
+                    self.d_cur[i] = 0.0;
+                    vp = self.prescribed_velocity(c, t);
+                    let r = m * (vp - vm) / dt + self.f_int[a][b] - self.g_cur[i];
+                    self.reactions[c] = r;
+                    self.g_cur[i] += r;
+                }
+                if bad.is_none() && !vp.is_finite() {
+                    bad = Some(i);
+                }
+                self.v_new[a][b] = vp;
+                ekin += 0.5 * m * vm * vp;
             }
-            if bad.is_none() && !vp.is_finite() {
-                bad = Some(i);
-            }
-            self.v_new[a][b] = vp;
-            ekin += 0.5 * m * vm * vp;
         }
         if let Some(i) = bad {
             return Err(Error::Diverged {

@@ -7,6 +7,8 @@ pub mod observer;
 pub mod timestep;
 
 pub use energy::Energy;
-pub use explicit::{Explicit, ExplicitCheckpoint, ExplicitOptions, ExplicitSummary};
+pub use explicit::{Explicit, ExplicitCheckpoint, ExplicitOptions, ExplicitSummary, MassKind};
 pub use observer::{EnergyRecorder, Observer, StepContext};
-pub use timestep::{gershgorin_omega_max, power_omega_max, stable_time_step};
+pub use timestep::{
+    gershgorin_omega_max, gershgorin_omega_max_with, power_omega_max, stable_time_step,
+};

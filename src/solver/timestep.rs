@@ -15,6 +15,17 @@ use crate::mechanics::{Model, Tangent};
 /// Upper bound of the highest circular frequency ω_max (rad/s) of `M_L⁻¹ K` (Gershgorin),
 /// with the lumped masses of the model.
 pub fn gershgorin_omega_max<L: FacetLaw>(model: &Model<L>) -> f64 {
+    let m: Vec<f64> = model
+        .masses()
+        .lumped
+        .iter()
+        .flat_map(|v| v.iter().copied().collect::<Vec<_>>())
+        .collect();
+    gershgorin_omega_max_with(model, &m)
+}
+
+/// As [`gershgorin_omega_max`] with the given diagonal masses per DOF (6 per node, node-major).
+pub fn gershgorin_omega_max_with<L: FacetLaw>(model: &Model<L>, mass: &[f64]) -> f64 {
     let nn = model.n_nodes();
     let mut rows = vec![0.0; 6 * nn];
     for k in 0..model.n_facets() {
@@ -27,10 +38,9 @@ pub fn gershgorin_omega_max<L: FacetLaw>(model: &Model<L>) -> f64 {
             rows[model.facet_dof(k, a)] += s;
         }
     }
-    let m = &model.masses().lumped;
     let mut w2: f64 = 0.0;
-    for (i, r) in rows.iter().enumerate() {
-        w2 = w2.max(r / m[i / 6][i % 6]);
+    for (r, m) in rows.iter().zip(mass) {
+        w2 = w2.max(r / m);
     }
     w2.sqrt()
 }

@@ -262,3 +262,60 @@ pub fn box_model<L: FacetLaw>(
     )
     .expect("valid test model")
 }
+
+/// Full 6×6 cell mass blocks of §5.2, `[[m I, −[S]×], [[S]×, J]]` about each node.
+pub fn block_masses(pos: &[Vec3], facets: &[Facet], rho: f64) -> Vec<ldpm::math::Mat6> {
+    let mut out = vec![ldpm::math::Mat6::zeros(); pos.len()];
+    for f in facets {
+        for &node in &f.nodes {
+            let xn = pos[node as usize];
+            let d = f.vertices.map(|p| p - xn);
+            let vs = d[0].dot(&d[1].cross(&d[2])).abs() / 6.0;
+            let ms = rho * vs;
+            let sd = d[0] + d[1] + d[2];
+            let s = sd * (ms / 4.0);
+            let r = (d[0] * d[0].transpose()
+                + d[1] * d[1].transpose()
+                + d[2] * d[2].transpose()
+                + sd * sd.transpose())
+                * (ms / 20.0);
+            let j = ldpm::math::Mat3::identity() * r.trace() - r;
+            let sk = ldpm::math::skew(&s);
+            let b = &mut out[node as usize];
+            for a in 0..3 {
+                b[(a, a)] += ms;
+                for c in 0..3 {
+                    b[(a, 3 + c)] -= sk[(a, c)];
+                    b[(3 + a, c)] += sk[(a, c)];
+                    b[(3 + a, 3 + c)] += j[(a, c)];
+                }
+            }
+        }
+    }
+    out
+}
+
+/// As [`elastic_box`] with both lumped and block masses.
+pub fn elastic_box_block(n: [usize; 3], h: f64, jitter: f64, seed: u64) -> Model<TestElastic> {
+    let options = ModelOptions::default();
+    let (pos, tets) = kuhn_box(n, h, jitter, seed);
+    let facets = all_facets(&pos, &tets);
+    let lumped = lumped_masses(&pos, &facets, options.density);
+    let block = block_masses(&pos, &facets, options.density);
+    let law = TestElastic {
+        en: 30_000.0,
+        et: 0.25 * 30_000.0,
+    };
+    Model::new(
+        law,
+        pos,
+        tets,
+        &facets,
+        Masses {
+            lumped,
+            block: Some(block),
+        },
+        options,
+    )
+    .expect("valid test model")
+}
