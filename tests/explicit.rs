@@ -489,3 +489,31 @@ fn block_masses_with_constraints_follow_the_motion() {
     let err = Explicit::new(&mut plain, BoundaryConditions::new(), opts).unwrap_err();
     assert!(err.to_string().contains("mass"), "{err}");
 }
+
+#[test]
+fn softening_run_energy_balance_after_first_tenth() {
+    // Issue 5: balance error < 0.5 % after the first 10 % of an explicit softening run.
+    struct Balance {
+        after: usize,
+        worst: f64,
+    }
+    impl<L: ldpm::law::FacetLaw> Observer<L> for Balance {
+        fn on_step(&mut self, ctx: &StepContext<'_, L>) {
+            if ctx.step >= self.after {
+                self.worst = self.worst.max(ctx.energy.balance_error().abs());
+            }
+        }
+    }
+    let (mut model, bc, opts) = tension_run();
+    let mut run = Explicit::new(&mut model, bc, opts).unwrap();
+    let steps = 600;
+    let mut obs = Balance {
+        after: steps / 10,
+        worst: 0.0,
+    };
+    let s = run.run(&mut model, steps, &mut obs).unwrap();
+    assert!(obs.worst < 5e-3, "balance {}", obs.worst);
+    // Softening happened: energy dissipated, and W_int exceeds the stored elastic energy.
+    assert!(s.energy.dissipated > 0.0);
+    assert!(s.energy.internal_work > s.energy.elastic);
+}
