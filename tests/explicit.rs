@@ -517,3 +517,60 @@ fn softening_run_energy_balance_after_first_tenth() {
     assert!(s.energy.dissipated > 0.0);
     assert!(s.energy.internal_work > s.energy.elastic);
 }
+
+#[test]
+fn sliding_and_bonded_platens() {
+    use ldpm::mechanics::{nodes_on_plane, resultant, Prescribed};
+    let go = |bonded: bool| {
+        let mut model = elastic_box([3, 3, 4], 10.0, 0.2, 2, ModelOptions::default());
+        let bottom = nodes_on_plane(model.positions(), 2, 0.0, 1e-9);
+        let top = nodes_on_plane(model.positions(), 2, 40.0, 1e-9);
+        let down = Prescribed::Velocity(History::Ramp {
+            value: -10.0,
+            t0: 2e-4,
+        });
+        let still = Prescribed::Displacement(History::Constant(0.0));
+        let mut bc = BoundaryConditions::new();
+        let (it, ib) = if bonded {
+            (
+                bc.bonded_platen(&top, Dof::Uz, &down),
+                bc.bonded_platen(&bottom, Dof::Uz, &still),
+            )
+        } else {
+            let it = bc.sliding_platen(&top, Dof::Uz, &down);
+            let ib = bc.sliding_platen(&bottom, Dof::Uz, &still);
+            // Remove rigid-body modes of the sliding specimen: one bottom corner pinned in x, y,
+            // a second one in y.
+            bc.fix(bottom[0], Dof::Ux).fix(bottom[0], Dof::Uy);
+            bc.fix(bottom[3], Dof::Uy);
+            (it, ib)
+        };
+        let opts = ExplicitOptions {
+            damping_translation: 1e5,
+            damping_rotation: 1e5,
+            ..Default::default()
+        };
+        let mut run = Explicit::new(&mut model, bc, opts).unwrap();
+        run.run_until(&mut model, 6e-4, &mut ()).unwrap();
+        let r = run.reactions();
+        let (ft, fb) = (resultant(r, &it), resultant(r, &ib));
+        // Lateral expansion: mean outward x displacement of the x = 30 face at mid-height.
+        let side = nodes_on_plane(model.positions(), 0, 30.0, 1e-9);
+        let ux: f64 = side.iter().map(|&n| run.q()[n as usize][0]).sum::<f64>()
+            - nodes_on_plane(model.positions(), 0, 0.0, 1e-9)
+                .iter()
+                .map(|&n| run.q()[n as usize][0])
+                .sum::<f64>();
+        (ft, fb, ux / side.len() as f64)
+    };
+    let (ft_s, fb_s, ux_s) = go(false);
+    let (ft_b, fb_b, _) = go(true);
+    // Compression: the top platen pushes down (negative reaction), the bottom one balances it.
+    assert!(ft_s < 0.0 && ft_b < 0.0);
+    assert!((ft_s + fb_s).abs() < 0.02 * ft_s.abs());
+    assert!((ft_b + fb_b).abs() < 0.02 * ft_b.abs());
+    // Bonded platens restrain the lateral expansion: stiffer than sliding ones.
+    assert!(ft_b.abs() > ft_s.abs(), "{ft_b} vs {ft_s}");
+    // Sliding platens let the specimen expand laterally (ν > 0 for α < 1, §6.1).
+    assert!(ux_s > 0.0, "{ux_s}");
+}

@@ -275,6 +275,45 @@ impl BoundaryConditions {
         self
     }
 
+    /// A rigid platen bonded to the face nodes `nodes`, not tilting: the translation `axis`
+    /// (one of `Ux`, `Uy`, `Uz`) follows `motion`, all other DOFs are fixed. Returns the
+    /// constraint indices of the axial DOFs (sum their reactions with [`resultant`] for the
+    /// platen force, N).
+    pub fn bonded_platen(&mut self, nodes: &[u32], axis: Dof, motion: &Prescribed) -> Vec<usize> {
+        let mut idx = Vec::with_capacity(nodes.len());
+        for &n in nodes {
+            for d in Dof::ALL {
+                if d == axis {
+                    idx.push(self.constraints.len());
+                    self.constraints.push(Constraint {
+                        node: n,
+                        dof: d,
+                        motion: motion.clone(),
+                    });
+                } else {
+                    self.fix(n, d);
+                }
+            }
+        }
+        idx
+    }
+
+    /// A frictionless, non-tilting rigid platen on the face nodes `nodes`: only the
+    /// translation `axis` follows `motion`; in-plane translations and all rotations stay free.
+    /// Returns the constraint indices of the axial DOFs.
+    pub fn sliding_platen(&mut self, nodes: &[u32], axis: Dof, motion: &Prescribed) -> Vec<usize> {
+        let mut idx = Vec::with_capacity(nodes.len());
+        for &n in nodes {
+            idx.push(self.constraints.len());
+            self.constraints.push(Constraint {
+                node: n,
+                dof: axis,
+                motion: motion.clone(),
+            });
+        }
+        idx
+    }
+
     /// Checks node ids against `n_nodes`, the histories, and that no DOF is constrained twice.
     pub fn validate(&self, n_nodes: usize) -> Result<()> {
         let mut seen: Vec<(u32, usize, usize)> = Vec::with_capacity(self.constraints.len());
@@ -317,6 +356,11 @@ impl BoundaryConditions {
         }
         Ok(())
     }
+}
+
+/// Sum of the reactions (N or N·mm) of the constraints `indices` (e.g. a platen force).
+pub fn resultant(reactions: &[f64], indices: &[usize]) -> f64 {
+    indices.iter().filter_map(|&i| reactions.get(i)).sum()
 }
 
 /// Ids of the nodes whose initial position (mm) satisfies `pred`, ascending.

@@ -19,6 +19,6 @@ pub use model::{Masses, Model, ModelOptions};
 pub use stiffness::{CsrMatrix, Tangent};
 pub mod bc;
 pub use bc::{
-    nodes_in_box, nodes_on_plane, select_nodes, BoundaryConditions, Constraint, Dof, History, Load,
-    Prescribed,
+    nodes_in_box, nodes_on_plane, resultant, select_nodes, BoundaryConditions, Constraint, Dof,
+    History, Load, Prescribed,
 };
