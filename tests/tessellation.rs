@@ -103,8 +103,8 @@ fn irregular_tet_points_section_9_2() {
         v(1.208521, 1.076060, 1.319452),
         v(0.703400, 0.665924, 1.014471),
     ];
-    for k in 0..4 {
-        close3(&pts.faces[k], &f[k], &format!("F{k}"));
+    for (k, fk) in f.iter().enumerate() {
+        close3(&pts.faces[k], fk, &format!("F{k}"));
     }
     close3(&pts.tet, &v(0.665595, 0.922912, 1.015952), "T");
 }

@@ -310,7 +310,8 @@ pub fn checked_tet(positions: &[Vec3], t: usize, tet: &[u32; 4]) -> Result<[Vec3
         .map(|&[a, b]| (x[b] - x[a]).norm())
         .fold(0.0, f64::max);
     let v = tet_signed_volume(&x);
-    if !(v.abs() >= FLAT_TET_TOLERANCE * lmax * lmax * lmax) || lmax == 0.0 {
+    let flat = v.is_nan() || v.abs() < FLAT_TET_TOLERANCE * lmax * lmax * lmax || lmax == 0.0;
+    if flat {
         return Err(Error::Geometry(format!(
             "tet {t} {tet:?} is flat: volume {v:e} mm³ < {FLAT_TET_TOLERANCE:e}·ℓ³ (ℓ = {lmax:e} mm)"
         )));

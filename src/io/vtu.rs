@@ -136,7 +136,7 @@ impl VtuWriter {
 
     /// Adds one cell of type `cell_type` per chunk of `ids`.
     pub fn add_cells(&mut self, cell_type: CellType, ids: &[u32]) -> Result<()> {
-        if ids.len() % cell_type.n_points() != 0 {
+        if !ids.len().is_multiple_of(cell_type.n_points()) {
             return Err(Error::Invalid(format!(
                 "{} point ids is not a multiple of {} for {:?} cells",
                 ids.len(),
@@ -215,7 +215,7 @@ impl VtuWriter {
             self.n_cells()
         )?;
         writeln!(w, "      <Points>")?;
-        write_array(w, "Float64", "Points", 3, self.points.len() * 3, |w| {
+        write_array(w, "Float64", "Points", 3, |w| {
             for p in &self.points {
                 write!(w, " {} {} {}", fmt_real(p.x), fmt_real(p.y), fmt_real(p.z))?;
             }
@@ -238,22 +238,18 @@ impl VtuWriter {
             writeln!(w, "      <{tag}>")?;
             for a in arrays {
                 match &a.values {
-                    Values::F64(v) => {
-                        write_array(w, "Float64", &a.name, a.components, v.len(), |w| {
-                            for x in v {
-                                write!(w, " {}", fmt_real(*x))?;
-                            }
-                            Ok(())
-                        })?
-                    }
-                    Values::I64(v) => {
-                        write_array(w, "Int64", &a.name, a.components, v.len(), |w| {
-                            for x in v {
-                                write!(w, " {x}")?;
-                            }
-                            Ok(())
-                        })?
-                    }
+                    Values::F64(v) => write_array(w, "Float64", &a.name, a.components, |w| {
+                        for x in v {
+                            write!(w, " {}", fmt_real(*x))?;
+                        }
+                        Ok(())
+                    })?,
+                    Values::I64(v) => write_array(w, "Int64", &a.name, a.components, |w| {
+                        for x in v {
+                            write!(w, " {x}")?;
+                        }
+                        Ok(())
+                    })?,
                 }
             }
             writeln!(w, "      </{tag}>")?;
@@ -291,7 +287,6 @@ fn write_array<W: Write>(
     ty: &str,
     name: &str,
     components: usize,
-    _n_values: usize,
     body: impl FnOnce(&mut W) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
     write!(
@@ -309,7 +304,7 @@ fn write_ints<W: Write>(
     components: usize,
     v: &[u64],
 ) -> std::io::Result<()> {
-    write_array(w, ty, name, components, v.len(), |w| {
+    write_array(w, ty, name, components, |w| {
         for x in v {
             write!(w, " {x}")?;
         }
@@ -476,4 +471,194 @@ pub fn write_facets(
     fields: &[(&str, FacetField<'_>)],
 ) -> Result<()> {
     facets_grid(facets, fields)?.write(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::facet::FacetNormal;
+    use crate::geometry::tessellation::tessellate;
+
+    /// A minimal XML reader for the writer's own output: checks that tags nest and close, and
+    /// returns (tag name, attributes, text content) of every element in document order.
+    type Element = (String, Vec<(String, String)>, String);
+
+    fn parse(xml: &str) -> Vec<Element> {
+        let mut out: Vec<Element> = Vec::new();
+        let mut stack: Vec<(String, usize)> = Vec::new();
+        let mut rest = xml;
+        while let Some(start) = rest.find('<') {
+            let text = &rest[..start];
+            if let Some((_, idx)) = stack.last() {
+                out[*idx].2.push_str(text);
+            } else {
+                assert!(text.trim().is_empty(), "text outside the root: {text:?}");
+            }
+            let end = rest[start..].find('>').expect("unclosed tag") + start;
+            let tag = &rest[start + 1..end];
+            rest = &rest[end + 1..];
+            if tag.starts_with('?') {
+                continue;
+            }
+            if let Some(name) = tag.strip_prefix('/') {
+                let (open, _) = stack.pop().expect("closing tag without opening");
+                assert_eq!(open, name.trim(), "mismatched closing tag");
+                continue;
+            }
+            let self_closing = tag.ends_with('/');
+            let tag = tag.trim_end_matches('/');
+            let mut parts = tag.splitn(2, char::is_whitespace);
+            let name = parts.next().unwrap().to_string();
+            let mut attrs = Vec::new();
+            let mut a = parts.next().unwrap_or("").trim();
+            while !a.is_empty() {
+                let eq = a.find("=\"").expect("attribute without value");
+                let key = a[..eq].trim().to_string();
+                let close = a[eq + 2..].find('"').expect("unterminated attribute") + eq + 2;
+                attrs.push((key, a[eq + 2..close].to_string()));
+                a = a[close + 1..].trim();
+            }
+            out.push((name.clone(), attrs, String::new()));
+            if !self_closing {
+                stack.push((name, out.len() - 1));
+            }
+        }
+        assert!(stack.is_empty(), "unclosed elements {stack:?}");
+        assert!(rest.trim().is_empty());
+        out
+    }
+
+    fn attr<'a>(e: &'a Element, k: &str) -> &'a str {
+        &e.1.iter().find(|(key, _)| key == k).unwrap().1
+    }
+
+    /// Checks counts: every DataArray has components × (points or cells) values.
+    fn check_grid(xml: &str, n_points: usize, n_cells: usize) -> Vec<String> {
+        let el = parse(xml);
+        assert_eq!(el[0].0, "VTKFile");
+        assert_eq!(attr(&el[0], "type"), "UnstructuredGrid");
+        let piece = el.iter().find(|e| e.0 == "Piece").unwrap();
+        assert_eq!(attr(piece, "NumberOfPoints"), n_points.to_string());
+        assert_eq!(attr(piece, "NumberOfCells"), n_cells.to_string());
+        let mut section = "";
+        let mut names = Vec::new();
+        let mut connectivity = 0;
+        for e in &el {
+            match e.0.as_str() {
+                "Points" | "Cells" | "PointData" | "CellData" => section = &e.0,
+                "DataArray" => {
+                    let comps: usize = attr(e, "NumberOfComponents").parse().unwrap();
+                    let n =
+                        e.2.split_whitespace()
+                            .inspect(|t| {
+                                assert!(t.parse::<f64>().is_ok(), "bad value {t}");
+                            })
+                            .count();
+                    let name = attr(e, "Name").to_string();
+                    match (section, name.as_str()) {
+                        ("Points", _) => assert_eq!(n, 3 * n_points),
+                        ("Cells", "connectivity") => connectivity = n,
+                        ("Cells", _) => assert_eq!(n, n_cells, "{name}"),
+                        ("PointData", _) => assert_eq!(n, comps * n_points, "{name}"),
+                        ("CellData", _) => assert_eq!(n, comps * n_cells, "{name}"),
+                        _ => panic!("DataArray outside a section"),
+                    }
+                    names.push(name);
+                }
+                _ => {}
+            }
+        }
+        // The last offset is the connectivity length.
+        let offsets = el
+            .iter()
+            .find(|e| e.0 == "DataArray" && attr(e, "Name") == "offsets")
+            .unwrap();
+        let last: usize = offsets
+            .2
+            .split_whitespace()
+            .last()
+            .map_or(0, |t| t.parse().unwrap());
+        assert_eq!(last, connectivity);
+        names
+    }
+
+    fn nodes() -> NodeSet {
+        NodeSet {
+            positions: vec![
+                Vec3::new(0.0, 0.0, 0.0),
+                Vec3::new(10.0, 0.0, 0.0),
+                Vec3::new(0.0, 10.0, 0.0),
+                Vec3::new(0.0, 0.0, 10.0),
+                Vec3::new(8.0, 8.0, 8.0),
+            ],
+            diameters: vec![0.0, 3.0, 2.5, 4.0, 3.5],
+            n_surface: 1,
+            d0: 2.0,
+        }
+    }
+
+    fn xml(g: &VtuWriter) -> String {
+        let mut buf = Vec::new();
+        g.write_to(&mut buf).unwrap();
+        String::from_utf8(buf).unwrap()
+    }
+
+    #[test]
+    fn particles_tets_and_facets_are_well_formed() {
+        let n = nodes();
+        let names = check_grid(&xml(&particles_grid(&n).unwrap()), 5, 5);
+        assert!(names.contains(&"diameter".to_string()));
+        let tets = vec![[0, 1, 2, 3], [1, 2, 3, 4]];
+        check_grid(&xml(&tets_grid(&n.positions, &tets).unwrap()), 5, 2);
+        let facets = tessellate(&n, &tets, FacetNormal::Projected).unwrap();
+        let crack: Vec<f64> = (0..facets.len()).map(|i| i as f64 * 0.5).collect();
+        let jump: Vec<Vec3> = facets.iter().map(|f| f.n * 1e-3).collect();
+        let g = facets_grid(
+            &facets,
+            &[
+                ("crack_opening", FacetField::Scalar(&crack)),
+                ("jump", FacetField::Vector(&jump)),
+            ],
+        )
+        .unwrap();
+        let names = check_grid(&xml(&g), 72, 24);
+        for want in ["area", "projected_area", "nodes", "crack_opening", "jump"] {
+            assert!(names.iter().any(|n| n == want), "{want} missing");
+        }
+        // A field of the wrong length is rejected.
+        assert!(facets_grid(&facets, &[("bad", FacetField::Scalar(&crack[1..]))]).is_err());
+    }
+
+    #[test]
+    fn generic_writer_time_series_and_pvd() {
+        let n = nodes();
+        let dir = std::env::temp_dir().join(format!("ldpm-vtu-{}", std::process::id()));
+        let mut entries = Vec::new();
+        for step in 0..3 {
+            let mut g = VtuWriter::new(n.positions.clone());
+            g.add_cells(CellType::Vertex, &[0, 1, 2, 3, 4]).unwrap();
+            let u: Vec<Vec3> = n
+                .positions
+                .iter()
+                .map(|p| p * (1e-3 * step as f64))
+                .collect();
+            g.point_vectors("displacement", &u).unwrap();
+            g.point_vectors("rotation", &[Vec3::zeros(); 5]).unwrap();
+            assert!(g.point_scalars("short", &[1.0]).is_err());
+            assert!(g.add_cell(CellType::Line, &[0, 9]).is_err());
+            let name = format!("step{step}.vtu");
+            g.write(dir.join(&name)).unwrap();
+            let text = std::fs::read_to_string(dir.join(&name)).unwrap();
+            check_grid(&text, 5, 5);
+            entries.push((step as f64 * 1e-4, name));
+        }
+        write_pvd(dir.join("series.pvd"), &entries).unwrap();
+        let el = parse(&std::fs::read_to_string(dir.join("series.pvd")).unwrap());
+        let sets: Vec<_> = el.iter().filter(|e| e.0 == "DataSet").collect();
+        assert_eq!(sets.len(), 3);
+        assert_eq!(attr(sets[2], "file"), "step2.vtu");
+        assert_eq!(attr(sets[1], "timestep").parse::<f64>().unwrap(), 1e-4);
+        assert!(write_pvd(dir.join("bad.pvd"), &[(f64::NAN, "a".into())]).is_err());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

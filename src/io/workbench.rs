@@ -621,9 +621,9 @@ pub fn facets_from_rows(
         }
         let x = checked_tet(positions, t, &tets[t])?;
         let mut p = [Vec3::zeros(); 3];
-        for c in 0..3 {
-            let vid = row.vertices[c] as usize;
-            p[c] = *vertices.get(vid).ok_or_else(|| {
+        for (pc, &vid) in p.iter_mut().zip(&row.vertices) {
+            let vid = vid as usize;
+            *pc = *vertices.get(vid).ok_or_else(|| {
                 Error::Invalid(format!(
                     "facet row {k} uses vertex {vid}, but there are only {} facet vertices",
                     vertices.len()
