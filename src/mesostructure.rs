@@ -227,5 +227,11 @@ mod tests {
         let back: Mesostructure = serde_json::from_str(&json).unwrap();
         assert_eq!(back.tets, m.tets);
         assert_eq!(back.facets.len(), 24);
+        let dir = std::env::temp_dir().join(format!("ldpm-meso-{}", std::process::id()));
+        let files = m.write_vtu(&dir, "m").unwrap();
+        assert_eq!(files.len(), 3);
+        let facets_vtu = std::fs::read_to_string(&files[2]).unwrap();
+        assert!(facets_vtu.contains("NumberOfPoints=\"72\" NumberOfCells=\"24\""));
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }
