@@ -261,3 +261,25 @@ fn malformed_files_name_file_and_line() {
     assert!(matches!(e, Error::Io { .. }) && e.to_string().contains("missing.dat"));
     let _ = std::fs::remove_dir_all(&out);
 }
+
+#[test]
+fn actual_normal_mesostructure_is_written_with_workbench_semantics() {
+    let (dir, p) = data("irregular");
+    let m = Mesostructure::read_workbench(&dir, p, 0.6, FacetNormal::Actual, 2.4e-9).unwrap();
+    assert_eq!(m.normal, FacetNormal::Actual);
+    let out = tmp("actual");
+    let paths = m.write_workbench(&out, "act").unwrap();
+    let rows = workbench::read_facets(&paths[3]).unwrap();
+    let verts = workbench::read_facet_vertices(&paths[4]).unwrap();
+    let (_, _, wb_rows, wb_verts) = read_case("irregular");
+    compare(&rows, &verts, &wb_rows, &wb_verts);
+    for r in &rows {
+        assert!((r.m.norm() - 1.0).abs() < 1e-12 && r.m.dot(&r.n).abs() < 1e-12);
+    }
+    // Cell volumes are those of §9.2 whatever the normal definition.
+    let want = [0.267343, 0.296791, 0.322864, 0.404669];
+    for (v, w) in m.cells.volume.iter().zip(want) {
+        assert!((v - w).abs() <= 5e-7, "{v} vs {w}");
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}

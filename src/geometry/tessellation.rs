@@ -389,6 +389,62 @@ mod tests {
         }
     }
 
+    #[cfg(feature = "parallel")]
+    #[test]
+    fn same_bits_for_any_thread_count() {
+        // A 3×3×3 lattice split into tets along a fixed pattern, with varied diameters.
+        let mut positions = Vec::new();
+        for i in 0..4 {
+            for j in 0..4 {
+                for k in 0..4 {
+                    positions.push(Vec3::new(i as f64, j as f64 + 0.1 * i as f64, k as f64));
+                }
+            }
+        }
+        let id = |i: u32, j: u32, k: u32| i * 16 + j * 4 + k;
+        let mut tets = Vec::new();
+        for i in 0..3 {
+            for j in 0..3 {
+                for k in 0..3 {
+                    let c = [
+                        id(i, j, k),
+                        id(i + 1, j, k),
+                        id(i, j + 1, k),
+                        id(i, j, k + 1),
+                    ];
+                    let d = [
+                        id(i + 1, j + 1, k + 1),
+                        id(i + 1, j + 1, k),
+                        id(i + 1, j, k + 1),
+                        id(i, j + 1, k + 1),
+                    ];
+                    tets.push(c);
+                    tets.push(d);
+                }
+            }
+        }
+        let nodes = NodeSet {
+            diameters: (0..positions.len())
+                .map(|i| 0.2 + 0.03 * (i % 5) as f64)
+                .collect(),
+            positions,
+            n_surface: 3,
+            d0: 0.25,
+        };
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| tessellate(&nodes, &tets, FacetNormal::Projected).unwrap())
+        };
+        let (a, b) = (run(1), run(3));
+        assert_eq!(a.len(), 12 * tets.len());
+        for (x, y) in a.iter().zip(&b) {
+            assert_eq!(format!("{x:?}"), format!("{y:?}"));
+        }
+    }
+
     #[test]
     fn flat_and_out_of_range_tets_are_rejected() {
         let nodes = NodeSet {
