@@ -145,7 +145,11 @@ pub fn check_range(name: &str, value: f64, lo: f64, hi: f64) -> Result<()> {
     if value.is_finite() && value >= lo && value <= hi {
         Ok(())
     } else {
-        Err(Error::param(name, value, &format!("must be in [{lo}, {hi}]")))
+        Err(Error::param(
+            name,
+            value,
+            &format!("must be in [{lo}, {hi}]"),
+        ))
     }
 }
 
@@ -156,7 +160,10 @@ mod tests {
     #[test]
     fn messages_name_parameter_and_value() {
         let e = check_positive("d0", -1.0).unwrap_err();
-        assert_eq!(e.to_string(), "invalid parameter d0 = -1: must be finite and > 0");
+        assert_eq!(
+            e.to_string(),
+            "invalid parameter d0 = -1: must be finite and > 0"
+        );
         let e = Error::parse("a.dat", 3, "expected 5 columns");
         assert_eq!(e.to_string(), "a.dat:3: expected 5 columns");
         assert!(check_range("alpha", 0.5, 0.0, 1.0).is_ok());

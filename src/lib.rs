@@ -42,5 +42,6 @@ pub mod nodes;
 pub mod placement;
 pub mod psd;
 pub mod solver;
+pub mod specimen;
 
 pub use error::{Error, Result};

@@ -47,6 +47,8 @@ impl NodeSet {
 
     /// Tessellation radii of all nodes, mm (half of [`NodeSet::tessellation_diameter`]).
     pub fn tessellation_radii(&self) -> Vec<f64> {
-        (0..self.len()).map(|i| 0.5 * self.tessellation_diameter(i)).collect()
+        (0..self.len())
+            .map(|i| 0.5 * self.tessellation_diameter(i))
+            .collect()
     }
 }

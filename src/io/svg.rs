@@ -84,7 +84,9 @@ fn fmt_tick(v: f64, step: f64) -> String {
 }
 
 fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 impl Plot {
@@ -177,7 +179,11 @@ impl Plot {
             for p in s.points.iter().filter(finite) {
                 let _ = write!(d, "{:.2},{:.2} ", sx(p.0), sy(p.1));
             }
-            let dash = if s.dashed { r#" stroke-dasharray="6,4""# } else { "" };
+            let dash = if s.dashed {
+                r#" stroke-dasharray="6,4""#
+            } else {
+                ""
+            };
             let _ = writeln!(
                 o,
                 r#"<polyline fill="none" stroke="{}" stroke-width="{}"{dash} points="{}"/>"#,
@@ -190,7 +196,11 @@ impl Plot {
         for (k, s) in self.series.iter().enumerate() {
             let ly = mt + 10.0 + 20.0 * k as f64;
             let lx = ml + pw + 15.0;
-            let dash = if s.dashed { r#" stroke-dasharray="6,4""# } else { "" };
+            let dash = if s.dashed {
+                r#" stroke-dasharray="6,4""#
+            } else {
+                ""
+            };
             let _ = writeln!(
                 o,
                 r#"<line x1="{lx}" y1="{ly}" x2="{:.1}" y2="{ly}" stroke="{}" stroke-width="{}"{dash}/><text x="{:.1}" y="{:.1}">{}</text>"#,
@@ -245,8 +255,16 @@ mod tests {
     #[test]
     fn svg_has_one_polyline_per_series_and_escapes_labels() {
         let mut p = Plot::new("a < b", "strain [-]", "stress [MPa]");
-        p.series.push(Series::new("ours", vec![(0.0, 0.0), (1e-3, 30.0), (f64::NAN, 1.0)], "#000"));
-        p.series.push(Series::new("ref & co", vec![(0.0, 0.0), (2e-3, 40.0)], "#f00"));
+        p.series.push(Series::new(
+            "ours",
+            vec![(0.0, 0.0), (1e-3, 30.0), (f64::NAN, 1.0)],
+            "#000",
+        ));
+        p.series.push(Series::new(
+            "ref & co",
+            vec![(0.0, 0.0), (2e-3, 40.0)],
+            "#f00",
+        ));
         let s = p.to_svg();
         assert_eq!(s.matches("<polyline").count(), 2);
         assert!(s.contains("a &lt; b"));

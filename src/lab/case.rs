@@ -374,20 +374,28 @@ end_time = 0.2
     #[test]
     fn errors_name_the_key_and_line() {
         let bad = GOOD.replace("kind = \"unconfined-compression\"", "kind = \"squash\"");
-        let e = Case::from_toml(&bad, Path::new("c.toml")).unwrap_err().to_string();
+        let e = Case::from_toml(&bad, Path::new("c.toml"))
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("c.toml:17:"), "{e}");
         assert!(e.contains("test.kind = \"squash\""), "{e}");
 
         let bad = GOOD.replace("velocity = 5.0", "velocity = -5.0");
-        let e = Case::from_toml(&bad, Path::new("c.toml")).unwrap_err().to_string();
+        let e = Case::from_toml(&bad, Path::new("c.toml"))
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("c.toml:18:"), "{e}");
 
         let bad = GOOD.replace("d0 = 6.0", "d0 = \"six\"");
-        let e = Case::from_toml(&bad, Path::new("c.toml")).unwrap_err().to_string();
+        let e = Case::from_toml(&bad, Path::new("c.toml"))
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("c.toml:7:"), "{e}");
 
         let bad = GOOD.replace("[test]", "[test]\nspeed = 3.0");
-        let e = Case::from_toml(&bad, Path::new("c.toml")).unwrap_err().to_string();
+        let e = Case::from_toml(&bad, Path::new("c.toml"))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("speed"), "{e}");
     }
 }

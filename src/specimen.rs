@@ -1,0 +1,248 @@
+//! The one-call pipeline: specimen description + seed → [`Mesostructure`].
+//!
+//! Composes the layers below: size distribution and mix ([`crate::psd`]), the specimen
+//! ([`crate::domain`]), surface nodes and placement ([`crate::placement`]), the Delaunay
+//! tetrahedralization with boundary recovery for non-convex shapes
+//! ([`crate::geometry::delaunay`], [`crate::geometry::region`]), and the tessellation and cells
+//! ([`Mesostructure::from_parts`]).
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use crate::domain::{self, Domain};
+use crate::error::{check_positive, Error, Result};
+use crate::geometry::delaunay::{remove_flat_tets, Delaunay};
+use crate::geometry::region::{sagitta, tetrahedralize_region, RecoveryOptions, Region};
+use crate::geometry::FacetNormal;
+use crate::math::Vec3;
+use crate::mesostructure::{Mesostructure, MesostructureSummary};
+use crate::nodes::NodeSet;
+use crate::placement::{self, GenerationReport, PlacementOptions};
+use crate::psd::{Fuller, MixDesign};
+
+/// A specimen and its concrete: everything [`Mesostructure::generate`] needs besides the seed.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SpecimenSpec {
+    /// `prism | cylinder | dogbone | notched-prism | mesh` (see [`domain::from_spec`]).
+    pub shape: String,
+    /// Sizes, mm (`prism` LX,LY,LZ; `cylinder` D,H; `dogbone` W,H,T,G,w;
+    /// `notched-prism` LX,LY,LZ,b,a; none for `mesh`).
+    pub size: Vec<f64>,
+    /// STL or OBJ file for `shape = "mesh"`.
+    pub mesh: Option<PathBuf>,
+    /// Minimum simulated particle size d0, mm.
+    pub d0: f64,
+    /// Maximum aggregate size da, mm.
+    pub da: f64,
+    /// Fuller exponent n_F (0 < n_F < 3).
+    pub fuller_exponent: f64,
+    /// Mix design (cement in kg/m³).
+    pub mix: MixDesign,
+    /// Placement options (gap, surface spacing, attempts).
+    pub placement: PlacementOptions,
+    /// Concrete density for the cell masses, t/mm³.
+    pub density: f64,
+    /// Facet normal and area definition (formulation §3.4).
+    pub normal: FacetNormal,
+}
+
+impl SpecimenSpec {
+    /// The 2026 benchmark concrete (d0 = 6, da = 12 mm, n_F = 0.5, cement 375 kg/m³, w/c 0.4,
+    /// air 3 %, ρ = 2.338e-9 t/mm³) in a prism of `lx × ly × lz` mm.
+    pub fn benchmark_prism(lx: f64, ly: f64, lz: f64) -> Result<Self> {
+        Ok(SpecimenSpec {
+            shape: "prism".into(),
+            size: vec![lx, ly, lz],
+            mesh: None,
+            d0: 6.0,
+            da: 12.0,
+            fuller_exponent: 0.5,
+            mix: MixDesign::new(375.0, 0.4, 0.03)?,
+            placement: PlacementOptions::default(),
+            density: 2.338e-9,
+            normal: FacetNormal::Projected,
+        })
+    }
+}
+
+/// What [`Mesostructure::generate`] did.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct GenerateSummary {
+    /// Particle generation and placement.
+    pub generation: GenerationReport,
+    /// Counts and volume sums of the result.
+    pub mesostructure: MesostructureSummary,
+    /// Surface nodes added by boundary recovery (non-convex shapes).
+    pub recovery_added_nodes: usize,
+    /// Flat boundary tets peeled off.
+    pub flat_tets_removed: usize,
+    /// Wall time, s.
+    pub seconds: f64,
+}
+
+/// Adapter: a specimen as a [`Region`] for boundary recovery.
+struct DomainRegion<'a>(&'a dyn Domain);
+
+impl Region for DomainRegion<'_> {
+    fn contains(&self, p: &Vec3) -> bool {
+        self.0.contains(p)
+    }
+    fn closest_surface_point(&self, p: &Vec3) -> Vec3 {
+        self.0.closest_surface_point(p)
+    }
+}
+
+/// Relative volume below which a tet counts as flat (formulation §3.1: |V| < 1e-12·ℓ³).
+const FLAT_TOL: f64 = 1e-12;
+
+impl Mesostructure {
+    /// Generates the mesostructure of a specimen from one seed: diameters, surface nodes,
+    /// placement, tetrahedralization, tessellation and cells. The same spec and seed give the
+    /// same mesostructure, bit for bit, on every platform.
+    ///
+    /// Convex shapes (prism, cylinder) use the plain Delaunay of all nodes; the others are
+    /// tetrahedralized with boundary recovery ([`tetrahedralize_region`]), whose added surface
+    /// nodes join the surface-node block (surface nodes stay listed before the particles).
+    pub fn generate(spec: &SpecimenSpec, seed: u64) -> Result<(Mesostructure, GenerateSummary)> {
+        let t0 = Instant::now();
+        check_positive("density", spec.density)?;
+        let dom = domain::from_spec(&spec.shape, &spec.size, spec.mesh.as_deref())?;
+        let dist = Fuller::new(spec.d0, spec.da, spec.fuller_exponent)?;
+        let (nodes, generation) =
+            placement::generate(dom.as_ref(), &dist, &spec.mix, &spec.placement, seed)?;
+        let (nodes, tets, added, flat) = tetrahedralize(dom.as_ref(), spec, nodes, &generation)?;
+        let meso = Mesostructure::from_parts(nodes, tets, spec.normal, spec.density)?;
+        let summary = GenerateSummary {
+            generation,
+            mesostructure: meso.summary(),
+            recovery_added_nodes: added,
+            flat_tets_removed: flat,
+            seconds: t0.elapsed().as_secs_f64(),
+        };
+        Ok((meso, summary))
+    }
+}
+
+fn is_convex(shape: &str) -> bool {
+    matches!(shape, "prism" | "cylinder")
+}
+
+fn tetrahedralize(
+    dom: &dyn Domain,
+    spec: &SpecimenSpec,
+    nodes: NodeSet,
+    generation: &GenerationReport,
+) -> Result<(NodeSet, Vec<[u32; 4]>, usize, usize)> {
+    if is_convex(&spec.shape) {
+        let dt = Delaunay::build(&nodes.positions)?;
+        let (tets, flat) = remove_flat_tets(&nodes.positions, dt.tets(), FLAT_TOL);
+        if flat.remaining > 0 {
+            return Err(Error::Geometry(format!(
+                "{} flat tets could not be removed from the boundary",
+                flat.remaining
+            )));
+        }
+        return Ok((nodes, tets, 0, flat.removed));
+    }
+    let h = generation.surface_spacing;
+    // Samples must resolve the thinnest feature (a notch of width b) and the node spacing.
+    let mut spacing = h / 3.0;
+    let mut tolerance = 0.05 * spec.d0;
+    match spec.shape.as_str() {
+        "notched-prism" => spacing = spacing.min(spec.size[3] / 3.0),
+        "dogbone" => {
+            let r = 0.5 * (spec.size[0] - spec.size[4]);
+            tolerance = tolerance.max(sagitta(1.5 * h, r));
+        }
+        _ => {}
+    }
+    let opts = RecoveryOptions::new(spacing, tolerance);
+    let (points, tets, report) =
+        tetrahedralize_region(&nodes.positions, &DomainRegion(dom), &opts)?;
+    let (tets, flat) = remove_flat_tets(&points, &tets, FLAT_TOL);
+    if flat.remaining > 0 {
+        return Err(Error::Geometry(format!(
+            "{} flat tets could not be removed from the boundary",
+            flat.remaining
+        )));
+    }
+    let added = report.added_nodes;
+    debug_assert_eq!(added, points.len() - nodes.len());
+    if added == 0 {
+        return Ok((nodes, tets, 0, flat.removed));
+    }
+    // Added points are surface nodes: renumber so they follow the original surface nodes.
+    let ns = nodes.n_surface;
+    let n_old = nodes.len();
+    let map = |i: u32| -> u32 {
+        let i = i as usize;
+        (if i < ns {
+            i
+        } else if i >= n_old {
+            ns + (i - n_old)
+        } else {
+            i + added
+        }) as u32
+    };
+    let mut positions = Vec::with_capacity(points.len());
+    positions.extend_from_slice(&points[..ns]);
+    positions.extend_from_slice(&points[n_old..]);
+    positions.extend_from_slice(&points[ns..n_old]);
+    let mut diameters = Vec::with_capacity(points.len());
+    diameters.extend_from_slice(&nodes.diameters[..ns]);
+    diameters.extend(std::iter::repeat_n(0.0, added));
+    diameters.extend_from_slice(&nodes.diameters[ns..]);
+    let tets = tets.iter().map(|t| t.map(map)).collect();
+    let nodes = NodeSet {
+        positions,
+        diameters,
+        n_surface: ns + added,
+        d0: nodes.d0,
+    };
+    Ok((nodes, tets, added, flat.removed))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small(shape: &str, size: Vec<f64>) -> SpecimenSpec {
+        SpecimenSpec {
+            shape: shape.into(),
+            size,
+            d0: 4.0,
+            da: 8.0,
+            ..SpecimenSpec::benchmark_prism(1.0, 1.0, 1.0).unwrap()
+        }
+    }
+
+    #[test]
+    fn prism_cells_fill_the_specimen() {
+        let spec = small("prism", vec![30.0, 30.0, 40.0]);
+        let (m, s) = Mesostructure::generate(&spec, 3).unwrap();
+        let v = 30.0 * 30.0 * 40.0;
+        assert!((s.mesostructure.tet_volume_sum - v).abs() < 1e-9 * v);
+        assert!((s.mesostructure.cell_volume_sum - v).abs() < 1e-9 * v);
+        assert_eq!(m.facets.len(), 12 * m.tets.len());
+        assert_eq!(s.recovery_added_nodes, 0);
+    }
+
+    #[test]
+    fn same_seed_same_mesostructure() {
+        let spec = small("cylinder", vec![30.0, 40.0]);
+        let (a, _) = Mesostructure::generate(&spec, 11).unwrap();
+        let (b, _) = Mesostructure::generate(&spec, 11).unwrap();
+        let (c, _) = Mesostructure::generate(&spec, 12).unwrap();
+        assert_eq!(a, b);
+        assert_ne!(a.nodes.positions, c.nodes.positions);
+    }
+
+    #[test]
+    fn bad_specs_are_errors() {
+        let mut spec = small("prism", vec![30.0, 30.0, 40.0]);
+        spec.density = -1.0;
+        assert!(Mesostructure::generate(&spec, 1).is_err());
+        let spec = small("sphere", vec![30.0]);
+        assert!(Mesostructure::generate(&spec, 1).is_err());
+    }
+}
