@@ -4,7 +4,9 @@
 //!   written in their own layout, and the `ldpm workbench tessellate` operation
 //!   ([`workbench::retessellate`]).
 //! * [`vtu`]: a small hand-written VTU (XML, ASCII) and PVD writer for ParaView.
+//! * [`svg`]: dependency-free SVG line plots.
 
+pub mod svg;
 pub mod vtu;
 pub mod workbench;
 

@@ -1,0 +1,301 @@
+//! Integration tests of the mechanics layer against the formulation's test vectors (§9.2).
+
+use ldpm::geometry::{Facet, FACET_EDGES};
+use ldpm::math::{Vec3, Vec6};
+use ldpm::mechanics::{facet_jump, facet_strain, tet_volumetric_strain, VolumetricStrain};
+
+/// Any unit vector orthogonal to `n`, and `l = n × m`.
+fn completion(n: &Vec3) -> (Vec3, Vec3) {
+    let t = if n.x.abs() < 0.9 {
+        Vec3::x()
+    } else {
+        Vec3::y()
+    };
+    let m = (t - n * n.dot(&t)).normalize();
+    (m, n.cross(&m))
+}
+
+/// The irregular tetrahedron of §9.2.
+fn irregular_nodes() -> [Vec3; 4] {
+    [
+        Vec3::new(1.0, 0.0, 0.0),
+        Vec3::new(2.0, 1.5, 3.0),
+        Vec3::new(-1.0, 0.5, 0.0),
+        Vec3::new(0.5, 2.0, 1.0),
+    ]
+}
+
+/// Facets of the §9.2 tet with the centroids of its table and the projected normals (edge
+/// directions); the triangle vertices and areas are irrelevant to the strain and left at zero.
+fn irregular_facets() -> Vec<Facet> {
+    let x = irregular_nodes();
+    let c = [
+        [1.117562, 0.905610, 1.257039],
+        [0.949189, 0.768898, 1.155379],
+        [0.323515, 0.638338, 0.439689],
+        [0.488670, 0.604861, 0.676807],
+        [0.552088, 0.852779, 0.584533],
+        [0.885616, 0.956014, 0.923313],
+        [0.565547, 1.063751, 1.306001],
+        [0.628734, 0.864857, 1.182543],
+        [0.824521, 1.306936, 1.486544],
+        [1.056081, 1.244754, 1.464746],
+        [0.299152, 1.134512, 0.959826],
+        [0.197183, 0.969096, 0.599249],
+    ];
+    (0..12)
+        .map(|k| {
+            let [a, b] = FACET_EDGES[k];
+            let e = x[b] - x[a];
+            let n = e.normalize();
+            let (m, l) = completion(&n);
+            Facet {
+                tet: 0,
+                nodes: [a as u32, b as u32],
+                vertices: [Vec3::zeros(); 3],
+                centroid: Vec3::new(c[k][0], c[k][1], c[k][2]),
+                area: 0.0,
+                projected_area: 0.0,
+                triangle_normal: n,
+                n,
+                m,
+                l,
+                length: e.norm(),
+                sub_volumes: [0.0, 0.0],
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn irregular_tet_strain_table_9_2() {
+    let x = irregular_nodes();
+    let facets = irregular_facets();
+    let mut q = [Vec6::zeros(); 4];
+    q[1] = Vec6::new(1e-3, 2e-3, -1e-3, 5e-4, 0.0, 0.0);
+    // (facet, ℓ, e_N, e_T) from §9.2.
+    let table = [
+        (0, 3.5, 1.155620e-4, 9.374094e-4),
+        (1, 3.5, 1.050459e-4, 9.591431e-4),
+        (6, 4.358899, 1.154013e-4, 7.375708e-4),
+        (7, 4.358899, 1.029481e-4, 7.607243e-4),
+        (8, 2.549510, -3.186813e-4, 1.185931e-3),
+        (9, 2.549510, -3.290860e-4, 1.191467e-3),
+    ];
+    for (k, f) in facets.iter().enumerate() {
+        let (i, j) = (f.nodes[0] as usize, f.nodes[1] as usize);
+        let e = facet_strain(f, &x[i], &x[j], &q[i], &q[j]);
+        let et = e[1].hypot(e[2]);
+        match table.iter().find(|r| r.0 == k) {
+            Some(&(_, len, en, etr)) => {
+                assert!(
+                    (f.length - len).abs() < 1e-6,
+                    "facet {k} length {}",
+                    f.length
+                );
+                assert!(
+                    (e[0] - en).abs() < 2e-5 * en.abs(),
+                    "facet {k} e_N {} vs {en}",
+                    e[0]
+                );
+                assert!((et - etr).abs() < 2e-5 * etr, "facet {k} e_T {et} vs {etr}");
+            }
+            None => {
+                assert_eq!(e, [0.0; 3], "facet {k} does not touch node 1");
+            }
+        }
+    }
+}
+
+#[test]
+fn irregular_tet_rigid_motion_has_no_jump() {
+    let x = irregular_nodes();
+    let t = Vec3::new(0.3, -0.2, 0.7);
+    let w = Vec3::new(1e-3, -2e-3, 5e-4);
+    let q: Vec<Vec6> = x
+        .iter()
+        .map(|xi| {
+            let u = t + w.cross(xi);
+            Vec6::new(u.x, u.y, u.z, w.x, w.y, w.z)
+        })
+        .collect();
+    for f in irregular_facets() {
+        let (i, j) = (f.nodes[0] as usize, f.nodes[1] as usize);
+        let jump = facet_jump(&f, &x[i], &x[j], &q[i], &q[j]);
+        assert!(jump.norm() < 1e-15, "jump {}", jump.norm());
+    }
+}
+
+#[test]
+fn irregular_tet_affine_field_gives_n_eps_n() {
+    let x = irregular_nodes();
+    let eps = nalgebra::Matrix3::new(1e-3, 2e-4, -3e-4, 2e-4, -5e-4, 1e-4, -3e-4, 1e-4, 7e-4);
+    let q: Vec<Vec6> = x
+        .iter()
+        .map(|xi| {
+            let u = eps * xi;
+            Vec6::new(u.x, u.y, u.z, 0.0, 0.0, 0.0)
+        })
+        .collect();
+    for f in irregular_facets() {
+        let (i, j) = (f.nodes[0] as usize, f.nodes[1] as usize);
+        let e = facet_strain(&f, &x[i], &x[j], &q[i], &q[j]);
+        let expect = f.n.dot(&(eps * f.n));
+        assert!((e[0] - expect).abs() < 1e-15, "{} vs {expect}", e[0]);
+        // The tet's e_V under the same field: tr(ε)/3 to first order (§4.3).
+        let u = [eps * x[0], eps * x[1], eps * x[2], eps * x[3]];
+        let lin = tet_volumetric_strain(&x, &u, VolumetricStrain::Linear);
+        assert!((lin - eps.trace() / 3.0).abs() < 1e-15);
+        let nl = tet_volumetric_strain(&x, &u, VolumetricStrain::Nonlinear);
+        let exact = ((nalgebra::Matrix3::identity() + eps).determinant() - 1.0) / 3.0;
+        assert!((nl - exact).abs() < 1e-14);
+    }
+}
+
+#[path = "support/lattice.rs"]
+mod lattice;
+use lattice::*;
+use ldpm::mechanics::{Model, Tangent};
+
+fn random_q(n: usize, scale: f64, seed: u64) -> Vec<Vec6> {
+    let mut r = Mix(seed);
+    (0..n)
+        .map(|_| Vec6::from_fn(|_, _| (2.0 * r.next() - 1.0) * scale))
+        .collect()
+}
+
+#[test]
+fn cells_partition_the_block() {
+    // Sub-volumes of the zero-radius facets partition every tet (§3.5): Σ = block volume.
+    let (pos, tets) = kuhn_block(3, 2.0, 0.2, 7);
+    let facets = all_facets(&pos, &tets);
+    let v: f64 = facets
+        .iter()
+        .map(|f| f.sub_volumes[0] + f.sub_volumes[1])
+        .sum();
+    assert!((v - 216.0).abs() < 1e-10, "{v}");
+    let m = lumped_masses(&pos, &facets, 1.0);
+    let total: f64 = m.iter().map(|m| m[0]).sum();
+    assert!((total - 216.0).abs() < 1e-10);
+}
+
+#[test]
+fn forces_equal_assembled_stiffness_times_q() {
+    let mut model = elastic_block(3, 2.0, 0.2, 11);
+    let q = random_q(model.n_nodes(), 1e-3, 3);
+    let mut f = vec![Vec6::zeros(); model.n_nodes()];
+    model.internal_forces(&q, &mut f).unwrap();
+    let k = model.assemble_stiffness(Tangent::Elastic);
+    let x: Vec<f64> = q.iter().flat_map(|v| v.iter().copied()).collect();
+    let mut y = vec![0.0; x.len()];
+    k.mul_vec(&x, &mut y).unwrap();
+    let fmax = f.iter().map(|v| v.amax()).fold(0.0, f64::max);
+    for (i, v) in f.iter().enumerate() {
+        for c in 0..6 {
+            assert!((v[c] - y[6 * i + c]).abs() < 1e-12 * fmax, "dof {i}.{c}");
+        }
+    }
+    // Symmetric, and the elastic energy ½ qᵀKq = ½ Σ ℓA* σ·e (§5.3).
+    for (r, c, v) in k.triplets() {
+        assert!((v - k.get(c, r)).abs() < 1e-9 * v.abs().max(1.0));
+    }
+    let qkq: f64 = x.iter().zip(&y).map(|(a, b)| a * b).sum();
+    let ee = model.elastic_energy();
+    assert!((0.5 * qkq - ee).abs() < 1e-12 * ee, "{} vs {ee}", 0.5 * qkq);
+}
+
+#[cfg(feature = "parallel")]
+#[test]
+fn forces_bit_identical_for_1_and_2_threads() {
+    let mut model = elastic_block(8, 1.0, 0.2, 5); // 3072 tets, 36 864 facets
+    let q = random_q(model.n_nodes(), 1e-3, 9);
+    let run = |threads: usize, model: &mut Model<TestElastic>| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut f = vec![Vec6::zeros(); model.n_nodes()];
+            model.internal_forces(&q, &mut f).unwrap();
+            model.commit();
+            (f, model.internal_work(), model.elastic_energy())
+        })
+    };
+    let mut m2 = model.clone();
+    let (f1, w1, e1) = run(1, &mut model);
+    let (f2, w2, e2) = run(2, &mut m2);
+    assert!(f1.iter().zip(&f2).all(|(a, b)| a
+        .iter()
+        .zip(b.iter())
+        .all(|(x, y)| x.to_bits() == y.to_bits())));
+    assert_eq!(w1.to_bits(), w2.to_bits());
+    assert_eq!(e1.to_bits(), e2.to_bits());
+}
+
+#[test]
+fn commit_and_revert_of_trial_states() {
+    let mut model = elastic_block(2, 1.0, 0.1, 1);
+    let nn = model.n_nodes();
+    let q = random_q(nn, 1e-3, 2);
+    let mut f = vec![Vec6::zeros(); nn];
+    model.internal_forces(&q, &mut f).unwrap();
+    assert!(model.has_trial());
+    model.revert();
+    assert!(model.committed_states().iter().all(|s| s.s == [0.0; 3]));
+    assert_eq!(model.internal_work(), 0.0);
+    model.internal_forces(&q, &mut f).unwrap();
+    model.commit();
+    // Linear law from zero: trapezoidal work = ½ Σ ℓA* σ·e = elastic energy.
+    let (w, e) = (model.internal_work(), model.elastic_energy());
+    assert!(w > 0.0 && (w - e).abs() < 1e-12 * e);
+    assert!(model.committed_states().iter().any(|s| s.s != [0.0; 3]));
+}
+
+#[test]
+fn nan_is_reported_as_divergence_naming_the_facet() {
+    let mut model = elastic_block(2, 1.0, 0.0, 1);
+    let nn = model.n_nodes();
+    let mut q = vec![Vec6::zeros(); nn];
+    q[5][1] = f64::NAN;
+    model.set_clock(42, 1e-3);
+    let mut f = vec![Vec6::zeros(); nn];
+    let err = model.internal_forces(&q, &mut f).unwrap_err();
+    let first = (0..model.n_facets())
+        .find(|&k| model.facet_nodes(k).contains(&5))
+        .unwrap();
+    match err {
+        ldpm::Error::Diverged { step, facet, .. } => {
+            assert_eq!(step, 42);
+            assert_eq!(facet, first);
+        }
+        e => panic!("unexpected {e}"),
+    }
+    // Wrong lengths are an error, not a panic.
+    assert!(model.internal_forces(&q[1..], &mut f).is_err());
+}
+
+#[test]
+fn love_weber_stress_satisfies_virtual_work() {
+    // For an affine field u = ε x, θ = 0, every jump is ℓ ε n, so
+    // qᵀF_int = Σ ℓA* t·(ε n) = V tr(ε σ̄) with σ̄ = (1/V) Σ ℓA* n ⊗ t (§5.3).
+    let mut model = elastic_block(3, 2.0, 0.2, 4);
+    let eps = nalgebra::Matrix3::new(1e-4, 3e-5, 0.0, -2e-5, -4e-5, 1e-5, 2e-5, 0.0, 6e-5);
+    let q: Vec<Vec6> = model
+        .positions()
+        .iter()
+        .map(|x| {
+            let u = eps * x;
+            Vec6::new(u.x, u.y, u.z, 0.0, 0.0, 0.0)
+        })
+        .collect();
+    let mut f = vec![Vec6::zeros(); model.n_nodes()];
+    model.internal_forces(&q, &mut f).unwrap();
+    let v = 216.0;
+    let s = model.macro_stress(0..model.n_facets(), v).unwrap();
+    let work: f64 = q.iter().zip(&f).map(|(a, b)| a.dot(b)).sum();
+    let vw = v * (eps * s).trace();
+    assert!((work - vw).abs() < 1e-10 * work.abs(), "{work} vs {vw}");
+    // Uniaxial-like check of magnitude: σ̄_xx is of order E0 ε_xx.
+    assert!(s[(0, 0)] > 0.0);
+    assert!(model.macro_stress(0..model.n_facets(), -1.0).is_err());
+}
