@@ -9,8 +9,12 @@
 //!   CDF with the stopping rule of §1.3, sorted in descending order.
 //!
 //! All diameters are in mm and volumes in mm³; the mix design alone uses kg/m³.
+//!
+//! Powers go through the pure-Rust `libm` (not the platform's), so that sampled diameters are
+//! bit-identical on every platform.
 
 use crate::error::{check_positive, Error, Result};
+use libm::pow;
 use rand::Rng;
 
 /// A uniform number in `[0, 1)` with 53 random bits, built from one `next_u64` call so that the
@@ -97,7 +101,7 @@ impl Fuller {
     }
     /// `1 − (d0/da)^q`, the normalisation of the number density.
     fn norm(&self) -> f64 {
-        1.0 - (self.d0 / self.da).powf(self.q())
+        1.0 - pow(self.d0 / self.da, self.q())
     }
 }
 
@@ -113,7 +117,7 @@ impl SizeDistribution for Fuller {
             return 0.0;
         }
         let q = self.q();
-        q * self.d0.powf(q) / self.norm() * d.powf(-(q + 1.0))
+        q * pow(self.d0, q) / self.norm() * pow(d, -(q + 1.0))
     }
     fn cdf(&self, d: f64) -> f64 {
         if d <= self.d0 {
@@ -121,27 +125,27 @@ impl SizeDistribution for Fuller {
         } else if d >= self.da {
             1.0
         } else {
-            (1.0 - (self.d0 / d).powf(self.q())) / self.norm()
+            (1.0 - pow(self.d0 / d, self.q())) / self.norm()
         }
     }
     /// §1.3: `d = d0 [1 − P (1 − (d0/da)^q)]^{−1/q}`.
     fn quantile(&self, p: f64) -> f64 {
         let p = p.clamp(0.0, 1.0);
         let q = self.q();
-        let d = self.d0 * (1.0 - p * self.norm()).powf(-1.0 / q);
+        let d = self.d0 * pow(1.0 - p * self.norm(), -1.0 / q);
         d.clamp(self.d0, self.da)
     }
     /// §1.3: `E[d³] = q d0^q / [1 − (d0/da)^q] · (da^{3−q} − d0^{3−q}) / (3 − q)`.
     fn mean_cube(&self) -> f64 {
         let q = self.q();
-        q * self.d0.powf(q) / self.norm() * (self.da.powf(3.0 - q) - self.d0.powf(3.0 - q))
+        q * pow(self.d0, q) / self.norm() * (pow(self.da, 3.0 - q) - pow(self.d0, 3.0 - q))
             / (3.0 - q)
     }
     fn passing(&self, d: f64) -> f64 {
         if d <= 0.0 {
             0.0
         } else {
-            (d / self.da).powf(self.n_f).min(1.0)
+            pow(d / self.da, self.n_f).min(1.0)
         }
     }
 }

@@ -216,7 +216,7 @@ impl MeshDomain {
                 a.dot(&b.cross(&c)) / 6.0
             })
             .sum();
-        if signed.abs() <= 1e-12 * diag2.powf(1.5) {
+        if signed.abs() <= 1e-12 * diag2 * diag2.sqrt() {
             return Err(Error::Geometry(format!(
                 "{fname}the mesh encloses no volume"
             )));
@@ -257,7 +257,7 @@ impl MeshDomain {
                 (b - a).cross(&(c - a)).normalize()
             })
             .collect();
-        let cos_lim = self.options.feature_angle_deg.to_radians().cos();
+        let cos_lim = libm::cos(self.options.feature_angle_deg.to_radians());
         let mut edges: BTreeMap<(u32, u32), Vec<usize>> = BTreeMap::new();
         for (t, tri) in self.triangles.iter().enumerate() {
             for k in 0..3 {

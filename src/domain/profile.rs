@@ -2,10 +2,11 @@
 //! prism. A profile is a region of a plane (coordinates `(s, t)`, mm) bounded by a loop of line
 //! segments and circular arcs; the specimen is that region swept over `[0, L]` along the third
 //! axis. Inside tests and clearances are closed-form; closest points go through the boundary
-//! pieces.
+//! pieces. Trigonometry goes through the pure-Rust `libm` for bit-identical nodes everywhere.
 
 use super::surface::{uniform, Curve, Edge, Face, Features};
 use crate::math::Vec3;
+use libm::{atan2, cos, sin};
 use std::f64::consts::PI;
 
 pub(crate) type P2 = [f64; 2];
@@ -22,7 +23,7 @@ pub(crate) enum Piece {
 impl Piece {
     pub(crate) fn length(&self) -> f64 {
         match *self {
-            Piece::Seg { a, b } => ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt(),
+            Piece::Seg { a, b } => d2(a, b).sqrt(),
             Piece::Arc { r, sweep, .. } => r * sweep.abs(),
         }
     }
@@ -32,7 +33,7 @@ impl Piece {
             Piece::Seg { a, b } => [a[0] + (b[0] - a[0]) * f, a[1] + (b[1] - a[1]) * f],
             Piece::Arc { c, r, t0, sweep } => {
                 let th = t0 + sweep * f;
-                [c[0] + r * th.cos(), c[1] + r * th.sin()]
+                [c[0] + r * cos(th), c[1] + r * sin(th)]
             }
         }
     }
@@ -51,7 +52,7 @@ impl Piece {
             Piece::Arc { t0, sweep, .. } => {
                 let th = t0 + sweep * f;
                 let s = sweep.signum();
-                [-th.sin() * s, th.cos() * s]
+                [-sin(th) * s, cos(th) * s]
             }
         }
     }
@@ -91,7 +92,7 @@ impl Piece {
                 if dx == 0.0 && dy == 0.0 {
                     return self.point(0.0);
                 }
-                let phi = dy.atan2(dx);
+                let phi = atan2(dy, dx);
                 let rel = if sweep >= 0.0 { phi - t0 } else { t0 - phi };
                 let rel = rel.rem_euclid(2.0 * PI);
                 if rel <= sweep.abs() {
@@ -111,7 +112,8 @@ impl Piece {
 }
 
 fn d2(a: P2, b: P2) -> f64 {
-    (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)
+    let (x, y) = (a[0] - b[0], a[1] - b[1]);
+    x * x + y * y
 }
 
 /// Distance from `p` to the segment `a`–`b`.

@@ -75,7 +75,7 @@ impl Curve {
                 sweep,
             } => {
                 let th = t0 + sweep * t;
-                c + (u * th.cos() + v * th.sin()) * *r
+                c + (u * libm::cos(th) + v * libm::sin(th)) * *r
             }
             Curve::Polyline { points, cum } => {
                 let s = t * cum[cum.len() - 1];
