@@ -354,7 +354,7 @@ pub struct MixDesign {
 }
 
 impl MixDesign {
-    /// Default cement density ρ_c = 3150 kg/m³ ([CP]).
+    /// Default cement density ρ_c = 3150 kg/m³ (the Chrono Workbench default, §1.1).
     pub const RHO_CEMENT: f64 = 3150.0;
     /// Default water density ρ_w = 1000 kg/m³.
     pub const RHO_WATER: f64 = 1000.0;
@@ -435,7 +435,7 @@ pub fn sample<R: Rng + ?Sized>(
         ));
     }
     let expected = dist.expected_count(target_volume);
-    if !(expected <= MAX_SAMPLED_PARTICLES) {
+    if expected.is_nan() || expected > MAX_SAMPLED_PARTICLES {
         return Err(Error::param(
             "target volume",
             target_volume,

@@ -168,7 +168,7 @@ fn benchmark_prism_count_clearances_gaps_corners_and_edges() {
                 .map(|s| s[k])
                 .collect();
             along.sort_by(|x, y| x.total_cmp(y));
-            assert!(along.len() >= (l[k] / h).round() as usize + 1);
+            assert!(along.len() > (l[k] / h).round() as usize);
             assert_eq!(along[0], 0.0);
             assert_eq!(*along.last().unwrap(), l[k]);
             let max_step = along.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
@@ -365,8 +365,8 @@ fn write_stl_binary(path: &std::path::Path, v: &[Vec3], t: &[[u32; 3]]) {
     for tri in t {
         b.extend_from_slice(&[0u8; 12]);
         for &i in tri {
-            for k in 0..3 {
-                b.extend_from_slice(&(v[i as usize][k] as f32).to_le_bytes());
+            for c in v[i as usize].iter() {
+                b.extend_from_slice(&(*c as f32).to_le_bytes());
             }
         }
         b.extend_from_slice(&[0u8; 2]);

@@ -369,8 +369,7 @@ impl MeshDomain {
             if corner_of[v] == usize::MAX {
                 continue;
             }
-            for k in 0..vf[v].len() {
-                let e = vf[v][k];
+            for &e in &vf[v] {
                 if chain_of[e] == usize::MAX {
                     walk(v, e, &mut f, &mut chain_of, false);
                 }

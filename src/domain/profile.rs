@@ -276,6 +276,7 @@ impl Extrusion {
     }
 
     /// Corners, edges and faces of the swept surface.
+    #[allow(clippy::needless_range_loop)] // several arrays share the piece index
     pub(crate) fn features(&self) -> Features<'_> {
         let n = self.pieces.len();
         let l = self.length;

@@ -116,8 +116,11 @@ pub(crate) struct Face<'a> {
     pub area: f64,
     pub edges: Vec<usize>,
     pub neighbours: Vec<usize>,
-    pub sample: Box<dyn Fn(&mut ChaCha8Rng) -> Option<Vec3> + 'a>,
+    pub sample: Sampler<'a>,
 }
+
+/// A uniform point sampler of a face; `None` when the draw is rejected.
+pub(crate) type Sampler<'a> = Box<dyn Fn(&mut ChaCha8Rng) -> Option<Vec3> + 'a>;
 
 /// Corners, edges and faces of a specimen surface.
 #[derive(Default)]
