@@ -5,7 +5,7 @@ use ldpm::domain::{self, Cylinder, Dogbone, Domain, MeshDomain, MeshOptions, Not
 use ldpm::math::Vec3;
 use ldpm::nodes::NodeSet;
 use ldpm::placement::{self, GenerationReport, PlacementOptions};
-use ldpm::psd::{self, Fuller, MixDesign, SizeDistribution};
+use ldpm::psd::{self, Fuller, MixDesign, SieveCurve, SizeDistribution};
 use ldpm::Error;
 use rand::rngs::ChaCha8Rng;
 use rand::SeedableRng;
@@ -30,19 +30,10 @@ fn ks_test_of_1e5_samples_against_the_cdf() {
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     // A target volume that gives about 1e5 particles.
     let target = 1.0e5 * PI * f.mean_cube() / 6.0;
-    let mut d = psd::sample(&f, target, &mut rng).unwrap();
-    let n = d.len();
-    assert!(n > 95_000, "{n}");
-    d.sort_by(|a, b| a.total_cmp(b));
-    let mut dn: f64 = 0.0;
-    for (i, &x) in d.iter().enumerate() {
-        let c = f.cdf(x);
-        dn = dn
-            .max((c - i as f64 / n as f64).abs())
-            .max(((i + 1) as f64 / n as f64 - c).abs());
-    }
+    let d = psd::sample(&f, target, &mut rng).unwrap();
+    assert!(d.len() > 95_000, "{}", d.len());
     // Asymptotic Kolmogorov critical value at the 1 % level: 1.628 / sqrt(n).
-    let crit = 1.628 / (n as f64).sqrt();
+    let (dn, crit) = ks_statistic(&f, d);
     assert!(dn < crit, "D_n = {dn}, critical {crit}");
 }
 
@@ -67,6 +58,44 @@ fn mean_particle_count_matches_n_within_one_percent() {
         (mean / n_expected - 1.0).abs() < 0.01,
         "mean {mean} vs {n_expected}"
     );
+}
+
+fn ks_statistic(dist: &dyn SizeDistribution, mut d: Vec<f64>) -> (f64, f64) {
+    let n = d.len();
+    d.sort_by(|a, b| a.total_cmp(b));
+    let mut dn: f64 = 0.0;
+    for (i, &x) in d.iter().enumerate() {
+        let c = dist.cdf(x);
+        dn = dn
+            .max((c - i as f64 / n as f64).abs())
+            .max(((i + 1) as f64 / n as f64 - c).abs());
+    }
+    (dn, 1.628 / (n as f64).sqrt())
+}
+
+#[test]
+fn sieve_curve_sampling_ks_and_count() {
+    // A four-sieve table cut to [3, 12] mm (§1.3 general sieve curve).
+    let s = SieveCurve::new(&[2.0, 4.0, 8.0, 16.0], &[0.2, 0.45, 0.7, 1.0], 3.0, 12.0).unwrap();
+    // w_min = 0.2 + 0.25/2 = 0.325, w_max = 0.7 + 0.3/2 = 0.85 (linear interpolation).
+    assert!((s.simulated_fraction() - (0.85 - 0.325)).abs() < 1e-12);
+    let v_a0 = psd::simulated_aggregate_volume(&s, 0.7, 1.0e6);
+    assert!((v_a0 - 0.525 * 0.7e6).abs() < 1e-6);
+    let n = s.expected_count(v_a0);
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let target = 1.0e5 * PI * s.mean_cube() / 6.0;
+    let (dn, crit) = ks_statistic(&s, psd::sample(&s, target, &mut rng).unwrap());
+    assert!(dn < crit, "D_n = {dn}, critical {crit}");
+    let runs = 40;
+    let total: usize = (0..runs)
+        .map(|seed| {
+            psd::sample(&s, v_a0, &mut ChaCha8Rng::seed_from_u64(seed))
+                .unwrap()
+                .len()
+        })
+        .sum();
+    let mean = total as f64 / runs as f64;
+    assert!((mean / n - 1.0).abs() < 0.01, "mean {mean} vs {n}");
 }
 
 // ---------------------------------------------------------------- the benchmark prism
@@ -475,7 +504,7 @@ fn mesh_errors_are_clear() {
     let e = MeshDomain::from_triangles(v2, t2, MeshOptions::default())
         .unwrap_err()
         .to_string();
-    assert!(e.contains("non-manifold") || e.contains("open mesh"), "{e}");
+    assert!(e.contains("non-manifold"), "{e}");
     // Inward orientation is flipped, not rejected.
     let inward: Vec<[u32; 3]> = t.iter().map(|x| [x[0], x[2], x[1]]).collect();
     let dom = MeshDomain::from_triangles(v.clone(), inward, MeshOptions::default()).unwrap();
