@@ -16,6 +16,20 @@
 //!
 //! [`generate`] composes psd → domain → placement with one `ChaCha8Rng` seeded from the seed, in
 //! this order: diameters (§1.3), surface nodes (§2.5), particle positions.
+//!
+//! ```
+//! use ldpm::domain::Prism;
+//! use ldpm::placement::{generate, PlacementOptions};
+//! use ldpm::psd::{Fuller, MixDesign};
+//!
+//! let prism = Prism::new(50.0, 50.0, 50.0)?; // mm
+//! let fuller = Fuller::new(4.0, 8.0, 0.5)?; // d0, da (mm), n_F
+//! let mix = MixDesign::new(375.0, 0.4, 0.03)?; // cement kg/m³, w/c, air
+//! let (nodes, report) = generate(&prism, &fuller, &mix, &PlacementOptions::default(), 7)?;
+//! assert_eq!(nodes.n_surface, report.surface_nodes);
+//! assert!(report.min_gap.unwrap() >= 0.2 * 4.0);
+//! # Ok::<(), ldpm::Error>(())
+//! ```
 
 use crate::domain::surface::NEIGHBOURS;
 use crate::domain::{default_surface_spacing, Domain};
