@@ -75,7 +75,7 @@ impl Curve {
                 sweep,
             } => {
                 let th = t0 + sweep * t;
-                c + (u * th.cos() + v * th.sin()) * *r
+                c + (u * libm::cos(th) + v * libm::sin(th)) * *r
             }
             Curve::Polyline { points, cum } => {
                 let s = t * cum[cum.len() - 1];
@@ -116,8 +116,11 @@ pub(crate) struct Face<'a> {
     pub area: f64,
     pub edges: Vec<usize>,
     pub neighbours: Vec<usize>,
-    pub sample: Box<dyn Fn(&mut ChaCha8Rng) -> Option<Vec3> + 'a>,
+    pub sample: Sampler<'a>,
 }
+
+/// A uniform point sampler of a face; `None` when the draw is rejected.
+pub(crate) type Sampler<'a> = Box<dyn Fn(&mut ChaCha8Rng) -> Option<Vec3> + 'a>;
 
 /// Corners, edges and faces of a specimen surface.
 #[derive(Default)]
