@@ -824,3 +824,13 @@ fn rotated_box_flat_slivers_are_mostly_peeled() {
     assert!(topo.is_ball(), "{topo:?}");
     assert_eq!(topo.n_vertices, pts.len());
 }
+
+#[test]
+fn slot_with_spacing_one_and_a_half_widths() {
+    let reg = slot_region();
+    let pts = sample_region(&reg, 0.15, 0.15, [4.0, 2.0, 2.0], 8);
+    let opt = RecoveryOptions::new(0.025, 0.0);
+    let (all, tets, rep) = tetrahedralize_region(&pts, &reg, &opt).unwrap();
+    assert_eq!(*rep.violations_per_round.last().unwrap(), 0);
+    assert_region_mesh(&reg, &all, &tets, 0.0, 0.01);
+}
