@@ -656,6 +656,12 @@ impl Delaunay {
         &self.points
     }
 
+    /// Consumes the triangulation, returning `(tets, neighbors)` and freeing the internal
+    /// insertion structure (about half the memory).
+    pub fn into_parts(self) -> (Vec<[u32; 4]>, Vec<[u32; 4]>) {
+        (self.tets, self.neighbors)
+    }
+
     /// Convex-hull faces `[a, b, c]`, oriented with the outward normal `(b − a) × (c − a)`,
     /// in tet order.
     pub fn hull_faces(&self) -> Vec<[u32; 3]> {
