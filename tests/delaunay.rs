@@ -834,3 +834,120 @@ fn slot_with_spacing_one_and_a_half_widths() {
     assert_eq!(*rep.violations_per_round.last().unwrap(), 0);
     assert_region_mesh(&reg, &all, &tets, 0.0, 0.01);
 }
+
+/// Thick tube: outer radius 1, hole radius 0.4, height 1 (axis z). The hole's surface is concave
+/// for the material, so straight chords between its nodes dip into the hole.
+struct Tube;
+const TUBE_RO: f64 = 1.0;
+const TUBE_RI: f64 = 0.4;
+
+impl Region for Tube {
+    fn contains(&self, p: &Vec3) -> bool {
+        let r = p.x.hypot(p.y);
+        (TUBE_RI..=TUBE_RO).contains(&r) && (0.0..=1.0).contains(&p.z)
+    }
+    fn closest_surface_point(&self, p: &Vec3) -> Vec3 {
+        let r = p.x.hypot(p.y);
+        let (ux, uy) = if r > 0.0 {
+            (p.x / r, p.y / r)
+        } else {
+            (1.0, 0.0)
+        };
+        let z = p.z.clamp(0.0, 1.0);
+        let rc = r.clamp(TUBE_RI, TUBE_RO);
+        let cands = [
+            Vec3::new(TUBE_RO * ux, TUBE_RO * uy, z),
+            Vec3::new(TUBE_RI * ux, TUBE_RI * uy, z),
+            Vec3::new(rc * ux, rc * uy, 0.0),
+            Vec3::new(rc * ux, rc * uy, 1.0),
+        ];
+        let mut best = cands[0];
+        for c in cands {
+            if (c - p).norm() < (best - p).norm() {
+                best = c;
+            }
+        }
+        best
+    }
+}
+
+#[test]
+fn tube_with_concave_hole_surface() {
+    let h: f64 = 0.1;
+    let mut pts = Vec::new();
+    let nz = (1.0 / h).round() as usize;
+    // Rings on both cylinders at every level (angles staggered level by level), and rings on the
+    // two annuli.
+    for (r, phase) in [(TUBE_RO, 0.0), (TUBE_RI, 0.3)] {
+        let nt = (2.0 * std::f64::consts::PI * r / h).ceil() as usize;
+        for k in 0..=nz {
+            let z = k as f64 / nz as f64;
+            for i in 0..nt {
+                let th = 2.0 * std::f64::consts::PI * (i as f64 + phase + 0.5 * (k % 2) as f64)
+                    / nt as f64;
+                pts.push(Vec3::new(r * th.cos(), r * th.sin(), z));
+            }
+        }
+    }
+    let nr = ((TUBE_RO - TUBE_RI) / h).round() as usize;
+    for z in [0.0, 1.0] {
+        for j in 1..nr {
+            let r = TUBE_RI + (TUBE_RO - TUBE_RI) * j as f64 / nr as f64;
+            let nt = (2.0 * std::f64::consts::PI * r / h).ceil() as usize;
+            for i in 0..nt {
+                let th = 2.0 * std::f64::consts::PI * (i as f64 + 0.25 * j as f64) / nt as f64;
+                pts.push(Vec3::new(r * th.cos(), r * th.sin(), z));
+            }
+        }
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    let n = (2.0 / h) as i64;
+    for i in -n..=n {
+        for j in -n..=n {
+            for k in 0..nz {
+                let q = Vec3::new(
+                    (i as f64 + 0.5 * (rng.random::<f64>() - 0.5)) * h,
+                    (j as f64 + 0.5 * (rng.random::<f64>() - 0.5)) * h,
+                    (k as f64 + 0.5 + 0.5 * (rng.random::<f64>() - 0.5)) * h,
+                );
+                if Tube.contains(&q) && (Tube.closest_surface_point(&q) - q).norm() > 0.3 * h {
+                    pts.push(q);
+                }
+            }
+        }
+    }
+    // Chords between neighbouring hole nodes (about h apart) sag by about h²/8R. Ask for half
+    // of that, so that the hole surface must be refined by the recovery.
+    let tol = 0.5 * sagitta(h, TUBE_RI);
+    let opt = RecoveryOptions::new(0.02, tol);
+    let (all, tets, rep) = tetrahedralize_region(&pts, &Tube, &opt).unwrap();
+    assert!(rep.added_nodes > 0);
+    assert!(rep.max_excursion <= tol);
+    let geo = geometry_report(&all, &tets, 1e-12);
+    assert!(geo.is_ok(), "{geo:?}");
+    let v = std::f64::consts::PI * (TUBE_RO * TUBE_RO - TUBE_RI * TUBE_RI);
+    assert!(
+        (geo.total_volume - v).abs() < 5e-3 * v,
+        "{} vs {v}",
+        geo.total_volume
+    );
+    let topo = topology_report(all.len(), &tets, None);
+    assert!(topo.is_ok(), "{topo:?}");
+    // A solid torus: χ = V − E + F − T = 0, boundary a torus surface, χ_b = 0.
+    assert_eq!((topo.euler, topo.boundary_euler), (0, 0));
+    for t in &tets {
+        let c = t.iter().map(|&i| all[i as usize]).sum::<Vec3>() / 4.0;
+        assert!(Tube.contains(&c));
+        for i in 0..4 {
+            for j in i + 1..4 {
+                let (a, b) = (all[t[i] as usize], all[t[j] as usize]);
+                for s in 1..20 {
+                    let q = a + (b - a) * (s as f64 / 20.0);
+                    if !Tube.contains(&q) {
+                        assert!((Tube.closest_surface_point(&q) - q).norm() <= tol + 1e-12);
+                    }
+                }
+            }
+        }
+    }
+}
