@@ -565,9 +565,8 @@ fn assert_region_mesh(reg: &PolyRegion, pts: &[Vec3], tets: &[[u32; 4]], tol: f6
     }
 }
 
-#[test]
-fn l_shaped_box() {
-    let reg = PolyRegion {
+fn l_region() -> PolyRegion {
+    PolyRegion {
         inside: |p| {
             (0.0..=2.0).contains(&p.x)
                 && (0.0..=2.0).contains(&p.y)
@@ -588,7 +587,12 @@ fn l_shaped_box() {
             rect(1, 2.0, [0.0, 0.0], [1.0, 1.0]),
         ],
         volume: 3.0,
-    };
+    }
+}
+
+#[test]
+fn l_shaped_box() {
+    let reg = l_region();
     let pts = sample_region(&reg, 0.2, 0.2, [2.0, 2.0, 1.0], 1);
     let opt = RecoveryOptions::new(0.05, 0.0);
     let (all, tets, rep) = tetrahedralize_region(&pts, &reg, &opt).unwrap();
@@ -804,7 +808,7 @@ fn rotated_box_flat_slivers_are_mostly_peeled() {
     let geo = geometry_report(&pts, dt.tets(), 1e-12);
     assert!(geo.non_positive.is_empty());
     assert!(!geo.flat.is_empty());
-    let (tets, rep) = remove_flat_tets(&pts, dt.tets(), 1e-12);
+    let (tets, rep) = remove_flat_tets(&pts, dt.tets(), 1e-12, false);
     assert_eq!(rep.removed + rep.remaining, geo.flat.len());
     assert_eq!(tets.len(), dt.tets().len() - rep.removed);
     // Known limitation: slivers whose removal would pinch the boundary stay (a few %).
@@ -822,6 +826,20 @@ fn rotated_box_flat_slivers_are_mostly_peeled() {
     );
     let topo = topology_report(pts.len(), &tets, None);
     assert!(topo.is_ball(), "{topo:?}");
+    assert_eq!(topo.n_vertices, pts.len());
+    // Allowing zero-volume pinches of the boundary removes (nearly) all of them, keeping every
+    // node and the volume.
+    let (tets, rep) = remove_flat_tets(&pts, dt.tets(), 1e-12, true);
+    let after = geometry_report(&pts, &tets, 1e-12);
+    assert_eq!(after.flat.len(), rep.remaining);
+    assert!(
+        rep.remaining * 200 < geo.flat.len(),
+        "{rep:?} of {}",
+        geo.flat.len()
+    );
+    assert!((after.total_volume - v).abs() < 1e-10 * v);
+    let topo = topology_report(pts.len(), &tets, None);
+    assert!(topo.is_ok(), "{topo:?}");
     assert_eq!(topo.n_vertices, pts.len());
 }
 
@@ -949,5 +967,54 @@ fn tube_with_concave_hole_surface() {
                 }
             }
         }
+    }
+}
+
+/// A region rotated and shifted: its planar faces are planar only up to round-off.
+struct Rotated<'a> {
+    inner: &'a PolyRegion,
+    rot: nalgebra::Rotation3<f64>,
+    shift: Vec3,
+}
+
+impl Region for Rotated<'_> {
+    fn contains(&self, p: &Vec3) -> bool {
+        self.inner
+            .contains(&(self.rot.inverse() * (p - self.shift)))
+    }
+    fn closest_surface_point(&self, p: &Vec3) -> Vec3 {
+        let q = self
+            .inner
+            .closest_surface_point(&(self.rot.inverse() * (p - self.shift)));
+        self.rot * q + self.shift
+    }
+}
+
+#[test]
+fn rotated_l_shape() {
+    let l = l_region();
+    let reg = Rotated {
+        inner: &l,
+        rot: nalgebra::Rotation3::from_euler_angles(0.4, 0.9, -0.2),
+        shift: Vec3::new(3.0, -1.0, 0.5),
+    };
+    let pts: Vec<Vec3> = sample_region(&l, 0.2, 0.2, [2.0, 2.0, 1.0], 1)
+        .iter()
+        .map(|p| reg.rot * p + reg.shift)
+        .collect();
+    // Round-off: allow 1e-12 excursions.
+    let opt = RecoveryOptions::new(0.05, 1e-12);
+    let (all, tets, rep) = tetrahedralize_region(&pts, &reg, &opt).unwrap();
+    let geo = geometry_report(&all, &tets, 1e-12);
+    assert!(geo.non_positive.is_empty());
+    assert_eq!(geo.flat.len(), rep.flat_remaining);
+    assert!(
+        rep.flat_remaining * 20 <= rep.flat_removed.max(1),
+        "{rep:?}"
+    );
+    assert!((geo.total_volume - 3.0).abs() < 5e-3 * 3.0);
+    for t in &tets {
+        let c = t.iter().map(|&i| all[i as usize]).sum::<Vec3>() / 4.0;
+        assert!(reg.contains(&c));
     }
 }

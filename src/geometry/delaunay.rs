@@ -718,11 +718,19 @@ pub struct FlatRemoval {
 /// convex hull. A flat tet is removed only when it touches the boundary in a disk (one boundary
 /// face whose opposite vertex is interior, or two boundary faces whose other edge is interior),
 /// so the complex stays a ball and no node is lost; this is repeated until nothing changes.
+///
+/// With `allow_pinch`, any flat tet with a boundary face is removed (repeatedly, so flat tets
+/// beneath become exposed and go too) as long as each of its vertices keeps another tet: no
+/// flat tet is left except where it is a node's last tet, but the boundary may then touch itself
+/// at vertices or edges (zero-volume pinches), so [`super::validate::TopologyReport::is_ball`]
+/// need not hold any more. Volumes, positivity and coverage are unaffected.
+///
 /// Returns the kept tets (input order) and counts.
 pub fn remove_flat_tets(
     points: &[Vec3],
     tets: &[[u32; 4]],
     rel_tol: f64,
+    allow_pinch: bool,
 ) -> (Vec<[u32; 4]>, FlatRemoval) {
     use std::collections::HashMap;
     let is_flat = |t: &[u32; 4]| {
@@ -772,6 +780,12 @@ pub fn remove_flat_tets(
             }
         }
     }
+    let mut tcount = vec![0u32; points.len()];
+    for t in tets {
+        for &x in t {
+            tcount[x as usize] += 1;
+        }
+    }
     let mut removed = 0usize;
     // Sweeps that peel two-face slivers first (they never expose a vertex), then one-face ones.
     let mut allow_one = false;
@@ -784,6 +798,8 @@ pub fn remove_flat_tets(
             let v = tets[t];
             let bf: Vec<usize> = (0..4).filter(|&i| nb[t][i] == NO_NEIGHBOR).collect();
             let ok = match bf.len() {
+                0 => false,
+                _ if allow_pinch => allow_one && v.iter().all(|&x| tcount[x as usize] > 1),
                 1 => allow_one && vcount[v[bf[0]] as usize] == 0,
                 2 => {
                     let (i, j) = (bf[0], bf[1]);
@@ -793,6 +809,9 @@ pub fn remove_flat_tets(
             };
             if !ok {
                 continue;
+            }
+            for &x in &v {
+                tcount[x as usize] -= 1;
             }
             alive[t] = false;
             removed += 1;

@@ -15,7 +15,7 @@
 
 use std::collections::HashMap;
 
-use super::delaunay::Delaunay;
+use super::delaunay::{remove_flat_tets, Delaunay, FlatRemoval};
 use crate::error::{check_non_negative, check_positive, Error, Result};
 use crate::math::Vec3;
 
@@ -51,6 +51,10 @@ pub struct RecoveryOptions {
     pub max_rounds: usize,
     /// Maximum number of surface nodes added in total.
     pub max_added: usize,
+    /// Flat tets (`V < flat_tolerance · ℓ³`) touching the boundary of the kept set are removed
+    /// every round with [`remove_flat_tets`] (`allow_pinch = true`) before the check
+    /// (dimensionless; 0 disables).
+    pub flat_tolerance: f64,
 }
 
 impl RecoveryOptions {
@@ -63,6 +67,7 @@ impl RecoveryOptions {
             merge_distance: 0.5 * sample_spacing,
             max_rounds: 50,
             max_added: 1_000_000,
+            flat_tolerance: 1e-12,
         }
     }
 
@@ -70,6 +75,7 @@ impl RecoveryOptions {
         check_non_negative("tolerance", self.tolerance)?;
         check_positive("sample_spacing", self.sample_spacing)?;
         check_non_negative("merge_distance", self.merge_distance)?;
+        check_non_negative("flat_tolerance", self.flat_tolerance)?;
         if self.max_rounds == 0 {
             return Err(Error::param("max_rounds", 0, "must be >= 1"));
         }
@@ -85,13 +91,18 @@ pub struct RecoveryReport {
     /// Check rounds performed: 1 when the first Delaunay was already clean; otherwise the
     /// insertion rounds (each checking only what changed) plus a final full verification pass.
     pub rounds: usize,
-    /// Tets of the final Delaunay triangulation deleted because their centroid is outside.
+    /// Tets of the final Delaunay triangulation deleted because their centroid is outside
+    /// (flat tets peeled are counted in `flat_removed`).
     pub removed_outside: usize,
     /// Violating edges and faces found per round (the last entry, the full pass, is 0).
     pub violations_per_round: Vec<usize>,
     /// Largest excursion outside the region of any sample of the final tets, mm
     /// (≤ the tolerance).
     pub max_excursion: f64,
+    /// Flat tets peeled off the result's boundary (round-off slivers, see [`remove_flat_tets`]).
+    pub flat_removed: usize,
+    /// Flat tets left because peeling them would pinch the boundary.
+    pub flat_remaining: usize,
 }
 
 /// Samples of segment `a → b` (interior points, spacing ≤ `s`).
@@ -125,11 +136,13 @@ fn face_samples(a: &Vec3, b: &Vec3, c: &Vec3, s: f64, out: &mut Vec<Vec3>) {
 /// samples project onto surface parts with clearly different normals (the element cuts across a
 /// re-entrant edge or a curved patch): then it is the surface point nearest to the intersection of
 /// the two tangent planes, i.e. a node *on* the feature edge. Projections alone would creep towards
-/// such an edge forever without reaching it.
+/// such an edge forever without reaching it. For an element that already survived a round
+/// (`crossing`), the node is where the element itself crosses the surface.
 fn worst<R: Region + ?Sized>(
     region: &R,
     samples: &[Vec3],
     tol: f64,
+    crossing: bool,
     scratch: &mut Vec<(f64, Vec3, Vec3)>,
 ) -> Option<(f64, Vec3)> {
     scratch.clear();
@@ -153,6 +166,28 @@ fn worst<R: Region + ?Sized>(
         return None;
     }
     let (_, qw, cw) = scratch[iw];
+    if crossing {
+        // The element survived a round: split it where it leaves the region. A node inside an
+        // edge (or triangle) lies inside every sphere through its end points, so the element
+        // cannot stay Delaunay; the node is found by bisection from the inside sample nearest to
+        // the worst one, then snapped onto the surface.
+        let inside = samples
+            .iter()
+            .filter(|q| region.contains(q))
+            .min_by(|a, b| (*a - qw).norm().total_cmp(&(*b - qw).norm()));
+        if let Some(&a) = inside {
+            let (mut lo, mut hi) = (a, qw);
+            for _ in 0..60 {
+                let m = (lo + hi) * 0.5;
+                if region.contains(&m) {
+                    lo = m;
+                } else {
+                    hi = m;
+                }
+            }
+            return Some((dw, region.closest_surface_point(&lo)));
+        }
+    }
     let nw = (cw - qw) / dw;
     // The outside sample whose surface normal differs most from the worst one's.
     let mut best: Option<(f64, Vec3, Vec3)> = None;
@@ -187,8 +222,8 @@ fn worst<R: Region + ?Sized>(
 /// recovers its boundary by inserting surface nodes (design.md §9).
 ///
 /// Returns the points (the input first, then the added surface nodes), the kept tets (positively
-/// oriented, centroid inside, no edge or face sample outside by more than `options.tolerance`)
-/// and a [`RecoveryReport`].
+/// oriented, centroid inside, no edge or face sample outside by more than `options.tolerance`,
+/// flat boundary slivers peeled) and a [`RecoveryReport`].
 ///
 /// # Errors
 /// Invalid options; the errors of [`Delaunay::build`] (duplicates, < 4 points, coplanar);
@@ -233,6 +268,15 @@ pub fn tetrahedralize_region<R: Region + ?Sized>(
             })
             .copied()
             .collect();
+        let n_inside = kept.len();
+        // Flat slivers on the boundary of the kept set are peeled before checking: a node
+        // inserted on a convex-hull edge that spans a re-entrant part leaves such a sliver
+        // (it is only 1 ulp inside the hull), carrying the very edge it was meant to split.
+        let (kept, flat) = if options.flat_tolerance > 0.0 {
+            remove_flat_tets(pts, &kept, options.flat_tolerance, true)
+        } else {
+            (kept, FlatRemoval::default())
+        };
         // Unique edges and faces of the kept tets, in sorted (deterministic) order.
         // Each element carries whether it belongs to a kept tet created last round (a tet with a
         // vertex >= from: Bowyer–Watson changes no other tet).
@@ -272,19 +316,21 @@ pub fn tetrahedralize_region<R: Region + ?Sized>(
         let mut next_f: Vec<[u32; 3]> = Vec::new();
         for (k, (e, fresh)) in edges.iter().enumerate() {
             // Only elements of new tets, or still violating ones.
-            if !fresh && pending_e.binary_search(e).is_err() {
+            let persisting = pending_e.binary_search(e).is_ok();
+            if !fresh && !persisting {
                 continue;
             }
             samples.clear();
             edge_samples(&pts[e[0] as usize], &pts[e[1] as usize], s, &mut samples);
-            if let Some((d, c)) = worst(region, &samples, tol, &mut scratch) {
+            if let Some((d, c)) = worst(region, &samples, tol, persisting, &mut scratch) {
                 cands.push((d, k, c));
                 next_e.push(*e);
             }
             max_exc = max_exc.max(excursion(region, &samples));
         }
         for (k, (f, fresh)) in faces.iter().enumerate() {
-            if !fresh && pending_f.binary_search(f).is_err() {
+            let persisting = pending_f.binary_search(f).is_ok();
+            if !fresh && !persisting {
                 continue;
             }
             samples.clear();
@@ -295,7 +341,7 @@ pub fn tetrahedralize_region<R: Region + ?Sized>(
                 s,
                 &mut samples,
             );
-            if let Some((d, c)) = worst(region, &samples, tol, &mut scratch) {
+            if let Some((d, c)) = worst(region, &samples, tol, persisting, &mut scratch) {
                 cands.push((d, edges.len() + k, c));
                 next_f.push(*f);
             }
@@ -308,8 +354,10 @@ pub fn tetrahedralize_region<R: Region + ?Sized>(
             continue;
         }
         if cands.is_empty() {
-            report.removed_outside = dt.tets().len() - kept.len();
+            report.removed_outside = dt.tets().len() - n_inside;
             report.max_excursion = max_exc;
+            report.flat_removed = flat.removed;
+            report.flat_remaining = flat.remaining;
             let pts = dt.points().to_vec();
             return Ok((pts, kept, report));
         }
