@@ -543,6 +543,11 @@ fn assert_region_mesh(reg: &PolyRegion, pts: &[Vec3], tets: &[[u32; 4]], tol: f6
         geo.total_volume,
         reg.volume
     );
+    assert_inside(reg, pts, tets, tol, fine);
+}
+
+/// Every centroid inside, no edge sample (spacing `fine`) outside by more than `tol`.
+fn assert_inside(reg: &dyn Region, pts: &[Vec3], tets: &[[u32; 4]], tol: f64, fine: f64) {
     for t in tets {
         let p: Vec<Vec3> = t.iter().map(|&i| pts[i as usize]).collect();
         let c = (p[0] + p[1] + p[2] + p[3]) / 4.0;
@@ -1013,8 +1018,6 @@ fn rotated_l_shape() {
         "{rep:?}"
     );
     assert!((geo.total_volume - 3.0).abs() < 5e-3 * 3.0);
-    for t in &tets {
-        let c = t.iter().map(|&i| all[i as usize]).sum::<Vec3>() / 4.0;
-        assert!(reg.contains(&c));
-    }
+    assert!(topology_report(all.len(), &tets, None).is_ok());
+    assert_inside(&reg, &all, &tets, 1e-9, 0.005);
 }
