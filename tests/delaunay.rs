@@ -1021,3 +1021,48 @@ fn rotated_l_shape() {
     assert!(topology_report(all.len(), &tets, None).is_ok());
     assert_inside(&reg, &all, &tets, 1e-9, 0.005);
 }
+
+#[test]
+fn cylinder_surface_nodes_give_no_flat_tets() {
+    // LDPM cylinder layout: rings of nodes on the lateral surface at aligned angles (exactly
+    // planar rectangles between generators), rings on the two end disks, random interior.
+    let (r, hgt, h) = (1.0f64, 2.0f64, 0.2f64);
+    let nt = (2.0 * std::f64::consts::PI * r / h).ceil() as usize;
+    let nz = (hgt / h).round() as usize;
+    let mut pts = Vec::new();
+    for k in 0..=nz {
+        let z = hgt * k as f64 / nz as f64;
+        for i in 0..nt {
+            let th = 2.0 * std::f64::consts::PI * i as f64 / nt as f64;
+            pts.push(Vec3::new(r * th.cos(), r * th.sin(), z));
+        }
+    }
+    let nr = (r / h).round() as usize;
+    for z in [0.0, hgt] {
+        pts.push(Vec3::new(0.0, 0.0, z));
+        for j in 1..nr {
+            let rr = r * j as f64 / nr as f64;
+            let m = (2.0 * std::f64::consts::PI * rr / h).ceil() as usize;
+            for i in 0..m {
+                let th = 2.0 * std::f64::consts::PI * i as f64 / m as f64;
+                pts.push(Vec3::new(rr * th.cos(), rr * th.sin(), z));
+            }
+        }
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    while pts.len() < 3000 {
+        let q = Vec3::new(
+            2.0 * rng.random::<f64>() - 1.0,
+            2.0 * rng.random::<f64>() - 1.0,
+            hgt * rng.random::<f64>(),
+        );
+        if q.x.hypot(q.y) < 0.9 * r && q.z > 0.1 && q.z < hgt - 0.1 {
+            pts.push(q);
+        }
+    }
+    let dt = Delaunay::build(&pts).unwrap();
+    assert_valid(&pts, &dt);
+    // The hull is the inscribed prism over the nt-gon: area nt/2 · r² sin(2π/nt).
+    let area = nt as f64 / 2.0 * r * r * (2.0 * std::f64::consts::PI / nt as f64).sin();
+    assert!((dt.volume() - area * hgt).abs() < 1e-10 * area * hgt);
+}
