@@ -149,7 +149,7 @@ fn regular_grid_10_cubed() {
     assert_eq!(dt.hull_faces().len(), 6 * (2 * 100 - 36 - 2));
     // Every tet lies in one grid cell: a Delaunay tet of this grid never spans two cells.
     for t in dt.tets() {
-        for ax in 0..3 {
+        for ax in [0usize, 1, 2] {
             let c: Vec<f64> = t.iter().map(|&i| pts[i as usize][ax]).collect();
             let span = c.iter().cloned().fold(f64::MIN, f64::max)
                 - c.iter().cloned().fold(f64::MAX, f64::min);
