@@ -149,7 +149,7 @@ fn regular_grid_10_cubed() {
     assert_eq!(dt.hull_faces().len(), 6 * (2 * 100 - 36 - 2));
     // Every tet lies in one grid cell: a Delaunay tet of this grid never spans two cells.
     for t in dt.tets() {
-        for ax in 0..3 {
+        for ax in [0usize, 1, 2] {
             let c: Vec<f64> = t.iter().map(|&i| pts[i as usize][ax]).collect();
             let span = c.iter().cloned().fold(f64::MIN, f64::max)
                 - c.iter().cloned().fold(f64::MAX, f64::min);
@@ -543,6 +543,11 @@ fn assert_region_mesh(reg: &PolyRegion, pts: &[Vec3], tets: &[[u32; 4]], tol: f6
         geo.total_volume,
         reg.volume
     );
+    assert_inside(reg, pts, tets, tol, fine);
+}
+
+/// Every centroid inside, no edge sample (spacing `fine`) outside by more than `tol`.
+fn assert_inside(reg: &dyn Region, pts: &[Vec3], tets: &[[u32; 4]], tol: f64, fine: f64) {
     for t in tets {
         let p: Vec<Vec3> = t.iter().map(|&i| pts[i as usize]).collect();
         let c = (p[0] + p[1] + p[2] + p[3]) / 4.0;
@@ -565,9 +570,8 @@ fn assert_region_mesh(reg: &PolyRegion, pts: &[Vec3], tets: &[[u32; 4]], tol: f6
     }
 }
 
-#[test]
-fn l_shaped_box() {
-    let reg = PolyRegion {
+fn l_region() -> PolyRegion {
+    PolyRegion {
         inside: |p| {
             (0.0..=2.0).contains(&p.x)
                 && (0.0..=2.0).contains(&p.y)
@@ -588,7 +592,12 @@ fn l_shaped_box() {
             rect(1, 2.0, [0.0, 0.0], [1.0, 1.0]),
         ],
         volume: 3.0,
-    };
+    }
+}
+
+#[test]
+fn l_shaped_box() {
+    let reg = l_region();
     let pts = sample_region(&reg, 0.2, 0.2, [2.0, 2.0, 1.0], 1);
     let opt = RecoveryOptions::new(0.05, 0.0);
     let (all, tets, rep) = tetrahedralize_region(&pts, &reg, &opt).unwrap();
@@ -804,7 +813,7 @@ fn rotated_box_flat_slivers_are_mostly_peeled() {
     let geo = geometry_report(&pts, dt.tets(), 1e-12);
     assert!(geo.non_positive.is_empty());
     assert!(!geo.flat.is_empty());
-    let (tets, rep) = remove_flat_tets(&pts, dt.tets(), 1e-12);
+    let (tets, rep) = remove_flat_tets(&pts, dt.tets(), 1e-12, false);
     assert_eq!(rep.removed + rep.remaining, geo.flat.len());
     assert_eq!(tets.len(), dt.tets().len() - rep.removed);
     // Known limitation: slivers whose removal would pinch the boundary stay (a few %).
@@ -823,4 +832,237 @@ fn rotated_box_flat_slivers_are_mostly_peeled() {
     let topo = topology_report(pts.len(), &tets, None);
     assert!(topo.is_ball(), "{topo:?}");
     assert_eq!(topo.n_vertices, pts.len());
+    // Allowing zero-volume pinches of the boundary removes (nearly) all of them, keeping every
+    // node and the volume.
+    let (tets, rep) = remove_flat_tets(&pts, dt.tets(), 1e-12, true);
+    let after = geometry_report(&pts, &tets, 1e-12);
+    assert_eq!(after.flat.len(), rep.remaining);
+    assert!(
+        rep.remaining * 200 < geo.flat.len(),
+        "{rep:?} of {}",
+        geo.flat.len()
+    );
+    assert!((after.total_volume - v).abs() < 1e-10 * v);
+    let topo = topology_report(pts.len(), &tets, None);
+    assert!(topo.is_ok(), "{topo:?}");
+    assert_eq!(topo.n_vertices, pts.len());
+}
+
+#[test]
+fn slot_with_spacing_one_and_a_half_widths() {
+    let reg = slot_region();
+    let pts = sample_region(&reg, 0.15, 0.15, [4.0, 2.0, 2.0], 8);
+    let opt = RecoveryOptions::new(0.025, 0.0);
+    let (all, tets, rep) = tetrahedralize_region(&pts, &reg, &opt).unwrap();
+    assert_eq!(*rep.violations_per_round.last().unwrap(), 0);
+    assert_region_mesh(&reg, &all, &tets, 0.0, 0.01);
+}
+
+/// Thick tube: outer radius 1, hole radius 0.4, height 1 (axis z). The hole's surface is concave
+/// for the material, so straight chords between its nodes dip into the hole.
+struct Tube;
+const TUBE_RO: f64 = 1.0;
+const TUBE_RI: f64 = 0.4;
+
+impl Region for Tube {
+    fn contains(&self, p: &Vec3) -> bool {
+        let r = p.x.hypot(p.y);
+        (TUBE_RI..=TUBE_RO).contains(&r) && (0.0..=1.0).contains(&p.z)
+    }
+    fn closest_surface_point(&self, p: &Vec3) -> Vec3 {
+        let r = p.x.hypot(p.y);
+        let (ux, uy) = if r > 0.0 {
+            (p.x / r, p.y / r)
+        } else {
+            (1.0, 0.0)
+        };
+        let z = p.z.clamp(0.0, 1.0);
+        let rc = r.clamp(TUBE_RI, TUBE_RO);
+        let cands = [
+            Vec3::new(TUBE_RO * ux, TUBE_RO * uy, z),
+            Vec3::new(TUBE_RI * ux, TUBE_RI * uy, z),
+            Vec3::new(rc * ux, rc * uy, 0.0),
+            Vec3::new(rc * ux, rc * uy, 1.0),
+        ];
+        let mut best = cands[0];
+        for c in cands {
+            if (c - p).norm() < (best - p).norm() {
+                best = c;
+            }
+        }
+        best
+    }
+}
+
+#[test]
+fn tube_with_concave_hole_surface() {
+    let h: f64 = 0.1;
+    let mut pts = Vec::new();
+    let nz = (1.0 / h).round() as usize;
+    // Rings on both cylinders at every level (angles staggered level by level), and rings on the
+    // two annuli.
+    for (r, phase) in [(TUBE_RO, 0.0), (TUBE_RI, 0.3)] {
+        let nt = (2.0 * std::f64::consts::PI * r / h).ceil() as usize;
+        for k in 0..=nz {
+            let z = k as f64 / nz as f64;
+            for i in 0..nt {
+                let th = 2.0 * std::f64::consts::PI * (i as f64 + phase + 0.5 * (k % 2) as f64)
+                    / nt as f64;
+                pts.push(Vec3::new(r * th.cos(), r * th.sin(), z));
+            }
+        }
+    }
+    let nr = ((TUBE_RO - TUBE_RI) / h).round() as usize;
+    for z in [0.0, 1.0] {
+        for j in 1..nr {
+            let r = TUBE_RI + (TUBE_RO - TUBE_RI) * j as f64 / nr as f64;
+            let nt = (2.0 * std::f64::consts::PI * r / h).ceil() as usize;
+            for i in 0..nt {
+                let th = 2.0 * std::f64::consts::PI * (i as f64 + 0.25 * j as f64) / nt as f64;
+                pts.push(Vec3::new(r * th.cos(), r * th.sin(), z));
+            }
+        }
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    let n = (2.0 / h) as i64;
+    for i in -n..=n {
+        for j in -n..=n {
+            for k in 0..nz {
+                let q = Vec3::new(
+                    (i as f64 + 0.5 * (rng.random::<f64>() - 0.5)) * h,
+                    (j as f64 + 0.5 * (rng.random::<f64>() - 0.5)) * h,
+                    (k as f64 + 0.5 + 0.5 * (rng.random::<f64>() - 0.5)) * h,
+                );
+                if Tube.contains(&q) && (Tube.closest_surface_point(&q) - q).norm() > 0.3 * h {
+                    pts.push(q);
+                }
+            }
+        }
+    }
+    // Chords between neighbouring hole nodes (about h apart) sag by about h²/8R. Ask for half
+    // of that, so that the hole surface must be refined by the recovery.
+    let tol = 0.5 * sagitta(h, TUBE_RI);
+    let opt = RecoveryOptions::new(0.02, tol);
+    let (all, tets, rep) = tetrahedralize_region(&pts, &Tube, &opt).unwrap();
+    assert!(rep.added_nodes > 0);
+    assert!(rep.max_excursion <= tol);
+    let geo = geometry_report(&all, &tets, 1e-12);
+    assert!(geo.is_ok(), "{geo:?}");
+    let v = std::f64::consts::PI * (TUBE_RO * TUBE_RO - TUBE_RI * TUBE_RI);
+    assert!(
+        (geo.total_volume - v).abs() < 5e-3 * v,
+        "{} vs {v}",
+        geo.total_volume
+    );
+    let topo = topology_report(all.len(), &tets, None);
+    assert!(topo.is_ok(), "{topo:?}");
+    // A solid torus: χ = V − E + F − T = 0, boundary a torus surface, χ_b = 0.
+    assert_eq!((topo.euler, topo.boundary_euler), (0, 0));
+    for t in &tets {
+        let c = t.iter().map(|&i| all[i as usize]).sum::<Vec3>() / 4.0;
+        assert!(Tube.contains(&c));
+        for i in 0..4 {
+            for j in i + 1..4 {
+                let (a, b) = (all[t[i] as usize], all[t[j] as usize]);
+                for s in 1..20 {
+                    let q = a + (b - a) * (s as f64 / 20.0);
+                    if !Tube.contains(&q) {
+                        assert!((Tube.closest_surface_point(&q) - q).norm() <= tol + 1e-12);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// A region rotated and shifted: its planar faces are planar only up to round-off.
+struct Rotated<'a> {
+    inner: &'a PolyRegion,
+    rot: nalgebra::Rotation3<f64>,
+    shift: Vec3,
+}
+
+impl Region for Rotated<'_> {
+    fn contains(&self, p: &Vec3) -> bool {
+        self.inner
+            .contains(&(self.rot.inverse() * (p - self.shift)))
+    }
+    fn closest_surface_point(&self, p: &Vec3) -> Vec3 {
+        let q = self
+            .inner
+            .closest_surface_point(&(self.rot.inverse() * (p - self.shift)));
+        self.rot * q + self.shift
+    }
+}
+
+#[test]
+fn rotated_l_shape() {
+    let l = l_region();
+    let reg = Rotated {
+        inner: &l,
+        rot: nalgebra::Rotation3::from_euler_angles(0.4, 0.9, -0.2),
+        shift: Vec3::new(3.0, -1.0, 0.5),
+    };
+    let pts: Vec<Vec3> = sample_region(&l, 0.2, 0.2, [2.0, 2.0, 1.0], 1)
+        .iter()
+        .map(|p| reg.rot * p + reg.shift)
+        .collect();
+    // Round-off: allow 1e-12 excursions.
+    let opt = RecoveryOptions::new(0.05, 1e-12);
+    let (all, tets, rep) = tetrahedralize_region(&pts, &reg, &opt).unwrap();
+    let geo = geometry_report(&all, &tets, 1e-12);
+    assert!(geo.non_positive.is_empty());
+    assert_eq!(geo.flat.len(), rep.flat_remaining);
+    assert!(
+        rep.flat_remaining * 20 <= rep.flat_removed.max(1),
+        "{rep:?}"
+    );
+    assert!((geo.total_volume - 3.0).abs() < 5e-3 * 3.0);
+    assert!(topology_report(all.len(), &tets, None).is_ok());
+    assert_inside(&reg, &all, &tets, 1e-9, 0.005);
+}
+
+#[test]
+fn cylinder_surface_nodes_give_no_flat_tets() {
+    // LDPM cylinder layout: rings of nodes on the lateral surface at aligned angles (exactly
+    // planar rectangles between generators), rings on the two end disks, random interior.
+    let (r, hgt, h) = (1.0f64, 2.0f64, 0.2f64);
+    let nt = (2.0 * std::f64::consts::PI * r / h).ceil() as usize;
+    let nz = (hgt / h).round() as usize;
+    let mut pts = Vec::new();
+    for k in 0..=nz {
+        let z = hgt * k as f64 / nz as f64;
+        for i in 0..nt {
+            let th = 2.0 * std::f64::consts::PI * i as f64 / nt as f64;
+            pts.push(Vec3::new(r * th.cos(), r * th.sin(), z));
+        }
+    }
+    let nr = (r / h).round() as usize;
+    for z in [0.0, hgt] {
+        pts.push(Vec3::new(0.0, 0.0, z));
+        for j in 1..nr {
+            let rr = r * j as f64 / nr as f64;
+            let m = (2.0 * std::f64::consts::PI * rr / h).ceil() as usize;
+            for i in 0..m {
+                let th = 2.0 * std::f64::consts::PI * i as f64 / m as f64;
+                pts.push(Vec3::new(rr * th.cos(), rr * th.sin(), z));
+            }
+        }
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    while pts.len() < 3000 {
+        let q = Vec3::new(
+            2.0 * rng.random::<f64>() - 1.0,
+            2.0 * rng.random::<f64>() - 1.0,
+            hgt * rng.random::<f64>(),
+        );
+        if q.x.hypot(q.y) < 0.9 * r && q.z > 0.1 && q.z < hgt - 0.1 {
+            pts.push(q);
+        }
+    }
+    let dt = Delaunay::build(&pts).unwrap();
+    assert_valid(&pts, &dt);
+    // The hull is the inscribed prism over the nt-gon: area nt/2 · r² sin(2π/nt).
+    let area = nt as f64 / 2.0 * r * r * (2.0 * std::f64::consts::PI / nt as f64).sin();
+    assert!((dt.volume() - area * hgt).abs() < 1e-10 * area * hgt);
 }
