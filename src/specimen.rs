@@ -123,6 +123,25 @@ impl Mesostructure {
     }
 }
 
+/// Peels flat boundary tets, keeping the boundary a ball where possible (then allowing pinches);
+/// an error if any flat tet remains.
+fn peel_flat(points: &[Vec3], tets: &[[u32; 4]]) -> Result<(Vec<[u32; 4]>, usize)> {
+    let (kept, flat) = remove_flat_tets(points, tets, FLAT_TOL, false);
+    let (kept, removed) = if flat.remaining > 0 {
+        let (k2, f2) = remove_flat_tets(points, &kept, FLAT_TOL, true);
+        if f2.remaining > 0 {
+            return Err(Error::Geometry(format!(
+                "{} flat tets could not be removed from the boundary",
+                f2.remaining
+            )));
+        }
+        (k2, flat.removed + f2.removed)
+    } else {
+        (kept, flat.removed)
+    };
+    Ok((kept, removed))
+}
+
 fn is_convex(shape: &str) -> bool {
     matches!(shape, "prism" | "cylinder")
 }
@@ -135,14 +154,8 @@ fn tetrahedralize(
 ) -> Result<(NodeSet, Vec<[u32; 4]>, usize, usize)> {
     if is_convex(&spec.shape) {
         let dt = Delaunay::build(&nodes.positions)?;
-        let (tets, flat) = remove_flat_tets(&nodes.positions, dt.tets(), FLAT_TOL);
-        if flat.remaining > 0 {
-            return Err(Error::Geometry(format!(
-                "{} flat tets could not be removed from the boundary",
-                flat.remaining
-            )));
-        }
-        return Ok((nodes, tets, 0, flat.removed));
+        let (tets, removed) = peel_flat(&nodes.positions, dt.tets())?;
+        return Ok((nodes, tets, 0, removed));
     }
     let h = generation.surface_spacing;
     // Samples must resolve the thinnest feature (a notch of width b) and the node spacing.
@@ -159,17 +172,11 @@ fn tetrahedralize(
     let opts = RecoveryOptions::new(spacing, tolerance);
     let (points, tets, report) =
         tetrahedralize_region(&nodes.positions, &DomainRegion(dom), &opts)?;
-    let (tets, flat) = remove_flat_tets(&points, &tets, FLAT_TOL);
-    if flat.remaining > 0 {
-        return Err(Error::Geometry(format!(
-            "{} flat tets could not be removed from the boundary",
-            flat.remaining
-        )));
-    }
+    let (tets, removed) = peel_flat(&points, &tets)?;
     let added = report.added_nodes;
     debug_assert_eq!(added, points.len() - nodes.len());
     if added == 0 {
-        return Ok((nodes, tets, 0, flat.removed));
+        return Ok((nodes, tets, 0, removed));
     }
     // Added points are surface nodes: renumber so they follow the original surface nodes.
     let ns = nodes.n_surface;
@@ -199,7 +206,7 @@ fn tetrahedralize(
         n_surface: ns + added,
         d0: nodes.d0,
     };
-    Ok((nodes, tets, added, flat.removed))
+    Ok((nodes, tets, added, removed))
 }
 
 #[cfg(test)]
