@@ -1,0 +1,189 @@
+//! End-to-end tests of the `ldpm` command line.
+#![cfg(feature = "cli")]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn ldpm() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_ldpm"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ldpm-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn generate(out: &Path, seed: &str) -> std::process::Output {
+    ldpm()
+        .args([
+            "generate", "--shape", "prism", "--size", "40,40,60", "--d0", "4", "--da", "8",
+        ])
+        .args(["--seed", seed, "--out"])
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn generate_writes_workbench_vtu_and_summary() {
+    let out = tmp("gen");
+    let o = generate(&out, "7");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in [
+        "ldpm-data-particles.dat",
+        "ldpm-data-nodes.dat",
+        "ldpm-data-tets.dat",
+        "ldpm-data-facets.dat",
+        "ldpm-data-facetsVertices.dat",
+        "ldpm-particles.vtu",
+        "ldpm-tets.vtu",
+        "ldpm-facets.vtu",
+        "summary.json",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "particles",
+        "surface_nodes",
+        "specimen_volume",
+        "aggregate_volume_fraction",
+        "target_aggregate_volume",
+        "placed_aggregate_volume",
+        "min_gap",
+        "seed",
+        "seconds",
+        "tets",
+        "facets",
+        "tet_volume_sum",
+        "cell_volume_sum",
+    ] {
+        assert!(s.get(key).is_some(), "summary.json lacks {key}");
+    }
+    let v = 40.0 * 40.0 * 60.0;
+    assert!((s["specimen_volume"].as_f64().unwrap() - v).abs() < 1e-9 * v);
+    assert!((s["tet_volume_sum"].as_f64().unwrap() - v).abs() < 1e-9 * v);
+    assert!((s["cell_volume_sum"].as_f64().unwrap() - v).abs() < 1e-9 * v);
+    assert_eq!(
+        s["facets"].as_u64().unwrap(),
+        12 * s["tets"].as_u64().unwrap()
+    );
+    assert!(s["min_gap"].as_f64().unwrap() >= 0.2 * 4.0 - 1e-9);
+    // The particle file lists the surface nodes first with d = 0.
+    let p = std::fs::read_to_string(out.join("ldpm-data-particles.dat")).unwrap();
+    let rows: Vec<Vec<f64>> = p
+        .lines()
+        .filter(|l| !l.trim().is_empty() && !l.starts_with('#') && !l.starts_with("//"))
+        .map(|l| l.split_whitespace().map(|t| t.parse().unwrap()).collect())
+        .collect();
+    let ns = s["surface_nodes"].as_u64().unwrap() as usize;
+    assert_eq!(rows.len(), ns + s["particles"].as_u64().unwrap() as usize);
+    assert!(rows[..ns].iter().all(|r| r[4] == 0.0));
+    assert!(rows[ns..]
+        .windows(2)
+        .all(|w| w[0][4] >= w[1][4] && w[1][4] > 0.0));
+}
+
+#[test]
+fn same_seed_same_bytes_other_seed_other_bytes() {
+    let (a, b, c) = (tmp("a"), tmp("b"), tmp("c"));
+    assert!(generate(&a, "3").status.success());
+    assert!(generate(&b, "3").status.success());
+    assert!(generate(&c, "4").status.success());
+    for f in [
+        "ldpm-data-particles.dat",
+        "ldpm-data-tets.dat",
+        "ldpm-data-facets.dat",
+        "ldpm-facets.vtu",
+    ] {
+        let fa = std::fs::read(a.join(f)).unwrap();
+        assert_eq!(
+            fa,
+            std::fs::read(b.join(f)).unwrap(),
+            "{f} differs for the same seed"
+        );
+        assert_ne!(
+            fa,
+            std::fs::read(c.join(f)).unwrap(),
+            "{f} equal for another seed"
+        );
+    }
+}
+
+#[test]
+fn bad_input_is_one_line_error_and_failure_status() {
+    let out = tmp("bad");
+    let cases: &[&[&str]] = &[
+        &["--shape", "prism", "--size", "100,-1,200"],
+        &["--shape", "blob", "--size", "1"],
+        &["--size", "100,100,200", "--d0", "12", "--da", "6"],
+        &["--size", "100,100,200", "--fuller", "3"],
+        &["--size", "100,100,200", "--wc", "3"],
+        &["--shape", "mesh", "--mesh", "/nonexistent/part.stl"],
+        &["--shape", "prism", "--size", "100,100"],
+    ];
+    for args in cases {
+        let o = ldpm()
+            .arg("generate")
+            .args(*args)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(!o.status.success(), "{args:?} succeeded");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.starts_with("error: "), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn workbench_tessellate_reproduces_the_shared_irregular_tet() {
+    let data =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/single_tet/irregular/geometry");
+    let out = tmp("wb");
+    let o = ldpm()
+        .args(["workbench", "tessellate", "--particles"])
+        .arg(data.join("LDPM_debugIrregTet-data-particles.dat"))
+        .arg("--tets")
+        .arg(data.join("LDPM_debugIrregTet-data-tets.dat"))
+        .args(["--d0", "0.6", "--prefix", "irr", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let num = |p: &Path| -> Vec<Vec<f64>> {
+        std::fs::read_to_string(p)
+            .unwrap()
+            .lines()
+            .filter(|l| !l.trim().is_empty() && !l.starts_with("//") && !l.starts_with('#'))
+            .map(|l| l.split_whitespace().map(|t| t.parse().unwrap()).collect())
+            .collect()
+    };
+    let ours = num(&out.join("irr-data-facets.dat"));
+    let refr = num(&data.join("LDPM_debugIrregTet-data-facets.dat"));
+    assert_eq!(ours.len(), 12);
+    assert_eq!(refr.len(), 12);
+    for (a, b) in ours.iter().zip(&refr) {
+        // Vol, pArea, centroid, normal (columns 4..12); tangents may differ.
+        for c in 4..12 {
+            assert!(
+                (a[c] - b[c]).abs() < 1e-8,
+                "column {c}: {} vs {}",
+                a[c],
+                b[c]
+            );
+        }
+    }
+    let vo = num(&out.join("irr-data-facetsVertices.dat"));
+    let vr = num(&data.join("LDPM_debugIrregTet-data-facetsVertices.dat"));
+    assert_eq!(vo.len(), vr.len());
+    for (a, b) in vo.iter().zip(&vr) {
+        for c in 0..3 {
+            assert!((a[c] - b[c]).abs() < 1e-8);
+        }
+    }
+}
