@@ -6,6 +6,10 @@
 //! all eight histories are checked to ≤ 1e-5 of peak; with the default nonlinear e_V the regular
 //! case 4 (near-hydrostatic, strains above 1 %) differs by ≈ 4e-3 of peak (formulation §4.3),
 //! recorded below.
+//!
+//! Measured (worst stress difference / peak; `cargo test --test single_tet -- --nocapture`):
+//! linear e_V — regular 1: 9.9e-6, 2: 7.3e-6, 3: 2.0e-10, 4: 1.7e-8, 5: 1.7e-10, 6: 2.0e-10,
+//! 7: 3.5e-10, irregular 1: 3.9e-11; nonlinear e_V — the same except regular 4: 4.18e-3.
 
 use ldpm::lab::single_tet::{
     compare_histories, read_oas_history, read_particles, run_single_tet, HistoryDifference,
@@ -83,4 +87,41 @@ fn nonlinear_volumetric_strain() {
             assert!(d.relative() <= 1e-4, "{tet} case {case}: {d:?}");
         }
     }
+}
+
+#[test]
+fn run_files_writes_the_issue_tsv() {
+    let opts = SingleTetOptions {
+        volumetric: VolumetricStrain::Linear,
+        ..SingleTetOptions::default()
+    };
+    let h = ldpm::lab::single_tet::run_files(
+        format!("{DATA}/regular/geometry/LDPM_debugRegTet-data-particles.dat"),
+        format!("{DATA}/regular/cases/case1.inp"),
+        "tests/data/params/single_tet.jax.json",
+        &opts,
+    )
+    .unwrap();
+    assert_eq!(h.rows.len(), 480);
+    let out = std::env::temp_dir().join(format!("ldpm_single_tet_{}.tsv", std::process::id()));
+    h.write_tsv_file(&out).unwrap();
+    let text = std::fs::read_to_string(&out).unwrap();
+    std::fs::remove_file(&out).ok();
+    let mut lines = text.lines();
+    assert!(lines
+        .next()
+        .unwrap()
+        .starts_with("step\ttime\tsN_0\tsT_0\teN_0\teT_0\tsN_1"));
+    // step 1 (t = 0.01): facet 0 (edge 0-1, ℓ = 1) at e_N = 1e-3 is softened in one step to
+    // σ_t exp(−H_t (1e-3 − σ_t/E0)/σ_t), H_t = 2E0/(l_t/ℓ − 1) (closed form, §6.2).
+    let row: Vec<f64> = lines
+        .next()
+        .unwrap()
+        .split('\t')
+        .map(|s| s.parse().unwrap())
+        .collect();
+    let ht = 2.0 * 3e4 / (250.0 - 1.0);
+    let cf = 3.0 * (-ht * (1e-3 - 1e-4) / 3.0f64).exp();
+    assert!((row[2] - cf).abs() < 1e-9 * cf, "{} vs {cf}", row[2]);
+    assert!((row[4] - 1e-3).abs() < 1e-15);
 }

@@ -479,6 +479,15 @@ impl SingleTetHistory {
         Ok(())
     }
 
+    /// Writes the TSV table to a file.
+    pub fn write_tsv_file(&self, path: impl AsRef<Path>) -> Result<()> {
+        let path = path.as_ref();
+        let f = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
+        let mut w = std::io::BufWriter::new(f);
+        self.write_tsv(&mut w).map_err(|e| Error::io(path, e))?;
+        w.flush().map_err(|e| Error::io(path, e))
+    }
+
     /// Largest |σ_N| or |σ_T| over all steps and facets, MPa.
     pub fn peak_stress(&self) -> f64 {
         self.rows
@@ -545,6 +554,24 @@ pub fn run_single_tet<L: FacetLaw>(
         out.rows.push(row);
     }
     Ok(out)
+}
+
+/// One call for the command line: reads the particle file, the case deck (checking its node
+/// coordinates against the particles to 1e-6 mm) and a parameter file (our JSON or the jax-ldpm
+/// key set), and runs the case with the default [`crate::law::LawVariants`].
+pub fn run_files(
+    particles: impl AsRef<Path>,
+    case: impl AsRef<Path>,
+    params: impl AsRef<Path>,
+    opts: &SingleTetOptions,
+) -> Result<SingleTetHistory> {
+    let read = |p: &Path| std::fs::read_to_string(p).map_err(|e| Error::io(p, e));
+    let (x, d) = read_particles(&read(particles.as_ref())?, particles.as_ref())?;
+    let deck = SingleTetCase::from_file(case)?;
+    deck.check_nodes(&x, 1e-6)?;
+    let p = crate::law::Ldpm2011Params::from_json_any(&read(params.as_ref())?)?;
+    let law = crate::law::Ldpm2011::new(p)?;
+    run_single_tet(&law, &x, &d, &deck, opts)
 }
 
 /// Reads an OAS `elemental_stress_strain_*` file (columns `step time` then per facet
