@@ -335,8 +335,8 @@ impl SingleTetCase {
                 }
             };
             for &n in &targets {
-                for d in first.min(last)..=first.max(last) {
-                    dofs[n][d] = drive;
+                for slot in &mut dofs[n][first.min(last)..=first.max(last)] {
+                    *slot = drive;
                 }
             }
         }

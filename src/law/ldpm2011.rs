@@ -611,8 +611,10 @@ mod tests {
 
     #[test]
     fn constructor_validates() {
-        let mut p = Ldpm2011Params::default();
-        p.mu_0 = -1.0;
+        let p = Ldpm2011Params {
+            mu_0: -1.0,
+            ..Ldpm2011Params::default()
+        };
         let e = Ldpm2011::new(p).unwrap_err().to_string();
         assert!(e.contains("mu_0"), "{e}");
         let v = LawVariants {
