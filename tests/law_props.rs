@@ -35,13 +35,23 @@ fn run(law: &Ldpm2011, ell: f64, path: &[([f64; 3], f64)]) -> Vec<Ldpm2011State>
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
 
-    /// In tension every state lies inside the parabola σ_N/σ_t + (σ_T/σ_s)² ≤ 1 (§6.2).
+    /// In tension every state lies inside the parabola σ_N/σ_t + (σ_T/σ_s)² ≤ 1 (§6.2), for
+    /// any k_t, shear softening r_s and exponent n_t.
     #[test]
     fn tension_states_inside_envelope(
         path in prop::collection::vec(strain(), 1..30),
         ell in 1.0..100.0f64,
+        k_t in 0.0..1.0f64,
+        r_s in 0.0..0.5f64,
+        n_t in 0.0..1.0f64,
     ) {
-        let law = law();
+        let law = Ldpm2011::new(Ldpm2011Params {
+            k_t,
+            r_s,
+            n_t,
+            ..Ldpm2011Params::cusatis2011_sec3()
+        })
+        .unwrap();
         let p = *law.params();
         for st in run(&law, ell, &path) {
             if st.e[0] > 0.0 {
@@ -278,4 +288,40 @@ fn fields_and_crack_opening() {
     assert!((v[0] - 10.0 * (4e-4 - st.sigma[0] / p.e0)).abs() < 1e-15);
     assert!((v[1] - (1.0 - st.sigma[0] / p.sigma_t)).abs() < 1e-12);
     assert!(v[2] > 0.0 && v[2] < p.g_t());
+}
+
+#[test]
+fn state_serde_round_trip() {
+    // checkpoint / restart through JSON. serde_json (without its `float_roundtrip` feature) may
+    // change the last bit of a float, so the check is to 1e-15 relative; the states of the same
+    // value give bit-identical updates (purity).
+    let law = law();
+    let path = [
+        ([2e-4, 1e-4, 0.0], 0.0),
+        ([-2e-3, 3e-3, -1e-3], -1e-3),
+        ([1e-4, 0.0, 2e-4], 0.0),
+    ];
+    for st in run(&law, 10.0, &path) {
+        let s = serde_json::to_string(&st).unwrap();
+        let back: Ldpm2011State = serde_json::from_str(&s).unwrap();
+        assert_eq!(back.regime, st.regime);
+        let a = serde_json::to_value(back).unwrap();
+        let b = serde_json::to_value(st).unwrap();
+        let close = |x: &serde_json::Value, y: &serde_json::Value| {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            (x - y).abs() <= 1e-15 * x.abs().max(y.abs())
+        };
+        for (k, v) in a.as_object().unwrap() {
+            let w = &b[k];
+            match v {
+                serde_json::Value::Array(xs) => {
+                    for (x, y) in xs.iter().zip(w.as_array().unwrap()) {
+                        assert!(close(x, y), "{k}");
+                    }
+                }
+                serde_json::Value::Number(_) => assert!(close(v, w), "{k}"),
+                _ => assert_eq!(v, w),
+            }
+        }
+    }
 }
