@@ -2,3 +2,4 @@
 
 pub mod case;
 pub mod generate;
+pub mod single_tet;
