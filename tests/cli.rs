@@ -187,3 +187,52 @@ fn workbench_tessellate_reproduces_the_shared_irregular_tet() {
         }
     }
 }
+
+#[test]
+fn single_tet_builtin_case_matches_oas_history() {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let out = tmp("st").join("case1.tsv");
+    let o = ldpm()
+        .args(["single-tet", "--particles"])
+        .arg(data.join("single_tet/regular/geometry/LDPM_debugRegTet-data-particles.dat"))
+        .args(["--case", "1", "--volumetric", "linear", "--params"])
+        .arg(data.join("params/single_tet.jax.json"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let ours = std::fs::read_to_string(&out).unwrap();
+    let oas = std::fs::read_to_string(
+        data.join("single_tet/regular/oas/elemental_stress_strain_case1.txt"),
+    )
+    .unwrap();
+    let rows = |t: &str| -> Vec<Vec<f64>> {
+        t.lines()
+            .skip(1)
+            .filter(|l| !l.trim().is_empty())
+            .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
+            .collect()
+    };
+    let (a, b) = (rows(&ours), rows(&oas));
+    assert_eq!(a.len(), b.len());
+    let header = ours.lines().next().unwrap();
+    assert!(header.starts_with("step\ttime\tsN_0\tsT_0\teN_0\teT_0"));
+    // OAS: per facet stress_f_{0,1,2} (Pa) then strain_f_{0,1,2}; ours: sN sT eN eT (MPa).
+    let mut peak = 0.0f64;
+    let mut worst = 0.0f64;
+    for (ra, rb) in a.iter().zip(&b) {
+        for f in 0..12 {
+            let s = &rb[2 + 6 * f..2 + 6 * f + 6];
+            let (sn, st) = (s[0] * 1e-6, (s[1] * 1e-6).hypot(s[2] * 1e-6));
+            peak = peak.max(sn.abs()).max(st.abs());
+            if s[3].abs() < 1e-10 {
+                continue;
+            }
+            worst = worst
+                .max((ra[2 + 4 * f] - sn).abs())
+                .max((ra[3 + 4 * f] - st).abs());
+        }
+    }
+    assert!(worst <= 1e-4 * peak, "worst {worst} MPa vs peak {peak} MPa");
+}

@@ -33,6 +33,66 @@ enum Command {
     /// Operations on Chrono Workbench files.
     #[command(subcommand)]
     Workbench(WorkbenchCommand),
+    /// Drive the 12 facets of one tetrahedron through a load case (all 24 DOFs prescribed).
+    SingleTet(SingleTetArgs),
+}
+
+#[derive(clap::Args)]
+struct SingleTetArgs {
+    /// Workbench particle file of one tet (4 nodes with diameters; the tet is nodes 0–3).
+    #[arg(long)]
+    particles: PathBuf,
+    /// Load case: 1–7 (the built-in decks of the single-tet study) or the path of a deck (.inp).
+    #[arg(long)]
+    case: String,
+    /// Parameter file: our JSON or the jax-ldpm key set.
+    #[arg(long)]
+    params: PathBuf,
+    /// Time step, s.
+    #[arg(long, default_value_t = 0.01)]
+    dt: f64,
+    /// Volumetric strain: nonlinear (Chrono, JAX-LDPM) or linear (OAS).
+    #[arg(long, default_value = "nonlinear")]
+    volumetric: String,
+    /// Output TSV file.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+fn single_tet(a: &SingleTetArgs) -> Result<()> {
+    use ldpm::lab::single_tet::{run_builtin, run_files, SingleTetOptions};
+    use ldpm::mechanics::kinematics::VolumetricStrain;
+    let volumetric = match a.volumetric.as_str() {
+        "nonlinear" => VolumetricStrain::Nonlinear,
+        "linear" => VolumetricStrain::Linear,
+        v => {
+            return Err(Error::param(
+                "volumetric",
+                v,
+                "expected nonlinear or linear",
+            ))
+        }
+    };
+    let opts = SingleTetOptions {
+        dt: a.dt,
+        volumetric,
+        ..SingleTetOptions::default()
+    };
+    let h = match a.case.parse::<usize>() {
+        Ok(k) => run_builtin(&a.particles, k, &a.params, &opts)?,
+        Err(_) => run_files(&a.particles, &a.case, &a.params, &opts)?,
+    };
+    if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    }
+    h.write_tsv_file(&a.out)?;
+    println!(
+        "{} steps, peak facet stress {:.6} MPa; wrote {}",
+        h.steps.len(),
+        h.peak_stress(),
+        a.out.display()
+    );
+    Ok(())
 }
 
 #[derive(clap::Args)]
@@ -167,6 +227,7 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         None => default_job(),
         Some(Command::Generate(a)) => generate(&a),
+        Some(Command::SingleTet(a)) => single_tet(&a),
         Some(Command::Workbench(WorkbenchCommand::Tessellate {
             particles,
             tets,

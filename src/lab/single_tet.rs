@@ -741,3 +741,66 @@ mod tests {
         assert_eq!(lines.next().unwrap().split('\t').count(), 50);
     }
 }
+
+/// The load-case decks of the single-tet study (cases 1–7), built in. The decks name nodes by
+/// number; their node coordinates are those of the regular tet.
+const BUILTIN_DECKS: [&str; 7] = [
+    include_str!("../../tests/data/single_tet/regular/cases/case1.inp"),
+    include_str!("../../tests/data/single_tet/regular/cases/case2.inp"),
+    include_str!("../../tests/data/single_tet/regular/cases/case3.inp"),
+    include_str!("../../tests/data/single_tet/regular/cases/case4.inp"),
+    include_str!("../../tests/data/single_tet/regular/cases/case5.inp"),
+    include_str!("../../tests/data/single_tet/regular/cases/case6.inp"),
+    include_str!("../../tests/data/single_tet/regular/cases/case7.inp"),
+];
+
+/// Built-in load case `k` (1–7) of the single-tet study. The loading is defined per node
+/// number, so it applies to any tet whose nodes are numbered 0–3 (the node coordinates of the
+/// built-in decks are not checked against the tet).
+pub fn builtin_case(k: usize) -> Result<SingleTetCase> {
+    if !(1..=7).contains(&k) {
+        return Err(Error::param(
+            "case",
+            k,
+            "built-in single-tet cases are 1 to 7",
+        ));
+    }
+    SingleTetCase::parse_inp(BUILTIN_DECKS[k - 1], format!("<built-in case{k}.inp>"))
+}
+
+/// Like [`run_files`], with a built-in load case (see [`builtin_case`]) instead of a deck file.
+pub fn run_builtin(
+    particles: impl AsRef<Path>,
+    case: usize,
+    params: impl AsRef<Path>,
+    opts: &SingleTetOptions,
+) -> Result<SingleTetHistory> {
+    let read = |p: &Path| std::fs::read_to_string(p).map_err(|e| Error::io(p, e));
+    let (x, d) = read_particles(&read(particles.as_ref())?, particles.as_ref())?;
+    let deck = builtin_case(case)?;
+    let p = crate::law::Ldpm2011Params::from_json_any(&read(params.as_ref())?)?;
+    let law = crate::law::Ldpm2011::new(p)?;
+    run_single_tet(&law, &x, &d, &deck, opts)
+}
+
+#[cfg(test)]
+mod builtin_tests {
+    use super::*;
+
+    #[test]
+    fn builtin_cases_parse_and_match_the_regular_tet() {
+        let h = 0.5 * 3f64.sqrt();
+        let x = [
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(0.5, h, 0.0),
+            Vec3::new(0.5, h / 3.0, (2.0f64 / 3.0).sqrt()),
+        ];
+        for k in 1..=7 {
+            let c = builtin_case(k).unwrap();
+            c.check_nodes(&x, 1e-6).unwrap();
+        }
+        assert!(builtin_case(0).is_err());
+        assert!(builtin_case(8).is_err());
+    }
+}
