@@ -119,5 +119,105 @@ fn internal_forces(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, internal_forces, explicit_step);
+/// CPU time (s) of the calling thread, from `/proc/thread-self/schedstat` (Linux).
+fn thread_cpu_s() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    Some(text.split_whitespace().next()?.parse::<f64>().ok()? * 1e-9)
+}
+
+/// Total CPU time (s) of the worker threads of `pool`.
+fn pool_cpu_s(pool: &rayon::ThreadPool) -> Option<f64> {
+    pool.broadcast(|_| thread_cpu_s()).into_iter().sum()
+}
+
+/// Facet updates per CPU-second of the full internal-force evaluation, with 1 and 2 rayon
+/// threads: robust to other load on the machine (which inflates wall times). Set
+/// `LDPM_BENCH_CPU=0` to skip.
+fn cpu_report(_: &mut Criterion) {
+    if std::env::var("LDPM_BENCH_CPU").as_deref() == Ok("0") {
+        return;
+    }
+    fn one<L: FacetLaw + Clone>(name: &str, law: L, amplitude: f64) {
+        let mut model = lattice::box_model(law, [13, 13, 13], 4.0, 0.2, 1, ModelOptions::default());
+        let nn = model.n_nodes();
+        let nf = model.n_facets();
+        let mut rng = lattice::Mix(3);
+        let q: Vec<Vec6> = (0..nn)
+            .map(|_| Vec6::from_fn(|_, _| (2.0 * rng.next() - 1.0) * amplitude))
+            .collect();
+        let mut f = vec![Vec6::zeros(); nn];
+        model.internal_forces(&q, &mut f).unwrap();
+        model.commit();
+        let q2: Vec<Vec6> = q.iter().map(|v| v * 0.9).collect();
+        for threads in [1usize, 2] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let reps = 40;
+            let (Some(c0), w0) = (pool_cpu_s(&pool), std::time::Instant::now()) else {
+                return;
+            };
+            pool.install(|| {
+                for _ in 0..reps {
+                    model.internal_forces(black_box(&q2), &mut f).unwrap();
+                    model.revert();
+                }
+            });
+            let cpu = pool_cpu_s(&pool).unwrap_or(c0) - c0;
+            let wall = w0.elapsed().as_secs_f64();
+            {
+                let n = (reps * nf) as f64;
+                println!(
+                    "cpu-time internal_forces {name} ({nf} facets, {threads} thread(s)): \
+                     {:.3e} facet updates per CPU-second, {:.3e} per wall-second",
+                    n / cpu,
+                    n / wall
+                );
+            }
+        }
+        // Explicit steps from the displaced state (random q0, at rest): forces + commit +
+        // update + energies per step.
+        use ldpm::mechanics::BoundaryConditions;
+        use ldpm::solver::{Explicit, ExplicitOptions};
+        for threads in [1usize, 2] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let mut m = model.clone();
+            let mut run = Explicit::new(
+                &mut m,
+                BoundaryConditions::new(),
+                ExplicitOptions::default(),
+            )
+            .unwrap();
+            run.set_initial(q.clone(), vec![Vec6::zeros(); nn]).unwrap();
+            let reps = 40;
+            let (Some(c0), w0) = (pool_cpu_s(&pool), std::time::Instant::now()) else {
+                return;
+            };
+            pool.install(|| {
+                for _ in 0..reps {
+                    run.step(&mut m, &mut ()).unwrap();
+                }
+            });
+            let cpu = pool_cpu_s(&pool).unwrap_or(c0) - c0;
+            let wall = w0.elapsed().as_secs_f64();
+            let n = (reps * nf) as f64;
+            println!(
+                "cpu-time explicit step {name} ({nf} facets, {threads} thread(s)): \
+                 {:.3e} facet updates per CPU-second, {:.3e} per wall-second",
+                n / cpu,
+                n / wall
+            );
+        }
+    }
+    one("elastic", Elastic::new(60273.0, 0.25).unwrap(), 1e-3);
+    let p = Ldpm2011Params::benchmark_2026();
+    let amp = 3.0 * p.sigma_t / p.e0 * 4.0;
+    one("ldpm2011", Ldpm2011::new(p).unwrap(), amp);
+}
+
+criterion_group!(benches, internal_forces, explicit_step, cpu_report);
 criterion_main!(benches);

@@ -378,3 +378,14 @@ fn model_on_tessellated_irregular_tet_reproduces_9_2() {
     let sf: nalgebra::Vector3<f64> = f.iter().map(|v| Vec3::new(v[0], v[1], v[2])).sum();
     assert!(sf.norm() < 1e-12);
 }
+
+#[test]
+fn facet_energies_match_separate_sums() {
+    let mut model = elastic_block(3, 2.0, 0.2, 12);
+    let q = random_q(model.n_nodes(), 1e-3, 13);
+    let mut f = vec![Vec6::zeros(); model.n_nodes()];
+    model.internal_forces(&q, &mut f).unwrap();
+    let (e, d) = model.facet_energies();
+    assert_eq!(e.to_bits(), model.elastic_energy().to_bits());
+    assert_eq!(d.to_bits(), model.dissipated_energy().to_bits());
+}

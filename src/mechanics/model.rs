@@ -124,6 +124,7 @@ pub struct Model<L: FacetLaw> {
     step: usize,
     time: f64,
     chunk_sums: Vec<f64>,
+    chunk_pairs: Vec<(f64, f64)>,
 }
 
 impl<L: FacetLaw> Model<L> {
@@ -296,6 +297,7 @@ impl<L: FacetLaw> Model<L> {
             step: 0,
             time: 0.0,
             chunk_sums: Vec::new(),
+            chunk_pairs: Vec::new(),
         })
     }
 
@@ -723,6 +725,53 @@ impl<L: FacetLaw> Model<L> {
         })
     }
 
+    /// [`Model::elastic_energy`] and [`Model::dissipated_energy`] in one pass over the facets,
+    /// N·mm (the same bits as the two separate calls).
+    pub fn facet_energies(&mut self) -> (f64, f64) {
+        let st = if self.has_trial {
+            &self.trial
+        } else {
+            &self.committed
+        };
+        let es = if self.has_trial {
+            &self.strain_trial
+        } else {
+            &self.strain_committed
+        };
+        let kin = &self.kin;
+        let info = &self.info;
+        let n = kin.len();
+        let nch = n.div_ceil(CHUNK);
+        let part = |c: usize| -> (f64, f64) {
+            let (mut a, mut b) = (0.0, 0.0);
+            for k in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                let t = L::traction(&st[k]);
+                let e = &es[k];
+                a += 0.5 * kin[k].w * (t[0] * e[0] + t[1] * e[1] + t[2] * e[2]);
+                b += info[k].area * L::dissipated_energy(&st[k]);
+            }
+            (a, b)
+        };
+        let mut parts = std::mem::take(&mut self.chunk_pairs);
+        #[cfg(feature = "parallel")]
+        (0..nch)
+            .into_par_iter()
+            .map(part)
+            .collect_into_vec(&mut parts);
+        #[cfg(not(feature = "parallel"))]
+        {
+            parts.clear();
+            parts.extend((0..nch).map(part));
+        }
+        let mut out = (0.0, 0.0);
+        for p in &parts {
+            out.0 += p.0;
+            out.1 += p.1;
+        }
+        self.chunk_pairs = parts;
+        out
+    }
+
     pub(crate) fn kin(&self) -> &[FacetKin] {
         &self.kin
     }
@@ -765,5 +814,9 @@ pub(crate) fn det_sum(scratch: &mut Vec<f64>, n: usize, f: impl Fn(usize) -> f64
         scratch.clear();
         scratch.extend((0..nch).map(part));
     }
-    scratch.iter().sum()
+    let mut total = 0.0;
+    for p in scratch.iter() {
+        total += p;
+    }
+    total
 }

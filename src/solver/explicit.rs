@@ -557,8 +557,7 @@ impl Explicit {
         self.energy.kinetic = ekin;
         let every = self.opts.energy_every.max(1);
         if n % every == 0 {
-            self.energy.elastic = model.elastic_energy();
-            self.energy.dissipated = model.dissipated_energy();
+            (self.energy.elastic, self.energy.dissipated) = model.facet_energies();
         }
         self.started = true;
         {
