@@ -389,3 +389,87 @@ fn facet_energies_match_separate_sums() {
     assert_eq!(e.to_bits(), model.elastic_energy().to_bits());
     assert_eq!(d.to_bits(), model.dissipated_energy().to_bits());
 }
+
+#[test]
+fn model_volumetric_strain_modes_match_kinematics() {
+    use ldpm::mechanics::{ModelOptions, VolumetricStrain};
+    for mode in [VolumetricStrain::Nonlinear, VolumetricStrain::Linear] {
+        let opts = ModelOptions {
+            volumetric: mode,
+            ..Default::default()
+        };
+        let mut model = elastic_block_with(2, 2.0, 0.2, 3, opts);
+        let q = random_q(model.n_nodes(), 1e-2, 4);
+        let mut f = vec![Vec6::zeros(); model.n_nodes()];
+        model.internal_forces(&q, &mut f).unwrap();
+        for (t, tet) in model.tets().iter().enumerate() {
+            let x = tet.map(|v| model.positions()[v as usize]);
+            let u = tet.map(|v| {
+                let w = q[v as usize];
+                Vec3::new(w[0], w[1], w[2])
+            });
+            let ev = tet_volumetric_strain(&x, &u, mode);
+            let got = model.tet_volumetric_strains()[t];
+            assert!((got - ev).abs() < 1e-14, "{mode:?} tet {t}: {got} vs {ev}");
+        }
+    }
+}
+
+#[test]
+fn actual_normal_option_uses_true_triangle() {
+    use ldpm::geometry::tessellation::tessellate_tet;
+    use ldpm::geometry::FacetNormal;
+    use ldpm::law::Elastic;
+    use ldpm::mechanics::{Masses, ModelOptions};
+    let x = irregular_nodes();
+    let r = [0.3, 0.45, 0.5, 0.6];
+    let facets = tessellate_tet(&x, &r, 0, [0, 1, 2, 3], FacetNormal::Actual);
+    let opts = ModelOptions {
+        normal: FacetNormal::Actual,
+        ..Default::default()
+    };
+    let masses = Masses {
+        lumped: lumped_masses(&x, &facets, 2.4e-9),
+        block: None,
+    };
+    let law = Elastic::new(30_000.0, 0.25).unwrap();
+    let mut model = Model::new(law, x.to_vec(), vec![[0, 1, 2, 3]], &facets, masses, opts).unwrap();
+    // True areas of §9.2 and n along the triangle normal, pointing from I to J.
+    let a_true = [
+        0.134146, 0.114525, 0.206559, 0.157255, 0.178068, 0.180876, 0.073158, 0.067339, 0.259134,
+        0.258550, 0.294753, 0.296469,
+    ];
+    for (k, a) in a_true.iter().enumerate() {
+        assert!((model.facet_info(k).area - a).abs() < 2e-6);
+        let [n, m, l] = model.facet_frame(k);
+        assert!((n - facets[k].triangle_normal).norm() < 1e-12);
+        assert!(n.dot(&m).abs() < 1e-12 && (n.cross(&m) - l).norm() < 1e-12);
+        let [i, j] = model.facet_nodes(k);
+        assert!(n.dot(&(x[j as usize] - x[i as usize])) > 0.0);
+    }
+    // Rigid motion still gives no strain; forces of any state still balance.
+    let w = Vec3::new(1e-3, 2e-3, -5e-4);
+    let q: Vec<Vec6> = x
+        .iter()
+        .map(|p| {
+            let u = w.cross(p);
+            Vec6::new(u.x, u.y, u.z, w.x, w.y, w.z)
+        })
+        .collect();
+    let mut f = vec![Vec6::zeros(); 4];
+    model.internal_forces(&q, &mut f).unwrap();
+    assert!(model
+        .strains()
+        .iter()
+        .all(|e| e.iter().all(|v| v.abs() < 1e-15)));
+    let q = random_q(4, 1e-3, 5);
+    model.internal_forces(&q, &mut f).unwrap();
+    let (mut sf, mut sm) = (Vec3::zeros(), Vec3::zeros());
+    for (p, v) in x.iter().zip(&f) {
+        let ff = Vec3::new(v[0], v[1], v[2]);
+        sf += ff;
+        sm += Vec3::new(v[3], v[4], v[5]) + p.cross(&ff);
+    }
+    let scale = f.iter().map(|v| v.amax()).fold(0.0, f64::max);
+    assert!(sf.norm() < 1e-12 * scale && sm.norm() < 1e-12 * scale);
+}
