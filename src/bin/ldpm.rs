@@ -33,6 +33,11 @@ enum Command {
     /// Operations on Chrono Workbench files.
     #[command(subcommand)]
     Workbench(WorkbenchCommand),
+    /// Run a virtual test described by a case file (TOML).
+    Run {
+        /// The case file.
+        case: PathBuf,
+    },
     /// Drive the 12 facets of one tetrahedron through a load case (all 24 DOFs prescribed).
     SingleTet(SingleTetArgs),
 }
@@ -205,21 +210,36 @@ fn generate(a: &GenerateArgs) -> Result<()> {
     Ok(())
 }
 
-fn default_job() -> Result<()> {
-    let dir = Path::new("ldpm-out");
-    println!(
-        "ldpm default job: mesostructure of the 2026 benchmark prism 100×100×200 mm (6–12 mm mix)"
-    );
-    let spec = SpecimenSpec::benchmark_prism(100.0, 100.0, 200.0)?;
-    let out = run_generate(&spec, 7, dir, "ldpm")?;
+fn print_run(out: &ldpm::lab::run::RunOutput) {
     let s = &out.summary;
     println!(
-        "{} particles, {} surface nodes, {} tets, {} facets in {:.2} s",
-        s.particles, s.surface_nodes, s.tets, s.facets, s.seconds
+        "{}: peak stress {:.2} MPa at strain {:.3e}; initial modulus {:.0} MPa",
+        s.test, s.peak_stress, s.strain_at_peak, s.initial_modulus
     );
-    for f in &out.files {
-        println!("  {}", f.display());
+    println!(
+        "{} nodes, {} facets, {} steps of {:.3e} s (mass scaling {}), max energy error {:.2e}, {:.1} s wall",
+        s.nodes, s.facets, s.steps, s.time_step, s.mass_scaling, s.max_energy_error, s.wall_seconds
+    );
+    println!("curve:    {}", out.curve_csv.display());
+    println!("plot:     {}", out.curve_svg.display());
+    println!("summary:  {}", out.summary_json.display());
+    if let Some(pvd) = out.vtu_files.last() {
+        println!(
+            "ParaView: {} ({} frames)",
+            pvd.display(),
+            out.vtu_files.len() - 1
+        );
     }
+}
+
+fn default_job() -> Result<()> {
+    use ldpm::lab::case::Case;
+    use ldpm::lab::run::{run_case, DEFAULT_CASE};
+    println!("ldpm default job: unconfined compression of a 50 mm cube (2026 benchmark concrete)");
+    let path = Path::new("<default case>");
+    let case = Case::from_toml(DEFAULT_CASE, path)?;
+    let out = run_case(&case, DEFAULT_CASE, path)?;
+    print_run(&out);
     Ok(())
 }
 
@@ -228,6 +248,11 @@ fn run(cli: Cli) -> Result<()> {
         None => default_job(),
         Some(Command::Generate(a)) => generate(&a),
         Some(Command::SingleTet(a)) => single_tet(&a),
+        Some(Command::Run { case }) => {
+            let out = ldpm::lab::run::run_case_file(&case)?;
+            print_run(&out);
+            Ok(())
+        }
         Some(Command::Workbench(WorkbenchCommand::Tessellate {
             particles,
             tets,

@@ -1,5 +1,8 @@
 //! The virtual laboratory: ready-made experiments composing every layer below.
 
+pub mod axial;
 pub mod case;
+pub mod curve;
 pub mod generate;
+pub mod run;
 pub mod single_tet;

@@ -1,0 +1,374 @@
+//! Axial tests along z with the explicit solver: unconfined compression between sliding or
+//! bonded platens, and direct tension between non-rotating grips.
+//!
+//! The specimen occupies `z ∈ [0, H]`; the nodes on `z = 0` form the fixed platen (or grip),
+//! those on `z = H` the moving one. The moving platen follows a velocity history with the
+//! constant-acceleration start of the benchmarks (ramp time `t0`, then constant velocity).
+//!
+//! - Sliding platens: axial translation prescribed and the tilting rotations θx, θy fixed;
+//!   in-plane translations and the twist θz are free (frictionless). Two nodes of the fixed
+//!   platen are also held in x, y (and twist) to remove the rigid in-plane motions.
+//! - Bonded platens: all six DOFs of the platen nodes prescribed (axial motion, the rest fixed).
+//! - Grips (tension): like bonded, with the twist θz left free.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use super::curve::{self, CurveRow, CurveSummary};
+use crate::error::{check_positive, Error, Result};
+use crate::io::vtu::{self, FacetField};
+use crate::law::FacetLaw;
+use crate::math::Vec3;
+use crate::mechanics::bc::{nodes_on_plane, resultant};
+use crate::mechanics::{BoundaryConditions, Dof, History, Masses, Model, ModelOptions, Prescribed};
+use crate::mesostructure::Mesostructure;
+use crate::solver::{Explicit, ExplicitOptions, Observer, StepContext};
+
+/// How the platens hold the specimen's loaded faces.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Platens {
+    /// Frictionless, non-tilting platens.
+    Sliding,
+    /// Platens bonded to the faces (no lateral motion, no rotation).
+    Bonded,
+    /// Non-rotating grips: bonded, twist about the load axis free (direct tension).
+    Grips,
+}
+
+/// Compression (platen moves toward the specimen) or tension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Direction {
+    /// The top platen moves down (−z); strain and stress are reported positive.
+    Compression,
+    /// The top grip moves up (+z).
+    Tension,
+}
+
+/// An axial test.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AxialTest {
+    /// Compression or tension.
+    pub direction: Direction,
+    /// Platen type.
+    pub platens: Platens,
+    /// Speed of the moving platen, mm/s.
+    pub velocity: f64,
+    /// Duration of the constant-acceleration start, s.
+    pub ramp_time: f64,
+    /// End time, s.
+    pub end_time: f64,
+    /// Nominal cross-section for the stress, mm² (the neck for a dogbone).
+    pub area: f64,
+    /// Curve rows to record over the run (≈).
+    pub rows: usize,
+    /// Write a VTU frame every this many rows (0 = only the final frame).
+    pub vtu_every: usize,
+    /// Stop once the stress has fallen below this fraction of the peak after the peak
+    /// (0 = run to `end_time`).
+    pub stop_below_peak_fraction: f64,
+}
+
+impl AxialTest {
+    fn validate(&self) -> Result<()> {
+        check_positive("velocity", self.velocity)?;
+        check_positive("ramp_time", self.ramp_time)?;
+        check_positive("end_time", self.end_time)?;
+        check_positive("area", self.area)?;
+        if self.rows == 0 {
+            return Err(Error::param("rows", 0, "must be >= 1"));
+        }
+        crate::error::check_range(
+            "stop_below_peak_fraction",
+            self.stop_below_peak_fraction,
+            0.0,
+            1.0,
+        )
+    }
+}
+
+/// The result of a lab test.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct TestResult {
+    /// The recorded curve.
+    pub curve: Vec<CurveRow>,
+    /// Peak, strain at peak, initial modulus, energy error.
+    pub summary: CurveSummary,
+    /// Explicit steps taken.
+    pub steps: usize,
+    /// Time step, s.
+    pub dt: f64,
+    /// Mass-scaling factor used.
+    pub mass_scaling: f64,
+    /// Nodes of the model.
+    pub nodes: usize,
+    /// Facets of the model.
+    pub facets: usize,
+    /// Wall time of the run, s.
+    pub wall_seconds: f64,
+    /// ParaView files written (VTU frames and the PVD index).
+    pub vtu_files: Vec<PathBuf>,
+}
+
+/// Builds the mechanical model of a mesostructure with its cell masses (lumped and block).
+pub fn model_from_mesostructure<L: FacetLaw>(meso: &Mesostructure, law: L) -> Result<Model<L>> {
+    Model::new(
+        law,
+        meso.nodes.positions.clone(),
+        meso.tets.clone(),
+        &meso.facets,
+        Masses {
+            lumped: meso.cells.mass_lumped.clone(),
+            block: Some(meso.cells.mass_block.clone()),
+        },
+        ModelOptions {
+            normal: meso.normal,
+            density: meso.density,
+            ..ModelOptions::default()
+        },
+    )
+}
+
+struct Recorder<'a> {
+    every: usize,
+    top: Vec<usize>,
+    top_node: usize,
+    sign: f64,
+    length: f64,
+    area: f64,
+    rows: Vec<CurveRow>,
+    vtu_every: usize,
+    out: Option<&'a Path>,
+    frames: Vec<(f64, String)>,
+    err: Option<Error>,
+    stop_fraction: f64,
+    peak: f64,
+    meso: &'a Mesostructure,
+}
+
+impl Recorder<'_> {
+    fn frame<L: FacetLaw>(&mut self, ctx: &StepContext<'_, L>) {
+        let Some(dir) = self.out else { return };
+        let k = self.frames.len();
+        let name = format!("frame-{k:05}.vtu");
+        let facets = format!("facets-{k:05}.vtu");
+        let r = write_frame(self.meso, ctx, &dir.join(&name), &dir.join(&facets));
+        match r {
+            Ok(()) => {
+                self.frames.push((ctx.time, name));
+                self.frames.push((ctx.time, facets));
+            }
+            Err(e) => self.err = Some(e),
+        }
+    }
+}
+
+/// Writes the nodes (displacement, rotation) and facets (law fields) of one instant.
+fn write_frame<L: FacetLaw>(
+    meso: &Mesostructure,
+    ctx: &StepContext<'_, L>,
+    nodes_path: &Path,
+    facets_path: &Path,
+) -> Result<()> {
+    let mut g = vtu::particles_grid(&meso.nodes)?;
+    let u: Vec<Vec3> = ctx.q.iter().map(|q| Vec3::new(q[0], q[1], q[2])).collect();
+    let th: Vec<Vec3> = ctx.q.iter().map(|q| Vec3::new(q[3], q[4], q[5])).collect();
+    g.point_vectors("displacement", &u)?;
+    g.point_vectors("rotation", &th)?;
+    g.write(nodes_path)?;
+    let names = L::fields();
+    let states = ctx.model.committed_states();
+    let mut values = vec![vec![0.0; states.len()]; names.len()];
+    let mut buf = vec![0.0; names.len()];
+    for (k, s) in states.iter().enumerate() {
+        L::field_values(s, &mut buf);
+        for (v, b) in values.iter_mut().zip(&buf) {
+            v[k] = *b;
+        }
+    }
+    let tractions: Vec<Vec3> = (0..states.len()).map(|k| ctx.model.traction(k)).collect();
+    let mut fields: Vec<(&str, FacetField<'_>)> = names
+        .iter()
+        .zip(&values)
+        .map(|(n, v)| (*n, FacetField::Scalar(v)))
+        .collect();
+    fields.push(("traction", FacetField::Vector(&tractions)));
+    vtu::write_facets(facets_path, &meso.facets, &fields)
+}
+
+impl<L: FacetLaw> Observer<L> for Recorder<'_> {
+    fn on_step(&mut self, ctx: &StepContext<'_, L>) {
+        if !ctx.step.is_multiple_of(self.every) {
+            return;
+        }
+        let force = -self.sign * resultant(ctx.reactions, &self.top);
+        let disp = -self.sign * ctx.q[self.top_node][2];
+        let e = ctx.energy;
+        let row = CurveRow {
+            time: ctx.time,
+            displacement: disp,
+            force,
+            strain: disp / self.length,
+            stress: force / self.area,
+            kinetic_energy: e.kinetic,
+            external_work: e.external_work,
+            internal_work: e.internal_work,
+            dissipated_energy: e.dissipated,
+            energy_error: e.balance_error(),
+        };
+        self.peak = self.peak.max(row.stress);
+        self.rows.push(row);
+        if self.vtu_every > 0 && (self.rows.len() - 1).is_multiple_of(self.vtu_every) {
+            self.frame(ctx);
+        }
+    }
+
+    fn should_stop(&mut self, _ctx: &StepContext<'_, L>) -> bool {
+        if self.err.is_some() {
+            return true;
+        }
+        match self.rows.last() {
+            Some(r) if self.stop_fraction > 0.0 && self.peak > 0.0 => {
+                r.stress < self.stop_fraction * self.peak && r.strain > 0.0
+            }
+            _ => false,
+        }
+    }
+
+    fn on_finish(&mut self, ctx: &StepContext<'_, L>) {
+        self.frame(ctx);
+    }
+}
+
+/// Runs an axial test on a mesostructure with the explicit solver. VTU frames (nodes with
+/// displacement and rotation, facets with the law's fields and tractions) and a `frames.pvd`
+/// index go to `vtu_dir` when given.
+pub fn run_axial<L: FacetLaw>(
+    meso: &Mesostructure,
+    law: L,
+    test: &AxialTest,
+    solver: ExplicitOptions,
+    vtu_dir: Option<&Path>,
+) -> Result<TestResult> {
+    test.validate()?;
+    let t_start = Instant::now();
+    let x = &meso.nodes.positions;
+    let (zmin, zmax) = x
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.z), b.max(p.z))
+        });
+    let length = zmax - zmin;
+    check_positive("specimen length along z", length)?;
+    let tol = 1e-6 * length;
+    let bottom = nodes_on_plane(x, 2, zmin, tol);
+    let top = nodes_on_plane(x, 2, zmax, tol);
+    if bottom.len() < 3 || top.len() < 3 {
+        return Err(Error::Geometry(format!(
+            "platen faces need nodes: {} on z = {zmin}, {} on z = {zmax}",
+            bottom.len(),
+            top.len()
+        )));
+    }
+    let sign = match test.direction {
+        Direction::Compression => 1.0,
+        Direction::Tension => -1.0,
+    };
+    let motion = Prescribed::Velocity(History::Ramp {
+        value: -sign * test.velocity,
+        t0: test.ramp_time,
+    });
+    let still = Prescribed::Displacement(History::Constant(0.0));
+    let mut bcs = BoundaryConditions::new();
+    let mut top_idx = Vec::new();
+    for (nodes, m) in [(&bottom, &still), (&top, &motion)] {
+        let is_top = std::ptr::eq(m, &motion);
+        for &n in nodes.iter() {
+            let dofs: &[Dof] = match test.platens {
+                Platens::Sliding => &[Dof::Uz, Dof::Rx, Dof::Ry],
+                Platens::Bonded => &Dof::ALL,
+                Platens::Grips => &[Dof::Ux, Dof::Uy, Dof::Uz, Dof::Rx, Dof::Ry],
+            };
+            for &d in dofs {
+                if d == Dof::Uz {
+                    if is_top {
+                        top_idx.push(bcs.constraints.len());
+                    }
+                    match m {
+                        Prescribed::Velocity(h) => bcs.velocity(n, d, h.clone()),
+                        Prescribed::Displacement(h) => bcs.displacement(n, d, h.clone()),
+                    };
+                } else {
+                    bcs.fix(n, d);
+                }
+            }
+        }
+    }
+    if test.platens != Platens::Bonded {
+        // Remove the rigid in-plane motions: hold two bottom nodes in x, y and twist.
+        let a = bottom[0];
+        let b = *bottom
+            .iter()
+            .max_by(|&&i, &&j| {
+                let di = (x[i as usize] - x[a as usize]).norm();
+                let dj = (x[j as usize] - x[a as usize]).norm();
+                di.total_cmp(&dj)
+            })
+            .unwrap_or(&a);
+        for n in [a, b] {
+            for d in [Dof::Ux, Dof::Uy] {
+                if test.platens == Platens::Sliding {
+                    bcs.fix(n, d);
+                }
+            }
+            bcs.fix(n, Dof::Rz);
+        }
+    }
+    let mut model = model_from_mesostructure(meso, law)?;
+    let mut solver = Explicit::new(&mut model, bcs, solver)?;
+    let n_steps = (test.end_time / solver.dt()).ceil() as usize;
+    let every = (n_steps / test.rows).max(1);
+    if let Some(d) = vtu_dir {
+        std::fs::create_dir_all(d).map_err(|e| Error::io(d, e))?;
+    }
+    let mut rec = Recorder {
+        every,
+        top: top_idx,
+        top_node: top[0] as usize,
+        sign,
+        length,
+        area: test.area,
+        rows: Vec::new(),
+        vtu_every: test.vtu_every,
+        out: vtu_dir,
+        frames: Vec::new(),
+        err: None,
+        stop_fraction: test.stop_below_peak_fraction,
+        peak: 0.0,
+        meso,
+    };
+    let s = solver.run(&mut model, n_steps + 1, &mut rec)?;
+    if let Some(e) = rec.err {
+        return Err(e);
+    }
+    let mut vtu_files = Vec::new();
+    if let Some(d) = vtu_dir {
+        let pvd = d.join("frames.pvd");
+        vtu::write_pvd(&pvd, &rec.frames)?;
+        vtu_files = rec.frames.iter().map(|(_, f)| d.join(f)).collect();
+        vtu_files.push(pvd);
+    }
+    let summary = curve::summarize(&rec.rows);
+    Ok(TestResult {
+        curve: rec.rows,
+        summary,
+        steps: s.steps,
+        dt: s.dt,
+        mass_scaling: s.mass_scaling,
+        nodes: model.n_nodes(),
+        facets: model.n_facets(),
+        wall_seconds: t_start.elapsed().as_secs_f64(),
+        vtu_files,
+    })
+}

@@ -1,0 +1,149 @@
+//! Test curves: the rows every experiment records, their CSV and SVG files and the summary
+//! numbers (peak, strain at peak, initial modulus, energy error).
+
+use std::io::Write as _;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::io::svg::{Plot, Series};
+
+/// One recorded instant of a test. Compression tests report compressive strain and stress as
+/// positive numbers.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CurveRow {
+    /// Time, s.
+    pub time: f64,
+    /// Platen or grip displacement, mm.
+    pub displacement: f64,
+    /// Platen or grip force, N.
+    pub force: f64,
+    /// Displacement / specimen length along the load.
+    pub strain: f64,
+    /// Force / nominal cross-section, MPa.
+    pub stress: f64,
+    /// Kinetic energy, N·mm.
+    pub kinetic_energy: f64,
+    /// External work (loads and reactions), N·mm.
+    pub external_work: f64,
+    /// Internal work of the facet forces, N·mm.
+    pub internal_work: f64,
+    /// Energy dissipated by the facet laws, N·mm.
+    pub dissipated_energy: f64,
+    /// Relative energy-balance error.
+    pub energy_error: f64,
+}
+
+/// The CSV header of [`CurveRow`].
+pub const CURVE_HEADER: &str = "time,displacement,force,strain,stress,kinetic_energy,external_work,internal_work,dissipated_energy,energy_error";
+
+/// Summary numbers of a curve.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CurveSummary {
+    /// Largest stress, MPa.
+    pub peak_stress: f64,
+    /// Strain at the largest stress.
+    pub strain_at_peak: f64,
+    /// Secant modulus between 10 % and 40 % of the peak on the rising branch, MPa.
+    pub initial_modulus: f64,
+    /// Largest |energy error| after the first 10 % of the record.
+    pub max_energy_error: f64,
+}
+
+/// Writes `curve.csv`.
+pub fn write_csv(path: &Path, rows: &[CurveRow]) -> Result<()> {
+    let mut s = String::with_capacity(120 * (rows.len() + 1));
+    s.push_str(CURVE_HEADER);
+    s.push('\n');
+    for r in rows {
+        let v = [
+            r.time,
+            r.displacement,
+            r.force,
+            r.strain,
+            r.stress,
+            r.kinetic_energy,
+            r.external_work,
+            r.internal_work,
+            r.dissipated_energy,
+            r.energy_error,
+        ];
+        let line: Vec<String> = v.iter().map(|x| format!("{x:e}")).collect();
+        s.push_str(&line.join(","));
+        s.push('\n');
+    }
+    let mut f = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
+    f.write_all(s.as_bytes()).map_err(|e| Error::io(path, e))
+}
+
+/// Writes `curve.svg`: stress against strain.
+pub fn write_svg(path: &Path, title: &str, rows: &[CurveRow]) -> Result<()> {
+    let mut p = Plot::new(title, "strain [-]", "stress [MPa]");
+    p.series.push(Series::new(
+        "ldpm",
+        rows.iter().map(|r| (r.strain, r.stress)).collect(),
+        "#1f77b4",
+    ));
+    p.write(path)
+}
+
+/// Peak, strain at peak, initial modulus and the largest energy error after 10 % of the record.
+pub fn summarize(rows: &[CurveRow]) -> CurveSummary {
+    let Some((ipk, pk)) = rows
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.stress.total_cmp(&b.1.stress))
+    else {
+        return CurveSummary::default();
+    };
+    let rising = &rows[..=ipk];
+    let at = |frac: f64| rising.iter().find(|r| r.stress >= frac * pk.stress);
+    let initial_modulus = match (at(0.1), at(0.4)) {
+        (Some(a), Some(b)) if b.strain > a.strain => (b.stress - a.stress) / (b.strain - a.strain),
+        _ => 0.0,
+    };
+    let skip = rows.len() / 10;
+    let max_energy_error = rows[skip..]
+        .iter()
+        .map(|r| r.energy_error.abs())
+        .fold(0.0, f64::max);
+    CurveSummary {
+        peak_stress: pk.stress,
+        strain_at_peak: pk.strain,
+        initial_modulus,
+        max_energy_error,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn summary_of_a_triangle_curve() {
+        // σ = 30 000 ε up to ε = 0.002 (60 MPa), then linear softening.
+        let rows: Vec<CurveRow> = (0..=40)
+            .map(|k| {
+                let e = k as f64 * 1e-4;
+                let s = if e <= 2e-3 {
+                    3e4 * e
+                } else {
+                    60.0 - 2e4 * (e - 2e-3)
+                };
+                CurveRow {
+                    strain: e,
+                    stress: s,
+                    energy_error: if k < 4 { 0.5 } else { 1e-3 },
+                    ..CurveRow::default()
+                }
+            })
+            .collect();
+        let s = summarize(&rows);
+        assert_eq!(s.peak_stress, 60.0);
+        assert!((s.strain_at_peak - 2e-3).abs() < 1e-15);
+        assert!((s.initial_modulus - 3e4).abs() < 1e-6);
+        assert_eq!(s.max_energy_error, 1e-3);
+        assert_eq!(summarize(&[]).peak_stress, 0.0);
+    }
+}
