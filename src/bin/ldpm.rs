@@ -1,1 +1,288 @@
-fn main() {}
+//! `ldpm`: the command-line front end of the ldpm library.
+//!
+//! Thin by design: parse arguments, call the library, print a summary. Every error is one line
+//! on stderr and a non-zero exit status.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use ldpm::geometry::FacetNormal;
+use ldpm::lab::generate::run_generate;
+use ldpm::placement::PlacementOptions;
+use ldpm::psd::MixDesign;
+use ldpm::specimen::SpecimenSpec;
+use ldpm::{Error, Result};
+
+#[derive(Parser)]
+#[command(
+    name = "ldpm",
+    version,
+    about = "Lattice Discrete Particle Model of concrete"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Generate a specimen's mesostructure (particles, tets, facets) in the Workbench layout.
+    Generate(GenerateArgs),
+    /// Operations on Chrono Workbench files.
+    #[command(subcommand)]
+    Workbench(WorkbenchCommand),
+    /// Run a virtual test described by a case file (TOML).
+    Run {
+        /// The case file.
+        case: PathBuf,
+    },
+    /// Drive the 12 facets of one tetrahedron through a load case (all 24 DOFs prescribed).
+    SingleTet(SingleTetArgs),
+}
+
+#[derive(clap::Args)]
+struct SingleTetArgs {
+    /// Workbench particle file of one tet (4 nodes with diameters; the tet is nodes 0–3).
+    #[arg(long)]
+    particles: PathBuf,
+    /// Load case: 1–7 (the built-in decks of the single-tet study) or the path of a deck (.inp).
+    #[arg(long)]
+    case: String,
+    /// Parameter file: our JSON or the jax-ldpm key set.
+    #[arg(long)]
+    params: PathBuf,
+    /// Time step, s.
+    #[arg(long, default_value_t = 0.01)]
+    dt: f64,
+    /// Volumetric strain: nonlinear (Chrono, JAX-LDPM) or linear (OAS).
+    #[arg(long, default_value = "nonlinear")]
+    volumetric: String,
+    /// Output TSV file.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+fn single_tet(a: &SingleTetArgs) -> Result<()> {
+    use ldpm::lab::single_tet::{run_builtin, run_files, SingleTetOptions};
+    use ldpm::mechanics::kinematics::VolumetricStrain;
+    let volumetric = match a.volumetric.as_str() {
+        "nonlinear" => VolumetricStrain::Nonlinear,
+        "linear" => VolumetricStrain::Linear,
+        v => {
+            return Err(Error::param(
+                "volumetric",
+                v,
+                "expected nonlinear or linear",
+            ))
+        }
+    };
+    let opts = SingleTetOptions {
+        dt: a.dt,
+        volumetric,
+        ..SingleTetOptions::default()
+    };
+    let h = match a.case.parse::<usize>() {
+        Ok(k) => run_builtin(&a.particles, k, &a.params, &opts)?,
+        Err(_) => run_files(&a.particles, &a.case, &a.params, &opts)?,
+    };
+    if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    }
+    h.write_tsv_file(&a.out)?;
+    println!(
+        "{} steps, peak facet stress {:.6} MPa; wrote {}",
+        h.steps.len(),
+        h.peak_stress(),
+        a.out.display()
+    );
+    Ok(())
+}
+
+#[derive(clap::Args)]
+struct GenerateArgs {
+    /// prism | cylinder | dogbone | notched-prism | mesh
+    #[arg(long, default_value = "prism")]
+    shape: String,
+    /// Sizes in mm: prism LX,LY,LZ; cylinder D,H; dogbone W,H,T,G,w; notched-prism LX,LY,LZ,b,a.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    size: Vec<f64>,
+    /// Closed triangle mesh (STL or OBJ) for --shape mesh.
+    #[arg(long)]
+    mesh: Option<PathBuf>,
+    /// Minimum particle size d0, mm.
+    #[arg(long, default_value_t = 6.0, allow_negative_numbers = true)]
+    d0: f64,
+    /// Maximum aggregate size da, mm.
+    #[arg(long, default_value_t = 12.0, allow_negative_numbers = true)]
+    da: f64,
+    /// Fuller exponent n_F (0 < n_F < 3).
+    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+    fuller: f64,
+    /// Cement content, kg/m³.
+    #[arg(long, default_value_t = 375.0, allow_negative_numbers = true)]
+    cement: f64,
+    /// Water/cement ratio.
+    #[arg(long, default_value_t = 0.4, allow_negative_numbers = true)]
+    wc: f64,
+    /// Entrapped air volume fraction.
+    #[arg(long, default_value_t = 0.03, allow_negative_numbers = true)]
+    air: f64,
+    /// Surface-node spacing h, mm (default 1.5·d0).
+    #[arg(long)]
+    spacing: Option<f64>,
+    /// Minimum gap between particles in units of d0.
+    #[arg(long, default_value_t = 0.2)]
+    gap: f64,
+    /// Skip particles that cannot be placed (and report the deficit) instead of failing.
+    #[arg(long)]
+    skip_unplaced: bool,
+    /// Concrete density for the cell masses, t/mm³.
+    #[arg(long, default_value_t = 2.338e-9)]
+    density: f64,
+    /// Random seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Output directory.
+    #[arg(long)]
+    out: PathBuf,
+    /// File-name prefix.
+    #[arg(long, default_value = "ldpm")]
+    prefix: String,
+}
+
+#[derive(Subcommand)]
+enum WorkbenchCommand {
+    /// Recompute the facets of an existing Workbench mesostructure.
+    Tessellate {
+        /// Particle file (`n x y z d`, d = 0 for surface nodes).
+        #[arg(long)]
+        particles: PathBuf,
+        /// Tet file (zero-based node ids).
+        #[arg(long)]
+        tets: PathBuf,
+        /// Nominal minimum particle size d0, mm (surface nodes act with 1.1·d0).
+        #[arg(long, allow_negative_numbers = true)]
+        d0: f64,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// File-name prefix.
+        #[arg(long, default_value = "ldpm")]
+        prefix: String,
+    },
+}
+
+fn spec_from(a: &GenerateArgs) -> Result<SpecimenSpec> {
+    Ok(SpecimenSpec {
+        shape: a.shape.clone(),
+        size: a.size.clone(),
+        mesh: a.mesh.clone(),
+        d0: a.d0,
+        da: a.da,
+        fuller_exponent: a.fuller,
+        mix: MixDesign::new(a.cement, a.wc, a.air)?,
+        placement: PlacementOptions {
+            gap_coefficient: a.gap,
+            surface_spacing: a.spacing,
+            skip_on_failure: a.skip_unplaced,
+            ..PlacementOptions::default()
+        },
+        density: a.density,
+        normal: FacetNormal::Projected,
+    })
+}
+
+fn generate(a: &GenerateArgs) -> Result<()> {
+    let spec = spec_from(a)?;
+    let out = run_generate(&spec, a.seed, &a.out, &a.prefix)?;
+    let s = &out.summary;
+    println!(
+        "{} particles, {} surface nodes, {} tets, {} facets in {:.2} s",
+        s.particles, s.surface_nodes, s.tets, s.facets, s.seconds
+    );
+    println!(
+        "aggregate volume {:.0} of {:.0} mm³ targeted; specimen {:.0} mm³, tets {:.0} mm³",
+        s.placed_aggregate_volume, s.target_aggregate_volume, s.specimen_volume, s.tet_volume_sum
+    );
+    println!("wrote {} files to {}", out.files.len(), a.out.display());
+    Ok(())
+}
+
+fn print_run(out: &ldpm::lab::run::RunOutput) {
+    let s = &out.summary;
+    println!(
+        "{}: peak stress {:.2} MPa at strain {:.3e}; initial modulus {:.0} MPa",
+        s.test, s.peak_stress, s.strain_at_peak, s.initial_modulus
+    );
+    println!(
+        "{} nodes, {} facets, {} steps of {:.3e} s (mass scaling {}), max energy error {:.2e}, {:.1} s wall",
+        s.nodes, s.facets, s.steps, s.time_step, s.mass_scaling, s.max_energy_error, s.wall_seconds
+    );
+    println!("curve:    {}", out.curve_csv.display());
+    println!("plot:     {}", out.curve_svg.display());
+    println!("summary:  {}", out.summary_json.display());
+    if let Some(pvd) = out.vtu_files.last() {
+        println!(
+            "ParaView: {} ({} frames)",
+            pvd.display(),
+            out.vtu_files.len() - 1
+        );
+    }
+}
+
+fn default_job() -> Result<()> {
+    use ldpm::lab::case::Case;
+    use ldpm::lab::run::{run_case, DEFAULT_CASE};
+    println!("ldpm default job: unconfined compression of a 50 mm cube (2026 benchmark concrete)");
+    let path = Path::new("<default case>");
+    let case = Case::from_toml(DEFAULT_CASE, path)?;
+    let out = run_case(&case, DEFAULT_CASE, path)?;
+    print_run(&out);
+    Ok(())
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        None => default_job(),
+        Some(Command::Generate(a)) => generate(&a),
+        Some(Command::SingleTet(a)) => single_tet(&a),
+        Some(Command::Run { case }) => {
+            let out = ldpm::lab::run::run_case_file(&case)?;
+            print_run(&out);
+            Ok(())
+        }
+        Some(Command::Workbench(WorkbenchCommand::Tessellate {
+            particles,
+            tets,
+            d0,
+            out,
+            prefix,
+        })) => {
+            let r = ldpm::io::workbench::retessellate(&particles, &tets, d0, &out, &prefix)?;
+            println!(
+                "{} nodes, {} tets, {} facets; Σ|V_tet| = {:.6e} mm³, Σ signed sub-volumes = {:.6e} mm³",
+                r.nodes, r.tets, r.facets, r.tet_volume_sum, r.signed_volume_sum
+            );
+            println!(
+                "wrote {} and {}",
+                r.facets_path.display(),
+                r.vertices_path.display()
+            );
+            Ok(())
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            let e: Error = e;
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -4,7 +4,9 @@
 pub mod cells;
 pub mod delaunay;
 pub mod facet;
+pub mod hilbert;
 pub mod predicates;
+pub mod region;
 pub mod tessellation;
 pub mod validate;
 

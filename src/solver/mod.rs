@@ -1,4 +1,17 @@
-//! Solvers: explicit central difference and quasi-static Newton (formulation §7).
+//! Solvers: explicit central difference (formulation §7.1) with energy bookkeeping, stable time
+//! steps and observers (see docs/solver.md); quasi-static incremental Newton with displacement
+//! and indirect control (see docs/solver-quasi-static.md).
 
+pub mod energy;
+pub mod explicit;
 pub mod linear;
+pub mod observer;
 pub mod quasi_static;
+pub mod timestep;
+
+pub use energy::Energy;
+pub use explicit::{Explicit, ExplicitCheckpoint, ExplicitOptions, ExplicitSummary, MassKind};
+pub use observer::{EnergyRecorder, Observer, StepContext};
+pub use timestep::{
+    gershgorin_omega_max, gershgorin_omega_max_with, power_omega_max, stable_time_step,
+};
