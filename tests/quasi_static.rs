@@ -659,3 +659,78 @@ fn runs_are_reproducible_with_sequential_and_parallel_factorisations() {
     };
     assert_eq!(run(false), run(true));
 }
+
+/// Compression of a generated benchmark-2026 prism between bonded platens (bottom nodes fixed,
+/// top nodes u_z = −λ with the other DOFs fixed), displacement control past the peak. Long: run
+/// with `cargo test --release --test quasi_static generated -- --ignored --nocapture`
+/// (`QS_PRISM=100,100,200` for the benchmark prism; default a 50 mm cube).
+#[test]
+#[ignore]
+fn generated_prism_in_compression_past_the_peak() {
+    let size: Vec<f64> = std::env::var("QS_PRISM")
+        .unwrap_or_else(|_| "50,50,50".into())
+        .split(',')
+        .map(|v| v.trim().parse().unwrap())
+        .collect();
+    let spec = ldpm::specimen::SpecimenSpec::benchmark_prism(size[0], size[1], size[2]).unwrap();
+    let (meso, _) = ldpm::mesostructure::Mesostructure::generate(&spec, 1).unwrap();
+    let model = ldpm::lab::axial::model_from_mesostructure(&meso, softening_law()).unwrap();
+    let lz = size[2];
+    let tol = 1e-6 * lz;
+    let mut prescribed = Vec::new();
+    let mut top = Vec::new();
+    for (n, p) in model.positions().iter().enumerate() {
+        if p.z.abs() < tol {
+            (0..6).for_each(|c| prescribed.push(Prescribed::fixed(n, c)));
+        } else if (p.z - lz).abs() < tol {
+            for c in 0..6 {
+                if c == 2 {
+                    top.push(prescribed.len());
+                    prescribed.push(Prescribed::new(n, 2, -1.0));
+                } else {
+                    prescribed.push(Prescribed::fixed(n, c));
+                }
+            }
+        }
+    }
+    eprintln!(
+        "{} nodes, {} facets, {} top nodes",
+        model.n_nodes(),
+        model.n_facets(),
+        top.len()
+    );
+    let loading = Loading {
+        prescribed,
+        force: None,
+    };
+    let tol: f64 = std::env::var("QS_TOL").map_or(1e-6, |v| v.parse().unwrap());
+    let opts = QuasiStaticOptions {
+        residual_tolerance: tol,
+        ..Default::default()
+    };
+    let mut qs = QuasiStatic::new(model, loading, Control::LoadFactor, opts).unwrap();
+    let area = size[0] * size[1];
+    let t0 = std::time::Instant::now();
+    let mut steps = Vec::new();
+    let r = qs.run_to_with(0.008 * lz, 1e-4 * lz, |s| {
+        let f: f64 = -top.iter().map(|&i| s.reactions[i]).sum::<f64>();
+        eprintln!(
+            "strain {:.5} stress {:8.3} MPa  iterations {:2} cuts {} ({:.2} s)",
+            s.lambda / lz,
+            f / area,
+            s.iterations,
+            s.cuts,
+            s.wall_time
+        );
+        steps.push(s.clone());
+        true
+    });
+    eprintln!(
+        "{:?} after {:.1} s; {:?}",
+        r.as_ref().err(),
+        t0.elapsed().as_secs_f64(),
+        qs.statistics()
+    );
+    let f: Vec<f64> = top_force(&steps, &top).iter().map(|v| -v).collect();
+    iteration_report("generated prism, bonded compression", &steps, &f);
+}
