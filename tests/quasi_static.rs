@@ -733,4 +733,72 @@ fn generated_prism_in_compression_past_the_peak() {
     );
     let f: Vec<f64> = top_force(&steps, &top).iter().map(|v| -v).collect();
     iteration_report("generated prism, bonded compression", &steps, &f);
+    // Diagnostics of F_int near the last committed state: idempotence of the trial update at
+    // the committed strains, and continuity along a random direction.
+    let q = qs.displacements();
+    let fc = qs.internal_forces().to_vec();
+    let mut m = qs.into_model();
+    let nn = m.n_nodes();
+    let mut f0 = vec![Vec6::zeros(); nn];
+    m.internal_forces(&q, &mut f0).unwrap();
+    m.revert();
+    let fnorm = fc.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let idem = f0
+        .iter()
+        .flat_map(|v| v.iter().copied())
+        .zip(&fc)
+        .map(|(a, b)| (a - b) * (a - b))
+        .sum::<f64>()
+        .sqrt();
+    eprintln!(
+        "‖F_int(trial at committed Q) − F_int(committed)‖ / ‖F‖ = {:e}",
+        idem / fnorm
+    );
+    let mut rng = lattice::Mix(5);
+    let d: Vec<Vec6> = (0..nn)
+        .map(|_| Vec6::from_fn(|i, _| if i < 3 { 2.0 * rng.next() - 1.0 } else { 0.0 }))
+        .collect();
+    for eps in [1e-5, 1e-7, 1e-9, 1e-11, 1e-13] {
+        let q2: Vec<Vec6> = q.iter().zip(&d).map(|(a, b)| a + b * eps).collect();
+        let mut f2 = vec![Vec6::zeros(); nn];
+        m.internal_forces(&q2, &mut f2).unwrap();
+        m.revert();
+        let diff = f2
+            .iter()
+            .zip(&f0)
+            .map(|(a, b)| (a - b).norm_squared())
+            .sum::<f64>()
+            .sqrt();
+        eprintln!(
+            "eps {eps:e}: ‖ΔF‖/‖F‖ = {:e}, ‖ΔF‖/eps = {:e}",
+            diff / fnorm,
+            diff / eps
+        );
+    }
+    // The facets whose traction jumps most between two tiny perturbations.
+    let snap = |m: &mut Model<Ldpm2011>, eps: f64| {
+        let q2: Vec<Vec6> = q.iter().zip(&d).map(|(a, b)| a + b * eps).collect();
+        let mut f2 = vec![Vec6::zeros(); nn];
+        m.internal_forces(&q2, &mut f2).unwrap();
+        let st: Vec<_> = m.states().to_vec();
+        m.revert();
+        st
+    };
+    let (a, b) = (snap(&mut m, 1e-9), snap(&mut m, 1e-7));
+    let c = m.committed_states().to_vec();
+    let mut jumps: Vec<(f64, usize)> = (0..a.len())
+        .map(|k| {
+            let ds = (0..3)
+                .map(|i| (a[k].sigma[i] - b[k].sigma[i]).powi(2))
+                .sum::<f64>();
+            (ds.sqrt(), k)
+        })
+        .collect();
+    jumps.sort_by(|x, y| y.0.total_cmp(&x.0));
+    for &(j, k) in jumps.iter().take(3) {
+        eprintln!(
+            "facet {k}: |Δσ| = {j:e} MPa; committed {:?}\n  trial(1e-9) {:?}\n  trial(1e-7) {:?}",
+            c[k], a[k], b[k]
+        );
+    }
 }
