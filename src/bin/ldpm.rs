@@ -223,6 +223,9 @@ fn print_run(out: &ldpm::lab::run::RunOutput) {
     println!("curve:    {}", out.curve_csv.display());
     println!("plot:     {}", out.curve_svg.display());
     println!("summary:  {}", out.summary_json.display());
+    if let Some(c) = &out.crack_map {
+        println!("cracks:   {}", c.display());
+    }
     if let Some(pvd) = out.vtu_files.last() {
         println!(
             "ParaView: {} ({} frames)",

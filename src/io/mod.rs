@@ -5,7 +5,9 @@
 //!   ([`workbench::retessellate`]).
 //! * [`vtu`]: a small hand-written VTU (XML, ASCII) and PVD writer for ParaView.
 //! * [`svg`]: dependency-free SVG line plots (stress–strain curves).
+//! * [`crackmap`]: crack maps (cracked facets projected on a plane) as SVG.
 
+pub mod crackmap;
 pub mod svg;
 pub mod vtu;
 pub mod workbench;

@@ -109,6 +109,12 @@ pub struct TestResult {
     pub wall_seconds: f64,
     /// ParaView files written (VTU frames and the PVD index).
     pub vtu_files: Vec<PathBuf>,
+    /// The law's named facet fields at the end of the run ([`FacetLaw::fields`]), one value
+    /// per facet (e.g. `crack_opening` in mm).
+    pub final_fields: Vec<(String, Vec<f64>)>,
+    /// Normal crack opening of every facet at the end, `w_N = ℓ⟨e_N − σ_N/E_N⟩`, mm
+    /// (formulation §5.3, tensile part only; frictional slip and compaction are excluded).
+    pub final_normal_opening: Vec<f64>,
 }
 
 /// Builds the mechanical model of a mesostructure with its cell masses (lumped and block).
@@ -360,6 +366,8 @@ pub fn run_axial<L: FacetLaw>(
         vtu_files.push(pvd);
     }
     let summary = curve::summarize(&rec.rows);
+    let final_fields = facet_fields(&model);
+    let final_normal_opening = normal_openings(&model);
     Ok(TestResult {
         curve: rec.rows,
         summary,
@@ -370,5 +378,40 @@ pub fn run_axial<L: FacetLaw>(
         facets: model.n_facets(),
         wall_seconds: t_start.elapsed().as_secs_f64(),
         vtu_files,
+        final_fields,
+        final_normal_opening,
     })
+}
+
+/// `w_N = ℓ⟨e_N − σ_N/E_N⟩` per facet, mm.
+fn normal_openings<L: FacetLaw>(model: &Model<L>) -> Vec<f64> {
+    let e_n = model.law().elastic_moduli().0;
+    model
+        .strains()
+        .iter()
+        .enumerate()
+        .map(|(k, e)| {
+            let w = model.facet_info(k).length * (e[0] - model.traction(k)[0] / e_n);
+            if e[0] > 0.0 {
+                w.max(0.0)
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+/// The law's named fields of every facet in the committed states.
+fn facet_fields<L: FacetLaw>(model: &Model<L>) -> Vec<(String, Vec<f64>)> {
+    let names = L::fields();
+    let states = model.committed_states();
+    let mut values = vec![vec![0.0; states.len()]; names.len()];
+    let mut buf = vec![0.0; names.len()];
+    for (k, s) in states.iter().enumerate() {
+        L::field_values(s, &mut buf);
+        for (v, b) in values.iter_mut().zip(&buf) {
+            v[k] = *b;
+        }
+    }
+    names.iter().map(|n| n.to_string()).zip(values).collect()
 }

@@ -102,6 +102,8 @@ pub struct RunOutput {
     pub summary_json: PathBuf,
     /// VTU/PVD files.
     pub vtu_files: Vec<PathBuf>,
+    /// `cracks.svg`: the crack map at the end of the run (when the law reports crack openings).
+    pub crack_map: Option<PathBuf>,
 }
 
 fn spec_of(case: &Case) -> Result<(SpecimenSpec, u64)> {
@@ -237,6 +239,28 @@ pub fn run_case(case: &Case, source: &str, case_path: &Path) -> Result<RunOutput
         .map_err(|e| Error::Invalid(format!("cannot serialise the summary: {e}")))?;
     std::fs::write(&summary_json, text + "\n").map_err(|e| Error::io(&summary_json, e))?;
     let vtu_files = result.vtu_files.clone();
+    // Crack map: normal openings above 20 µm (visible cracks) in the middle fifth of the
+    // specimen's depth (y), seen along y.
+    let (ylo, yhi) = meso
+        .nodes
+        .positions
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.y), b.max(p.y))
+        });
+    let ymid = 0.5 * (ylo + yhi);
+    let slab = Some((ymid - 0.1 * (yhi - ylo), ymid + 0.1 * (yhi - ylo)));
+    let crack_map = dir.join("cracks.svg");
+    crate::io::crackmap::write_crack_map(
+        &crack_map,
+        &meso.facets,
+        &result.final_normal_opening,
+        0.02,
+        (0, 2),
+        slab,
+        &case.test.kind,
+    )?;
+    let crack_map = Some(crack_map);
     Ok(RunOutput {
         summary,
         result,
@@ -244,6 +268,7 @@ pub fn run_case(case: &Case, source: &str, case_path: &Path) -> Result<RunOutput
         curve_svg,
         summary_json,
         vtu_files,
+        crack_map,
     })
 }
 
