@@ -21,6 +21,40 @@
 //!
 //! Each layer depends only on the layers below it and can be used on its own.
 //!
+//! ## Example: a virtual compression test in a few lines
+//!
+//! ```no_run
+//! use ldpm::lab::axial::{run_axial, AxialTest, Direction, Platens};
+//! use ldpm::law::{Ldpm2011, Ldpm2011Params};
+//! use ldpm::mesostructure::Mesostructure;
+//! use ldpm::solver::ExplicitOptions;
+//! use ldpm::specimen::SpecimenSpec;
+//!
+//! # fn main() -> ldpm::Result<()> {
+//! // mix design → particles → Delaunay → tessellation → cells (50 mm cube, 6–12 mm mix)
+//! let spec = SpecimenSpec::benchmark_prism(50.0, 50.0, 50.0)?;
+//! let (meso, _) = Mesostructure::generate(&spec, 1)?;
+//! // the LDPM facet law with the 2026 benchmark parameters
+//! let law = Ldpm2011::new(Ldpm2011Params::preset("benchmark-2026")?)?;
+//! // unconfined compression between sliding platens, explicit dynamics, mass scaling 100
+//! let test = AxialTest {
+//!     direction: Direction::Compression,
+//!     platens: Platens::Sliding,
+//!     velocity: 2.5,    // mm/s
+//!     ramp_time: 0.004, // s
+//!     end_time: 0.09,   // s
+//!     area: 2500.0,     // mm²
+//!     rows: 1000,
+//!     vtu_every: 0,
+//!     stop_below_peak_fraction: 0.0,
+//! };
+//! let opts = ExplicitOptions { mass_scaling: 100.0, ..ExplicitOptions::default() };
+//! let result = run_axial(&meso, law, &test, opts, None)?;
+//! println!("peak stress {:.1} MPa", result.summary.peak_stress);
+//! # Ok(())
+//! # }
+//! ```
+//!
 //! ## Units
 //!
 //! Lengths in mm, forces in N, stresses and moduli in MPa (N/mm²), time in s, mass in tonnes and
