@@ -83,7 +83,7 @@ impl Ldpm2011Params {
         2.0 * self.e0 / (self.l_t / ell - 1.0)
     }
 
-    /// [P2] "Section 3" set (formulation §8.1).
+    /// Part II (Cusatis et al. 2011) "Section 3" set (formulation §8.1).
     pub fn cusatis2011_sec3() -> Self {
         Self {
             rho: 2.37e-9,
@@ -111,7 +111,7 @@ impl Ldpm2011Params {
         }
     }
 
-    /// [P2] "Section 4" set (formulation §8.1).
+    /// Part II (Cusatis et al. 2011) "Section 4" set (formulation §8.1).
     pub fn cusatis2011_sec4() -> Self {
         Self {
             rho: 2.40e-9,
@@ -127,7 +127,7 @@ impl Ldpm2011Params {
         }
     }
 
-    /// [P2] "Section 5.1" set (formulation §8.1).
+    /// Part II (Cusatis et al. 2011) "Section 5.1" set (formulation §8.1).
     pub fn cusatis2011_sec5_1() -> Self {
         Self {
             rho: 2.29e-9,
@@ -446,7 +446,7 @@ impl Ldpm2011Params {
 }
 
 impl Default for Ldpm2011Params {
-    /// The [P2] Section 3 set.
+    /// The Part II (Cusatis et al. 2011) Section 3 set.
     fn default() -> Self {
         Self::cusatis2011_sec3()
     }
