@@ -3,6 +3,7 @@
 pub mod axial;
 pub mod case;
 pub mod curve;
+pub mod elastic_constants;
 pub mod generate;
 pub mod run;
 pub mod single_tet;
