@@ -183,21 +183,13 @@ fn write_frame<L: FacetLaw>(
     g.point_vectors("displacement", &u)?;
     g.point_vectors("rotation", &th)?;
     g.write(nodes_path)?;
-    let names = L::fields();
-    let states = ctx.model.committed_states();
-    let mut values = vec![vec![0.0; states.len()]; names.len()];
-    let mut buf = vec![0.0; names.len()];
-    for (k, s) in states.iter().enumerate() {
-        L::field_values(s, &mut buf);
-        for (v, b) in values.iter_mut().zip(&buf) {
-            v[k] = *b;
-        }
-    }
-    let tractions: Vec<Vec3> = (0..states.len()).map(|k| ctx.model.traction(k)).collect();
-    let mut fields: Vec<(&str, FacetField<'_>)> = names
+    let values = facet_fields(ctx.model);
+    let tractions: Vec<Vec3> = (0..ctx.model.n_facets())
+        .map(|k| ctx.model.traction(k))
+        .collect();
+    let mut fields: Vec<(&str, FacetField<'_>)> = values
         .iter()
-        .zip(&values)
-        .map(|(n, v)| (*n, FacetField::Scalar(v)))
+        .map(|(n, v)| (n.as_str(), FacetField::Scalar(v)))
         .collect();
     fields.push(("traction", FacetField::Vector(&tractions)));
     vtu::write_facets(facets_path, &meso.facets, &fields)
