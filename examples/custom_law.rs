@@ -31,9 +31,9 @@ use ldpm::lab::axial::{model_from_mesostructure, run_axial, AxialTest, Direction
 use ldpm::lab::curve;
 use ldpm::law::{FacetInfo, FacetLaw, FacetStrain};
 use ldpm::math::{Mat3, Vec3};
+use ldpm::mesostructure::Mesostructure;
 use ldpm::solver::ExplicitOptions;
 use ldpm::specimen::SpecimenSpec;
-use ldpm::mesostructure::Mesostructure;
 
 /// Scalar isotropic damage with exponential softening (see the module docs). Units: MPa, N/mm.
 #[derive(Clone, Copy, Debug)]
@@ -51,7 +51,12 @@ struct ScalarDamage {
 impl ScalarDamage {
     /// Validates the parameters (every one must be positive and finite, α ≤ 1).
     fn new(e_n: f64, alpha: f64, sigma_t: f64, g_t: f64) -> Result<Self, String> {
-        for (name, v) in [("E_N", e_n), ("alpha", alpha), ("sigma_t", sigma_t), ("G_t", g_t)] {
+        for (name, v) in [
+            ("E_N", e_n),
+            ("alpha", alpha),
+            ("sigma_t", sigma_t),
+            ("G_t", g_t),
+        ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(format!("{name} = {v}: must be positive and finite"));
             }
