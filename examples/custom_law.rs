@@ -219,8 +219,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     if let Some(last) = r.curve.last() {
         println!(
-            "final: stress {:.3} MPa, dissipated {:.3} N·mm; {} steps of {:.3e} s in {:.2} s",
-            last.stress, last.dissipated_energy, r.steps, r.dt, r.wall_seconds
+            "final: stress {:.3} MPa, internal work {:.3} N·mm of which dissipated {:.3} N·mm; \
+             {} steps of {:.3e} s in {:.2} s",
+            last.stress, last.internal_work, last.dissipated_energy, r.steps, r.dt, r.wall_seconds
         );
     }
     let csv = out.join("curve.csv");
