@@ -354,3 +354,26 @@ fn stl_mesh_l_prism_is_valid_and_deterministic() {
     );
     check_deterministic(&s, 8, &m);
 }
+
+#[cfg(feature = "parallel")]
+#[test]
+fn thread_count_does_not_change_the_mesostructure() {
+    // Same bytes for any number of threads (the parallel tessellation and cells included).
+    let s = spec("notched-prism", &[60.0, 30.0, 20.0, 3.0, 10.0], 4.0);
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| Mesostructure::generate(&s, 21).unwrap().0)
+    };
+    let one = run(1);
+    let three = run(3);
+    assert!(one == three, "1 thread and 3 threads differ");
+    let a = serde_json::to_string(&one).unwrap();
+    let b = serde_json::to_string(&three).unwrap();
+    assert_eq!(a, b);
+    // And the serialised form reads back to the same mesostructure.
+    let back: Mesostructure = serde_json::from_str(&a).unwrap();
+    assert!(back == one, "JSON round trip");
+}
