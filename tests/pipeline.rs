@@ -186,7 +186,7 @@ fn golden_counts_guard_against_regressions() {
             25752,
         ),
         (
-            spec("notched-prism", &[80.0, 40.0, 30.0], 4.0).with_notch(3.0, 15.0),
+            spec("notched-prism", &[80.0, 40.0, 30.0, 3.0, 15.0], 4.0),
             5,
             3257,
             39084,
@@ -214,18 +214,6 @@ fn golden_counts_guard_against_regressions() {
             s.shape,
             s.size
         );
-    }
-}
-
-trait WithNotch {
-    fn with_notch(self, b: f64, a: f64) -> Self;
-}
-
-impl WithNotch for SpecimenSpec {
-    fn with_notch(mut self, b: f64, a: f64) -> Self {
-        self.size.truncate(3);
-        self.size.extend([b, a]);
-        self
     }
 }
 
