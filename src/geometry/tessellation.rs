@@ -347,7 +347,7 @@ pub fn tessellate(nodes: &NodeSet, tets: &[[u32; 4]], normal: FacetNormal) -> Re
     let blocks: Vec<[Facet; 12]> = tets.par_iter().enumerate().map(one).collect();
     #[cfg(not(feature = "parallel"))]
     let blocks: Vec<[Facet; 12]> = tets.iter().enumerate().map(one).collect();
-    Ok(blocks.into_iter().flatten().collect())
+    Ok(blocks.into_flattened())
 }
 
 #[cfg(test)]
