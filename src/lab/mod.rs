@@ -2,7 +2,9 @@
 
 pub mod axial;
 pub mod case;
+pub mod confined;
 pub mod curve;
 pub mod generate;
 pub mod run;
 pub mod single_tet;
+pub mod vibration;

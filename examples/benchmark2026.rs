@@ -1,0 +1,314 @@
+//! The 2026 seven-code LDPM benchmark (validation-targets §3) on generated specimens of the
+//! study's geometry and mix (d0 = 6, da = 12 mm, n_F = 0.5, cement 375 kg/m³, w/c 0.4, air 3 %)
+//! with the `benchmark-2026` parameter set, explicit solver.
+//!
+//! ```text
+//! cargo run --release --example benchmark2026 -- CASE [--seed N] [--mass-scaling S]
+//!     [--end-time T] [--out DIR]
+//! CASE = uc | vibration | uniaxial-strain | dogbone
+//! ```
+//!
+//! Each case writes `curve.csv` and `summary.json` (and `curve.svg`; `spectrum.csv` for the
+//! vibration) into `DIR` (default `out/benchmark2026/CASE-seedN`).
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use ldpm::lab::axial::{run_axial, AxialTest, Direction, Platens};
+use ldpm::lab::confined::{run_uniaxial_strain, stress_at_strain, UniaxialStrainTest};
+use ldpm::lab::curve::{self, CurveRow};
+use ldpm::lab::vibration::{run_free_vibration, FreeVibrationTest};
+use ldpm::law::{Elastic, Ldpm2011, Ldpm2011Params};
+use ldpm::mesostructure::Mesostructure;
+use ldpm::solver::ExplicitOptions;
+use ldpm::specimen::SpecimenSpec;
+use ldpm::{Error, Result};
+
+struct Args {
+    case: String,
+    seed: u64,
+    mass_scaling: Option<f64>,
+    end_time: Option<f64>,
+    out: Option<PathBuf>,
+}
+
+fn parse_args() -> Result<Args> {
+    let mut it = std::env::args().skip(1);
+    let mut a = Args {
+        case: String::new(),
+        seed: 1,
+        mass_scaling: None,
+        end_time: None,
+        out: None,
+    };
+    let num = |k: &str, v: Option<String>| -> Result<f64> {
+        let v = v.ok_or_else(|| Error::Invalid(format!("{k} needs a value")))?;
+        v.parse::<f64>()
+            .map_err(|_| Error::param(k, &v, "expected a number"))
+    };
+    while let Some(arg) = it.next() {
+        match arg.as_str() {
+            "--seed" => {
+                let v = it.next().unwrap_or_default();
+                a.seed = v
+                    .parse()
+                    .map_err(|_| Error::param("--seed", &v, "expected an unsigned integer"))?;
+            }
+            "--mass-scaling" => a.mass_scaling = Some(num("--mass-scaling", it.next())?),
+            "--end-time" => a.end_time = Some(num("--end-time", it.next())?),
+            "--out" => {
+                a.out =
+                    Some(PathBuf::from(it.next().ok_or_else(|| {
+                        Error::Invalid("--out needs a directory".into())
+                    })?))
+            }
+            s if s.starts_with("--") => {
+                return Err(Error::Invalid(format!("unknown option {s}")));
+            }
+            s => a.case = s.to_string(),
+        }
+    }
+    if a.case.is_empty() {
+        return Err(Error::Invalid(
+            "usage: benchmark2026 uc|vibration|uniaxial-strain|dogbone [--seed N] \
+             [--mass-scaling S] [--end-time T] [--out DIR]"
+                .into(),
+        ));
+    }
+    Ok(a)
+}
+
+fn spec(shape: &str, size: &[f64]) -> Result<SpecimenSpec> {
+    let mut s = SpecimenSpec::benchmark_prism(100.0, 100.0, 200.0)?;
+    s.shape = shape.into();
+    s.size = size.to_vec();
+    s.density = Ldpm2011Params::benchmark_2026().rho;
+    Ok(s)
+}
+
+fn generate(shape: &str, size: &[f64], seed: u64) -> Result<Mesostructure> {
+    let t = Instant::now();
+    let (meso, g) = Mesostructure::generate(&spec(shape, size)?, seed)?;
+    eprintln!(
+        "generated {shape} {size:?} seed {seed}: {} nodes ({} particles), {} facets in {:.2} s",
+        g.mesostructure.nodes,
+        g.mesostructure.particles,
+        g.mesostructure.facets,
+        t.elapsed().as_secs_f64()
+    );
+    Ok(meso)
+}
+
+fn write_json(path: &Path, v: &serde_json::Value) -> Result<()> {
+    let text = serde_json::to_string_pretty(v)
+        .map_err(|e| Error::Invalid(format!("cannot serialise the summary: {e}")))?;
+    std::fs::write(path, text + "\n").map_err(|e| Error::io(path, e))
+}
+
+/// Pre-peak kinetic energy as a fraction of the internal work (largest over the rows with
+/// strain ≥ 0.2 × the strain at the peak, up to the peak).
+fn kinetic_fraction(rows: &[CurveRow], strain_at_peak: f64) -> f64 {
+    rows.iter()
+        .filter(|r| r.strain >= 0.2 * strain_at_peak && r.strain <= strain_at_peak)
+        .filter(|r| r.internal_work > 0.0)
+        .map(|r| r.kinetic_energy / r.internal_work)
+        .fold(0.0, f64::max)
+}
+
+fn axial(args: &Args, dir: &Path, dogbone: bool) -> Result<serde_json::Value> {
+    let t0 = Instant::now();
+    let (shape, size, area, test, default_s) = if dogbone {
+        (
+            "dogbone",
+            vec![150.0, 150.0, 50.0, 10.0, 60.0],
+            3000.0,
+            AxialTest {
+                direction: Direction::Tension,
+                platens: Platens::Grips,
+                velocity: 1.0,
+                ramp_time: 0.001,
+                end_time: args.end_time.unwrap_or(0.1),
+                area: 3000.0,
+                rows: 1000,
+                vtu_every: 0,
+                stop_below_peak_fraction: 0.0,
+            },
+            100.0,
+        )
+    } else {
+        (
+            "prism",
+            vec![100.0, 100.0, 200.0],
+            1e4,
+            AxialTest {
+                direction: Direction::Compression,
+                platens: Platens::Sliding,
+                velocity: 5.0,
+                ramp_time: 0.002,
+                // ε = 0.0035 at t = (0.0035·200 + ½·5·0.002)/5 = 0.141 s.
+                end_time: args.end_time.unwrap_or(0.141),
+                area: 1e4,
+                rows: 1000,
+                vtu_every: 0,
+                stop_below_peak_fraction: 0.0,
+            },
+            100.0,
+        )
+    };
+    let _ = area;
+    let meso = generate(shape, &size, args.seed)?;
+    let law = Ldpm2011::new(Ldpm2011Params::benchmark_2026())?;
+    let s = args.mass_scaling.unwrap_or(default_s);
+    let opts = ExplicitOptions {
+        mass_scaling: s,
+        energy_every: 10,
+        ..ExplicitOptions::default()
+    };
+    let r = run_axial(&meso, law, &test, opts, None)?;
+    curve::write_csv(&dir.join("curve.csv"), &r.curve)?;
+    curve::write_svg(&dir.join("curve.svg"), shape, &r.curve)?;
+    let kin = kinetic_fraction(&r.curve, r.summary.strain_at_peak);
+    Ok(serde_json::json!({
+        "test": if dogbone { "dogbone direct tension (grips)" } else { "unconfined compression (sliding)" },
+        "peak_stress": r.summary.peak_stress,
+        "strain_at_peak": r.summary.strain_at_peak,
+        "displacement_at_peak": r.summary.strain_at_peak * test_length(&meso),
+        "initial_modulus": r.summary.initial_modulus,
+        "max_energy_error": r.summary.max_energy_error,
+        "max_prepeak_kinetic_over_internal_work": kin,
+        "steps": r.steps,
+        "time_step": r.dt,
+        "mass_scaling": r.mass_scaling,
+        "nodes": r.nodes,
+        "facets": r.facets,
+        "particles": meso.nodes.n_particles(),
+        "seed": args.seed,
+        "solve_seconds": r.wall_seconds,
+        "wall_seconds": t0.elapsed().as_secs_f64(),
+    }))
+}
+
+fn test_length(meso: &Mesostructure) -> f64 {
+    let (a, b) = meso
+        .nodes
+        .positions
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.z), b.max(p.z))
+        });
+    b - a
+}
+
+fn vibration(args: &Args, dir: &Path) -> Result<serde_json::Value> {
+    let t0 = Instant::now();
+    let meso = generate("prism", &[100.0, 100.0, 200.0], args.seed)?;
+    let p = Ldpm2011Params::benchmark_2026();
+    let law = Elastic::new(p.e0, p.alpha)?;
+    let s = args.mass_scaling.unwrap_or(1.0);
+    let test = FreeVibrationTest {
+        end_time: args.end_time.unwrap_or(0.1),
+        ..FreeVibrationTest::benchmark_2026()
+    };
+    let opts = ExplicitOptions {
+        mass_scaling: s,
+        energy_every: 10,
+        ..ExplicitOptions::default()
+    };
+    let r = run_free_vibration(&meso, law, &test, opts)?;
+    r.write_csv(&dir.join("curve.csv"))?;
+    r.write_spectrum_csv(&dir.join("spectrum.csv"))?;
+    Ok(serde_json::json!({
+        "test": "free vibration (elastic cantilever)",
+        "first_frequency_hz": r.first_frequency_hz,
+        "first_frequency_scaled_hz": r.first_frequency_scaled_hz,
+        "frequency_resolution_hz": r.frequency_resolution_hz,
+        "monitor_node": r.monitor_node,
+        "monitor_position": [r.monitor_position.x, r.monitor_position.y, r.monitor_position.z],
+        "load_node": r.load_node,
+        "load_position": [r.load_position.x, r.load_position.y, r.load_position.z],
+        "static_deflection_at_release": r.deflection_at_release,
+        "time_scale_sqrt_s": r.time_scale,
+        "max_energy_error": r.max_energy_error,
+        "max_energy_drift": r.max_energy_drift,
+        "steps": r.steps,
+        "time_step": r.dt,
+        "mass_scaling": r.mass_scaling,
+        "nodes": r.nodes,
+        "facets": r.facets,
+        "seed": args.seed,
+        "solve_seconds": r.wall_seconds,
+        "wall_seconds": t0.elapsed().as_secs_f64(),
+    }))
+}
+
+fn uniaxial_strain(args: &Args, dir: &Path) -> Result<serde_json::Value> {
+    let t0 = Instant::now();
+    let meso = generate("cylinder", &[100.0, 200.0], args.seed)?;
+    let law = Ldpm2011::new(Ldpm2011Params::benchmark_2026())?;
+    let s = args.mass_scaling.unwrap_or(25.0);
+    let test = UniaxialStrainTest {
+        end_time: args.end_time.unwrap_or(0.2),
+        ..UniaxialStrainTest::benchmark_2026()
+    };
+    let opts = ExplicitOptions {
+        mass_scaling: s,
+        energy_every: 10,
+        ..ExplicitOptions::default()
+    };
+    let r = run_uniaxial_strain(&meso, law, &test, opts)?;
+    curve::write_csv(&dir.join("curve.csv"), &r.curve)?;
+    curve::write_svg(&dir.join("curve.svg"), "uniaxial strain", &r.curve)?;
+    let at: Vec<serde_json::Value> = [0.0005, 0.001, 0.0025, 0.005, 0.01, 0.02, 0.03, 0.04]
+        .iter()
+        .map(|&e| serde_json::json!({"strain": e, "stress": stress_at_strain(&r.curve, e)}))
+        .collect();
+    Ok(serde_json::json!({
+        "test": "uniaxial strain (confined cylinder)",
+        "stress_at": at,
+        "peak_stress": r.summary.peak_stress,
+        "initial_modulus": r.summary.initial_modulus,
+        "max_energy_error": r.summary.max_energy_error,
+        "steps": r.steps,
+        "time_step": r.dt,
+        "mass_scaling": r.mass_scaling,
+        "nodes": r.nodes,
+        "facets": r.facets,
+        "seed": args.seed,
+        "solve_seconds": r.wall_seconds,
+        "wall_seconds": t0.elapsed().as_secs_f64(),
+    }))
+}
+
+fn main() {
+    if let Err(e) = real_main() {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    }
+}
+
+fn real_main() -> Result<()> {
+    let args = parse_args()?;
+    let dir = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from(format!("out/benchmark2026/{}-seed{}", args.case, args.seed))
+    });
+    std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
+    let summary = match args.case.as_str() {
+        "uc" => axial(&args, &dir, false)?,
+        "dogbone" => axial(&args, &dir, true)?,
+        "vibration" => vibration(&args, &dir)?,
+        "uniaxial-strain" => uniaxial_strain(&args, &dir)?,
+        other => {
+            return Err(Error::Invalid(format!(
+                "unknown case {other} (expected uc, vibration, uniaxial-strain, dogbone)"
+            )))
+        }
+    };
+    let path = dir.join("summary.json");
+    write_json(&path, &summary)?;
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&summary).unwrap_or_default()
+    );
+    println!("wrote {}", dir.display());
+    Ok(())
+}
