@@ -110,3 +110,20 @@ fn uniaxial_strain_starts_at_the_confined_modulus() {
         r.summary.max_energy_error
     );
 }
+
+#[test]
+fn the_benchmark_case_files_parse() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/benchmark2026");
+    let mut names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    names.sort();
+    assert!(names.len() >= 3, "{names:?}");
+    for p in names {
+        let c = ldpm::lab::case::Case::read(&p).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(c.material.preset, "benchmark-2026", "{}", p.display());
+        assert_eq!(c.mix.as_ref().map(|m| (m.d0, m.da)), Some((6.0, 12.0)));
+    }
+}
