@@ -2,8 +2,10 @@
 
 pub mod axial;
 pub mod case;
+pub mod confined;
 pub mod curve;
 pub mod elastic_constants;
 pub mod generate;
 pub mod run;
 pub mod single_tet;
+pub mod vibration;
