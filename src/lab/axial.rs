@@ -376,7 +376,7 @@ pub fn run_axial<L: FacetLaw>(
 }
 
 /// `w_N = ℓ⟨e_N − σ_N/E_N⟩` per facet, mm.
-fn normal_openings<L: FacetLaw>(model: &Model<L>) -> Vec<f64> {
+pub(crate) fn normal_openings<L: FacetLaw>(model: &Model<L>) -> Vec<f64> {
     let e_n = model.law().elastic_moduli().0;
     model
         .strains()
@@ -394,7 +394,7 @@ fn normal_openings<L: FacetLaw>(model: &Model<L>) -> Vec<f64> {
 }
 
 /// The law's named fields of every facet in the committed states.
-fn facet_fields<L: FacetLaw>(model: &Model<L>) -> Vec<(String, Vec<f64>)> {
+pub(crate) fn facet_fields<L: FacetLaw>(model: &Model<L>) -> Vec<(String, Vec<f64>)> {
     let names = L::fields();
     let states = model.committed_states();
     let mut values = vec![vec![0.0; states.len()]; names.len()];

@@ -180,6 +180,8 @@ pub fn run_uniaxial_strain<L: FacetLaw>(
         facets: model.n_facets(),
         wall_seconds: t_start.elapsed().as_secs_f64(),
         vtu_files: Vec::new(),
+        final_fields: super::axial::facet_fields(&model),
+        final_normal_opening: super::axial::normal_openings(&model),
     })
 }
 
