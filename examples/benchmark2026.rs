@@ -10,6 +10,10 @@
 //!
 //! Each case writes `curve.csv` and `summary.json` (and `curve.svg`; `spectrum.csv` for the
 //! vibration) into `DIR` (default `out/benchmark2026/CASE-seedN`).
+//!
+//! Defaults (the runs recorded in `docs/validation.md`): `uc` s = 100 to 0.141 s (ε = 0.0035);
+//! `dogbone` s = 100 to 0.1 s; `uniaxial-strain` s = 400 to 0.2 s; `vibration` s = 1 to 0.1 s
+//! (the recorded run used `--end-time 0.025`). Seed 1.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -117,11 +121,10 @@ fn kinetic_fraction(rows: &[CurveRow], strain_at_peak: f64) -> f64 {
 
 fn axial(args: &Args, dir: &Path, dogbone: bool) -> Result<serde_json::Value> {
     let t0 = Instant::now();
-    let (shape, size, area, test, default_s) = if dogbone {
+    let (shape, size, test, default_s) = if dogbone {
         (
             "dogbone",
             vec![150.0, 150.0, 50.0, 10.0, 60.0],
-            3000.0,
             AxialTest {
                 direction: Direction::Tension,
                 platens: Platens::Grips,
@@ -139,7 +142,6 @@ fn axial(args: &Args, dir: &Path, dogbone: bool) -> Result<serde_json::Value> {
         (
             "prism",
             vec![100.0, 100.0, 200.0],
-            1e4,
             AxialTest {
                 direction: Direction::Compression,
                 platens: Platens::Sliding,
@@ -155,7 +157,6 @@ fn axial(args: &Args, dir: &Path, dogbone: bool) -> Result<serde_json::Value> {
             100.0,
         )
     };
-    let _ = area;
     let meso = generate(shape, &size, args.seed)?;
     let law = Ldpm2011::new(Ldpm2011Params::benchmark_2026())?;
     let s = args.mass_scaling.unwrap_or(default_s);
@@ -245,7 +246,7 @@ fn uniaxial_strain(args: &Args, dir: &Path) -> Result<serde_json::Value> {
     let t0 = Instant::now();
     let meso = generate("cylinder", &[100.0, 200.0], args.seed)?;
     let law = Ldpm2011::new(Ldpm2011Params::benchmark_2026())?;
-    let s = args.mass_scaling.unwrap_or(25.0);
+    let s = args.mass_scaling.unwrap_or(400.0);
     let test = UniaxialStrainTest {
         end_time: args.end_time.unwrap_or(0.2),
         ..UniaxialStrainTest::benchmark_2026()
