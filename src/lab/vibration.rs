@@ -267,7 +267,8 @@ pub fn hann(n: usize) -> Vec<f64> {
 /// resolution. Returns `None` for fewer than 4 samples or an empty band.
 pub fn spectral_peak(x: &[f64], dt: f64, f_min: f64, f_max: f64) -> Option<f64> {
     let n = x.len();
-    if n < 4 || !(dt > 0.0) || !(f_max > f_min) {
+    let ok = dt.is_finite() && dt > 0.0 && f_min.is_finite() && f_max.is_finite() && f_max > f_min;
+    if n < 4 || !ok {
         return None;
     }
     let mean = x.iter().sum::<f64>() / n as f64;
