@@ -202,19 +202,7 @@ impl<L: FacetLaw> Observer<L> for Recorder<'_> {
         }
         let force = -self.sign * resultant(ctx.reactions, &self.top);
         let disp = -self.sign * ctx.q[self.top_node][2];
-        let e = ctx.energy;
-        let row = CurveRow {
-            time: ctx.time,
-            displacement: disp,
-            force,
-            strain: disp / self.length,
-            stress: force / self.area,
-            kinetic_energy: e.kinetic,
-            external_work: e.external_work,
-            internal_work: e.internal_work,
-            dissipated_energy: e.dissipated,
-            energy_error: e.balance_error(),
-        };
+        let row = CurveRow::new(ctx.time, disp, force, self.length, self.area, ctx.energy);
         self.peak = self.peak.max(row.stress);
         self.rows.push(row);
         if self.vtu_every > 0 && (self.rows.len() - 1).is_multiple_of(self.vtu_every) {

@@ -89,19 +89,14 @@ impl<L: FacetLaw> Observer<L> for Rec {
         }
         let force = -resultant(ctx.reactions, &self.top);
         let disp = -ctx.q[self.top_node][2];
-        let e = ctx.energy;
-        self.rows.push(CurveRow {
-            time: ctx.time,
-            displacement: disp,
+        self.rows.push(CurveRow::new(
+            ctx.time,
+            disp,
             force,
-            strain: disp / self.length,
-            stress: force / self.area,
-            kinetic_energy: e.kinetic,
-            external_work: e.external_work,
-            internal_work: e.internal_work,
-            dissipated_energy: e.dissipated,
-            energy_error: e.balance_error(),
-        });
+            self.length,
+            self.area,
+            ctx.energy,
+        ));
     }
 }
 

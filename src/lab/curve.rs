@@ -35,6 +35,32 @@ pub struct CurveRow {
     pub energy_error: f64,
 }
 
+impl CurveRow {
+    /// A row from the platen force (N) and displacement (mm), the specimen length (mm) and
+    /// nominal section (mm²), and the solver's energies at `time` (s).
+    pub fn new(
+        time: f64,
+        displacement: f64,
+        force: f64,
+        length: f64,
+        area: f64,
+        energy: &crate::solver::Energy,
+    ) -> Self {
+        CurveRow {
+            time,
+            displacement,
+            force,
+            strain: displacement / length,
+            stress: force / area,
+            kinetic_energy: energy.kinetic,
+            external_work: energy.external_work,
+            internal_work: energy.internal_work,
+            dissipated_energy: energy.dissipated,
+            energy_error: energy.balance_error(),
+        }
+    }
+}
+
 /// The CSV header of [`CurveRow`].
 pub const CURVE_HEADER: &str = "time,displacement,force,strain,stress,kinetic_energy,external_work,internal_work,dissipated_energy,energy_error";
 
