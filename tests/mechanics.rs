@@ -473,3 +473,53 @@ fn actual_normal_option_uses_true_triangle() {
     let scale = f.iter().map(|v| v.amax()).fold(0.0, f64::max);
     assert!(sf.norm() < 1e-12 * scale && sm.norm() < 1e-12 * scale);
 }
+
+#[test]
+fn invalid_models_are_rejected_with_names() {
+    use ldpm::mechanics::{Masses, ModelOptions};
+    let x = irregular_nodes();
+    let good = irregular_facets();
+    let masses = || Masses {
+        lumped: vec![Vec6::repeat(1e-9); 4],
+        block: None,
+    };
+    let build = |facets: &[Facet], tets: Vec<[u32; 4]>, m: Masses| {
+        Model::new(
+            TestElastic { en: 1.0, et: 1.0 },
+            x.to_vec(),
+            tets,
+            facets,
+            m,
+            ModelOptions::default(),
+        )
+    };
+    assert!(build(&good, vec![[0, 1, 2, 3]], masses()).is_ok());
+    // A frame rounded to 6 digits is accepted (and re-orthonormalised).
+    let mut rounded = good.clone();
+    for f in &mut rounded {
+        f.m = f.m.map(|v| (v * 1e6).round() / 1e6);
+        f.n = f.n.map(|v| (v * 1e6).round() / 1e6);
+    }
+    assert!(build(&rounded, vec![[0, 1, 2, 3]], masses()).is_ok());
+    let mut bad = good.clone();
+    bad[3].m = bad[3].n;
+    let e = build(&bad, vec![[0, 1, 2, 3]], masses()).unwrap_err();
+    assert!(e.to_string().contains("facet 3"), "{e}");
+    let mut bad = good.clone();
+    bad[5].tet = 2;
+    assert!(build(&bad, vec![[0, 1, 2, 3]], masses()).is_err());
+    let mut bad = good.clone();
+    bad[0].nodes = [1, 1];
+    assert!(build(&bad, vec![[0, 1, 2, 3]], masses()).is_err());
+    // Flat tet, wrong mass count, non-positive mass.
+    assert!(build(&good, vec![[0, 1, 2, 2]], masses()).is_err());
+    let m3 = Masses {
+        lumped: vec![Vec6::repeat(1e-9); 3],
+        block: None,
+    };
+    assert!(build(&good, vec![[0, 1, 2, 3]], m3).is_err());
+    let mut m0 = masses();
+    m0.lumped[2][4] = 0.0;
+    let e = build(&good, vec![[0, 1, 2, 3]], m0).unwrap_err();
+    assert!(e.to_string().contains("masses.lumped[2]"), "{e}");
+}

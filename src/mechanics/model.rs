@@ -219,15 +219,25 @@ impl<L: FacetLaw> Model<L> {
                 return Err(Error::Geometry(format!("facet {k} has area {area}")));
             }
             let (n, m, l) = frame(f, options.normal);
-            let ortho = (n.norm() - 1.0).abs() < 1e-9
-                && (m.norm() - 1.0).abs() < 1e-9
-                && n.dot(&m).abs() < 1e-9
-                && (n.cross(&m) - l).norm() < 1e-9;
+            // Frames read from files carry a few digits only: accept small deviations and
+            // re-orthonormalise (n kept, m Gram–Schmidt, l = n × m).
+            let tol = 1e-4;
+            let ortho = (n.norm() - 1.0).abs() < tol
+                && (m.norm() - 1.0).abs() < tol
+                && n.dot(&m).abs() < tol
+                && (n.cross(&m) - l).norm() < tol;
             if !ortho {
                 return Err(Error::Geometry(format!(
-                    "facet {k} has a frame (n, m, l) that is not right-handed orthonormal"
+                    "facet {k} has a frame (n, m, l) that is not right-handed orthonormal \
+                     (n = {:?}, m = {:?}, l = {:?})",
+                    n.as_slice(),
+                    m.as_slice(),
+                    l.as_slice()
                 )));
             }
+            let n = n.normalize();
+            let m = (m - n * n.dot(&m)).normalize();
+            let l = n.cross(&m);
             let xi = positions[i as usize];
             let xj = positions[j as usize];
             let ri = f.centroid - xi;
