@@ -523,3 +523,100 @@ fn invalid_models_are_rejected_with_names() {
     let e = build(&good, vec![[0, 1, 2, 3]], m0).unwrap_err();
     assert!(e.to_string().contains("masses.lumped[2]"), "{e}");
 }
+
+/// A nonlinear, coupled test law with an analytic tangent:
+/// σ_N = E e_N + k e_M e_L + c e_N³, σ_M = G e_M + k e_N e_L, σ_L = G e_L + k e_N e_M.
+#[derive(Clone, Copy, Debug)]
+struct Coupled {
+    e: f64,
+    g: f64,
+    k: f64,
+    c: f64,
+}
+
+impl ldpm::law::FacetLaw for Coupled {
+    type State = TestElasticState;
+    fn update(
+        &self,
+        _: &ldpm::law::FacetInfo,
+        _: &Self::State,
+        s: &ldpm::law::FacetStrain,
+    ) -> Self::State {
+        let [n, m, l] = s.e;
+        TestElasticState {
+            e: s.e,
+            s: [
+                self.e * n + self.k * m * l + self.c * n * n * n,
+                self.g * m + self.k * n * l,
+                self.g * l + self.k * n * m,
+            ],
+        }
+    }
+    fn traction(st: &Self::State) -> Vec3 {
+        Vec3::new(st.s[0], st.s[1], st.s[2])
+    }
+    fn tangent(&self, _: &ldpm::law::FacetInfo, st: &Self::State) -> ldpm::math::Mat3 {
+        let [n, m, l] = st.e;
+        let (k, e, g) = (self.k, self.e, self.g);
+        ldpm::math::Mat3::new(
+            e + 3.0 * self.c * n * n,
+            k * l,
+            k * m,
+            k * l,
+            g,
+            k * n,
+            k * m,
+            k * n,
+            g,
+        )
+    }
+    fn elastic_moduli(&self) -> (f64, f64) {
+        (self.e, self.g)
+    }
+}
+
+#[test]
+fn current_tangent_stiffness_is_derivative_of_forces() {
+    use ldpm::mechanics::ModelOptions;
+    let law = Coupled {
+        e: 30_000.0,
+        g: 7_500.0,
+        k: 2e6,
+        c: 1e10,
+    };
+    let mut model = box_model(law, [2, 2, 2], 3.0, 0.2, 21, ModelOptions::default());
+    let nn = model.n_nodes();
+    let q = random_q(nn, 3e-3, 22);
+    let mut f = vec![Vec6::zeros(); nn];
+    model.internal_forces(&q, &mut f).unwrap();
+    let k = model.assemble_stiffness(Tangent::Current);
+    model.revert();
+    let h = 1e-7;
+    for dof in [0, 7, 20, 45, 83, 130, 161] {
+        let (mut qp, mut qm) = (q.clone(), q.clone());
+        qp[dof / 6][dof % 6] += h;
+        qm[dof / 6][dof % 6] -= h;
+        let (mut fp, mut fm) = (f.clone(), f.clone());
+        model.internal_forces(&qp, &mut fp).unwrap();
+        model.internal_forces(&qm, &mut fm).unwrap();
+        model.revert();
+        let col_max = (0..6 * nn).map(|r| k.get(r, dof).abs()).fold(0.0, f64::max);
+        for r in 0..6 * nn {
+            let fd = (fp[r / 6][r % 6] - fm[r / 6][r % 6]) / (2.0 * h);
+            assert!(
+                (fd - k.get(r, dof)).abs() < 1e-5 * col_max,
+                "dof {dof} row {r}: {fd} vs {}",
+                k.get(r, dof)
+            );
+        }
+    }
+    // The coupled tangent differs from the elastic one (the test is not trivial).
+    let ke = model.assemble_stiffness(Tangent::Elastic);
+    let diff = k
+        .values
+        .iter()
+        .zip(&ke.values)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(diff > 1e-3 * ke.values.iter().map(|v| v.abs()).fold(0.0, f64::max));
+}
