@@ -106,10 +106,10 @@ impl<L: FacetLaw> Model<L> {
         6 * self.facet_nodes(k)[c / 6] as usize + c % 6
     }
 
-    /// Assembles the global stiffness (6 DOFs per node, node-major) in CSR form. The pattern
-    /// holds a full 6×6 block for every pair of nodes joined by a facet; facets are summed in
-    /// ascending order (deterministic).
-    pub fn assemble_stiffness(&self, tangent: Tangent) -> CsrMatrix {
+    /// The block sparsity pattern of the global stiffness: the sorted neighbour node ids of
+    /// every node (the nodes it shares a facet with, and itself), and the CSR row offsets and
+    /// column indices of a full 6×6 block per neighbour, node-major rows.
+    pub fn block_pattern(&self) -> (Vec<Vec<u32>>, Vec<usize>, Vec<usize>) {
         let nn = self.n_nodes();
         let mut nbrs: Vec<Vec<u32>> = Vec::with_capacity(nn);
         for n in 0..nn {
@@ -135,6 +135,15 @@ impl<L: FacetLaw> Model<L> {
                 row_ptr.push(col_idx.len());
             }
         }
+        (nbrs, row_ptr, col_idx)
+    }
+
+    /// Assembles the global stiffness (6 DOFs per node, node-major) in CSR form. The pattern
+    /// holds a full 6×6 block for every pair of nodes joined by a facet; facets are summed in
+    /// ascending order (deterministic).
+    pub fn assemble_stiffness(&self, tangent: Tangent) -> CsrMatrix {
+        let nn = self.n_nodes();
+        let (nbrs, row_ptr, col_idx) = self.block_pattern();
         let mut values = vec![0.0; col_idx.len()];
         for k in 0..self.n_facets() {
             let kf = self.facet_stiffness(k, tangent);

@@ -90,30 +90,7 @@ impl BlockPattern {
     /// The pattern of `model`.
     pub fn new<L: FacetLaw>(model: &Model<L>) -> Self {
         let nn = model.n_nodes();
-        let mut nbrs: Vec<Vec<u32>> = Vec::with_capacity(nn);
-        for n in 0..nn {
-            let mut v: Vec<u32> = model
-                .node_facets(n)
-                .map(|(k, side)| model.facet_nodes(k)[1 - side])
-                .collect();
-            v.push(n as u32);
-            v.sort_unstable();
-            v.dedup();
-            nbrs.push(v);
-        }
-        let mut row_ptr = Vec::with_capacity(6 * nn + 1);
-        row_ptr.push(0usize);
-        let mut col_idx = Vec::new();
-        for nb in &nbrs {
-            for _ in 0..6 {
-                for &m in nb {
-                    for c in 0..6 {
-                        col_idx.push(6 * m as usize + c);
-                    }
-                }
-                row_ptr.push(col_idx.len());
-            }
-        }
+        let (nbrs, row_ptr, col_idx) = model.block_pattern();
         BlockPattern {
             n_nodes: nn,
             nbrs,
