@@ -1,0 +1,427 @@
+//! Triaxial compression of a cylinder (axis z, issue 6): phase 1 hydrostatic compression to the
+//! confining pressure `σ_c` (MPa) on the whole surface, phase 2 axial loading by a rigid
+//! platen at a prescribed velocity with the confining pressure held on the surface.
+//!
+//! - Phase 1 is [`super::hydrostatic`]: consistent nodal forces of the pressure on the boundary
+//!   triangles, 3-2-1 restraint; the pressure rises with a smooth start to `σ_c` over
+//!   [`TriaxialTest::confinement_time`] and is then held for [`TriaxialTest::hold_time`].
+//! - Phase 2 starts a second explicit run from the state at the end of phase 1 (same model with
+//!   its facet histories, same DOFs and velocities, same time step and scaled masses, through
+//!   the public [`Explicit::new`] / [`Explicit::set_initial`]; no solver change): every node of
+//!   the bottom face `z = z_min` holds its axial translation and its tilting rotations θx, θy
+//!   where phase 1 left them (frictionless seated platen), every node of the top face follows
+//!   the axial velocity history (constant-acceleration start over `ramp_time`, then `velocity`
+//!   downward) with θx, θy held; the two restraint nodes A, B of the bottom face keep holding the
+//!   in-plane rigid motions. The pressure loads stay on (on the platen nodes they add to the
+//!   platen force).
+//! - Curve (phase 2): `strain` = axial strain since the start of phase 2 (top-platen
+//!   displacement / H, compression positive), `stress` = the deviator `σ_a − σ_c` = the platen
+//!   force beyond the confinement (the sum of the reactions of the top platen) over the area of
+//!   the top face's boundary triangles, MPa; [`TriaxialResult::lateral_strain`] is the mean
+//!   radial displacement of the lateral surface nodes since the start of phase 2 over the radius
+//!   (extension positive).
+//!
+//! With `σ_c = 0` phase 1 is skipped and the test is an unconfined compression between
+//! frictionless platens.
+//!
+//! The restart of phase 2 re-enters the leapfrog with the half-step start of
+//! [`Explicit::step`] (`V^{−½} = v − ½Δt M⁻¹(F_ext − F_int)`), a perturbation of order
+//! `Δt·|acceleration|` that vanishes in a quasi-static phase 1. Energies of phase 2 are counted
+//! from its start.
+
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use super::axial::{facet_fields, model_from_mesostructure};
+use super::curve::{self, CurveRow, CurveSummary};
+use super::hydrostatic::{add_three_two_one, three_two_one};
+use super::pressure::{
+    boundary_faces, enclosed_volume, pressure_loads, surface_area, BoundaryFace,
+};
+use crate::error::{check_non_negative, check_positive, Error, Result};
+use crate::law::FacetLaw;
+use crate::math::Vec3;
+use crate::mechanics::bc::{nodes_on_plane, resultant};
+use crate::mechanics::{BoundaryConditions, Dof, History};
+use crate::mesostructure::Mesostructure;
+use crate::solver::{Explicit, ExplicitOptions, Observer, StepContext};
+
+/// A triaxial compression test. Pressure in MPa, velocity in mm/s, times in s.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TriaxialTest {
+    /// Confining pressure σ_c, MPa (≥ 0; 0 = unconfined, no phase 1).
+    pub confinement: f64,
+    /// Duration of the pressure rise of phase 1, s.
+    pub confinement_time: f64,
+    /// Time the pressure is held before the axial loading, s (≥ 0).
+    pub hold_time: f64,
+    /// Speed of the top platen in phase 2 (downward), mm/s.
+    pub velocity: f64,
+    /// Duration of the constant-acceleration start of the platen, s.
+    pub ramp_time: f64,
+    /// Duration of phase 2, s.
+    pub end_time: f64,
+    /// Curve rows to record over phase 2 (≈), and as many over phase 1.
+    pub rows: usize,
+}
+
+impl TriaxialTest {
+    fn validate(&self) -> Result<()> {
+        check_non_negative("confinement", self.confinement)?;
+        if self.confinement > 0.0 {
+            check_positive("confinement_time", self.confinement_time)?;
+        }
+        check_non_negative("hold_time", self.hold_time)?;
+        check_positive("velocity", self.velocity)?;
+        check_positive("ramp_time", self.ramp_time)?;
+        check_positive("end_time", self.end_time)?;
+        if self.rows == 0 {
+            return Err(Error::param("rows", 0, "must be >= 1"));
+        }
+        Ok(())
+    }
+
+    /// The confining-pressure history: a smooth (quadratic over the first 10 %) rise to σ_c at
+    /// `confinement_time`, then constant, MPa.
+    pub fn pressure_history(&self) -> History {
+        let (p, t) = (
+            self.confinement,
+            self.confinement_time.max(f64::MIN_POSITIVE),
+        );
+        let t1 = 0.1 * t;
+        let slope = p / (t - 0.5 * t1);
+        let mut pts: Vec<(f64, f64)> = (0..=10)
+            .map(|k| {
+                let s = t1 * k as f64 / 10.0;
+                (s, 0.5 * slope / t1 * s * s)
+            })
+            .collect();
+        pts.push((t, p));
+        History::Table(pts)
+    }
+}
+
+/// The result of a triaxial test.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct TriaxialResult {
+    /// Phase 1 as a hydrostatic curve (`stress` = pressure, `strain` = volumetric strain, see
+    /// [`super::hydrostatic::HydrostaticResult::curve`]); empty when σ_c = 0.
+    pub confinement_curve: Vec<CurveRow>,
+    /// Phase 2: deviator `σ_a − σ_c` (MPa) against the axial strain since the start of phase 2
+    /// (`displacement` = top-platen displacement, mm; `force` = platen force beyond the
+    /// confinement, N).
+    pub curve: Vec<CurveRow>,
+    /// Lateral strain (mean radial displacement / R since the start of phase 2, extension
+    /// positive), one per row of [`Self::curve`].
+    pub lateral_strain: Vec<f64>,
+    /// Summary of the phase-2 curve (peak deviator, strain at peak, modulus).
+    pub summary: CurveSummary,
+    /// Confining pressure, MPa.
+    pub confinement: f64,
+    /// Deviator at the end of the run over its peak (1 = no softening).
+    pub residual_ratio: f64,
+    /// Steps of phase 1 and phase 2.
+    pub steps: [usize; 2],
+    /// Time step, s.
+    pub dt: f64,
+    /// Mass-scaling factor used.
+    pub mass_scaling: f64,
+    /// Nodes of the model.
+    pub nodes: usize,
+    /// Facets of the model.
+    pub facets: usize,
+    /// Wall time, s.
+    pub wall_seconds: f64,
+    /// The law's named facet fields at the end ([`FacetLaw::fields`]).
+    pub final_fields: Vec<(String, Vec<f64>)>,
+}
+
+struct Phase1<'a> {
+    every: usize,
+    faces: &'a [BoundaryFace],
+    x0: &'a [Vec3],
+    v0: f64,
+    area: f64,
+    pressure: &'a History,
+    rows: Vec<CurveRow>,
+}
+
+impl<L: FacetLaw> Observer<L> for Phase1<'_> {
+    fn on_step(&mut self, ctx: &StepContext<'_, L>) {
+        if !ctx.step.is_multiple_of(self.every) {
+            return;
+        }
+        let (q, x0) = (ctx.q, self.x0);
+        let v = enclosed_volume(self.faces, |i| {
+            let i = i as usize;
+            x0[i] + Vec3::new(q[i][0], q[i][1], q[i][2])
+        });
+        let p = self.pressure.value(ctx.time);
+        self.rows.push(CurveRow::new(
+            ctx.time,
+            (self.v0 - v) / self.area,
+            p * self.area,
+            self.v0 / self.area,
+            self.area,
+            ctx.energy,
+        ));
+    }
+}
+
+struct Phase2<'a> {
+    every: usize,
+    t_offset: f64,
+    top: Vec<usize>,
+    top_node: usize,
+    uz0: f64,
+    lateral: &'a [u32],
+    x0: &'a [Vec3],
+    ur0: f64,
+    length: f64,
+    radius: f64,
+    area: f64,
+    rows: Vec<CurveRow>,
+    lateral_strain: Vec<f64>,
+}
+
+fn mean_radial(lateral: &[u32], x0: &[Vec3], q: &[crate::math::Vec6]) -> f64 {
+    if lateral.is_empty() {
+        return 0.0;
+    }
+    let s: f64 = lateral
+        .iter()
+        .map(|&n| {
+            let (p, u) = (x0[n as usize], q[n as usize]);
+            let r = p.x.hypot(p.y);
+            if r > 0.0 {
+                (u[0] * p.x + u[1] * p.y) / r
+            } else {
+                0.0
+            }
+        })
+        .sum();
+    s / lateral.len() as f64
+}
+
+impl<L: FacetLaw> Observer<L> for Phase2<'_> {
+    fn on_step(&mut self, ctx: &StepContext<'_, L>) {
+        if !ctx.step.is_multiple_of(self.every) {
+            return;
+        }
+        let force = -resultant(ctx.reactions, &self.top);
+        let disp = self.uz0 - ctx.q[self.top_node][2];
+        self.rows.push(CurveRow::new(
+            self.t_offset + ctx.time,
+            disp,
+            force,
+            self.length,
+            self.area,
+            ctx.energy,
+        ));
+        let ur = mean_radial(self.lateral, self.x0, ctx.q);
+        self.lateral_strain.push((ur - self.ur0) / self.radius);
+    }
+}
+
+/// Runs a triaxial compression test on a cylindrical mesostructure (axis z through
+/// x = y = 0) with the explicit solver; see the module docs.
+pub fn run_triaxial<L: FacetLaw>(
+    meso: &Mesostructure,
+    law: L,
+    test: &TriaxialTest,
+    solver: ExplicitOptions,
+) -> Result<TriaxialResult> {
+    test.validate()?;
+    let t_start = Instant::now();
+    let x0 = &meso.nodes.positions;
+    let zmin = x0.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
+    let zmax = x0.iter().map(|p| p.z).fold(f64::NEG_INFINITY, f64::max);
+    let length = zmax - zmin;
+    check_positive("specimen length along z", length)?;
+    let radius = x0.iter().map(|p| p.x.hypot(p.y)).fold(0.0, f64::max);
+    check_positive("specimen radius", radius)?;
+    let tol = 1e-6 * length;
+    let bottom = nodes_on_plane(x0, 2, zmin, tol);
+    let top = nodes_on_plane(x0, 2, zmax, tol);
+    let ns = meso.nodes.n_surface.min(x0.len());
+    let lateral: Vec<u32> = (0..ns)
+        .filter(|&i| (x0[i].x.hypot(x0[i].y) - radius).abs() <= 1e-6 * radius)
+        .map(|i| i as u32)
+        .collect();
+    if bottom.len() < 3 || top.len() < 3 || lateral.len() < 3 {
+        return Err(Error::Geometry(format!(
+            "triaxial needs platen and lateral nodes: {} on z = {zmin}, {} on z = {zmax}, \
+             {} on r = {radius}",
+            bottom.len(),
+            top.len(),
+            lateral.len()
+        )));
+    }
+    let faces = boundary_faces(meso);
+    let top_area: f64 = faces
+        .iter()
+        .filter(|f| f.normal.z > 0.999 && (f.centroid.z - zmax).abs() <= tol)
+        .map(|f| f.area)
+        .sum();
+    check_positive("area of the top face", top_area)?;
+    let abc = three_two_one(meso)?;
+    let pressure = test.pressure_history();
+    let confined = test.confinement > 0.0;
+    let mut model = model_from_mesostructure(meso, law)?;
+
+    // Phase 1: hydrostatic to σ_c.
+    let mut bcs1 = BoundaryConditions::new();
+    add_three_two_one(&mut bcs1, abc);
+    if confined {
+        pressure_loads(&faces, &pressure, &mut bcs1)?;
+    }
+    let mut run1 = Explicit::new(&mut model, bcs1, solver)?;
+    let dt = run1.dt();
+    let t1 = if confined {
+        test.confinement_time + test.hold_time
+    } else {
+        0.0
+    };
+    let n1 = (t1 / dt).ceil() as usize;
+    let area_s = surface_area(&faces);
+    let mut rec1 = Phase1 {
+        every: (n1 / test.rows).max(1),
+        faces: &faces,
+        x0,
+        v0: enclosed_volume(&faces, |i| x0[i as usize]),
+        area: area_s,
+        pressure: &pressure,
+        rows: Vec::new(),
+    };
+    if n1 > 0 {
+        run1.run(&mut model, n1, &mut rec1)?;
+    }
+    let t_offset = run1.time();
+
+    // Phase 2: axial loading with the pressure held.
+    let mut bcs2 = BoundaryConditions::new();
+    let hold = History::Constant(0.0);
+    let motion = History::Ramp {
+        value: -test.velocity,
+        t0: test.ramp_time,
+    };
+    for &n in &bottom {
+        for d in [Dof::Uz, Dof::Rx, Dof::Ry] {
+            bcs2.velocity(n, d, hold.clone());
+        }
+    }
+    let mut top_idx = Vec::with_capacity(top.len());
+    for &n in &top {
+        top_idx.push(bcs2.constraints.len());
+        bcs2.velocity(n, Dof::Uz, motion.clone());
+        bcs2.velocity(n, Dof::Rx, hold.clone());
+        bcs2.velocity(n, Dof::Ry, hold.clone());
+    }
+    let [a, b, _] = abc;
+    let on_bottom = |n: u32| bottom.binary_search(&n).is_ok();
+    for (n, dofs) in [(a, &[Dof::Ux, Dof::Uy][..]), (b, &[Dof::Uy][..])] {
+        for &d in dofs {
+            bcs2.velocity(n, d, hold.clone());
+        }
+        if !on_bottom(n) {
+            bcs2.velocity(n, Dof::Uz, hold.clone());
+        }
+    }
+    if confined {
+        // Held at σ_c: the pressure history shifted to phase 2's clock is constant.
+        pressure_loads(&faces, &History::Constant(test.confinement), &mut bcs2)?;
+    }
+    let q = run1.q().to_vec();
+    let v = run1.velocities().to_vec();
+    let opts2 = ExplicitOptions {
+        dt: Some(dt),
+        mass_scaling: 1.0, // the model's masses are already scaled
+        ..solver
+    };
+    let mut run2 = Explicit::new(&mut model, bcs2, opts2)?;
+    run2.set_initial(q.clone(), v)?;
+    let n2 = (test.end_time / dt).ceil() as usize;
+    let top_node = top[0] as usize;
+    let mut rec2 = Phase2 {
+        every: (n2 / test.rows).max(1),
+        t_offset,
+        top: top_idx,
+        top_node,
+        uz0: q[top_node][2],
+        lateral: &lateral,
+        x0,
+        ur0: mean_radial(&lateral, x0, &q),
+        length,
+        radius,
+        area: top_area,
+        rows: Vec::with_capacity(test.rows + 2),
+        lateral_strain: Vec::with_capacity(test.rows + 2),
+    };
+    let s2 = run2.run(&mut model, n2 + 1, &mut rec2)?;
+    let summary = curve::summarize(&rec2.rows);
+    let residual_ratio = match rec2.rows.last() {
+        Some(r) if summary.peak_stress > 0.0 => r.stress / summary.peak_stress,
+        _ => 0.0,
+    };
+    Ok(TriaxialResult {
+        confinement_curve: rec1.rows,
+        curve: rec2.rows,
+        lateral_strain: rec2.lateral_strain,
+        summary,
+        confinement: test.confinement,
+        residual_ratio,
+        steps: [n1, s2.steps],
+        dt,
+        mass_scaling: solver.mass_scaling,
+        nodes: model.n_nodes(),
+        facets: model.n_facets(),
+        wall_seconds: t_start.elapsed().as_secs_f64(),
+        final_fields: facet_fields(&model),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn test() -> TriaxialTest {
+        TriaxialTest {
+            confinement: 10.0,
+            confinement_time: 0.01,
+            hold_time: 0.002,
+            velocity: 5.0,
+            ramp_time: 0.002,
+            end_time: 0.05,
+            rows: 100,
+        }
+    }
+
+    #[test]
+    fn confinement_history_is_smooth_and_held() {
+        let t = test();
+        let h = t.pressure_history();
+        assert_eq!(h.value(0.0), 0.0);
+        assert!((h.value(0.01) - 10.0).abs() < 1e-12);
+        assert!((h.value(1.0) - 10.0).abs() < 1e-12);
+        assert!(h.validate("p").is_ok());
+    }
+
+    #[test]
+    fn bad_protocols_are_rejected_by_name() {
+        let mut t = test();
+        t.confinement = -1.0;
+        assert!(t
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("confinement"));
+        let mut t = test();
+        t.velocity = 0.0;
+        assert!(t.validate().unwrap_err().to_string().contains("velocity"));
+        let mut t = test();
+        t.confinement = 0.0;
+        t.confinement_time = 0.0;
+        assert!(t.validate().is_ok());
+    }
+}

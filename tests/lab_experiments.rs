@@ -1,0 +1,101 @@
+//! Smoke and closed-form checks of the pressure loads and of the hydrostatic, triaxial and
+//! three-point-bending experiments on tiny specimens (the validation runs are in
+//! `examples/benchmark2026.rs` and docs/validation.md).
+
+use std::f64::consts::PI;
+
+use ldpm::lab::hydrostatic::{run_hydrostatic, HydrostaticTest};
+use ldpm::lab::pressure::{boundary_faces, enclosed_volume, surface_area, unit_pressure_forces};
+use ldpm::law::{Elastic, Ldpm2011Params};
+use ldpm::math::Vec3;
+use ldpm::mesostructure::Mesostructure;
+use ldpm::solver::ExplicitOptions;
+use ldpm::specimen::SpecimenSpec;
+
+fn generate(shape: &str, size: &[f64], seed: u64) -> Mesostructure {
+    let mut s = SpecimenSpec::benchmark_prism(1.0, 1.0, 1.0).unwrap();
+    s.shape = shape.into();
+    s.size = size.to_vec();
+    Mesostructure::generate(&s, seed).unwrap().0
+}
+
+/// Σ F and Σ r × F of the unit-pressure nodal forces, and the largest |F| component.
+fn resultants(meso: &Mesostructure) -> (Vec3, Vec3, f64) {
+    let f = unit_pressure_forces(&boundary_faces(meso));
+    let x = &meso.nodes.positions;
+    let sum: Vec3 = f.iter().map(|e| e.1).sum();
+    let mom: Vec3 = f.iter().map(|(n, g)| x[*n as usize].cross(g)).sum();
+    let big = f.iter().map(|e| e.1.amax()).fold(0.0, f64::max);
+    (sum, mom, big)
+}
+
+#[test]
+fn pressure_on_a_prism_is_closed_and_exact() {
+    let (a, b, c) = (30.0, 40.0, 50.0);
+    let meso = generate("prism", &[a, b, c], 5);
+    let faces = boundary_faces(&meso);
+    let area = 2.0 * (a * b + b * c + c * a);
+    assert!((surface_area(&faces) - area).abs() < 1e-9 * area);
+    let x = &meso.nodes.positions;
+    let v = enclosed_volume(&faces, |i| x[i as usize]);
+    assert!((v - a * b * c).abs() < 1e-9 * a * b * c);
+    let (sum, mom, big) = resultants(&meso);
+    assert!(sum.norm() < 1e-9 * big, "Σ F = {sum:?}");
+    assert!(mom.norm() < 1e-9 * big * c, "Σ r × F = {mom:?}");
+    // Every face is a boundary face of the box: its normal is ± an axis.
+    assert!(faces.iter().all(|f| (f.normal.amax() - 1.0).abs() < 1e-9));
+}
+
+#[test]
+fn pressure_on_a_cylinder_within_the_faceting() {
+    let (d, h) = (40.0, 50.0);
+    let meso = generate("cylinder", &[d, h], 7);
+    let faces = boundary_faces(&meso);
+    let r = 0.5 * d;
+    let exact = PI * d * h + 2.0 * PI * r * r;
+    let got = surface_area(&faces);
+    // Inscribed triangles: slightly less than the true area (chords of the circle).
+    assert!(
+        got <= exact * (1.0 + 1e-12) && got > 0.97 * exact,
+        "{got} vs {exact}"
+    );
+    let (sum, mom, big) = resultants(&meso);
+    assert!(sum.norm() < 1e-9 * big, "Σ F = {sum:?}");
+    assert!(mom.norm() < 1e-9 * big * h, "Σ r × F = {mom:?}");
+}
+
+#[test]
+fn hydrostatic_elastic_cube_has_the_affine_bulk_modulus() {
+    let meso = generate("prism", &[40.0, 40.0, 40.0], 3);
+    let p = Ldpm2011Params::benchmark_2026();
+    let law = Elastic::new(p.e0, p.alpha).unwrap();
+    let test = HydrostaticTest::linear(20.0, 0.01, 100).unwrap();
+    let opts = ExplicitOptions {
+        mass_scaling: 400.0,
+        damping_translation: 200.0,
+        ..ExplicitOptions::default()
+    };
+    let r = run_hydrostatic(&meso, law, &test, opts).unwrap();
+    // Affine: a uniform volumetric strain gives e_N = ε_V/3 on every facet, K = E0/3
+    // (formulation §6.1); the relaxed lattice is a few % softer (docs/validation.md §6).
+    let k_aff = p.e0 / 3.0;
+    assert!(
+        r.bulk_modulus > 0.85 * k_aff && r.bulk_modulus < 1.02 * k_aff,
+        "K = {} vs E0/3 = {k_aff}",
+        r.bulk_modulus
+    );
+    assert!(r.knee_pressure.is_none());
+    // Self-equilibrated load: the restraint carries almost nothing.
+    let total = 20.0 * r.surface_area;
+    assert!(
+        r.max_restraint_force < 0.01 * total,
+        "{}",
+        r.max_restraint_force
+    );
+    eprintln!(
+        "K = {:.0} MPa (E0/3 = {k_aff:.0}), {} steps, {} nodes",
+        r.bulk_modulus, r.steps, r.nodes
+    );
+    let last = r.curve.last().unwrap();
+    assert!((last.stress - 20.0).abs() < 0.5);
+}
