@@ -99,3 +99,50 @@ fn hydrostatic_elastic_cube_has_the_affine_bulk_modulus() {
     let last = r.curve.last().unwrap();
     assert!((last.stress - 20.0).abs() < 0.5);
 }
+
+#[test]
+fn triaxial_confinement_raises_the_peak_deviator() {
+    use ldpm::lab::triaxial::{run_triaxial, TriaxialTest};
+    use ldpm::law::Ldpm2011;
+    let meso = generate("cylinder", &[40.0, 50.0], 4);
+    let run = |sc: f64| {
+        let test = TriaxialTest {
+            confinement: sc,
+            confinement_time: 0.005,
+            hold_time: 0.001,
+            velocity: 25.0,
+            ramp_time: 0.002,
+            end_time: 0.03,
+            rows: 200,
+        };
+        let opts = ExplicitOptions {
+            mass_scaling: 400.0,
+            energy_every: 10,
+            ..ExplicitOptions::default()
+        };
+        let law = Ldpm2011::new(Ldpm2011Params::benchmark_2026()).unwrap();
+        run_triaxial(&meso, law, &test, opts).unwrap()
+    };
+    let free = run(0.0);
+    let conf = run(10.0);
+    eprintln!(
+        "peak deviator: σc = 0 → {:.1} MPa at ε {:.2e} (end/peak {:.2}), σc = 10 → {:.1} MPa at ε {:.2e} (end/peak {:.2}); steps {:?}",
+        free.summary.peak_stress,
+        free.summary.strain_at_peak,
+        free.residual_ratio,
+        conf.summary.peak_stress,
+        conf.summary.strain_at_peak,
+        conf.residual_ratio,
+        conf.steps
+    );
+    assert!(free.confinement_curve.is_empty());
+    let p_end = conf.confinement_curve.last().unwrap().stress;
+    assert!((p_end - 10.0).abs() < 1e-9, "{p_end}");
+    assert_eq!(conf.curve.len(), conf.lateral_strain.len());
+    // The curve starts from the confined state: no deviator, no axial strain.
+    assert!(conf.curve[0].stress.abs() < 1.0 && conf.curve[0].strain.abs() < 1e-9);
+    assert!(free.summary.peak_stress > 10.0);
+    assert!(conf.summary.peak_stress > free.summary.peak_stress);
+    // Poisson expansion under axial compression.
+    assert!(*free.lateral_strain.last().unwrap() > 0.0);
+}
