@@ -146,3 +146,40 @@ fn triaxial_confinement_raises_the_peak_deviator() {
     // Poisson expansion under axial compression.
     assert!(*free.lateral_strain.last().unwrap() > 0.0);
 }
+
+#[test]
+fn notched_beam_bends_cracks_and_opens_its_mouth() {
+    use ldpm::lab::bending::{run_bending, BendingTest};
+    use ldpm::law::Ldpm2011;
+    let t0 = std::time::Instant::now();
+    // LX × LY (depth) × LZ (thickness), notch b = 8, a = 15 at x = 75.
+    let meso = generate("notched-prism", &[150.0, 50.0, 30.0, 8.0, 15.0], 2);
+    let gen_s = t0.elapsed().as_secs_f64();
+    let test = BendingTest {
+        span: 120.0,
+        support_width: 10.0,
+        load_width: 10.0,
+        notch_width: 8.0,
+        velocity: 12.0,
+        end_time: 0.009,
+        rows: 300,
+        ..BendingTest::benchmark_2026(120.0)
+    };
+    let opts = ExplicitOptions {
+        mass_scaling: 1600.0,
+        energy_every: 10,
+        ..ExplicitOptions::default()
+    };
+    let law = Ldpm2011::new(Ldpm2011Params::benchmark_2026()).unwrap();
+    let r = run_bending(&meso, law, &test, opts).unwrap();
+    let b = r.bending;
+    eprintln!(
+        "generation {gen_s:.2} s; {} nodes, {} steps in {:.2} s: peak {:.0} N at δ {:.3} mm, CMOD {:.4}; end P {:.0} N, CMOD {:.4} mm",
+        r.nodes, r.steps, r.wall_seconds, b.peak_force, b.displacement_at_peak, b.cmod_at_peak, b.final_force, b.final_cmod
+    );
+    assert_eq!(r.cmod.len(), r.curve.len());
+    assert!(b.peak_force > 0.0);
+    // Past the peak: softening and an opening mouth.
+    assert!(b.final_force < 0.8 * b.peak_force);
+    assert!(b.final_cmod > b.cmod_at_peak && b.cmod_at_peak > 0.0);
+}

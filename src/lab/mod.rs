@@ -1,6 +1,7 @@
 //! The virtual laboratory: ready-made experiments composing every layer below.
 
 pub mod axial;
+pub mod bending;
 pub mod case;
 pub mod confined;
 pub mod curve;

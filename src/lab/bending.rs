@@ -1,0 +1,389 @@
+//! Three-point bending of a notched beam (issue 6; the study's configuration in
+//! `../shared/docs/peers.md` §5.10), explicit dynamics.
+//!
+//! **Frame.** The beam is the `notched-prism` specimen ([`crate::domain::notched_prism`]):
+//! `[0, LX] × [0, LY] × [0, LZ]` mm with the beam axis x, the **depth along y** (the notch is cut
+//! from the bottom face y = 0 at mid-span x = LX/2, through the thickness z) and the thickness
+//! along z. The study's frame (peers.md §5.10) has the depth along z and the thickness along
+//! y: its core `100 (x) × 100 (y) × 200 (z)` with a 5 mm wide, 100 mm deep notch at x = 50 is
+//! our `notched-prism` with size `[100, 200, 100, 5, 100]`, and its `u_z` is our `u_y`.
+//!
+//! **Standalone beam (this module).** The supports and the load act directly on the LDPM
+//! nodes:
+//! - supports: the bottom nodes (y = y_min) within `support_width/2` of `x = LX/2 ∓ span/2`,
+//!   vertical translation held; the left support also holds x (a pin across the thickness),
+//!   and the left-support node nearest mid-thickness holds z (rigid motion along z);
+//! - load: the top nodes (y = y_max) with `|x − LX/2| ≤ load_width/2` follow the vertical
+//!   velocity history (constant-acceleration start over `ramp_time`, then `velocity`
+//!   downward): with 15 mm/s after 2 ms this is the study's `u = −3750 t²` for t ≤ 0.002 s,
+//!   then `−0.015 − 15 (t − 0.002)` mm;
+//! - CMOD: the change of the x distance between the bottom surface nodes nearest the two notch
+//!   mouth corners `(LX/2 ∓ b/2, y_min, LZ/2)` (the study's nodes at x = 47.5 and 52.5), mm.
+//!
+//! The study's beam is longer than its LDPM core (elastic arms of 525.5 mm tied to the core
+//! faces, span 1126 mm); that configuration needs the rigid ties of the mechanics layer and is
+//! not built here (see docs/validation.md). The standalone beam is the whole-LDPM notched beam
+//! (e.g. a laboratory-size prism) with the same protocol and CMOD record.
+
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use super::axial::{facet_fields, model_from_mesostructure, normal_openings};
+use super::curve::{self, CurveRow, CurveSummary};
+use crate::error::{check_positive, Error, Result};
+use crate::law::FacetLaw;
+use crate::math::Vec3;
+use crate::mechanics::bc::{resultant, select_nodes};
+use crate::mechanics::{BoundaryConditions, Dof, History};
+use crate::mesostructure::Mesostructure;
+use crate::solver::{Explicit, ExplicitOptions, Observer, StepContext};
+
+/// A three-point-bending test of a notched beam (see the module docs for the frame). Lengths
+/// in mm, velocity in mm/s, times in s.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BendingTest {
+    /// Distance between the two support lines, mm (≤ LX).
+    pub span: f64,
+    /// Width of each support strip on the bottom face, mm.
+    pub support_width: f64,
+    /// Width of the loaded strip on the top face, centred at mid-span, mm.
+    pub load_width: f64,
+    /// Notch width b, mm (the CMOD nodes are those nearest x = LX/2 ∓ b/2 on the bottom face).
+    pub notch_width: f64,
+    /// Load-point speed (downward), mm/s.
+    pub velocity: f64,
+    /// Duration of the constant-acceleration start, s.
+    pub ramp_time: f64,
+    /// End time, s.
+    pub end_time: f64,
+    /// Curve rows to record over the run (≈).
+    pub rows: usize,
+}
+
+impl BendingTest {
+    /// The study's protocol (peers.md §5.10) on a beam of span `span` mm: loaded strip 25 mm,
+    /// support strips 25 mm (the study's plates), notch 5 mm, 15 mm/s after a 2 ms ramp, to
+    /// t = 0.1 s (1.485 mm).
+    pub fn benchmark_2026(span: f64) -> Self {
+        BendingTest {
+            span,
+            support_width: 25.0,
+            load_width: 25.0,
+            notch_width: 5.0,
+            velocity: 15.0,
+            ramp_time: 0.002,
+            end_time: 0.1,
+            rows: 1000,
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        check_positive("span", self.span)?;
+        check_positive("support_width", self.support_width)?;
+        check_positive("load_width", self.load_width)?;
+        check_positive("notch_width", self.notch_width)?;
+        check_positive("velocity", self.velocity)?;
+        check_positive("ramp_time", self.ramp_time)?;
+        check_positive("end_time", self.end_time)?;
+        if self.rows == 0 {
+            return Err(Error::param("rows", 0, "must be >= 1"));
+        }
+        Ok(())
+    }
+}
+
+/// Peak and end figures of a bending curve.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct BendingSummary {
+    /// Largest load P, N.
+    pub peak_force: f64,
+    /// Time of the peak, s.
+    pub time_at_peak: f64,
+    /// Load-point displacement at the peak, mm.
+    pub displacement_at_peak: f64,
+    /// CMOD at the peak, mm.
+    pub cmod_at_peak: f64,
+    /// Load at the end of the record, N.
+    pub final_force: f64,
+    /// CMOD at the end of the record, mm.
+    pub final_cmod: f64,
+    /// Time at the end of the record, s.
+    pub final_time: f64,
+}
+
+/// The result of a bending test.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct BendingResult {
+    /// Rows: `displacement` = load-point displacement δ (downward positive, mm), `force` = load
+    /// P (N), `strain` = δ/span, `stress` = the nominal flexural stress `3 P S / (2 B D²)`
+    /// (MPa; S span, B thickness, D depth).
+    pub curve: Vec<CurveRow>,
+    /// CMOD (mm), one per row of [`Self::curve`].
+    pub cmod: Vec<f64>,
+    /// Peak and end figures.
+    pub bending: BendingSummary,
+    /// Curve summary (peak nominal stress, energy error).
+    pub summary: CurveSummary,
+    /// The two CMOD nodes (left, right).
+    pub cmod_nodes: [u32; 2],
+    /// Nodes of the load strip.
+    pub load_nodes: usize,
+    /// Nodes of the two support strips.
+    pub support_nodes: [usize; 2],
+    /// Explicit steps taken.
+    pub steps: usize,
+    /// Time step, s.
+    pub dt: f64,
+    /// Mass-scaling factor used.
+    pub mass_scaling: f64,
+    /// Nodes of the model.
+    pub nodes: usize,
+    /// Facets of the model.
+    pub facets: usize,
+    /// Wall time, s.
+    pub wall_seconds: f64,
+    /// The law's named facet fields at the end ([`FacetLaw::fields`]).
+    pub final_fields: Vec<(String, Vec<f64>)>,
+    /// Normal crack opening of every facet at the end, mm (see
+    /// [`super::axial::TestResult::final_normal_opening`]).
+    pub final_normal_opening: Vec<f64>,
+}
+
+impl BendingResult {
+    /// Writes `curve.csv` with the columns of [`curve::CURVE_HEADER`] plus `cmod`.
+    pub fn write_csv(&self, path: &std::path::Path) -> Result<()> {
+        let mut s = String::with_capacity(140 * (self.curve.len() + 1));
+        s.push_str(curve::CURVE_HEADER);
+        s.push_str(",cmod\n");
+        for (r, c) in self.curve.iter().zip(&self.cmod) {
+            let v = [
+                r.time,
+                r.displacement,
+                r.force,
+                r.strain,
+                r.stress,
+                r.kinetic_energy,
+                r.external_work,
+                r.internal_work,
+                r.dissipated_energy,
+                r.energy_error,
+                *c,
+            ];
+            let line: Vec<String> = v.iter().map(|x| format!("{x:e}")).collect();
+            s.push_str(&line.join(","));
+            s.push('\n');
+        }
+        std::fs::write(path, s).map_err(|e| Error::io(path, e))
+    }
+}
+
+/// Peak and end figures of rows with their CMOD.
+pub fn bending_summary(rows: &[CurveRow], cmod: &[f64]) -> BendingSummary {
+    let Some((i, pk)) = rows
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.force.total_cmp(&b.1.force))
+    else {
+        return BendingSummary::default();
+    };
+    let last = rows.len() - 1;
+    BendingSummary {
+        peak_force: pk.force,
+        time_at_peak: pk.time,
+        displacement_at_peak: pk.displacement,
+        cmod_at_peak: cmod.get(i).copied().unwrap_or(0.0),
+        final_force: rows[last].force,
+        final_cmod: cmod.get(last).copied().unwrap_or(0.0),
+        final_time: rows[last].time,
+    }
+}
+
+struct Rec {
+    every: usize,
+    load: Vec<usize>,
+    load_node: usize,
+    cmod_nodes: [usize; 2],
+    span: f64,
+    area: f64,
+    rows: Vec<CurveRow>,
+    cmod: Vec<f64>,
+}
+
+impl<L: FacetLaw> Observer<L> for Rec {
+    fn on_step(&mut self, ctx: &StepContext<'_, L>) {
+        if !ctx.step.is_multiple_of(self.every) {
+            return;
+        }
+        let force = -resultant(ctx.reactions, &self.load);
+        let disp = -ctx.q[self.load_node][1];
+        self.rows.push(CurveRow::new(
+            ctx.time, disp, force, self.span, self.area, ctx.energy,
+        ));
+        let [a, b] = self.cmod_nodes;
+        self.cmod.push(ctx.q[b][0] - ctx.q[a][0]);
+    }
+}
+
+/// Runs a three-point-bending test on a notched-beam mesostructure (frame of the module docs)
+/// with the explicit solver, supports and load on the LDPM nodes.
+pub fn run_bending<L: FacetLaw>(
+    meso: &Mesostructure,
+    law: L,
+    test: &BendingTest,
+    solver: ExplicitOptions,
+) -> Result<BendingResult> {
+    test.validate()?;
+    let t_start = Instant::now();
+    let x = &meso.nodes.positions;
+    let (lo, hi) = x.iter().fold(
+        (Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY)),
+        |(a, b), p| (a.inf(p), b.sup(p)),
+    );
+    let size = hi - lo;
+    check_positive("beam length", size.x)?;
+    check_positive("beam depth", size.y)?;
+    check_positive("beam thickness", size.z)?;
+    if test.span > size.x * (1.0 + 1e-9) {
+        return Err(Error::param(
+            "span",
+            test.span,
+            &format!("must not exceed the beam length {}", size.x),
+        ));
+    }
+    let tol = 1e-6 * size.max();
+    let xm = 0.5 * (lo.x + hi.x);
+    let zm = 0.5 * (lo.z + hi.z);
+    let strip = |y: f64, xc: f64, w: f64| {
+        select_nodes(x, |p| {
+            (p.y - y).abs() <= tol && (p.x - xc).abs() <= 0.5 * w + tol
+        })
+    };
+    let left = strip(lo.y, xm - 0.5 * test.span, test.support_width);
+    let right = strip(lo.y, xm + 0.5 * test.span, test.support_width);
+    let load = strip(hi.y, xm, test.load_width);
+    if left.is_empty() || right.is_empty() || load.is_empty() {
+        return Err(Error::Geometry(format!(
+            "bending needs support and load nodes: {} left, {} right, {} loaded",
+            left.len(),
+            right.len(),
+            load.len()
+        )));
+    }
+    let ns = meso.nodes.n_surface.min(x.len());
+    let nearest = |p: Vec3, among: &dyn Fn(&Vec3) -> bool| -> Option<usize> {
+        (0..ns)
+            .filter(|&i| among(&x[i]))
+            .min_by(|&i, &j| (x[i] - p).norm().total_cmp(&(x[j] - p).norm()))
+    };
+    let hb = 0.5 * test.notch_width;
+    let ca = nearest(Vec3::new(xm - hb, lo.y, zm), &|p| {
+        p.x <= xm - hb + tol && (p.y - lo.y).abs() <= tol
+    });
+    let cb = nearest(Vec3::new(xm + hb, lo.y, zm), &|p| {
+        p.x >= xm + hb - tol && (p.y - lo.y).abs() <= tol
+    });
+    let (Some(ca), Some(cb)) = (ca, cb) else {
+        return Err(Error::Geometry(
+            "bending: no bottom surface nodes beside the notch mouth for the CMOD".into(),
+        ));
+    };
+    let pin_z = left
+        .iter()
+        .copied()
+        .min_by(|&i, &j| {
+            (x[i as usize].z - zm)
+                .abs()
+                .total_cmp(&(x[j as usize].z - zm).abs())
+        })
+        .unwrap_or(left[0]);
+    let mut bcs = BoundaryConditions::new();
+    for &n in &left {
+        bcs.fix(n, Dof::Uy).fix(n, Dof::Ux);
+    }
+    bcs.fix(pin_z, Dof::Uz);
+    for &n in &right {
+        bcs.fix(n, Dof::Uy);
+    }
+    let motion = History::Ramp {
+        value: -test.velocity,
+        t0: test.ramp_time,
+    };
+    let mut load_idx = Vec::with_capacity(load.len());
+    for &n in &load {
+        load_idx.push(bcs.constraints.len());
+        bcs.velocity(n, Dof::Uy, motion.clone());
+    }
+    let mut model = model_from_mesostructure(meso, law)?;
+    let mut run = Explicit::new(&mut model, bcs, solver)?;
+    let n_steps = (test.end_time / run.dt()).ceil() as usize;
+    let mut rec = Rec {
+        every: (n_steps / test.rows).max(1),
+        load: load_idx,
+        load_node: load[0] as usize,
+        cmod_nodes: [ca, cb],
+        span: test.span,
+        // σ_N = 3 P S / (2 B D²) = P / area.
+        area: 2.0 * size.z * size.y * size.y / (3.0 * test.span),
+        rows: Vec::with_capacity(test.rows + 2),
+        cmod: Vec::with_capacity(test.rows + 2),
+    };
+    let s = run.run(&mut model, n_steps + 1, &mut rec)?;
+    Ok(BendingResult {
+        bending: bending_summary(&rec.rows, &rec.cmod),
+        summary: curve::summarize(&rec.rows),
+        curve: rec.rows,
+        cmod: rec.cmod,
+        cmod_nodes: [ca as u32, cb as u32],
+        load_nodes: load.len(),
+        support_nodes: [left.len(), right.len()],
+        steps: s.steps,
+        dt: s.dt,
+        mass_scaling: s.mass_scaling,
+        nodes: model.n_nodes(),
+        facets: model.n_facets(),
+        wall_seconds: t_start.elapsed().as_secs_f64(),
+        final_fields: facet_fields(&model),
+        final_normal_opening: normal_openings(&model),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn benchmark_protocol_matches_the_study() {
+        // u = 3750 t² for t ≤ 2 ms, then 0.015 + 15 (t − 0.002) (peers.md §5.10).
+        let t = BendingTest::benchmark_2026(1126.0);
+        let h = History::Ramp {
+            value: t.velocity,
+            t0: t.ramp_time,
+        };
+        assert!((h.integral(0.001) - 3750.0 * 1e-6).abs() < 1e-15);
+        assert!((h.integral(0.1) - 1.485).abs() < 1e-12);
+        assert!(t.validate().is_ok());
+        let mut bad = t.clone();
+        bad.span = -1.0;
+        assert!(bad.validate().unwrap_err().to_string().contains("span"));
+    }
+
+    #[test]
+    fn summary_picks_the_peak_and_the_end() {
+        let rows: Vec<CurveRow> = [(0.0, 0.0), (0.01, 3.0), (0.02, 1.0)]
+            .iter()
+            .map(|&(time, force)| CurveRow {
+                time,
+                force,
+                displacement: 10.0 * time,
+                ..CurveRow::default()
+            })
+            .collect();
+        let s = bending_summary(&rows, &[0.0, 0.1, 0.5]);
+        assert_eq!(s.peak_force, 3.0);
+        assert_eq!(s.cmod_at_peak, 0.1);
+        assert_eq!(s.final_cmod, 0.5);
+        assert_eq!(s.final_time, 0.02);
+        assert_eq!(bending_summary(&[], &[]).peak_force, 0.0);
+    }
+}
