@@ -5,7 +5,7 @@
 //! ```text
 //! cargo run --release --example benchmark2026 -- CASE [--seed N] [--mass-scaling S]
 //!     [--end-time T] [--out DIR]
-//! CASE = uc | vibration | uniaxial-strain | dogbone
+//! CASE = uc | vibration | uniaxial-strain | dogbone | hydrostatic | triaxial | tpb
 //! ```
 //!
 //! Each case writes `curve.csv` and `summary.json` (and `curve.svg`; `spectrum.csv` for the
@@ -14,6 +14,10 @@
 //! Defaults (the runs recorded in `docs/validation.md`): `uc` s = 100 to 0.141 s (ε = 0.0035);
 //! `dogbone` s = 100 to 0.1 s; `uniaxial-strain` s = 400 to 0.2 s; `vibration` s = 1 to 0.1 s
 //! (the recorded run used `--end-time 0.025`). Seed 1.
+//!
+//! Demonstrations (issue 6, no seven-code reference): `hydrostatic` a 100 mm cube under a
+//! pressure rising to 300 MPa over 0.1 s (s = 400); `triaxial` a Ø50×100 mm cylinder confined
+//! at 0, 5 and 20 MPa (or `--confinement P`), then 20 mm/s axial loading for 0.1 s (s = 400).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -21,6 +25,8 @@ use std::time::Instant;
 use ldpm::lab::axial::{run_axial, AxialTest, Direction, Platens};
 use ldpm::lab::confined::{run_uniaxial_strain, stress_at_strain, UniaxialStrainTest};
 use ldpm::lab::curve::{self, CurveRow};
+use ldpm::lab::hydrostatic::{run_hydrostatic, HydrostaticTest};
+use ldpm::lab::triaxial::{run_triaxial, TriaxialTest};
 use ldpm::lab::vibration::{run_free_vibration, FreeVibrationTest};
 use ldpm::law::{Elastic, Ldpm2011, Ldpm2011Params};
 use ldpm::mesostructure::Mesostructure;
@@ -33,6 +39,7 @@ struct Args {
     seed: u64,
     mass_scaling: Option<f64>,
     end_time: Option<f64>,
+    confinement: Option<f64>,
     out: Option<PathBuf>,
 }
 
@@ -43,6 +50,7 @@ fn parse_args() -> Result<Args> {
         seed: 1,
         mass_scaling: None,
         end_time: None,
+        confinement: None,
         out: None,
     };
     let num = |k: &str, v: Option<String>| -> Result<f64> {
@@ -60,6 +68,7 @@ fn parse_args() -> Result<Args> {
             }
             "--mass-scaling" => a.mass_scaling = Some(num("--mass-scaling", it.next())?),
             "--end-time" => a.end_time = Some(num("--end-time", it.next())?),
+            "--confinement" => a.confinement = Some(num("--confinement", it.next())?),
             "--out" => {
                 a.out =
                     Some(PathBuf::from(it.next().ok_or_else(|| {
@@ -74,8 +83,8 @@ fn parse_args() -> Result<Args> {
     }
     if a.case.is_empty() {
         return Err(Error::Invalid(
-            "usage: benchmark2026 uc|vibration|uniaxial-strain|dogbone [--seed N] \
-             [--mass-scaling S] [--end-time T] [--out DIR]"
+            "usage: benchmark2026 uc|vibration|uniaxial-strain|dogbone|hydrostatic|triaxial|tpb \
+             [--seed N] [--mass-scaling S] [--end-time T] [--confinement P] [--out DIR]"
                 .into(),
         ));
     }
@@ -280,6 +289,127 @@ fn uniaxial_strain(args: &Args, dir: &Path) -> Result<serde_json::Value> {
     }))
 }
 
+fn hydrostatic(args: &Args, dir: &Path) -> Result<serde_json::Value> {
+    let t0 = Instant::now();
+    let meso = generate("prism", &[100.0, 100.0, 100.0], args.seed)?;
+    let p = Ldpm2011Params::benchmark_2026();
+    let law = Ldpm2011::new(p.clone())?;
+    let s = args.mass_scaling.unwrap_or(400.0);
+    let test = HydrostaticTest::linear(300.0, args.end_time.unwrap_or(0.1), 1000)?;
+    let opts = ExplicitOptions {
+        mass_scaling: s,
+        energy_every: 10,
+        ..ExplicitOptions::default()
+    };
+    let r = run_hydrostatic(&meso, law, &test, opts)?;
+    curve::write_csv(&dir.join("curve.csv"), &r.curve)?;
+    curve::write_svg(&dir.join("curve.svg"), "hydrostatic (p vs eps_V)", &r.curve)?;
+    // Affine (formulation §6.1): K = E0/3; with the measured E/E_aff ≈ 0.96–0.97 and
+    // ν ≈ ν_aff (docs/validation.md §6): K = E/(3(1 − 2ν)).
+    let e_aff = p.e0 * (2.0 + 3.0 * p.alpha) / (4.0 + p.alpha);
+    let nu_aff = (1.0 - p.alpha) / (4.0 + p.alpha);
+    let k_lattice = 0.965 * e_aff / (3.0 * (1.0 - 2.0 * nu_aff));
+    Ok(serde_json::json!({
+        "test": "hydrostatic compression (cube, 3-2-1 restraint)",
+        "bulk_modulus": r.bulk_modulus,
+        "bulk_modulus_affine_e0_over_3": p.e0 / 3.0,
+        "bulk_modulus_lattice_estimate": k_lattice,
+        "ratio_to_affine": r.bulk_modulus / (p.e0 / 3.0),
+        "ratio_to_lattice_estimate": r.bulk_modulus / k_lattice,
+        "knee_pressure": r.knee_pressure,
+        "sigma_c0": p.sigma_c0,
+        "max_pressure": r.summary.peak_stress,
+        "volumetric_strain_at_max_pressure": r.curve.last().map(|c| c.strain),
+        "max_restraint_force": r.max_restraint_force,
+        "surface_area": r.surface_area,
+        "volume": r.volume,
+        "max_energy_error": r.summary.max_energy_error,
+        "steps": r.steps,
+        "time_step": r.dt,
+        "mass_scaling": r.mass_scaling,
+        "nodes": r.nodes,
+        "facets": r.facets,
+        "seed": args.seed,
+        "solve_seconds": r.wall_seconds,
+        "wall_seconds": t0.elapsed().as_secs_f64(),
+    }))
+}
+
+fn triaxial(args: &Args, dir: &Path) -> Result<serde_json::Value> {
+    let t0 = Instant::now();
+    let meso = generate("cylinder", &[50.0, 100.0], args.seed)?;
+    let s = args.mass_scaling.unwrap_or(400.0);
+    let levels = match args.confinement {
+        Some(c) => vec![c],
+        None => vec![0.0, 5.0, 20.0],
+    };
+    let mut runs = Vec::new();
+    let mut plot = ldpm::io::svg::Plot::new(
+        "triaxial: deviator vs axial strain",
+        "axial strain [-]",
+        "sigma_a - sigma_c [MPa]",
+    );
+    let colours = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd"];
+    for (i, &sc) in levels.iter().enumerate() {
+        let test = TriaxialTest {
+            confinement: sc,
+            confinement_time: 0.01,
+            hold_time: 0.002,
+            velocity: 20.0,
+            ramp_time: 0.002,
+            end_time: args.end_time.unwrap_or(0.1),
+            rows: 1000,
+        };
+        let opts = ExplicitOptions {
+            mass_scaling: s,
+            energy_every: 10,
+            ..ExplicitOptions::default()
+        };
+        let law = Ldpm2011::new(Ldpm2011Params::benchmark_2026())?;
+        let r = run_triaxial(&meso, law, &test, opts)?;
+        curve::write_csv(&dir.join(format!("curve-sc{sc}.csv")), &r.curve)?;
+        plot.series.push(ldpm::io::svg::Series::new(
+            &format!("sigma_c = {sc} MPa"),
+            r.curve.iter().map(|c| (c.strain, c.stress)).collect(),
+            colours[i % colours.len()],
+        ));
+        let lat_at_peak = r
+            .curve
+            .iter()
+            .position(|c| c.stress == r.summary.peak_stress)
+            .map(|k| r.lateral_strain[k]);
+        eprintln!(
+            "sigma_c = {sc}: peak deviator {:.2} MPa at eps {:.3e}, end/peak {:.2}, {:.0} s",
+            r.summary.peak_stress, r.summary.strain_at_peak, r.residual_ratio, r.wall_seconds
+        );
+        runs.push(serde_json::json!({
+            "confinement": sc,
+            "peak_deviator": r.summary.peak_stress,
+            "axial_strain_at_peak": r.summary.strain_at_peak,
+            "lateral_strain_at_peak": lat_at_peak,
+            "initial_modulus": r.summary.initial_modulus,
+            "end_over_peak": r.residual_ratio,
+            "final_axial_strain": r.curve.last().map(|c| c.strain),
+            "final_lateral_strain": r.lateral_strain.last(),
+            "max_energy_error": r.summary.max_energy_error,
+            "steps": r.steps,
+            "time_step": r.dt,
+            "nodes": r.nodes,
+            "solve_seconds": r.wall_seconds,
+        }));
+    }
+    plot.write(&dir.join("curve.svg"))?;
+    Ok(serde_json::json!({
+        "test": "triaxial compression (cylinder 50 x 100, hydrostatic then axial)",
+        "runs": runs,
+        "mass_scaling": s,
+        "particles": meso.nodes.n_particles(),
+        "facets": meso.facets.len(),
+        "seed": args.seed,
+        "wall_seconds": t0.elapsed().as_secs_f64(),
+    }))
+}
+
 fn main() {
     if let Err(e) = real_main() {
         eprintln!("error: {e}");
@@ -298,9 +428,12 @@ fn real_main() -> Result<()> {
         "dogbone" => axial(&args, &dir, true)?,
         "vibration" => vibration(&args, &dir)?,
         "uniaxial-strain" => uniaxial_strain(&args, &dir)?,
+        "hydrostatic" => hydrostatic(&args, &dir)?,
+        "triaxial" => triaxial(&args, &dir)?,
         other => {
             return Err(Error::Invalid(format!(
-                "unknown case {other} (expected uc, vibration, uniaxial-strain, dogbone)"
+                "unknown case {other} (expected uc, vibration, uniaxial-strain, dogbone, \
+                 hydrostatic, triaxial, tpb)"
             )))
         }
     };

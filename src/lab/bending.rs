@@ -33,7 +33,7 @@ use super::axial::{facet_fields, model_from_mesostructure, normal_openings};
 use super::curve::{self, CurveRow, CurveSummary};
 use crate::error::{check_positive, Error, Result};
 use crate::law::FacetLaw;
-use crate::math::Vec3;
+use crate::math::{skew, Mat3, Mat6, Vec3};
 use crate::mechanics::bc::{resultant, select_nodes};
 use crate::mechanics::{BoundaryConditions, Dof, History};
 use crate::mesostructure::Mesostructure;
@@ -348,6 +348,159 @@ pub fn run_bending<L: FacetLaw>(
     })
 }
 
+/// An elastic arm of the study's bending rig (peers.md §5.10): a prismatic Timoshenko beam of
+/// the core's section continuing the beam axis x from a core face, with a support (pin) at
+/// `support` mm from the face and a free end at `length` mm. Its effect on the core is condensed
+/// to the face's reference point (the face centroid) as a 6×6 spring to ground
+/// ([`ElasticArm::stiffness`]) and a 6×6 added mass ([`ElasticArm::mass`]), to be carried by
+/// a rigid tie of the face nodes. Units: MPa, mm, t/mm³.
+///
+/// **Stiffness, closed form.** DOFs `[Ux, Uy, Uz, Rx, Ry, Rz]` at the reference point, `d` the
+/// signed x distance from the face to the support (`L = |d|`), `A = B D`, `I_z = B D³/12`
+/// (bending in x–y), `I_y = D B³/12` (x–z), `G = E/(2(1+ν))`, Cowper's shear coefficient
+/// `κ = 10(1+ν)/(12+11ν)`, `J = D B³ [1/3 − 0.21 (B/D)(1 − B⁴/(12 D⁴))]` (B ≤ D; Roark's
+/// rectangle). The support holds the translations v, w at the beam axis (and u for a pin), the
+/// twist, and leaves the bending rotations free. Condensing the far-end rotation of the
+/// Timoshenko element (`Φ = 12 E I/(κ G A L²)`)
+///
+/// ```text
+/// K₄ = E I/((1+Φ) L³) [ 12  6L  −12  6L ; 6L (4+Φ)L² −6L (2−Φ)L² ; … ]   (v₁, θ₁, v₂, θ₂)
+/// v₂ = 0, M₂ = 0  ⇒  K_c = 3 E I/(L³ (1 + Φ/4)) [ 1  −s ; −s  s² ]          (v₁, θ₁)
+/// ```
+///
+/// with `s = −d` for (Uy, Rz) (θ_z = dv/dx) and `s = d` for (Uz, Ry) (θ_y = −dw/dx): rank one,
+/// the rigid rotation about the pin costs nothing, and `1/k = L³/(3EI) + L/(κGA)` is the
+/// Timoshenko cantilever flexibility. Axial `E A/L` (pin only), torsion `G J/L`.
+///
+/// **Mass.** The rigid-body mass of the whole arm (`ρ B D length`) about the reference point,
+/// `[m I, −[S]×; [S]×, J_ref]` with `S = m c` (c the arm's centroid) as for the cells
+/// (formulation §5.2): exact for every rigid motion of the arm, in particular the rotation
+/// about the support that dominates its motion.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ElasticArm {
+    /// Young's modulus, MPa.
+    pub young: f64,
+    /// Poisson's ratio.
+    pub poisson: f64,
+    /// Density, t/mm³.
+    pub density: f64,
+    /// Length from the face to the free end, mm.
+    pub length: f64,
+    /// Distance from the face to the support, mm (0 < support ≤ length).
+    pub support: f64,
+    /// Section depth D (along y), mm.
+    pub depth: f64,
+    /// Section thickness B (along z), mm.
+    pub thickness: f64,
+    /// +1: the arm extends towards +x from the face, −1 towards −x.
+    pub direction: f64,
+    /// Whether the support also holds the axial translation (pin) or not (roller).
+    pub pinned: bool,
+}
+
+impl ElasticArm {
+    /// The study's arms (peers.md §5.10): E 39 000 MPa, ν 0.2, ρ 2.338e-9 t/mm³, 525.5 mm
+    /// long, section 200 (depth) × 100 (thickness) mm, supports at 1126/2 mm from mid-span,
+    /// i.e. 513 mm from the core faces x = 0 (left, pinned) and x = 100 (right, roller).
+    pub fn study(left: bool) -> Self {
+        ElasticArm {
+            young: 39000.0,
+            poisson: 0.2,
+            density: 2.338e-9,
+            length: 525.5,
+            support: 0.5 * 1126.0 - 50.0,
+            depth: 200.0,
+            thickness: 100.0,
+            direction: if left { -1.0 } else { 1.0 },
+            pinned: left,
+        }
+    }
+
+    /// Checks the parameters.
+    pub fn validate(&self) -> Result<()> {
+        check_positive("arm.young", self.young)?;
+        crate::error::check_range("arm.poisson", self.poisson, -0.99, 0.49)?;
+        check_positive("arm.density", self.density)?;
+        check_positive("arm.length", self.length)?;
+        check_positive("arm.support", self.support)?;
+        check_positive("arm.depth", self.depth)?;
+        check_positive("arm.thickness", self.thickness)?;
+        if self.support > self.length {
+            return Err(Error::param(
+                "arm.support",
+                self.support,
+                &format!("must not exceed arm.length = {}", self.length),
+            ));
+        }
+        if self.direction.abs() != 1.0 {
+            return Err(Error::param(
+                "arm.direction",
+                self.direction,
+                "must be +1 or -1",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Condensed stiffness at the face's reference point (see the type docs), N/mm, N, N·mm.
+    pub fn stiffness(&self) -> Result<Mat6> {
+        self.validate()?;
+        let (e, nu) = (self.young, self.poisson);
+        let (b, h, l) = (self.thickness, self.depth, self.support);
+        let d = self.direction * l;
+        let g = e / (2.0 * (1.0 + nu));
+        let kappa = 10.0 * (1.0 + nu) / (12.0 + 11.0 * nu);
+        let a = b * h;
+        let bend = |i: f64| {
+            let phi = 12.0 * e * i / (kappa * g * a * l * l);
+            3.0 * e * i / (l * l * l * (1.0 + 0.25 * phi))
+        };
+        let (kv, kw) = (bend(b * h * h * h / 12.0), bend(h * b * b * b / 12.0));
+        let (t, w) = (b.min(h), b.max(h));
+        let j =
+            w * t.powi(3) * (1.0 / 3.0 - 0.21 * (t / w) * (1.0 - t.powi(4) / (12.0 * w.powi(4))));
+        let mut k = Mat6::zeros();
+        if self.pinned {
+            k[(0, 0)] = e * a / l;
+        }
+        k[(3, 3)] = g * j / l;
+        // (Uy, Rz): zero mode v = −d θz.
+        k[(1, 1)] = kv;
+        k[(1, 5)] = d * kv;
+        k[(5, 1)] = d * kv;
+        k[(5, 5)] = d * d * kv;
+        // (Uz, Ry): zero mode w = d θy.
+        k[(2, 2)] = kw;
+        k[(2, 4)] = -d * kw;
+        k[(4, 2)] = -d * kw;
+        k[(4, 4)] = d * d * kw;
+        Ok(k)
+    }
+
+    /// Rigid-body mass of the arm about the face's reference point (see the type docs), t,
+    /// t·mm, t·mm².
+    pub fn mass(&self) -> Result<Mat6> {
+        self.validate()?;
+        let (b, h, l) = (self.thickness, self.depth, self.length);
+        let m = self.density * b * h * l;
+        let c = Vec3::new(0.5 * self.direction * l, 0.0, 0.0);
+        let jc = Mat3::from_diagonal(&Vec3::new(
+            m * (h * h + b * b) / 12.0,
+            m * (l * l + b * b) / 12.0,
+            m * (l * l + h * h) / 12.0,
+        ));
+        let j = jc + (Mat3::identity() * c.norm_squared() - c * c.transpose()) * m;
+        let sk = skew(&(c * m));
+        let mut out = Mat6::zeros();
+        out.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(Mat3::identity() * m));
+        out.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-sk));
+        out.fixed_view_mut::<3, 3>(3, 0).copy_from(&sk);
+        out.fixed_view_mut::<3, 3>(3, 3).copy_from(&j);
+        Ok(out)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -385,5 +538,96 @@ mod tests {
         assert_eq!(s.final_cmod, 0.5);
         assert_eq!(s.final_time, 0.02);
         assert_eq!(bending_summary(&[], &[]).peak_force, 0.0);
+    }
+
+    #[test]
+    fn arm_stiffness_is_the_condensed_timoshenko_element() {
+        use nalgebra::{Matrix2, Matrix4};
+        for left in [true, false] {
+            let arm = ElasticArm::study(left);
+            let k = arm.stiffness().unwrap();
+            let (e, nu, l) = (arm.young, arm.poisson, arm.support);
+            let (b, h) = (arm.thickness, arm.depth);
+            let g = e / (2.0 * (1.0 + nu));
+            let kappa = 10.0 * (1.0 + nu) / (12.0 + 11.0 * nu);
+            let i = b * h.powi(3) / 12.0;
+            let phi = 12.0 * e * i / (kappa * g * b * h * l * l);
+            let c = e * i / ((1.0 + phi) * l.powi(3));
+            // The textbook 4×4 Timoshenko element (v1, θ1, v2, θ2), element from the face
+            // (x = 0) to the support at x = d; for the left arm the element runs backwards,
+            // which flips the sign of the rotations' coupling: use the local coordinate
+            // ξ = x·direction, θ_ξ = θz·direction.
+            let k4 = Matrix4::new(
+                12.0,
+                6.0 * l,
+                -12.0,
+                6.0 * l,
+                6.0 * l,
+                (4.0 + phi) * l * l,
+                -6.0 * l,
+                (2.0 - phi) * l * l,
+                -12.0,
+                -6.0 * l,
+                12.0,
+                -6.0 * l,
+                6.0 * l,
+                (2.0 - phi) * l * l,
+                -6.0 * l,
+                (4.0 + phi) * l * l,
+            ) * c;
+            // Condense θ2 (free) with v2 = 0.
+            let kaa = Matrix2::new(k4[(0, 0)], k4[(0, 1)], k4[(1, 0)], k4[(1, 1)]);
+            let kab = nalgebra::Vector2::new(k4[(0, 3)], k4[(1, 3)]);
+            let kc = kaa - kab * kab.transpose() / k4[(3, 3)];
+            // Local (v, θ_ξ) → global (Uy, Rz): θz = direction·θ_ξ.
+            let s = arm.direction;
+            let rel = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1.0);
+            // The element's end 1 is the face; the element runs from the face to the support.
+            assert!(
+                rel(k[(1, 1)], kc[(0, 0)]),
+                "{} vs {}",
+                k[(1, 1)],
+                kc[(0, 0)]
+            );
+            assert!(rel(k[(1, 5)], s * kc[(0, 1)]), "{} vs {}", k[(1, 5)], s * kc[(0, 1)]);
+            assert!(rel(k[(5, 5)], kc[(1, 1)]));
+            // Rigid rotation about the support: no force, no moment.
+            let d = arm.direction * arm.support;
+            let q = crate::math::Vec6::new(0.0, -d * 1e-3, 0.0, 0.0, 0.0, 1e-3);
+            assert!((k * q).norm() <= 1e-9 * k.norm() * 1e-3);
+            let q = crate::math::Vec6::new(0.0, 0.0, d * 1e-3, 0.0, 1e-3, 0.0);
+            assert!((k * q).norm() <= 1e-9 * k.norm() * 1e-3);
+            // With the rotation held, the Timoshenko cantilever flexibility.
+            let flex = l.powi(3) / (3.0 * e * i) + l / (kappa * g * b * h);
+            assert!(rel(k[(1, 1)], 1.0 / flex));
+            assert_eq!(k[(0, 0)] > 0.0, left);
+        }
+    }
+
+    #[test]
+    fn arm_mass_gives_the_kinetic_energy_of_a_rotation_about_the_support() {
+        let arm = ElasticArm::study(true);
+        let m = arm.mass().unwrap();
+        // Rotation ω about z through the support at x = −513 (face at x = 0): the face point
+        // moves with U = ω × (0 − x_s), Θ = ω e_z.
+        let w = 2.0;
+        let xs = Vec3::new(-arm.support, 0.0, 0.0);
+        let u = Vec3::new(0.0, 0.0, w).cross(&(-xs));
+        let q = crate::math::Vec6::new(u.x, u.y, u.z, 0.0, 0.0, w);
+        let ke = 0.5 * q.dot(&(m * q));
+        // Closed form: ½ ω² J_s, J_s = mass·((L² + D²)/12 + (L/2 − L_s)²).
+        let mass = arm.density * arm.length * arm.depth * arm.thickness;
+        let js = mass
+            * ((arm.length.powi(2) + arm.depth.powi(2)) / 12.0
+                + (0.5 * arm.length - arm.support).powi(2));
+        assert!((ke - 0.5 * w * w * js).abs() <= 1e-12 * ke);
+        assert!((m - m.transpose()).norm() <= 1e-15 * m.norm());
+        let mut bad = arm;
+        bad.support = 600.0;
+        assert!(bad
+            .stiffness()
+            .unwrap_err()
+            .to_string()
+            .contains("arm.support"));
     }
 }
