@@ -225,6 +225,99 @@ impl<L: FacetLaw> Observer<L> for Rec {
     }
 }
 
+fn bounds(x: &[Vec3]) -> (Vec3, Vec3) {
+    x.iter().fold(
+        (Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY)),
+        |(a, b), p| (a.inf(p), b.sup(p)),
+    )
+}
+
+/// The bottom surface nodes nearest the notch-mouth corners `(xm ∓ b/2, y_min, zm)`, each on
+/// its side of the notch.
+fn cmod_nodes(
+    meso: &Mesostructure,
+    lo: Vec3,
+    xm: f64,
+    zm: f64,
+    notch_width: f64,
+    tol: f64,
+) -> Result<[usize; 2]> {
+    let x = &meso.nodes.positions;
+    let ns = meso.nodes.n_surface.min(x.len());
+    let nearest = |p: Vec3, among: &dyn Fn(&Vec3) -> bool| -> Option<usize> {
+        (0..ns)
+            .filter(|&i| among(&x[i]))
+            .min_by(|&i, &j| (x[i] - p).norm().total_cmp(&(x[j] - p).norm()))
+    };
+    let hb = 0.5 * notch_width;
+    let ca = nearest(Vec3::new(xm - hb, lo.y, zm), &|p| {
+        p.x <= xm - hb + tol && (p.y - lo.y).abs() <= tol
+    });
+    let cb = nearest(Vec3::new(xm + hb, lo.y, zm), &|p| {
+        p.x >= xm + hb - tol && (p.y - lo.y).abs() <= tol
+    });
+    match (ca, cb) {
+        (Some(a), Some(b)) => Ok([a, b]),
+        _ => Err(Error::Geometry(
+            "bending: no bottom surface nodes beside the notch mouth for the CMOD".into(),
+        )),
+    }
+}
+
+/// What the two bending set-ups hand to [`finish`].
+struct Setup {
+    bcs: BoundaryConditions,
+    load_idx: Vec<usize>,
+    load_node: usize,
+    cmod: [usize; 2],
+    span: f64,
+    size: Vec3,
+    support_nodes: [usize; 2],
+    t_start: Instant,
+}
+
+fn finish<L: FacetLaw>(
+    meso: &Mesostructure,
+    law: L,
+    test: &BendingTest,
+    solver: ExplicitOptions,
+    su: Setup,
+) -> Result<BendingResult> {
+    let n_load = su.load_idx.len();
+    let mut model = model_from_mesostructure(meso, law)?;
+    let mut run = Explicit::new(&mut model, su.bcs, solver)?;
+    let n_steps = (test.end_time / run.dt()).ceil() as usize;
+    let mut rec = Rec {
+        every: (n_steps / test.rows).max(1),
+        load: su.load_idx,
+        load_node: su.load_node,
+        cmod_nodes: su.cmod,
+        span: su.span,
+        // σ_N = 3 P S / (2 B D²) = P / area.
+        area: 2.0 * su.size.z * su.size.y * su.size.y / (3.0 * su.span),
+        rows: Vec::with_capacity(test.rows + 2),
+        cmod: Vec::with_capacity(test.rows + 2),
+    };
+    let s = run.run(&mut model, n_steps + 1, &mut rec)?;
+    Ok(BendingResult {
+        bending: bending_summary(&rec.rows, &rec.cmod),
+        summary: curve::summarize(&rec.rows),
+        curve: rec.rows,
+        cmod: rec.cmod,
+        cmod_nodes: su.cmod.map(|n| n as u32),
+        load_nodes: n_load,
+        support_nodes: su.support_nodes,
+        steps: s.steps,
+        dt: s.dt,
+        mass_scaling: s.mass_scaling,
+        nodes: model.n_nodes(),
+        facets: model.n_facets(),
+        wall_seconds: su.t_start.elapsed().as_secs_f64(),
+        final_fields: facet_fields(&model),
+        final_normal_opening: normal_openings(&model),
+    })
+}
+
 /// Runs a three-point-bending test on a notched-beam mesostructure (frame of the module docs)
 /// with the explicit solver, supports and load on the LDPM nodes.
 pub fn run_bending<L: FacetLaw>(
@@ -236,10 +329,7 @@ pub fn run_bending<L: FacetLaw>(
     test.validate()?;
     let t_start = Instant::now();
     let x = &meso.nodes.positions;
-    let (lo, hi) = x.iter().fold(
-        (Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY)),
-        |(a, b), p| (a.inf(p), b.sup(p)),
-    );
+    let (lo, hi) = bounds(x);
     let size = hi - lo;
     check_positive("beam length", size.x)?;
     check_positive("beam depth", size.y)?;
@@ -270,24 +360,7 @@ pub fn run_bending<L: FacetLaw>(
             load.len()
         )));
     }
-    let ns = meso.nodes.n_surface.min(x.len());
-    let nearest = |p: Vec3, among: &dyn Fn(&Vec3) -> bool| -> Option<usize> {
-        (0..ns)
-            .filter(|&i| among(&x[i]))
-            .min_by(|&i, &j| (x[i] - p).norm().total_cmp(&(x[j] - p).norm()))
-    };
-    let hb = 0.5 * test.notch_width;
-    let ca = nearest(Vec3::new(xm - hb, lo.y, zm), &|p| {
-        p.x <= xm - hb + tol && (p.y - lo.y).abs() <= tol
-    });
-    let cb = nearest(Vec3::new(xm + hb, lo.y, zm), &|p| {
-        p.x >= xm + hb - tol && (p.y - lo.y).abs() <= tol
-    });
-    let (Some(ca), Some(cb)) = (ca, cb) else {
-        return Err(Error::Geometry(
-            "bending: no bottom surface nodes beside the notch mouth for the CMOD".into(),
-        ));
-    };
+    let cmod = cmod_nodes(meso, lo, xm, zm, test.notch_width, tol)?;
     let pin_z = left
         .iter()
         .copied()
@@ -314,38 +387,17 @@ pub fn run_bending<L: FacetLaw>(
         load_idx.push(bcs.constraints.len());
         bcs.velocity(n, Dof::Uy, motion.clone());
     }
-    let mut model = model_from_mesostructure(meso, law)?;
-    let mut run = Explicit::new(&mut model, bcs, solver)?;
-    let n_steps = (test.end_time / run.dt()).ceil() as usize;
-    let mut rec = Rec {
-        every: (n_steps / test.rows).max(1),
-        load: load_idx,
+    let su = Setup {
+        bcs,
+        load_idx,
         load_node: load[0] as usize,
-        cmod_nodes: [ca, cb],
+        cmod,
         span: test.span,
-        // σ_N = 3 P S / (2 B D²) = P / area.
-        area: 2.0 * size.z * size.y * size.y / (3.0 * test.span),
-        rows: Vec::with_capacity(test.rows + 2),
-        cmod: Vec::with_capacity(test.rows + 2),
-    };
-    let s = run.run(&mut model, n_steps + 1, &mut rec)?;
-    Ok(BendingResult {
-        bending: bending_summary(&rec.rows, &rec.cmod),
-        summary: curve::summarize(&rec.rows),
-        curve: rec.rows,
-        cmod: rec.cmod,
-        cmod_nodes: [ca as u32, cb as u32],
-        load_nodes: load.len(),
+        size,
         support_nodes: [left.len(), right.len()],
-        steps: s.steps,
-        dt: s.dt,
-        mass_scaling: s.mass_scaling,
-        nodes: model.n_nodes(),
-        facets: model.n_facets(),
-        wall_seconds: t_start.elapsed().as_secs_f64(),
-        final_fields: facet_fields(&model),
-        final_normal_opening: normal_openings(&model),
-    })
+        t_start,
+    };
+    finish(meso, law, test, solver, su)
 }
 
 /// An elastic arm of the study's bending rig (peers.md §5.10): a prismatic Timoshenko beam of
@@ -589,7 +641,12 @@ mod tests {
                 k[(1, 1)],
                 kc[(0, 0)]
             );
-            assert!(rel(k[(1, 5)], s * kc[(0, 1)]), "{} vs {}", k[(1, 5)], s * kc[(0, 1)]);
+            assert!(
+                rel(k[(1, 5)], s * kc[(0, 1)]),
+                "{} vs {}",
+                k[(1, 5)],
+                s * kc[(0, 1)]
+            );
             assert!(rel(k[(5, 5)], kc[(1, 1)]));
             // Rigid rotation about the support: no force, no moment.
             let d = arm.direction * arm.support;
