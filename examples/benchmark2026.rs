@@ -18,11 +18,18 @@
 //! Demonstrations (issue 6, no seven-code reference): `hydrostatic` a 100 mm cube under a
 //! pressure rising to 300 MPa over 0.1 s (s = 400); `triaxial` a Ø50×100 mm cylinder confined
 //! at 0, 5 and 20 MPa (or `--confinement P`), then 20 mm/s axial loading for 0.1 s (s = 400).
+//!
+//! `tpb`: the study's notched core (peers.md §5.10; `notched-prism` [100, 200, 100, 5, 100],
+//! depth along y) with the study's load strip and protocol (15 mm/s after 2 ms, to 0.1 s) and
+//! CMOD, supported **directly on the core** (25 mm strips at span 75 mm, `lab::bending`
+//! standalone set-up): the elastic arms of the study need rigid ties (not in this build), so
+//! this is a deep-beam demonstration, not the benchmark configuration (s = 400).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use ldpm::lab::axial::{run_axial, AxialTest, Direction, Platens};
+use ldpm::lab::bending::{run_bending, BendingTest};
 use ldpm::lab::confined::{run_uniaxial_strain, stress_at_strain, UniaxialStrainTest};
 use ldpm::lab::curve::{self, CurveRow};
 use ldpm::lab::hydrostatic::{run_hydrostatic, HydrostaticTest};
@@ -410,6 +417,63 @@ fn triaxial(args: &Args, dir: &Path) -> Result<serde_json::Value> {
     }))
 }
 
+fn tpb(args: &Args, dir: &Path) -> Result<serde_json::Value> {
+    let t0 = Instant::now();
+    let meso = generate(
+        "notched-prism",
+        &[100.0, 200.0, 100.0, 5.0, 100.0],
+        args.seed,
+    )?;
+    let law = Ldpm2011::new(Ldpm2011Params::benchmark_2026())?;
+    let s = args.mass_scaling.unwrap_or(400.0);
+    let test = BendingTest {
+        end_time: args.end_time.unwrap_or(0.1),
+        ..BendingTest::benchmark_2026(75.0)
+    };
+    let opts = ExplicitOptions {
+        mass_scaling: s,
+        energy_every: 10,
+        ..ExplicitOptions::default()
+    };
+    let r = run_bending(&meso, law, &test, opts)?;
+    r.write_csv(&dir.join("curve.csv"))?;
+    let mut plot = ldpm::io::svg::Plot::new("three-point bending", "CMOD [mm]", "P [N]");
+    plot.series.push(ldpm::io::svg::Series::new(
+        "ldpm (supports on the core)",
+        r.cmod
+            .iter()
+            .zip(&r.curve)
+            .map(|(c, row)| (*c, row.force))
+            .collect(),
+        "#1f77b4",
+    ));
+    plot.write(&dir.join("curve.svg"))?;
+    let b = r.bending;
+    Ok(serde_json::json!({
+        "test": "three-point bending, notched core, supports on the core (span 75 mm)",
+        "peak_force": b.peak_force,
+        "time_at_peak": b.time_at_peak,
+        "displacement_at_peak": b.displacement_at_peak,
+        "cmod_at_peak": b.cmod_at_peak,
+        "final_force": b.final_force,
+        "final_cmod": b.final_cmod,
+        "final_time": b.final_time,
+        "max_energy_error": r.summary.max_energy_error,
+        "cmod_nodes": r.cmod_nodes,
+        "load_nodes": r.load_nodes,
+        "support_nodes": r.support_nodes,
+        "steps": r.steps,
+        "time_step": r.dt,
+        "mass_scaling": r.mass_scaling,
+        "nodes": r.nodes,
+        "facets": r.facets,
+        "particles": meso.nodes.n_particles(),
+        "seed": args.seed,
+        "solve_seconds": r.wall_seconds,
+        "wall_seconds": t0.elapsed().as_secs_f64(),
+    }))
+}
+
 fn main() {
     if let Err(e) = real_main() {
         eprintln!("error: {e}");
@@ -430,6 +494,7 @@ fn real_main() -> Result<()> {
         "uniaxial-strain" => uniaxial_strain(&args, &dir)?,
         "hydrostatic" => hydrostatic(&args, &dir)?,
         "triaxial" => triaxial(&args, &dir)?,
+        "tpb" => tpb(&args, &dir)?,
         other => {
             return Err(Error::Invalid(format!(
                 "unknown case {other} (expected uc, vibration, uniaxial-strain, dogbone, \
