@@ -98,6 +98,8 @@ pub struct Ldpm2011 {
     inv_alpha: f64,
     /// 4α (σ_t/σ_s)² for the unguarded strength.
     four_alpha_q2: f64,
+    /// 1/σ_N0, 1/MPa.
+    inv_sigma_n0: f64,
 }
 
 impl Ldpm2011 {
@@ -130,6 +132,7 @@ impl Ldpm2011 {
             inv_ed: 1.0 / (p.e_d_ratio * p.e0),
             inv_alpha: 1.0 / p.alpha,
             four_alpha_q2: 4.0 * p.alpha / (p.r_st * p.r_st),
+            inv_sigma_n0: 1.0 / p.sigma_n0,
         })
     }
 
@@ -155,13 +158,6 @@ impl Ldpm2011 {
     #[inline(always)]
     fn sigma0_sc(s: f64, c: f64, sigma_t: f64, faq2: f64) -> f64 {
         2.0 * sigma_t / (s + (s * s + faq2 * c * c).sqrt())
-    }
-
-    /// (σ0, 1/σ0) from sin ω, cos ω, σ_t and `faq2` (one division).
-    #[inline(always)]
-    fn sigma0_and_inverse(s: f64, c: f64, sigma_t: f64, faq2: f64) -> (f64, f64) {
-        let d = s + (s * s + faq2 * c * c).sqrt();
-        (2.0 * sigma_t / d, d / (2.0 * sigma_t))
     }
 
     /// Effective tensile strength σ_t' (MPa) and softening modulus H_t (MPa) of an edge of length
@@ -191,18 +187,24 @@ impl Ldpm2011 {
         }
     }
 
-    /// (σ0(ω), 1/σ0) (MPa, 1/MPa) for e_N ≥ 0, e_T, with `inv_eps` = 1/ε.
+    /// (σ0(ω), 1/σ0) (MPa, 1/MPa) for e_N ≥ 0 and `t2` = e_T² = e_M² + e_L², with the effective
+    /// strain `eps` = √(e_N² + α e_T²) > 0 and `inv_eps` = 1/ε.
+    ///
+    /// With sin ω = e_N/ε and cos ω = √α e_T/ε, σ0 = 2σ_t/(sin ω + √(sin²ω + 4α(σ_t/σ_s)² cos²ω))
+    /// (§6.2) is evaluated as 2σ_t ε/(e_N + √(e_N² + 4α²(σ_t/σ_s)² e_T²)): the same value
+    /// without the division by ε on the critical path.
     #[inline(always)]
-    fn strength(&self, ell: f64, e_n: f64, et: f64, inv_eps: f64) -> (f64, f64) {
+    fn strength(&self, ell: f64, e_n: f64, t2: f64, eps: f64, inv_eps: f64) -> (f64, f64) {
         let p = &self.p;
-        let sin = e_n * inv_eps;
-        let cos = self.sqrt_alpha * et * inv_eps;
-        if self.v.long_facet_guard && ell >= self.v.guard_chi * p.l_t {
+        let (st, faq2) = if self.v.long_facet_guard && ell >= self.v.guard_chi * p.l_t {
             let (st_eff, _, faq2) = self.tensile_constants(ell);
-            Self::sigma0_and_inverse(sin, cos, st_eff, faq2)
+            (st_eff, faq2)
         } else {
-            Self::sigma0_and_inverse(sin, cos, p.sigma_t, self.four_alpha_q2)
-        }
+            (p.sigma_t, self.four_alpha_q2)
+        };
+        let d = e_n + (e_n * e_n + faq2 * p.alpha * t2).sqrt();
+        let two_st = 2.0 * st;
+        (two_st * eps / d, d * inv_eps / two_st)
     }
 
     /// Strength ratio σ_bt/σ0 = exp(−H0(ω)(ε_max − ε0)/σ0) for ε_max > ε0 (§6.2), with
@@ -236,7 +238,7 @@ impl Ldpm2011 {
         e_n_max: f64,
         e_t_max: f64,
     ) -> f64 {
-        let (s0, inv_s0) = self.strength(ell, e_n, et, 1.0 / eps);
+        let (s0, inv_s0) = self.strength(ell, e_n, et * et, eps, 1.0 / eps);
         let eps0 = s0 * self.inv_e0;
         let emax = (e_n_max * e_n_max + self.p.alpha * e_t_max * e_t_max).sqrt();
         if emax > eps0 {
@@ -267,7 +269,8 @@ impl Ldpm2011 {
     fn tension(&self, ell: f64, st: &mut Ldpm2011State, e: [f64; 3], et: f64) {
         let a = self.p.alpha;
         let [en, em, el] = e;
-        let eps = (en * en + a * et * et).sqrt();
+        let t2 = em * em + el * el;
+        let eps = (en * en + a * t2).sqrt();
         if eps == 0.0 {
             self.commit(ell, st, e, [0.0; 3], self.inv_e0);
             st.regime = Regime::TensionOpen;
@@ -275,7 +278,7 @@ impl Ldpm2011 {
             return;
         }
         let inv_eps = 1.0 / eps;
-        let (s0, inv_s0) = self.strength(ell, en, et, inv_eps);
+        let (s0, inv_s0) = self.strength(ell, en, t2, eps, inv_eps);
         let eps0 = s0 * self.inv_e0;
         let emax2 = st.e_n_max * st.e_n_max + a * st.e_t_max * st.e_t_max;
         let mut sbt = s0;
@@ -325,36 +328,49 @@ impl Ldpm2011 {
         let p = &self.p;
         let e_d = e_n - e_v;
         let e_dv = e_v + p.beta * e_d;
-        let r_dv = match self.v.rdv {
+        // The coupling factor 1 + κ_c2 ⟨r_DV − κ_c1⟩ is carried as a fraction `m / w` (w > 0)
+        // so that H_c and H_c/σ_c1 below take one division each, in parallel.
+        let (m, w) = match self.v.rdv {
             RdvVariant::Implementation => {
-                if e_v <= 0.0 {
-                    -e_d.abs() / (e_v - self.eps_v0)
+                // r_DV = |e_D| / w with w = ε_V0 − e_V (e_V ≤ 0) or ε_V0 (e_V > 0).
+                let u = e_d.abs();
+                let w = if e_v <= 0.0 {
+                    self.eps_v0 - e_v
                 } else {
-                    e_d.abs() / self.eps_v0
-                }
+                    self.eps_v0
+                };
+                let excess = u - p.kappa_c1 * w;
+                (
+                    if excess > 0.0 {
+                        w + p.kappa_c2 * excess
+                    } else {
+                        w
+                    },
+                    w,
+                )
             }
             RdvVariant::Ratio2011 => {
-                if e_v != 0.0 {
-                    e_d / e_v
-                } else {
-                    0.0
-                }
+                let r_dv = if e_v != 0.0 { e_d / e_v } else { 0.0 };
+                (1.0 + p.kappa_c2 * (r_dv - p.kappa_c1).max(0.0), 1.0)
             }
         };
-        let damp = 1.0 + p.kappa_c2 * (r_dv - p.kappa_c1).max(0.0);
-        let h_c = match self.v.hc {
-            HcVariant::Implementation => (self.h_c0 - self.h_c1) / damp + self.h_c1,
-            HcVariant::Legacy2011 => self.h_c0 / damp,
+        // H_c = n_h / m.
+        let n_h = match self.v.hc {
+            HcVariant::Implementation => (self.h_c0 - self.h_c1) * w + self.h_c1 * m,
+            HcVariant::Legacy2011 => self.h_c0 * w,
         };
         let x = -e_dv;
         if x <= self.eps_c0 {
             (p.sigma_c0, 0.0)
         } else if x <= self.eps_c1 {
+            let h_c = n_h / m;
             (p.sigma_c0 + (x - self.eps_c0) * h_c, h_c)
         } else {
-            let s_c1 = p.sigma_c0 + (self.eps_c1 - self.eps_c0) * h_c;
-            let s = s_c1 * ((x - self.eps_c1) * h_c / s_c1).exp();
-            (s, h_c * s / s_c1)
+            // σ_c1 = σ_c0 + (ε_c1 − ε_c0) H_c = den / m and H_c/σ_c1 = n_h / den.
+            let den = p.sigma_c0 * m + (self.eps_c1 - self.eps_c0) * n_h;
+            let k = n_h / den;
+            let s = den / m * ((x - self.eps_c1) * k).exp();
+            (s, k * s)
         }
     }
 
@@ -372,7 +388,7 @@ impl Ldpm2011 {
             }
         }
         let dmu = p.mu_0 - p.mu_inf;
-        let ex = (s_n / p.sigma_n0).exp();
+        let ex = (s_n * self.inv_sigma_n0).exp();
         let sbs = s_s + dmu * p.sigma_n0 - p.mu_inf * s_n - dmu * p.sigma_n0 * ex;
         (sbs.max(0.0), p.mu_inf + dmu * ex)
     }
