@@ -194,6 +194,18 @@ fn write_read_round_trip_is_exact() {
     )
     .unwrap();
     assert_eq!(rebuilt, m.facets);
+    // The streaming writer used by `write_all` gives the same bytes as rows + writers.
+    let (f2, v2) = (out.join("two-facets.dat"), out.join("two-vertices.dat"));
+    workbench::write_facets(&f2, &rows).unwrap();
+    workbench::write_facet_vertices(&v2, &verts).unwrap();
+    assert_eq!(
+        std::fs::read(&paths[3]).unwrap(),
+        std::fs::read(&f2).unwrap()
+    );
+    assert_eq!(
+        std::fs::read(&paths[4]).unwrap(),
+        std::fs::read(&v2).unwrap()
+    );
     let _ = std::fs::remove_dir_all(&out);
 }
 

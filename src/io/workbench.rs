@@ -172,18 +172,25 @@ fn read_points(path: &Path) -> Result<Vec<Vec3>> {
         .collect()
 }
 
+fn write_point_row(path: &Path, w: &mut impl Write, p: &Vec3) -> Result<()> {
+    wr!(
+        path,
+        w,
+        "{} {} {}\n",
+        fmt_real(p.x),
+        fmt_real(p.y),
+        fmt_real(p.z)
+    );
+    Ok(())
+}
+
+const FACET_VERTEX_TITLE: &str = "Facet Vertex Data File";
+
 fn write_points(path: &Path, title: &str, points: &[Vec3]) -> Result<()> {
     let mut w = create(path)?;
     wr!(path, w, "{}", banner(title, "X Y Z", &[]));
     for p in points {
-        wr!(
-            path,
-            w,
-            "{} {} {}\n",
-            fmt_real(p.x),
-            fmt_real(p.y),
-            fmt_real(p.z)
-        );
+        write_point_row(path, &mut w, p)?;
     }
     finish(path, w)
 }
@@ -205,7 +212,7 @@ pub fn read_facet_vertices(path: impl AsRef<Path>) -> Result<Vec<Vec3>> {
 
 /// Writes a `-data-facetsVertices.dat` file (`x y z` per facet vertex, mm).
 pub fn write_facet_vertices(path: impl AsRef<Path>, vertices: &[Vec3]) -> Result<()> {
-    write_points(path.as_ref(), "Facet Vertex Data File", vertices)
+    write_points(path.as_ref(), FACET_VERTEX_TITLE, vertices)
 }
 
 // ------------------------------------------------------------------------------ particles
@@ -483,47 +490,51 @@ pub fn read_facets(path: impl AsRef<Path>) -> Result<Vec<FacetRow>> {
         .collect()
 }
 
+fn facets_banner() -> String {
+    banner(
+        "Facet Data File",
+        FACET_COLUMNS,
+        &[
+            "One line per facet, ordering is Tet 1 (Facet 1-12),...,Tet N (Facet 1-12)",
+            "Note: All indices are zero-indexed",
+        ],
+    )
+}
+
+fn write_facet_row(path: &Path, w: &mut impl Write, f: &FacetRow) -> Result<()> {
+    wr!(
+        path,
+        w,
+        "{} {} {} {}",
+        f.tet,
+        f.vertices[0],
+        f.vertices[1],
+        f.vertices[2]
+    );
+    for x in [f.volume, f.projected_area] {
+        wr!(path, w, " {}", fmt_real(x));
+    }
+    for v in [f.centroid, f.n, f.m, f.l] {
+        wr!(
+            path,
+            w,
+            " {} {} {}",
+            fmt_real(v.x),
+            fmt_real(v.y),
+            fmt_real(v.z)
+        );
+    }
+    wr!(path, w, " {}\n", f.material);
+    Ok(())
+}
+
 /// Writes a `-data-facets.dat` file.
 pub fn write_facets(path: impl AsRef<Path>, rows: &[FacetRow]) -> Result<()> {
     let path = path.as_ref();
     let mut w = create(path)?;
-    wr!(
-        path,
-        w,
-        "{}",
-        banner(
-            "Facet Data File",
-            FACET_COLUMNS,
-            &[
-                "One line per facet, ordering is Tet 1 (Facet 1-12),...,Tet N (Facet 1-12)",
-                "Note: All indices are zero-indexed",
-            ]
-        )
-    );
+    wr!(path, w, "{}", facets_banner());
     for f in rows {
-        wr!(
-            path,
-            w,
-            "{} {} {} {}",
-            f.tet,
-            f.vertices[0],
-            f.vertices[1],
-            f.vertices[2]
-        );
-        for x in [f.volume, f.projected_area] {
-            wr!(path, w, " {}", fmt_real(x));
-        }
-        for v in [f.centroid, f.n, f.m, f.l] {
-            wr!(
-                path,
-                w,
-                " {} {} {}",
-                fmt_real(v.x),
-                fmt_real(v.y),
-                fmt_real(v.z)
-            );
-        }
-        wr!(path, w, " {}\n", f.material);
+        write_facet_row(path, &mut w, f)?;
     }
     finish(path, w)
 }
@@ -542,51 +553,86 @@ fn line_distance(p: &Vec3, a: &Vec3, e: &Vec3) -> f64 {
 /// direction (else [`tangents`] of the edge direction), so the file has Workbench semantics
 /// for facets built with either [`FacetNormal`].
 pub fn facet_rows(facets: &[Facet], positions: &[Vec3]) -> Result<(Vec<FacetRow>, Vec<Vec3>)> {
-    if 3 * facets.len() > u32::MAX as usize {
-        return Err(Error::Invalid(format!(
-            "too many facets ({}) for u32 ids",
-            facets.len()
-        )));
-    }
+    check_facet_count(facets.len())?;
     let mut rows = Vec::with_capacity(facets.len());
     let mut verts = Vec::with_capacity(3 * facets.len());
     for (k, f) in facets.iter().enumerate() {
-        let [i, j] = f.nodes.map(|n| n as usize);
-        if i >= positions.len() || j >= positions.len() {
-            return Err(Error::Geometry(format!(
-                "facet {k} joins nodes {:?}, but there are only {} nodes",
-                f.nodes,
-                positions.len()
-            )));
-        }
-        let (xi, xj) = (positions[i], positions[j]);
-        let e = (xj - xi).normalize();
-        let v = f.vertices;
-        // Stored [T, F, E] (not swapped) or [T, E, F] (swapped); E lies on the edge line.
-        let tfe = if line_distance(&v[1], &xi, &e) < line_distance(&v[2], &xi, &e) {
-            [v[0], v[2], v[1]]
-        } else {
-            v
-        };
-        let (m, l) = if (f.n - e).norm() <= 1e-12 {
-            (f.m, f.l)
-        } else {
-            tangents(&e)
-        };
-        rows.push(FacetRow {
-            tet: f.tet,
-            vertices: [3 * k as u32, 3 * k as u32 + 1, 3 * k as u32 + 2],
-            volume: f.sub_volumes[0].abs() + f.sub_volumes[1].abs(),
-            projected_area: f.projected_area,
-            centroid: f.centroid,
-            n: e,
-            m,
-            l,
-            material: 0,
-        });
+        let (row, tfe) = facet_row(k, f, positions)?;
+        rows.push(row);
         verts.extend_from_slice(&tfe);
     }
     Ok((rows, verts))
+}
+
+fn check_facet_count(n: usize) -> Result<()> {
+    if 3 * n > u32::MAX as usize {
+        return Err(Error::Invalid(format!("too many facets ({n}) for u32 ids")));
+    }
+    Ok(())
+}
+
+/// The Workbench row of facet `k` and its three vertices in the order `[T, F, E]`.
+fn facet_row(k: usize, f: &Facet, positions: &[Vec3]) -> Result<(FacetRow, [Vec3; 3])> {
+    let [i, j] = f.nodes.map(|n| n as usize);
+    if i >= positions.len() || j >= positions.len() {
+        return Err(Error::Geometry(format!(
+            "facet {k} joins nodes {:?}, but there are only {} nodes",
+            f.nodes,
+            positions.len()
+        )));
+    }
+    let (xi, xj) = (positions[i], positions[j]);
+    let e = (xj - xi).normalize();
+    let v = f.vertices;
+    // Stored [T, F, E] (not swapped) or [T, E, F] (swapped); E lies on the edge line.
+    let tfe = if line_distance(&v[1], &xi, &e) < line_distance(&v[2], &xi, &e) {
+        [v[0], v[2], v[1]]
+    } else {
+        v
+    };
+    let (m, l) = if (f.n - e).norm() <= 1e-12 {
+        (f.m, f.l)
+    } else {
+        tangents(&e)
+    };
+    let row = FacetRow {
+        tet: f.tet,
+        vertices: [3 * k as u32, 3 * k as u32 + 1, 3 * k as u32 + 2],
+        volume: f.sub_volumes[0].abs() + f.sub_volumes[1].abs(),
+        projected_area: f.projected_area,
+        centroid: f.centroid,
+        n: e,
+        m,
+        l,
+        material: 0,
+    };
+    Ok((row, tfe))
+}
+
+/// Writes the `-data-facets.dat` and `-data-facetsVertices.dat` files of `facets` over node
+/// positions (mm) in one pass, one row at a time: the same bytes as [`facet_rows`] followed by
+/// [`write_facets`] and [`write_facet_vertices`], without holding the rows in memory.
+pub fn write_facet_files(
+    facets_path: impl AsRef<Path>,
+    vertices_path: impl AsRef<Path>,
+    facets: &[Facet],
+    positions: &[Vec3],
+) -> Result<()> {
+    let (fp, vp) = (facets_path.as_ref(), vertices_path.as_ref());
+    check_facet_count(facets.len())?;
+    let mut wf = create(fp)?;
+    let mut wv = create(vp)?;
+    wr!(fp, wf, "{}", facets_banner());
+    wr!(vp, wv, "{}", banner(FACET_VERTEX_TITLE, "X Y Z", &[]));
+    for (k, f) in facets.iter().enumerate() {
+        let (row, tfe) = facet_row(k, f, positions)?;
+        write_facet_row(fp, &mut wf, &row)?;
+        for p in &tfe {
+            write_point_row(vp, &mut wv, p)?;
+        }
+    }
+    finish(fp, wf)?;
+    finish(vp, wv)
 }
 
 /// Facets rebuilt from Workbench facet rows and vertices, over the nodes and tets they belong
@@ -667,7 +713,6 @@ pub fn write_all(
     facets: &[Facet],
 ) -> Result<Vec<PathBuf>> {
     let dir = dir.as_ref();
-    let (rows, verts) = facet_rows(facets, &nodes.positions)?;
     let paths: Vec<PathBuf> = ["nodes", "particles", "tets", "facets", "facetsVertices"]
         .iter()
         .map(|k| file_path(dir, prefix, k))
@@ -675,8 +720,7 @@ pub fn write_all(
     write_nodes(&paths[0], &nodes.positions)?;
     write_particles(&paths[1], nodes)?;
     write_tets(&paths[2], tets)?;
-    write_facets(&paths[3], &rows)?;
-    write_facet_vertices(&paths[4], &verts)?;
+    write_facet_files(&paths[3], &paths[4], facets, &nodes.positions)?;
     Ok(paths)
 }
 
@@ -717,11 +761,9 @@ pub fn retessellate(
     let nodes = read_particles(particles_path)?.into_node_set(d0)?;
     let tets = read_tets(tets_path)?;
     let facets = tessellate(&nodes, &tets, FacetNormal::Projected)?;
-    let (rows, verts) = facet_rows(&facets, &nodes.positions)?;
     let facets_path = file_path(&out_dir, prefix, "facets");
     let vertices_path = file_path(&out_dir, prefix, "facetsVertices");
-    write_facets(&facets_path, &rows)?;
-    write_facet_vertices(&vertices_path, &verts)?;
+    write_facet_files(&facets_path, &vertices_path, &facets, &nodes.positions)?;
     let tet_volume_sum = tets
         .iter()
         .map(|t| tet_signed_volume(&t.map(|i| nodes.positions[i as usize])).abs())
@@ -737,6 +779,9 @@ pub fn retessellate(
             .iter()
             .map(|f| f.sub_volumes[0] + f.sub_volumes[1])
             .sum(),
-        unsigned_volume_sum: rows.iter().map(|r| r.volume).sum(),
+        unsigned_volume_sum: facets
+            .iter()
+            .map(|f| f.sub_volumes[0].abs() + f.sub_volumes[1].abs())
+            .sum(),
     })
 }
