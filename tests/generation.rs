@@ -505,6 +505,41 @@ fn mesh_errors_are_clear() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("non-manifold"), "{e}");
+    // Two interpenetrating cubes: each closed and manifold, together self-intersecting; from a
+    // file the message names both triangles with their lines.
+    let mut v3 = v.clone();
+    v3.extend(v.iter().map(|p| p + Vec3::new(5.0, 5.0, 5.0)));
+    let mut t3 = t.clone();
+    t3.extend(t.iter().map(|x| x.map(|i| i + 8)));
+    let e = MeshDomain::from_triangles(v3.clone(), t3.clone(), MeshOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("self-intersecting"), "{e}");
+    let p = tmp("two_cubes.stl");
+    domain::write_stl_ascii(&p, &v3, &t3).unwrap();
+    let e = MeshDomain::from_file(&p).unwrap_err().to_string();
+    assert!(
+        e.contains("self-intersecting")
+            && e.contains("two_cubes.stl")
+            && e.matches("line").count() == 2,
+        "{e}"
+    );
+    // Separate cubes are fine; two cubes sharing only a corner vertex are not manifold.
+    let mut v4 = v.clone();
+    v4.extend(v.iter().map(|p| p + Vec3::new(20.0, 0.0, 0.0)));
+    assert!(MeshDomain::from_triangles(v4, t3.clone(), MeshOptions::default()).is_ok());
+    let mut v5 = v.clone();
+    v5.extend(v.iter().skip(1).map(|p| p + Vec3::new(10.0, 10.0, 10.0)));
+    let t5: Vec<[u32; 3]> = t
+        .iter()
+        .copied()
+        .chain(t.iter().map(|x| x.map(|i| if i == 0 { 7 } else { i + 7 })))
+        .collect();
+    // (vertex 7 = (10,10,10) is the first cube's far corner and the second cube's origin)
+    let e = MeshDomain::from_triangles(v5, t5, MeshOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("non-manifold") && e.contains("vertex"), "{e}");
     // Inward orientation is flipped, not rejected.
     let inward: Vec<[u32; 3]> = t.iter().map(|x| [x[0], x[2], x[1]]).collect();
     let dom = MeshDomain::from_triangles(v.clone(), inward, MeshOptions::default()).unwrap();

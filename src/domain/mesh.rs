@@ -4,7 +4,9 @@
 //! bit-identical coordinates are merged (STL stores every triangle's corners separately). The
 //! mesh must then be closed (every edge shared by exactly two triangles), manifold (never more
 //! than two) and consistently oriented (the two triangles at an edge traverse it in opposite
-//! directions); an inward-oriented mesh (negative volume) is flipped. Inside tests and distances
+//! directions); an inward-oriented mesh (negative volume) is flipped. Every vertex must join a
+//! single fan of triangles, and no two triangles without a common vertex may cross or touch
+//! (exact predicates; coplanar overlaps are not detected). Inside tests and distances
 //! use parry3d-f64 (angle-weighted pseudo-normals), behind `parry_adapter`.
 //!
 //! Surface nodes (§2.5): feature edges are the mesh edges whose dihedral angle (between the two
@@ -209,6 +211,7 @@ impl MeshDomain {
                 }
             }
         }
+        super::mesh_check::check(&vertices, &triangles, &where_, &fname)?;
         let signed: f64 = triangles
             .iter()
             .map(|t| {

@@ -40,6 +40,7 @@
 mod cylinder;
 mod dogbone;
 mod mesh;
+mod mesh_check;
 mod notched_prism;
 mod parry_adapter;
 mod prism;
