@@ -2,7 +2,9 @@
 //! (with the constant-acceleration start of the benchmarks), prescribed displacements and force
 //! histories.
 
+use super::tie::{NormalSupport, RigidTie};
 use crate::error::{Error, Result};
+use crate::math::Vec3;
 
 /// One of the six DOFs of a node.
 #[derive(
@@ -194,12 +196,24 @@ pub struct Load {
 }
 
 /// Constraints and loads of a run.
+///
+/// The reactions a solver reports are laid out as: one per constraint (in order), then six per
+/// rigid tie (force N and moment N·mm at its reference point, see
+/// [`BoundaryConditions::tie_reaction_offset`]), then one per normal support (N along its
+/// normal, see [`BoundaryConditions::support_reaction_offset`]).
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BoundaryConditions {
     /// Prescribed DOFs (at most one per node and DOF).
     pub constraints: Vec<Constraint>,
     /// External loads (several on one DOF add up).
     pub loads: Vec<Load>,
+    /// Rigid ties (multi-point constraints); a node component belongs to at most one tie and is
+    /// then not constrained per node.
+    #[serde(default)]
+    pub ties: Vec<RigidTie>,
+    /// Normal-only supports (at most three per node, on translations not tied).
+    #[serde(default)]
+    pub supports: Vec<NormalSupport>,
 }
 
 impl BoundaryConditions {
@@ -314,8 +328,132 @@ impl BoundaryConditions {
         idx
     }
 
-    /// Checks node ids against `n_nodes`, the histories, and that no DOF is constrained twice.
+    /// Adds a rigid tie; returns its index (see [`BoundaryConditions::tie_reaction_offset`]).
+    pub fn rigid_tie(&mut self, tie: RigidTie) -> usize {
+        self.ties.push(tie);
+        self.ties.len() - 1
+    }
+
+    /// Adds normal supports `n_k · u_{node_k} = 0`, one per pair of `nodes` and `normals` (any
+    /// non-zero length; normalised here). Returns the range of their indices in
+    /// [`BoundaryConditions::supports`]. Errors on a length mismatch or a zero or non-finite
+    /// normal.
+    pub fn normal_support(
+        &mut self,
+        nodes: &[u32],
+        normals: &[Vec3],
+    ) -> Result<std::ops::Range<usize>> {
+        if nodes.len() != normals.len() {
+            return Err(Error::param(
+                "normals",
+                normals.len(),
+                &format!("need one normal per node ({} nodes)", nodes.len()),
+            ));
+        }
+        let start = self.supports.len();
+        for (k, (&node, n)) in nodes.iter().zip(normals).enumerate() {
+            let len = n.norm();
+            if !(len.is_finite() && len > 0.0) {
+                self.supports.truncate(start);
+                return Err(Error::param(
+                    &format!("normals[{k}]"),
+                    format!("{:?}", n.as_slice()),
+                    "must be finite and non-zero",
+                ));
+            }
+            self.supports.push(NormalSupport {
+                node,
+                normal: n / len,
+            });
+        }
+        Ok(start..self.supports.len())
+    }
+
+    /// Index of the first of the six reactions `[F; M]` of tie `tie` in a solver's reaction
+    /// list (after all constraints).
+    pub fn tie_reaction_offset(&self, tie: usize) -> usize {
+        self.constraints.len() + 6 * tie
+    }
+
+    /// Index of the reaction of normal support `k` in a solver's reaction list (after all
+    /// constraints and ties).
+    pub fn support_reaction_offset(&self, k: usize) -> usize {
+        self.constraints.len() + 6 * self.ties.len() + k
+    }
+
+    /// Length of a solver's reaction list: constraints, 6 per tie, supports.
+    pub fn n_reactions(&self) -> usize {
+        self.constraints.len() + 6 * self.ties.len() + self.supports.len()
+    }
+
+    /// Checks node ids against `n_nodes`, the histories, that no DOF is constrained twice, that
+    /// no node component is tied twice or both tied and constrained per node (or supported),
+    /// and the supports (unit normals, at most three per node).
     pub fn validate(&self, n_nodes: usize) -> Result<()> {
+        self.validate_nodal(n_nodes)?;
+        // (node, component) → owning tie.
+        let mut tied: Vec<(u32, usize, usize)> = Vec::new();
+        for (i, t) in self.ties.iter().enumerate() {
+            t.validate(i, n_nodes)?;
+            for &n in &t.nodes {
+                for c in (0..6).filter(|&c| t.tied[c]) {
+                    tied.push((n, c, i));
+                }
+            }
+        }
+        tied.sort_unstable();
+        for w in tied.windows(2) {
+            if w[0].0 == w[1].0 && w[0].1 == w[1].1 {
+                return Err(Error::Invalid(format!(
+                    "ties[{}] and ties[{}] overlap: both tie node {} DOF {:?}",
+                    w[0].2,
+                    w[1].2,
+                    w[0].0,
+                    Dof::ALL[w[0].1]
+                )));
+            }
+        }
+        let owner = |n: u32, c: usize| {
+            tied.binary_search_by(|p| (p.0, p.1).cmp(&(n, c)))
+                .ok()
+                .map(|k| tied[k].2)
+        };
+        for (i, c) in self.constraints.iter().enumerate() {
+            if let Some(t) = owner(c.node, c.dof.index()) {
+                return Err(Error::Invalid(format!(
+                    "constraints[{i}] prescribes node {} DOF {:?}, which ties[{t}] ties",
+                    c.node, c.dof
+                )));
+            }
+        }
+        let mut per_node: Vec<(u32, usize)> = Vec::with_capacity(self.supports.len());
+        for (k, s) in self.supports.iter().enumerate() {
+            s.validate(k, n_nodes)?;
+            for c in 0..3 {
+                if let Some(t) = owner(s.node, c).filter(|_| s.normal[c] != 0.0) {
+                    return Err(Error::Invalid(format!(
+                        "supports[{k}] acts on node {} DOF {:?}, which ties[{t}] ties",
+                        s.node,
+                        Dof::ALL[c]
+                    )));
+                }
+            }
+            per_node.push((s.node, k));
+        }
+        per_node.sort_unstable();
+        for w in per_node.windows(4) {
+            if w[0].0 == w[3].0 {
+                return Err(Error::Invalid(format!(
+                    "supports[{}], [{}], [{}] and [{}]: more than three normal supports on \
+                     node {}",
+                    w[0].1, w[1].1, w[2].1, w[3].1, w[0].0
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_nodal(&self, n_nodes: usize) -> Result<()> {
         let mut seen: Vec<(u32, usize, usize)> = Vec::with_capacity(self.constraints.len());
         for (i, c) in self.constraints.iter().enumerate() {
             if c.node as usize >= n_nodes {

@@ -18,7 +18,9 @@ pub use kinematics::{
 pub use model::{Masses, Model, ModelOptions};
 pub use stiffness::{CsrMatrix, Tangent};
 pub mod bc;
+pub mod tie;
 pub use bc::{
     nodes_in_box, nodes_on_plane, resultant, select_nodes, BoundaryConditions, Constraint, Dof,
     History, Load, Prescribed,
 };
+pub use tie::{moment_about, NormalSupport, RefMotion, RigidTie};

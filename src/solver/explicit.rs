@@ -19,7 +19,63 @@ use super::timestep::stable_time_step;
 use crate::error::{check_non_negative, check_positive, check_range, Error, Result};
 use crate::law::FacetLaw;
 use crate::math::{Mat6, Vec6};
-use crate::mechanics::{BoundaryConditions, Model, Prescribed};
+use crate::mechanics::{BoundaryConditions, Model, Prescribed, RefMotion};
+
+/// `constraint_of` marker of a node DOF that follows a rigid tie.
+const TIED: usize = usize::MAX - 1;
+
+/// How a tie's body DOF is integrated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+enum Drive {
+    /// From the forces (free or loaded).
+    Free,
+    /// Follows its prescribed motion (fixed or prescribed); a reaction is reported.
+    Prescribed,
+    /// Moves no tied component and has no mass: held still.
+    Inert,
+}
+
+/// The reference body of a rigid tie during a run (formulation §4.1 rigid map; see
+/// [`crate::mechanics::tie`]).
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+struct TieBody {
+    /// Tied node components: DOF index `6·node + c` and row c of the node map `T_i`.
+    members: Vec<(usize, Vec6)>,
+    /// Generalized mass `Σ m_c t tᵀ + M_added` (scaled), about the reference point.
+    mass: Mat6,
+    /// Added mass (scaled).
+    added: Mat6,
+    /// Damping matrix `Σ c m_c t tᵀ` of the tied components, 1/s × mass.
+    damp: Mat6,
+    /// Inverse of `mass` with the non-free rows and columns replaced by the identity.
+    inv: Mat6,
+    drive: [Drive; 6],
+    /// Spring to ground.
+    stiffness: Option<Mat6>,
+    q: Vec6,
+    v_half: Vec6,
+    v_new: Vec6,
+    /// External generalized force on the body (loads + reaction + spring), previous/current.
+    g_prev: Vec6,
+    g_cur: Vec6,
+    /// Damping force on the body, previous/current.
+    d_prev: Vec6,
+    d_cur: Vec6,
+    reaction: Vec6,
+    spring: Vec6,
+}
+
+/// The normal supports of one node, with the inverse of their constraint mass matrix.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+struct SupportNode {
+    node: usize,
+    /// Support indices (1 to 3) and their unit normals.
+    items: Vec<(usize, crate::math::Vec3)>,
+    /// `1/m` of the free translations (0 on constrained ones).
+    minv: [f64; 3],
+    /// Inverse of `S = N M_f⁻¹ Nᵀ` (identity-padded to 3×3).
+    sinv: crate::math::Mat3,
+}
 
 /// The mass matrix of the explicit integrator.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -135,6 +191,12 @@ pub struct Explicit {
     d_prev: Vec<f64>,
     d_cur: Vec<f64>,
     reactions: Vec<f64>,
+    /// Rigid-tie bodies, in the order of [`BoundaryConditions::ties`].
+    #[serde(default)]
+    ties: Vec<TieBody>,
+    /// Normal supports grouped per node (ascending node id).
+    #[serde(default)]
+    supports: Vec<SupportNode>,
     energy: Energy,
     step: usize,
     time: f64,
@@ -227,6 +289,38 @@ impl Explicit {
         for (i, c) in bcs.constraints.iter().enumerate() {
             constraint_of[6 * c.node as usize + c.dof.index()] = i;
         }
+        if opts.mass == MassKind::Block && !(bcs.ties.is_empty() && bcs.supports.is_empty()) {
+            return Err(Error::param(
+                "mass",
+                "Block",
+                "rigid ties and normal supports need MassKind::Lumped",
+            ));
+        }
+        let ties = build_ties(model, &bcs, &mass, &opts, &mut constraint_of)?;
+        let supports = build_supports(&bcs, &mass, &constraint_of)?;
+        // A tie is a linear constraint: on the tied subspace the Rayleigh quotient of (K, M)
+        // cannot exceed its unconstrained maximum, so the lattice bound stays valid; only the
+        // springs to ground add stiffness (ω² ≤ ω_lattice² + max ω_spring²).
+        let w_spring2 = ties
+            .iter()
+            .filter_map(|b| {
+                b.stiffness.as_ref().map(|k| {
+                    let free = b.drive.map(|d| d == Drive::Free);
+                    super::timestep::tie_omega_sq(&b.mass, k, &free)
+                })
+            })
+            .fold(0.0f64, f64::max);
+        let (stable_dt, dt) = if w_spring2 > 0.0 {
+            let w_l = if stable_dt.is_finite() {
+                2.0 / stable_dt
+            } else {
+                0.0
+            };
+            let s = 2.0 / (w_l * w_l + w_spring2).sqrt();
+            (s, opts.dt.unwrap_or(opts.safety * s))
+        } else {
+            (stable_dt, dt)
+        };
         let damp: Vec<f64> = (0..6 * nn)
             .map(|i| {
                 if constraint_of[i] != usize::MAX {
@@ -265,7 +359,7 @@ impl Explicit {
                 Some(inv)
             }
         };
-        let nc = bcs.constraints.len();
+        let nc = bcs.n_reactions();
         Ok(Explicit {
             blocks,
             block_inv,
@@ -286,6 +380,8 @@ impl Explicit {
             d_prev: vec![0.0; 6 * nn],
             d_cur: vec![0.0; 6 * nn],
             reactions: vec![0.0; nc],
+            ties,
+            supports,
             energy: Energy::default(),
             step: 0,
             time: 0.0,
@@ -320,7 +416,77 @@ impl Explicit {
         }
         self.q = q0;
         self.v_half = v0;
+        // Tied components: the mass-weighted rigid projection onto each body (the body's
+        // momentum equals the tied components' momentum), then the components from the body.
+        for (b, body) in self.ties.iter_mut().enumerate() {
+            // Node part of the mass only: the added mass takes the body's velocity.
+            let mut a = body.mass - body.added;
+            let mut rq = Vec6::zeros();
+            let mut rv = Vec6::zeros();
+            for (i, row) in &body.members {
+                let m = self.mass[*i];
+                rq += row * (m * self.q[i / 6][i % 6]);
+                rv += row * (m * self.v_half[i / 6][i % 6]);
+            }
+            for d in 0..6 {
+                if a[(d, d)] == 0.0 {
+                    for k in 0..6 {
+                        a[(d, k)] = 0.0;
+                        a[(k, d)] = 0.0;
+                    }
+                    a[(d, d)] = 1.0;
+                    rq[d] = 0.0;
+                    rv[d] = 0.0;
+                }
+            }
+            let ch = a.cholesky().ok_or_else(|| {
+                Error::Invalid(format!(
+                    "set_initial: the mass of ties[{b}] is singular, cannot project"
+                ))
+            })?;
+            body.q = ch.solve(&rq);
+            body.v_half = ch.solve(&rv);
+            for (i, row) in &body.members {
+                self.q[i / 6][i % 6] = row.dot(&body.q);
+                self.v_half[i / 6][i % 6] = row.dot(&body.v_half);
+            }
+        }
         Ok(())
+    }
+
+    /// Displacement `B = [U; Θ]` (mm, rad) of the body of tie `i` at the current step, or
+    /// `None` for an unknown tie.
+    pub fn tie_q(&self, i: usize) -> Option<Vec6> {
+        self.ties.get(i).map(|b| b.q)
+    }
+
+    /// Velocity `V^{n−½}` (mm/s, rad/s) of the body of tie `i`.
+    pub fn tie_velocity(&self, i: usize) -> Option<Vec6> {
+        self.ties.get(i).map(|b| b.v_half)
+    }
+
+    /// Reaction `[F; M]` (N, N·mm, about the reference point) that the prescribed or fixed
+    /// DOFs apply to the body of tie `i` at the last step (0 on its free DOFs), including the
+    /// body's inertia. Also in [`Explicit::reactions`] at
+    /// [`BoundaryConditions::tie_reaction_offset`].
+    pub fn tie_reaction(&self, i: usize) -> Option<Vec6> {
+        self.ties.get(i).map(|b| b.reaction)
+    }
+
+    /// Force `−K B` (N, N·mm) of the spring of tie `i` on its body at the last step.
+    pub fn tie_spring_force(&self, i: usize) -> Option<Vec6> {
+        self.ties.get(i).map(|b| b.spring)
+    }
+
+    /// Generalized mass of the body of tie `i` about its reference point (tied components'
+    /// scaled masses plus the added mass; t, t·mm, t·mm²).
+    pub fn tie_mass(&self, i: usize) -> Option<Mat6> {
+        self.ties.get(i).map(|b| b.mass)
+    }
+
+    /// Normal reaction (N, along the normal) of normal support `k` at the last step.
+    pub fn support_reaction(&self, k: usize) -> Option<f64> {
+        (k < self.bcs.supports.len()).then(|| self.reactions[self.bcs.support_reaction_offset(k)])
     }
 
     /// Time step, s.
@@ -358,7 +524,8 @@ impl Explicit {
         &self.v_half
     }
 
-    /// Reactions of the constraints at the last step (N, N·mm), in constraint order.
+    /// Reactions at the last step (N, N·mm): the constraints in order, then six per rigid tie,
+    /// then one per normal support (see [`BoundaryConditions`]).
     pub fn reactions(&self) -> &[f64] {
         &self.reactions
     }
@@ -379,6 +546,124 @@ impl Explicit {
         match &con.motion {
             Prescribed::Velocity(h) => (h.integral(t + self.dt) - h.integral(t)) / self.dt,
             Prescribed::Displacement(h) => (h.value(t + self.dt) - q) / self.dt,
+        }
+    }
+
+    /// Generalized force on tie body `b` at time `t` without damping and reaction:
+    /// `Σ t_c (F_ext − F_int)_c` over the tied components, the body loads and the spring
+    /// `−K B`. Also stores the spring force.
+    fn tie_force(&mut self, b: usize, t: f64) -> Vec6 {
+        let body = &self.ties[b];
+        let mut g = Vec6::zeros();
+        for (i, row) in &body.members {
+            g += row * (self.g_cur[*i] - self.f_int[i / 6][i % 6]);
+        }
+        let spring = body
+            .stiffness
+            .as_ref()
+            .map_or_else(Vec6::zeros, |k| -(k * body.q));
+        g += spring;
+        for (d, m) in self.bcs.ties[b].motion.iter().enumerate() {
+            if let RefMotion::Force(h) = m {
+                g[d] += h.value(t);
+            }
+        }
+        self.ties[b].spring = spring;
+        g
+    }
+
+    /// Velocity `V^{n+½}` of tie body `b` (leapfrog on its free DOFs with the coupling to the
+    /// prescribed ones, `M_ff ΔV_f = Δt (G − C V^{n−½})_f − M_fp ΔV_p`), its reaction
+    /// `R_p = (M ΔV)_p/Δt − G_p`, and the velocities of its tied node components `t·V`.
+    fn tie_velocities(&mut self, b: usize, t: f64) {
+        let dt = self.dt;
+        let g = self.tie_force(b, t);
+        let mut vp = Vec6::zeros();
+        for d in 0..6 {
+            vp[d] = match (&self.bcs.ties[b].motion[d], self.ties[b].drive[d]) {
+                (_, Drive::Free) => 0.0,
+                (_, Drive::Inert) | (RefMotion::Fixed, _) => -self.ties[b].q[d] / dt,
+                (RefMotion::Prescribed(Prescribed::Velocity(h)), _) => {
+                    (h.integral(t + dt) - h.integral(t)) / dt
+                }
+                (RefMotion::Prescribed(Prescribed::Displacement(h)), _) => {
+                    (h.value(t + dt) - self.ties[b].q[d]) / dt
+                }
+                (RefMotion::Free | RefMotion::Force(_), _) => 0.0,
+            };
+        }
+        let body = &mut self.ties[b];
+        let vm = body.v_half;
+        let mut damp = body.damp * vm;
+        let mut dv_c = Vec6::zeros();
+        for d in 0..6 {
+            if body.drive[d] == Drive::Free {
+                continue;
+            }
+            damp[d] = 0.0;
+            dv_c[d] = vp[d] - vm[d];
+        }
+        let coupling = body.mass * dv_c;
+        let rhs = Vec6::from_fn(|d, _| {
+            if body.drive[d] == Drive::Free {
+                dt * (g[d] - damp[d]) - coupling[d]
+            } else {
+                0.0
+            }
+        });
+        let x = body.inv * rhs;
+        let mut dv = dv_c;
+        for d in (0..6).filter(|&d| body.drive[d] == Drive::Free) {
+            dv[d] = x[d];
+        }
+        let mdv = body.mass * dv;
+        let mut reaction = Vec6::zeros();
+        for d in (0..6).filter(|&d| body.drive[d] == Drive::Prescribed) {
+            reaction[d] = mdv[d] / dt - g[d];
+        }
+        body.v_new = vm + dv;
+        body.reaction = reaction;
+        body.d_cur = damp;
+        // External force on the body: what is not transmitted by the tied components.
+        let mut ext = body.spring + reaction;
+        for (d, m) in self.bcs.ties[b].motion.iter().enumerate() {
+            if let RefMotion::Force(h) = m {
+                ext[d] += h.value(t);
+            }
+        }
+        body.g_cur = ext;
+        for (i, row) in &body.members {
+            self.v_new[i / 6][i % 6] = row.dot(&body.v_new);
+        }
+        let off = self.bcs.tie_reaction_offset(b);
+        self.reactions[off..off + 6].copy_from_slice(reaction.as_slice());
+    }
+
+    /// Projects the velocities of the supported nodes so that `n·Q^{n+1} = 0` for every normal
+    /// support, with the mass metric on the free translations; the normal reactions
+    /// `λ = −y/Δt` (N) are added to the node forces.
+    fn support_velocities(&mut self) {
+        let dt = self.dt;
+        let nc = self.bcs.constraints.len() + 6 * self.ties.len();
+        for g in &self.supports {
+            let nd = g.node;
+            let v = crate::math::Vec3::new(self.v_new[nd][0], self.v_new[nd][1], self.v_new[nd][2]);
+            let q = crate::math::Vec3::new(self.q[nd][0], self.q[nd][1], self.q[nd][2]);
+            let mut rho = crate::math::Vec3::zeros();
+            for (j, (_, n)) in g.items.iter().enumerate() {
+                rho[j] = n.dot(&v) + n.dot(&q) / dt;
+            }
+            let y = g.sinv * rho;
+            for (j, (k, n)) in g.items.iter().enumerate() {
+                let lambda = -y[j] / dt;
+                self.reactions[nc + k] = lambda;
+                for c in 0..3 {
+                    if g.minv[c] > 0.0 {
+                        self.v_new[nd][c] -= g.minv[c] * n[c] * y[j];
+                        self.g_cur[6 * nd + c] += n[c] * lambda;
+                    }
+                }
+            }
         }
     }
 
@@ -499,6 +784,25 @@ impl Explicit {
                     self.v_half[a][b] -= 0.5 * dt * acc;
                 }
             }
+            // ... and on the free DOFs of the tie bodies.
+            for b in 0..self.ties.len() {
+                let g = self.tie_force(b, t);
+                let body = &mut self.ties[b];
+                let rhs = Vec6::from_fn(|d, _| {
+                    if body.drive[d] == Drive::Free {
+                        g[d]
+                    } else {
+                        0.0
+                    }
+                });
+                let acc = body.inv * rhs;
+                for d in (0..6).filter(|&d| body.drive[d] == Drive::Free) {
+                    body.v_half[d] -= 0.5 * dt * acc[d];
+                }
+                for (i, row) in &body.members {
+                    self.v_half[i / 6][i % 6] = row.dot(&body.v_half);
+                }
+            }
         }
         // New velocities, reactions, damping forces.
         let mut ekin = 0.0;
@@ -516,6 +820,10 @@ impl Explicit {
                     let d = self.damp[i] * m * vm;
                     self.d_cur[i] = d;
                     vp = vm + dt * (self.g_cur[i] - self.f_int[a][b] - d) / m;
+                } else if c == TIED {
+                    // Set from the tie body below.
+                    self.d_cur[i] = 0.0;
+                    continue;
                 } else {
                     self.d_cur[i] = 0.0;
                     vp = self.prescribed_velocity(c, t);
@@ -523,11 +831,22 @@ impl Explicit {
                     self.reactions[c] = r;
                     self.g_cur[i] += r;
                 }
+                self.v_new[a][b] = vp;
+            }
+            for b in 0..self.ties.len() {
+                self.tie_velocities(b, t);
+            }
+            self.support_velocities();
+            for i in 0..6 * nn {
+                let (a, b) = (i / 6, i % 6);
+                let (vm, vp) = (self.v_half[a][b], self.v_new[a][b]);
                 if bad.is_none() && !vp.is_finite() {
                     bad = Some(i);
                 }
-                self.v_new[a][b] = vp;
-                ekin += 0.5 * m * vm * vp;
+                ekin += 0.5 * self.mass[i] * vm * vp;
+            }
+            for body in &self.ties {
+                ekin += 0.5 * body.v_half.dot(&(body.added * body.v_new));
             }
         }
         if let Some(i) = bad {
@@ -547,6 +866,11 @@ impl Explicit {
                 wi += 0.5 * (self.f_int_prev[a][b] + self.f_int[a][b]) * dq;
                 we += 0.5 * (self.g_prev[i] + self.g_cur[i]) * dq;
                 wd += 0.5 * (self.d_prev[i] + self.d_cur[i]) * dq;
+            }
+            for body in &self.ties {
+                let dq = body.v_half * dt;
+                we += 0.5 * (body.g_prev + body.g_cur).dot(&dq);
+                wd += 0.5 * (body.d_prev + body.d_cur).dot(&dq);
             }
             self.energy.internal_work += wi;
             self.energy.external_work += we;
@@ -582,6 +906,12 @@ impl Explicit {
         std::mem::swap(&mut self.f_int_prev, &mut self.f_int);
         std::mem::swap(&mut self.g_prev, &mut self.g_cur);
         std::mem::swap(&mut self.d_prev, &mut self.d_cur);
+        for body in &mut self.ties {
+            body.q += body.v_new * dt;
+            std::mem::swap(&mut body.v_half, &mut body.v_new);
+            std::mem::swap(&mut body.g_prev, &mut body.g_cur);
+            std::mem::swap(&mut body.d_prev, &mut body.d_cur);
+        }
         self.step += 1;
         self.time = self.step as f64 * dt;
         Ok(())
@@ -656,6 +986,166 @@ impl Explicit {
         };
         f(observer, &ctx);
     }
+}
+
+/// Builds the tie bodies: members and their node-map rows, generalized masses, damping, drives;
+/// marks the tied DOFs in `constraint_of`. Errors (naming the tie and DOF) on a body DOF that
+/// is loaded or sprung but moves no mass, or on a singular free mass block.
+fn build_ties<L: FacetLaw>(
+    model: &Model<L>,
+    bcs: &BoundaryConditions,
+    mass: &[f64],
+    opts: &ExplicitOptions,
+    constraint_of: &mut [usize],
+) -> Result<Vec<TieBody>> {
+    let x = model.positions();
+    let mut out = Vec::with_capacity(bcs.ties.len());
+    for (ti, tie) in bcs.ties.iter().enumerate() {
+        let mut members = Vec::new();
+        let mut m_b = Mat6::zeros();
+        let mut c_b = Mat6::zeros();
+        for &n in &tie.nodes {
+            let t = tie.transform(&x[n as usize]);
+            for c in (0..6).filter(|&c| tie.tied[c]) {
+                let i = 6 * n as usize + c;
+                constraint_of[i] = TIED;
+                let row: Vec6 = t.row(c).transpose();
+                let tt = row * row.transpose();
+                m_b += tt * mass[i];
+                let cd = if c < 3 {
+                    opts.damping_translation
+                } else {
+                    opts.damping_rotation
+                };
+                c_b += tt * (cd * mass[i]);
+                members.push((i, row));
+            }
+        }
+        let added = tie.mass.unwrap_or_else(Mat6::zeros) * opts.mass_scaling;
+        m_b += added;
+        let mut drive = [Drive::Free; 6];
+        for d in 0..6 {
+            let name = format!("ties[{ti}].motion[{:?}]", crate::mechanics::Dof::ALL[d]);
+            let inert = m_b[(d, d)] == 0.0;
+            let sprung = tie
+                .stiffness
+                .as_ref()
+                .is_some_and(|k| k.row(d).iter().any(|v| *v != 0.0));
+            drive[d] = match (&tie.motion[d], inert) {
+                (RefMotion::Fixed | RefMotion::Prescribed(_), _) => Drive::Prescribed,
+                (RefMotion::Force(_), true) => {
+                    return Err(Error::param(
+                        &name,
+                        "Force",
+                        "this body DOF moves no tied component and has no added mass",
+                    ))
+                }
+                (RefMotion::Free, true) if sprung => {
+                    return Err(Error::param(
+                        &name,
+                        "Free",
+                        "a sprung body DOF that moves no tied component needs an added mass \
+                         or Fixed",
+                    ))
+                }
+                (RefMotion::Free, true) => Drive::Inert,
+                _ => Drive::Free,
+            };
+        }
+        let mut a = m_b;
+        for d in (0..6).filter(|&d| drive[d] != Drive::Free) {
+            for k in 0..6 {
+                a[(d, k)] = 0.0;
+                a[(k, d)] = 0.0;
+            }
+            a[(d, d)] = 1.0;
+        }
+        let inv = a.cholesky().map(|ch| ch.inverse()).ok_or_else(|| {
+            Error::param(
+                &format!("ties[{ti}]"),
+                format!("{:?}", drive),
+                "the mass of the free body DOFs is singular (e.g. tied nodes on one line); \
+                     fix the undetermined rotation or add a mass",
+            )
+        })?;
+        out.push(TieBody {
+            members,
+            mass: m_b,
+            added,
+            damp: c_b,
+            inv,
+            drive,
+            stiffness: tie.stiffness,
+            q: Vec6::zeros(),
+            v_half: Vec6::zeros(),
+            v_new: Vec6::zeros(),
+            g_prev: Vec6::zeros(),
+            g_cur: Vec6::zeros(),
+            d_prev: Vec6::zeros(),
+            d_cur: Vec6::zeros(),
+            reaction: Vec6::zeros(),
+            spring: Vec6::zeros(),
+        });
+    }
+    Ok(out)
+}
+
+/// Groups the normal supports per node and inverts their constraint mass matrices.
+fn build_supports(
+    bcs: &BoundaryConditions,
+    mass: &[f64],
+    constraint_of: &[usize],
+) -> Result<Vec<SupportNode>> {
+    use crate::math::Mat3;
+    let mut order: Vec<(u32, usize)> = bcs
+        .supports
+        .iter()
+        .enumerate()
+        .map(|(k, s)| (s.node, k))
+        .collect();
+    order.sort_unstable();
+    let mut out: Vec<SupportNode> = Vec::new();
+    for (node, k) in order {
+        let n = bcs.supports[k].normal;
+        match out.last_mut() {
+            Some(g) if g.node == node as usize => g.items.push((k, n)),
+            _ => {
+                let nd = node as usize;
+                let minv = [0, 1, 2].map(|c| {
+                    if constraint_of[6 * nd + c] == usize::MAX {
+                        1.0 / mass[6 * nd + c]
+                    } else {
+                        0.0
+                    }
+                });
+                out.push(SupportNode {
+                    node: nd,
+                    items: vec![(k, n)],
+                    minv,
+                    sinv: Mat3::identity(),
+                });
+            }
+        }
+    }
+    for g in &mut out {
+        let mut s = Mat3::identity();
+        for (j, (_, nj)) in g.items.iter().enumerate() {
+            for (l, (_, nl)) in g.items.iter().enumerate() {
+                s[(j, l)] = (0..3).map(|c| nj[c] * nl[c] * g.minv[c]).sum();
+            }
+        }
+        let scale = g.minv.iter().fold(0.0f64, |a, b| a.max(*b));
+        let ok = s.determinant().abs() > 1e-12 * scale.powi(g.items.len() as i32);
+        g.sinv = s.try_inverse().filter(|_| ok).ok_or_else(|| {
+            let ks: Vec<usize> = g.items.iter().map(|p| p.0).collect();
+            Error::Invalid(format!(
+                "supports {ks:?} on node {}: the normals are linearly dependent or act only on \
+                 constrained DOFs",
+                g.node
+            ))
+        })?;
+    }
+    Ok(out)
 }
 
 /// A restart point of an explicit run: the solver state and the model's committed history.

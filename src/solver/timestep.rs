@@ -10,6 +10,7 @@
 
 use crate::error::{check_positive, Error, Result};
 use crate::law::FacetLaw;
+use crate::math::Mat6;
 use crate::mechanics::{Model, Tangent};
 
 /// Upper bound of the highest circular frequency ω_max (rad/s) of `M_L⁻¹ K` (Gershgorin),
@@ -111,4 +112,30 @@ pub fn power_omega_max<L: FacetLaw>(model: &Model<L>, max_iter: usize, tol: f64)
         lambda = new;
     }
     Ok(lambda.max(0.0).sqrt())
+}
+
+/// Square of the highest circular frequency (rad²/s²) of a rigid tie's spring on its own
+/// body mass: `λ_max(K_ff, M_ff)` over the body DOFs marked `free` (`M_ff` symmetric positive
+/// definite, by Cholesky; 0 if it is not, or no DOF is free). With the tied nodes' masses
+/// included in `mass`, `ω² ≤ ω_lattice² + this` bounds the tied system (see docs/solver.md).
+pub fn tie_omega_sq(mass: &Mat6, stiffness: &Mat6, free: &[bool; 6]) -> f64 {
+    let mut m = *mass;
+    let mut k = *stiffness;
+    for d in (0..6).filter(|&d| !free[d]) {
+        for j in 0..6 {
+            m[(d, j)] = 0.0;
+            m[(j, d)] = 0.0;
+            k[(d, j)] = 0.0;
+            k[(j, d)] = 0.0;
+        }
+        m[(d, d)] = 1.0;
+    }
+    let Some(ch) = m.cholesky() else { return 0.0 };
+    let l = ch.l();
+    let Some(li) = l.try_inverse() else {
+        return 0.0;
+    };
+    let c = li * k * li.transpose();
+    let c = (c + c.transpose()) * 0.5;
+    c.symmetric_eigenvalues().max().max(0.0)
 }
