@@ -173,6 +173,10 @@ fn eccentric_pivot_transmits_no_moment_and_tilts_by_beam_theory() {
     let u0 = -(q[2] + th_y * e); // axial shortening at the face centroid
     let ratio = th_y / u0;
     let beam = 12.0 * e / (b * b);
+    eprintln!(
+        "eccentric pivot: Θy/u0 = {ratio:.4}, beam theory {beam:.4}, bottom M_y/(F e) = {:.6}",
+        bot[4] / m_expected
+    );
     assert!(
         (ratio / beam - 1.0).abs() < 0.2,
         "Θy/u0 = {ratio} vs beam theory {beam}"
@@ -632,4 +636,202 @@ fn ties_bit_identical_for_1_and_2_threads() {
         })
     };
     assert_eq!(go(1), go(2));
+}
+
+#[test]
+fn normal_supports_block_normal_motion_and_let_nodes_slide() {
+    // Compressed prism; the x = 20 face slides on a skew plane (normal at 30° in x–y), the
+    // y = 20 face on y = const; the edge between them carries both supports (joint projection).
+    let mut model = elastic_box([2, 2, 4], 10.0, 0.2, 5, ModelOptions::default());
+    let x = model.positions().to_vec();
+    let bottom = nodes_on_plane(&x, 2, 0.0, 1e-9);
+    let top = nodes_on_plane(&x, 2, 40.0, 1e-9);
+    let inner = |n: &u32| x[*n as usize].z > 1e-9 && x[*n as usize].z < 40.0 - 1e-9;
+    let fx: Vec<u32> = nodes_on_plane(&x, 0, 20.0, 1e-9)
+        .into_iter()
+        .filter(inner)
+        .collect();
+    let fy: Vec<u32> = nodes_on_plane(&x, 1, 20.0, 1e-9)
+        .into_iter()
+        .filter(inner)
+        .collect();
+    let a = 30f64.to_radians();
+    let nx = Vec3::new(a.cos(), a.sin(), 0.0);
+    let ny = Vec3::new(0.0, 1.0, 0.0);
+    let mut bc = BoundaryConditions::new();
+    bc.fix_nodes(&bottom);
+    bc.velocity_on(
+        &top,
+        Dof::Uz,
+        &History::Ramp {
+            value: -10.0,
+            t0: 2e-4,
+        },
+    );
+    let rx = bc.normal_support(&fx, &vec![nx * 3.0; fx.len()]).unwrap();
+    let ry = bc.normal_support(&fy, &vec![ny; fy.len()]).unwrap();
+    assert_eq!(bc.supports[rx.start].normal, nx);
+    let mut run = Explicit::new(&mut model, bc, damped()).unwrap();
+    let mut bal = Balance::default();
+    run.run_until(&mut model, 6e-4, &mut bal).unwrap();
+    let u = |n: u32| {
+        let q = run.q()[n as usize];
+        Vec3::new(q[0], q[1], q[2])
+    };
+    let scale = max_abs(run.q());
+    let tx = Vec3::new(-a.sin(), a.cos(), 0.0);
+    let mut slide: f64 = 0.0;
+    for &n in &fx {
+        assert!(
+            u(n).dot(&nx).abs() < 1e-12 * scale,
+            "node {n}: n·u = {}",
+            u(n).dot(&nx)
+        );
+        slide = slide.max(u(n).dot(&tx).abs());
+    }
+    for &n in &fy {
+        assert!(u(n).dot(&ny).abs() < 1e-12 * scale);
+    }
+    assert!(
+        slide > 1e-3 * scale,
+        "tangential sliding {slide} of {scale}"
+    );
+    // Compression: lateral expansion pushes out, the supports push back (λ < 0 along n).
+    let bcs = run.boundary_conditions();
+    let lam: f64 = rx
+        .clone()
+        .chain(ry.clone())
+        .map(|k| run.support_reaction(k).unwrap())
+        .sum();
+    assert!(lam < 0.0, "total normal reaction {lam}");
+    assert_eq!(
+        run.support_reaction(ry.end - 1).unwrap(),
+        run.reactions()[bcs.support_reaction_offset(ry.end - 1)]
+    );
+    assert!(bal.0 < 1e-9, "balance {}", bal.0);
+}
+
+#[test]
+fn invalid_supports_are_rejected() {
+    let mut model = elastic_box([2, 2, 2], 10.0, 0.0, 1, ModelOptions::default());
+    let mut bc = BoundaryConditions::new();
+    assert!(bc.normal_support(&[1, 2], &[Vec3::x()]).is_err());
+    let e = bc
+        .normal_support(&[1], &[Vec3::zeros()])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("normals[0]"), "{e}");
+    assert!(bc.supports.is_empty());
+    // Parallel normals on one node: singular.
+    bc.normal_support(&[4, 4], &[Vec3::x(), -Vec3::x()])
+        .unwrap();
+    let e = Explicit::new(&mut model, bc, ExplicitOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("node 4"), "{e}");
+    // Four on one node.
+    let mut bc = BoundaryConditions::new();
+    bc.normal_support(&[3; 4], &[Vec3::x(), Vec3::y(), Vec3::z(), Vec3::x()])
+        .unwrap();
+    assert!(bc
+        .validate(model.n_nodes())
+        .unwrap_err()
+        .to_string()
+        .contains("node 3"));
+    // On a constrained translation only.
+    let mut bc = BoundaryConditions::new();
+    bc.fix(5, Dof::Ux);
+    bc.normal_support(&[5], &[Vec3::x()]).unwrap();
+    assert!(Explicit::new(&mut model, bc, ExplicitOptions::default()).is_err());
+    // On a tied translation, and an unknown node.
+    let mut bc = BoundaryConditions::new();
+    bc.rigid_tie(RigidTie::bonded(vec![6], Vec3::zeros()));
+    bc.normal_support(&[6], &[Vec3::y()]).unwrap();
+    let e = bc.validate(model.n_nodes()).unwrap_err().to_string();
+    assert!(e.contains("supports[0]") && e.contains("ties[0]"), "{e}");
+    let mut bc = BoundaryConditions::new();
+    bc.normal_support(&[999], &[Vec3::y()]).unwrap();
+    let e = bc.validate(model.n_nodes()).unwrap_err().to_string();
+    assert!(e.contains("supports[0].node") && e.contains("999"), "{e}");
+}
+
+#[test]
+fn cylinder_twist_slides_on_radial_normal_supports() {
+    // A generated cylinder (d = h = 40 mm), bottom bonded, top on a bonded tie twisted by Θz;
+    // the lateral surface on radial normal supports. Torsion of a circular shaft is
+    // u_θ = Θ z r/h with no radial motion: the supports hold n·u = 0 exactly and let the
+    // surface slide tangentially by about Θ z r/h.
+    use ldpm::lab::axial::model_from_mesostructure;
+    use ldpm::law::Elastic;
+    use ldpm::mesostructure::Mesostructure;
+    use ldpm::specimen::SpecimenSpec;
+    let mut s = SpecimenSpec::benchmark_prism(1.0, 1.0, 1.0).unwrap();
+    s.shape = "cylinder".into();
+    s.size = vec![40.0, 40.0];
+    let meso = Mesostructure::generate(&s, 5).unwrap().0;
+    let x = meso.nodes.positions.clone();
+    let zmin = x.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
+    let zmax = x.iter().map(|p| p.z).fold(f64::NEG_INFINITY, f64::max);
+    let h = zmax - zmin;
+    let radius = x.iter().map(|p| p.x.hypot(p.y)).fold(0.0, f64::max);
+    let bottom = nodes_on_plane(&x, 2, zmin, 1e-6 * h);
+    let top = nodes_on_plane(&x, 2, zmax, 1e-6 * h);
+    let lateral: Vec<u32> = (0..meso.nodes.n_surface as u32)
+        .filter(|&i| {
+            let p = x[i as usize];
+            (p.x.hypot(p.y) - radius).abs() <= 1e-6 * radius
+                && p.z > zmin + 1e-6 * h
+                && p.z < zmax - 1e-6 * h
+        })
+        .collect();
+    assert!(lateral.len() > 20);
+    let normals: Vec<Vec3> = lateral
+        .iter()
+        .map(|&i| Vec3::new(x[i as usize].x, x[i as usize].y, 0.0))
+        .collect();
+    let theta = 1e-3;
+    let mut bc = BoundaryConditions::new();
+    bc.fix_nodes(&bottom);
+    let mut tie = RigidTie::bonded(top.clone(), Vec3::new(0.0, 0.0, zmax));
+    tie.motion = std::array::from_fn(|_| RefMotion::Fixed);
+    tie.motion[5] = RefMotion::Prescribed(Prescribed::Displacement(History::Table(vec![
+        (0.0, 0.0),
+        (2e-4, theta),
+    ])));
+    let t = bc.rigid_tie(tie);
+    bc.normal_support(&lateral, &normals).unwrap();
+    let mut model = model_from_mesostructure(&meso, Elastic::new(60_000.0, 0.25).unwrap()).unwrap();
+    let mut run = Explicit::new(&mut model, bc, damped()).unwrap();
+    let mut bal = Balance::default();
+    run.run_until(&mut model, 1e-3, &mut bal).unwrap();
+    let scale = theta * radius;
+    let (mut ratio_sum, mut cnt) = (0.0, 0);
+    for (&i, n) in lateral.iter().zip(&normals) {
+        let p = x[i as usize];
+        let q = run.q()[i as usize];
+        let u = Vec3::new(q[0], q[1], q[2]);
+        let nn = n / n.norm();
+        assert!(
+            u.dot(&nn).abs() < 1e-12 * scale,
+            "node {i}: radial {}",
+            u.dot(&nn)
+        );
+        let zeta = (p.z - zmin) / h;
+        if (0.25..=0.75).contains(&zeta) {
+            let tangential = Vec3::z().cross(&nn);
+            ratio_sum += u.dot(&tangential) / (theta * zeta * radius);
+            cnt += 1;
+        }
+    }
+    let ratio = ratio_sum / cnt as f64;
+    eprintln!("cylinder twist: u_θ/(Θ z r/h) = {ratio:.4} over {cnt} lateral nodes");
+    assert!(
+        (ratio - 1.0).abs() < 0.15,
+        "u_θ / (Θ z r/h) = {ratio} over {cnt} nodes"
+    );
+    assert!(
+        run.tie_reaction(t).unwrap()[5] > 0.0,
+        "the twist needs a positive torque"
+    );
+    assert!(bal.0 < 1e-9, "balance {}", bal.0);
 }
