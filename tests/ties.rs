@@ -835,3 +835,78 @@ fn cylinder_twist_slides_on_radial_normal_supports() {
     );
     assert!(bal.0 < 1e-9, "balance {}", bal.0);
 }
+
+#[test]
+fn lab_tilting_platen_and_frictionless_sleeve() {
+    // Elastic continuum: on a centred, homogeneous specimen a free tilt and a frictionless
+    // sleeve change nothing (uniform strain states), so the moduli must agree closely; fewer
+    // constraints can only lower the quasi-static stiffness.
+    use ldpm::lab::axial::{run_axial, AxialTest, Direction, Platens};
+    use ldpm::lab::confined::{run_uniaxial_strain_with, LateralConfinement, UniaxialStrainTest};
+    use ldpm::law::Elastic;
+    use ldpm::mesostructure::Mesostructure;
+    use ldpm::specimen::SpecimenSpec;
+    let law = Elastic::new(60_000.0, 0.25).unwrap();
+    let opts = ExplicitOptions {
+        mass_scaling: 400.0,
+        damping_translation: 200.0,
+        damping_rotation: 200.0,
+        ..ExplicitOptions::default()
+    };
+    let spec = SpecimenSpec::benchmark_prism(40.0, 40.0, 40.0).unwrap();
+    let (meso, _) = Mesostructure::generate(&spec, 2).unwrap();
+    let modulus = |platens: Platens| {
+        let test = AxialTest {
+            direction: Direction::Compression,
+            platens,
+            velocity: 0.05,
+            ramp_time: 0.01,
+            end_time: 0.025,
+            area: 1600.0,
+            rows: 25,
+            vtu_every: 0,
+            stop_below_peak_fraction: 0.0,
+        };
+        let r = run_axial(&meso, law, &test, opts, None).unwrap();
+        let last = r.curve.last().unwrap();
+        assert!(
+            r.summary.max_energy_error < 1e-6,
+            "{}",
+            r.summary.max_energy_error
+        );
+        last.stress / last.strain
+    };
+    let (e_flat, e_tilt) = (modulus(Platens::Sliding), modulus(Platens::SlidingTilting));
+    eprintln!("axial: E sliding {e_flat:.1} MPa, sliding-tilting {e_tilt:.1} MPa");
+    assert!(
+        e_tilt <= e_flat * (1.0 + 1e-3) && e_tilt > 0.97 * e_flat,
+        "{e_tilt} vs {e_flat}"
+    );
+
+    let mut cyl = SpecimenSpec::benchmark_prism(1.0, 1.0, 1.0).unwrap();
+    cyl.shape = "cylinder".into();
+    cyl.size = vec![40.0, 40.0];
+    let (meso, _) = Mesostructure::generate(&cyl, 5).unwrap();
+    let test = UniaxialStrainTest {
+        velocity: 0.05,
+        ramp_time: 0.01,
+        end_time: 0.025,
+        rows: 25,
+    };
+    let confined = |lat: LateralConfinement| {
+        let r = run_uniaxial_strain_with(&meso, law, &test, opts, lat).unwrap();
+        let last = r.curve.last().unwrap();
+        last.stress / last.strain
+    };
+    let (c_fix, c_slide) = (
+        confined(LateralConfinement::Fixed),
+        confined(LateralConfinement::Normal),
+    );
+    eprintln!("uniaxial strain: M fixed sleeve {c_fix:.1} MPa, frictionless {c_slide:.1} MPa");
+    assert!(
+        c_slide <= c_fix * (1.0 + 1e-3) && c_slide > 0.97 * c_fix,
+        "{c_slide} vs {c_fix}"
+    );
+    // Still confined: stiffer than the unconfined E = E0 (2+3α)/(4+α) (§6.1).
+    assert!(c_slide > 60_000.0 * 2.75 / 4.25);
+}

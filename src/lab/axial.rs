@@ -10,6 +10,10 @@
 //!   platen are also held in x, y (and twist) to remove the rigid in-plane motions.
 //! - Bonded platens: all six DOFs of the platen nodes prescribed (axial motion, the rest fixed).
 //! - Grips (tension): like bonded, with the twist θz left free.
+//! - Sliding, tilting top platen (spherical seat): the top face is one rigid tie
+//!   ([`crate::mechanics::RigidTie::sliding`]) about the face centroid: axial translation and
+//!   the tilts θx, θy of all its nodes follow one body whose axial motion is prescribed and whose
+//!   tilts are free; the bottom platen is sliding and non-tilting as above.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -22,7 +26,9 @@ use crate::io::vtu::{self, FacetField};
 use crate::law::FacetLaw;
 use crate::math::Vec3;
 use crate::mechanics::bc::{nodes_on_plane, resultant};
-use crate::mechanics::{BoundaryConditions, Dof, History, Masses, Model, ModelOptions, Prescribed};
+use crate::mechanics::{
+    BoundaryConditions, Dof, History, Masses, Model, ModelOptions, Prescribed, RefMotion, RigidTie,
+};
 use crate::mesostructure::Mesostructure;
 use crate::solver::{Explicit, ExplicitOptions, Observer, StepContext};
 
@@ -35,6 +41,9 @@ pub enum Platens {
     Bonded,
     /// Non-rotating grips: bonded, twist about the load axis free (direct tension).
     Grips,
+    /// Frictionless platens, the top one on a spherical seat at its face centroid: its nodes'
+    /// axial translation and tilts follow one rigid body that may tilt freely.
+    SlidingTilting,
 }
 
 /// Compression (platen moves toward the specimen) or tension.
@@ -140,6 +149,8 @@ struct Recorder<'a> {
     every: usize,
     top: Vec<usize>,
     top_node: usize,
+    /// With a tilting platen: the face nodes whose mean axial displacement is the platen's.
+    top_mean: Option<Vec<usize>>,
     sign: f64,
     length: f64,
     area: f64,
@@ -201,7 +212,13 @@ impl<L: FacetLaw> Observer<L> for Recorder<'_> {
             return;
         }
         let force = -self.sign * resultant(ctx.reactions, &self.top);
-        let disp = -self.sign * ctx.q[self.top_node][2];
+        let disp = match &self.top_mean {
+            None => -self.sign * ctx.q[self.top_node][2],
+            Some(nodes) => {
+                let sum: f64 = nodes.iter().map(|&n| ctx.q[n][2]).sum();
+                -self.sign * sum / nodes.len() as f64
+            }
+        };
         let row = CurveRow::new(ctx.time, disp, force, self.length, self.area, ctx.energy);
         self.peak = self.peak.max(row.stress);
         self.rows.push(row);
@@ -268,11 +285,15 @@ pub fn run_axial<L: FacetLaw>(
     let still = Prescribed::Displacement(History::Constant(0.0));
     let mut bcs = BoundaryConditions::new();
     let mut top_idx = Vec::new();
+    let tilting = test.platens == Platens::SlidingTilting;
     for (nodes, m) in [(&bottom, &still), (&top, &motion)] {
         let is_top = std::ptr::eq(m, &motion);
+        if is_top && tilting {
+            continue; // a rigid tie, below
+        }
         for &n in nodes.iter() {
             let dofs: &[Dof] = match test.platens {
-                Platens::Sliding => &[Dof::Uz, Dof::Rx, Dof::Ry],
+                Platens::Sliding | Platens::SlidingTilting => &[Dof::Uz, Dof::Rx, Dof::Ry],
                 Platens::Bonded => &Dof::ALL,
                 Platens::Grips => &[Dof::Ux, Dof::Uy, Dof::Uz, Dof::Rx, Dof::Ry],
             };
@@ -304,12 +325,22 @@ pub fn run_axial<L: FacetLaw>(
             .unwrap_or(&a);
         for n in [a, b] {
             for d in [Dof::Ux, Dof::Uy] {
-                if test.platens == Platens::Sliding {
+                if test.platens == Platens::Sliding || tilting {
                     bcs.fix(n, d);
                 }
             }
             bcs.fix(n, Dof::Rz);
         }
+    }
+    let mut top_mean = None;
+    if tilting {
+        let c = top.iter().map(|&n| x[n as usize]).sum::<Vec3>() / top.len() as f64;
+        let tie = RigidTie::sliding(top.clone(), c, Dof::Uz)?
+            .with_motion(Dof::Uz, RefMotion::Prescribed(motion.clone()));
+        let t = bcs.rigid_tie(tie);
+        top_idx = vec![bcs.tie_reaction_offset(t) + Dof::Uz.index()];
+        // Centroid reference: the mean axial displacement of the face is the body's.
+        top_mean = Some(top.iter().map(|&n| n as usize).collect());
     }
     let mut model = model_from_mesostructure(meso, law)?;
     let mut solver = Explicit::new(&mut model, bcs, solver)?;
@@ -322,6 +353,7 @@ pub fn run_axial<L: FacetLaw>(
         every,
         top: top_idx,
         top_node: top[0] as usize,
+        top_mean,
         sign,
         length,
         area: test.area,

@@ -6,7 +6,10 @@
 //!   `ramp_time`, then `velocity` downward); on both, the tilting rotations θx, θy are fixed
 //!   (axial displacement and tilt tied), in-plane translations and twist free;
 //! - radial confinement: every surface node on the lateral surface (radius R within 1e-6 R) has
-//!   its x and y translations fixed.
+//!   its x and y translations fixed ([`LateralConfinement::Fixed`], the default), or only its
+//!   radial translation ([`LateralConfinement::Normal`], a frictionless rigid sleeve: normal
+//!   supports `n·u = 0` with the radial `n`, tangential sliding free); see
+//!   [`run_uniaxial_strain_with`].
 //!
 //! Strain = platen displacement / height, stress = platen force / (π R²), both reported
 //! positive in compression.
@@ -60,6 +63,16 @@ impl UniaxialStrainTest {
     }
 }
 
+/// How the lateral surface of the cylinder is confined.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LateralConfinement {
+    /// Both in-plane translations of the lateral nodes fixed (sticking sleeve; the default).
+    #[default]
+    Fixed,
+    /// Only the radial translation fixed (frictionless sleeve: normal supports).
+    Normal,
+}
+
 /// Stress (MPa) at strain `e` on the first pass of a curve through `e` (linear
 /// interpolation), `None` if the curve does not reach it.
 pub fn stress_at_strain(rows: &[CurveRow], e: f64) -> Option<f64> {
@@ -109,6 +122,17 @@ pub fn run_uniaxial_strain<L: FacetLaw>(
     test: &UniaxialStrainTest,
     solver: ExplicitOptions,
 ) -> Result<TestResult> {
+    run_uniaxial_strain_with(meso, law, test, solver, LateralConfinement::Fixed)
+}
+
+/// As [`run_uniaxial_strain`] with the choice of lateral confinement.
+pub fn run_uniaxial_strain_with<L: FacetLaw>(
+    meso: &Mesostructure,
+    law: L,
+    test: &UniaxialStrainTest,
+    solver: ExplicitOptions,
+    lateral_confinement: LateralConfinement,
+) -> Result<TestResult> {
     test.validate()?;
     let t_start = Instant::now();
     let x = &meso.nodes.positions;
@@ -149,8 +173,43 @@ pub fn run_uniaxial_strain<L: FacetLaw>(
         bcs.velocity(n, Dof::Uz, motion.clone());
         bcs.fix(n, Dof::Rx).fix(n, Dof::Ry);
     }
-    for &n in &lateral {
-        bcs.fix(n, Dof::Ux).fix(n, Dof::Uy);
+    match lateral_confinement {
+        LateralConfinement::Fixed => {
+            for &n in &lateral {
+                bcs.fix(n, Dof::Ux).fix(n, Dof::Uy);
+            }
+        }
+        LateralConfinement::Normal => {
+            let normals: Vec<crate::math::Vec3> = lateral
+                .iter()
+                .map(|&n| crate::math::Vec3::new(x[n as usize].x, x[n as usize].y, 0.0))
+                .collect();
+            // Remove the rigid twist about the axis: hold the tangential (y) translation of
+            // the bottom rim node farthest along +x (its support then acts on x only).
+            let pin = bottom
+                .iter()
+                .copied()
+                .filter(|n| lateral.binary_search(n).is_ok())
+                .max_by(|&a, &b| x[a as usize].x.total_cmp(&x[b as usize].x));
+            let (nodes, normals): (Vec<u32>, Vec<crate::math::Vec3>) = match pin {
+                Some(p) => {
+                    bcs.fix(p, Dof::Uy);
+                    lateral
+                        .iter()
+                        .zip(normals)
+                        .map(|(&n, v)| {
+                            if n == p {
+                                (n, crate::math::Vec3::new(v.x, 0.0, 0.0))
+                            } else {
+                                (n, v)
+                            }
+                        })
+                        .unzip()
+                }
+                None => (lateral.clone(), normals),
+            };
+            bcs.normal_support(&nodes, &normals)?;
+        }
     }
     let mut model = model_from_mesostructure(meso, law)?;
     let mut run = Explicit::new(&mut model, bcs, solver)?;
