@@ -12,6 +12,11 @@
 //! mass-proportional damping coefficient of translations or rotations (1/s). The run starts with
 //! `V^{−½} = v_0 − ½Δt M⁻¹(F_ext^0 − F_int^0)` on the free DOFs, so that `V^{½}` is the
 //! second-order start. The law states are committed at every step.
+//!
+//! Rigid ties ([`crate::mechanics::RigidTie`]) are integrated as reference bodies with the
+//! generalized mass `Σ m t tᵀ (+ added)` of their tied components, and the tied components are
+//! set from the body; normal supports ([`crate::mechanics::NormalSupport`]) project the
+//! velocities of their nodes in the mass metric (see docs/solver.md, "Constraints between DOFs").
 
 use super::energy::Energy;
 use super::observer::{Observer, StepContext};
