@@ -183,3 +183,46 @@ fn notched_beam_bends_cracks_and_opens_its_mouth() {
     assert!(b.final_force < 0.8 * b.peak_force);
     assert!(b.final_cmod > b.cmod_at_peak && b.cmod_at_peak > 0.0);
 }
+
+#[test]
+fn notched_core_on_elastic_arms_runs_and_opens() {
+    use ldpm::lab::bending::{run_bending_with_arms, BendingTest, ElasticArm};
+    use ldpm::law::Ldpm2011;
+    // A small core (LX 60, depth 60, thickness 30, notch 8 × 20) between arms of its section.
+    let meso = generate("notched-prism", &[60.0, 60.0, 30.0, 8.0, 20.0], 2);
+    let arm = |left: bool| ElasticArm {
+        length: 150.0,
+        support: 140.0,
+        depth: 60.0,
+        thickness: 30.0,
+        ..ElasticArm::study(left)
+    };
+    let test = BendingTest {
+        load_width: 10.0,
+        notch_width: 8.0,
+        velocity: 20.0,
+        end_time: 0.004,
+        rows: 100,
+        ..BendingTest::benchmark_2026(340.0)
+    };
+    let opts = ExplicitOptions {
+        mass_scaling: 400.0,
+        energy_every: 10,
+        ..ExplicitOptions::default()
+    };
+    let law = Ldpm2011::new(Ldpm2011Params::benchmark_2026()).unwrap();
+    let r = run_bending_with_arms(&meso, law, &test, [arm(true), arm(false)], opts).unwrap();
+    let b = r.bending;
+    eprintln!(
+        "arms: {} nodes, {} steps in {:.2} s: peak {:.0} N at δ {:.4} mm; end P {:.0} N, CMOD {:.4} mm; face nodes {:?}",
+        r.nodes, r.steps, r.wall_seconds, b.peak_force, b.displacement_at_peak, b.final_force, b.final_cmod, r.support_nodes
+    );
+    assert!(r.support_nodes[0] >= 3 && r.support_nodes[1] >= 3);
+    assert!(b.peak_force > 0.0);
+    // Bending opens the notch mouth.
+    assert!(b.final_cmod > 0.0);
+    assert!(r.summary.max_energy_error < 1e-6);
+    // The load point has moved by the prescribed ½·v·t0 + v·(t − t0).
+    let expect = 20.0 * (r.curve.last().unwrap().time - 0.001);
+    assert!((r.curve.last().unwrap().displacement - expect).abs() < 1e-6 * expect.max(1.0));
+}

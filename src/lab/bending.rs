@@ -20,10 +20,12 @@
 //! - CMOD: the change of the x distance between the bottom surface nodes nearest the two notch
 //!   mouth corners `(LX/2 ∓ b/2, y_min, LZ/2)` (the study's nodes at x = 47.5 and 52.5), mm.
 //!
-//! The study's beam is longer than its LDPM core (elastic arms of 525.5 mm tied to the core
-//! faces, span 1126 mm); that configuration needs the rigid ties of the mechanics layer and is
-//! not built here (see docs/validation.md). The standalone beam is the whole-LDPM notched beam
-//! (e.g. a laboratory-size prism) with the same protocol and CMOD record.
+//! **The study's rig** ([`run_bending_with_arms`]): the LDPM core's end faces are tied to rigid
+//! bodies carrying the condensed elastic arms ([`ElasticArm`], closed-form Timoshenko stiffness
+//! and rigid-body mass at the face centroid); the arms' pins (span 1126 mm) are the supports.
+//! In the study's frame the arms are C3D4 elements tied to the core and resting on 25 mm plates;
+//! here each arm is one condensed beam whose pin sits on the beam axis (the plates' 100 mm
+//! offset below the axis is ignored: with one pin and one roller it carries no axial force).
 
 use std::time::Instant;
 
@@ -34,8 +36,8 @@ use super::curve::{self, CurveRow, CurveSummary};
 use crate::error::{check_positive, Error, Result};
 use crate::law::FacetLaw;
 use crate::math::{skew, Mat3, Mat6, Vec3};
-use crate::mechanics::bc::{resultant, select_nodes};
-use crate::mechanics::{BoundaryConditions, Dof, History};
+use crate::mechanics::bc::{nodes_on_plane, resultant, select_nodes};
+use crate::mechanics::{BoundaryConditions, Dof, History, RigidTie};
 use crate::mesostructure::Mesostructure;
 use crate::solver::{Explicit, ExplicitOptions, Observer, StepContext};
 
@@ -395,6 +397,88 @@ pub fn run_bending<L: FacetLaw>(
         span: test.span,
         size,
         support_nodes: [left.len(), right.len()],
+        t_start,
+    };
+    finish(meso, law, test, solver, su)
+}
+
+/// The study's rig (peers.md §5.10) around an LDPM core (frame of the module docs): the core's
+/// end faces x = x_min and x = x_max are each tied to a rigid body ([`RigidTie::bonded`],
+/// reference point the face centroid) that carries the condensed spring and the added mass of
+/// an elastic arm ([`ElasticArm`]: `arms[0]` on the x_min face, `arms[1]` on the x_max face);
+/// the arms' supports are the only supports. Load strip, protocol, CMOD and records are those of
+/// [`run_bending`]; `test.span` and `test.support_width` are not used (the span is the core
+/// length plus the two arms' support distances, 1126 mm for [`ElasticArm::study`]).
+pub fn run_bending_with_arms<L: FacetLaw>(
+    meso: &Mesostructure,
+    law: L,
+    test: &BendingTest,
+    arms: [ElasticArm; 2],
+    solver: ExplicitOptions,
+) -> Result<BendingResult> {
+    test.validate()?;
+    let t_start = Instant::now();
+    let x = &meso.nodes.positions;
+    let (lo, hi) = bounds(x);
+    let size = hi - lo;
+    check_positive("beam length", size.x)?;
+    check_positive("beam depth", size.y)?;
+    check_positive("beam thickness", size.z)?;
+    if arms[0].direction > 0.0 || arms[1].direction < 0.0 {
+        return Err(Error::param(
+            "arms",
+            format!("directions {} and {}", arms[0].direction, arms[1].direction),
+            "arms[0] must extend towards −x (left face), arms[1] towards +x",
+        ));
+    }
+    let tol = 1e-6 * size.max();
+    let (xm, ym, zm) = (
+        0.5 * (lo.x + hi.x),
+        0.5 * (lo.y + hi.y),
+        0.5 * (lo.z + hi.z),
+    );
+    let mut bcs = BoundaryConditions::new();
+    let mut face_nodes = [0usize; 2];
+    for (k, (arm, xf)) in arms.iter().zip([lo.x, hi.x]).enumerate() {
+        let nodes = nodes_on_plane(x, 0, xf, tol);
+        if nodes.len() < 3 {
+            return Err(Error::Geometry(format!(
+                "bending: {} nodes on the face x = {xf} for the arm",
+                nodes.len()
+            )));
+        }
+        face_nodes[k] = nodes.len();
+        let tie = RigidTie::bonded(nodes, Vec3::new(xf, ym, zm))
+            .with_stiffness(arm.stiffness()?)
+            .with_mass(arm.mass()?);
+        bcs.rigid_tie(tie);
+    }
+    let load = select_nodes(x, |p| {
+        (p.y - hi.y).abs() <= tol && (p.x - xm).abs() <= 0.5 * test.load_width + tol
+    });
+    if load.is_empty() {
+        return Err(Error::Geometry(
+            "bending: no loaded nodes on the top face".into(),
+        ));
+    }
+    let cmod = cmod_nodes(meso, lo, xm, zm, test.notch_width, tol)?;
+    let motion = History::Ramp {
+        value: -test.velocity,
+        t0: test.ramp_time,
+    };
+    let mut load_idx = Vec::with_capacity(load.len());
+    for &n in &load {
+        load_idx.push(bcs.constraints.len());
+        bcs.velocity(n, Dof::Uy, motion.clone());
+    }
+    let su = Setup {
+        bcs,
+        load_idx,
+        load_node: load[0] as usize,
+        cmod,
+        span: size.x + arms[0].support + arms[1].support,
+        size,
+        support_nodes: face_nodes,
         t_start,
     };
     finish(meso, law, test, solver, su)
