@@ -226,3 +226,59 @@ fn notched_core_on_elastic_arms_runs_and_opens() {
     let expect = 20.0 * (r.curve.last().unwrap().time - 0.001);
     assert!((r.curve.last().unwrap().displacement - expect).abs() < 1e-6 * expect.max(1.0));
 }
+
+#[test]
+fn experiment_cases_parse_and_run_through_ldpm_run() {
+    use ldpm::lab::case::Case;
+    use ldpm::lab::run::run_case;
+    use std::path::Path;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/experiments");
+    for name in ["hydrostatic", "triaxial", "three-point-bending"] {
+        let path = root.join(format!("{name}.toml"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        let case = Case::from_toml(&text, &path).unwrap();
+        assert_eq!(case.test.kind, name);
+    }
+    // Tiny versions run end to end.
+    let dir = std::env::temp_dir().join(format!("ldpm-lab-exp-{}", std::process::id()));
+    for (name, size, extra) in [
+        (
+            "hydrostatic",
+            "[40.0, 40.0, 40.0]",
+            "confinement = 20.0\nend_time = 0.002",
+        ),
+        (
+            "triaxial",
+            "[40.0, 50.0]",
+            "confinement = 5.0\nvelocity = 20.0\nend_time = 0.001",
+        ),
+    ] {
+        let path = root.join(format!("{name}.toml"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        let text = text
+            .lines()
+            .filter(|l| {
+                !["size", "confinement", "end_time", "velocity", "dir"]
+                    .iter()
+                    .any(|k| l.starts_with(k))
+            })
+            .map(|l| {
+                if l.starts_with("kind = \"") && l.contains(name) {
+                    format!("{l}\n{extra}")
+                } else if l.starts_with("shape") {
+                    format!("{l}\nsize = {size}")
+                } else if l == "[output]" {
+                    format!("{l}\ndir = \"{}\"", dir.join(name).display())
+                } else {
+                    l.to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n");
+        let case = Case::from_toml(&text, &path).unwrap();
+        let out = run_case(&case, &text, &path).unwrap();
+        assert_eq!(out.summary.test, name);
+        assert!(out.summary.steps > 0 && out.curve_csv.exists());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -161,6 +161,12 @@ pub fn run_case(case: &Case, source: &str, case_path: &Path) -> Result<RunOutput
     spec.density = params.rho;
     let area = cross_section(&spec)?;
     let law = Ldpm2011::new(params)?;
+    match case.test.kind.as_str() {
+        "hydrostatic" | "triaxial" | "three-point-bending" => {
+            return run_pressure_or_bending(case, &spec, seed, law, t0)
+        }
+        _ => {}
+    }
     let (direction, platens) = match case.test.kind.as_str() {
         "unconfined-compression" => (
             Direction::Compression,
@@ -175,7 +181,7 @@ pub fn run_case(case: &Case, source: &str, case_path: &Path) -> Result<RunOutput
             return Err(Error::parse(
                 case_path,
                 Case::line_of(source, "kind"),
-                format!("test.kind = \"{other}\" is not available in `ldpm run` yet (available: unconfined-compression, direct-tension)"),
+                format!("test.kind = \"{other}\" is not available in `ldpm run` yet (available: unconfined-compression, direct-tension, hydrostatic, triaxial, three-point-bending)"),
             ))
         }
     };
@@ -269,6 +275,164 @@ pub fn run_case(case: &Case, source: &str, case_path: &Path) -> Result<RunOutput
         summary_json,
         vtu_files,
         crack_map,
+    })
+}
+
+/// `hydrostatic` (`test.confinement` = the final pressure, MPa, default 300, reached at
+/// `end_time` with a smooth start), `triaxial` (`test.confinement` = σ_c, MPa, over 10 ms + 2 ms
+/// hold, then the platen at `velocity` for `end_time`) and `three-point-bending` (a
+/// `notched-prism` core on the study's condensed elastic arms, [`super::bending::ElasticArm`],
+/// of the core's section; `velocity` after `ramp_time` to `end_time`; `curve.csv` gets a `cmod`
+/// column). The curves go into a [`TestResult`] (see each experiment for what `strain` and
+/// `stress` hold); no VTU frames, no crack map.
+fn run_pressure_or_bending(
+    case: &Case,
+    spec: &SpecimenSpec,
+    seed: u64,
+    law: Ldpm2011,
+    t0: Instant,
+) -> Result<RunOutput> {
+    use super::bending::{run_bending_with_arms, BendingTest, ElasticArm};
+    use super::hydrostatic::{run_hydrostatic, HydrostaticTest};
+    use super::triaxial::{run_triaxial, TriaxialTest};
+    if case.solver.kind != "explicit" {
+        return Err(Error::Invalid(format!(
+            "solver.kind = \"{}\" is not available for {} in `ldpm run` yet",
+            case.solver.kind, case.test.kind
+        )));
+    }
+    let (meso, _) = Mesostructure::generate(spec, seed)?;
+    let solver = ExplicitOptions {
+        dt: match case.solver.time_step {
+            TimeStep::Fixed(dt) => Some(dt),
+            TimeStep::Auto(_) => None,
+        },
+        mass_scaling: case.solver.mass_scaling,
+        energy_every: 10,
+        ..ExplicitOptions::default()
+    };
+    let t = &case.test;
+    let dir = &case.output.dir;
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let curve_csv = dir.join("curve.csv");
+    let mut cmod = None;
+    let result = match t.kind.as_str() {
+        "hydrostatic" => {
+            let test = HydrostaticTest::linear(
+                t.confinement.unwrap_or(300.0),
+                t.end_time.unwrap_or(0.1),
+                1000,
+            )?;
+            let r = run_hydrostatic(&meso, law, &test, solver)?;
+            TestResult {
+                curve: r.curve,
+                summary: r.summary,
+                steps: r.steps,
+                dt: r.dt,
+                mass_scaling: r.mass_scaling,
+                nodes: r.nodes,
+                facets: r.facets,
+                wall_seconds: r.wall_seconds,
+                vtu_files: Vec::new(),
+                final_fields: Vec::new(),
+                final_normal_opening: Vec::new(),
+            }
+        }
+        "triaxial" => {
+            let test = TriaxialTest {
+                confinement: t.confinement.unwrap_or(0.0),
+                confinement_time: 0.01,
+                hold_time: 0.002,
+                velocity: t.velocity.unwrap_or(20.0),
+                ramp_time: t.ramp_time.unwrap_or(0.002),
+                end_time: t.end_time.unwrap_or(0.1),
+                rows: 1000,
+            };
+            let r = run_triaxial(&meso, law, &test, solver)?;
+            TestResult {
+                curve: r.curve,
+                summary: r.summary,
+                steps: r.steps[0] + r.steps[1],
+                dt: r.dt,
+                mass_scaling: r.mass_scaling,
+                nodes: r.nodes,
+                facets: r.facets,
+                wall_seconds: r.wall_seconds,
+                vtu_files: Vec::new(),
+                final_fields: r.final_fields,
+                final_normal_opening: Vec::new(),
+            }
+        }
+        _ => {
+            if spec.shape != "notched-prism" {
+                return Err(Error::param(
+                    "specimen.shape",
+                    &spec.shape,
+                    "three-point-bending needs a notched-prism",
+                ));
+            }
+            let arm = |left: bool| ElasticArm {
+                depth: spec.size[1],
+                thickness: spec.size[2],
+                ..ElasticArm::study(left)
+            };
+            let test = BendingTest {
+                notch_width: spec.size[3],
+                velocity: t.velocity.unwrap_or(15.0),
+                ramp_time: t.ramp_time.unwrap_or(0.002),
+                end_time: t.end_time.unwrap_or(0.1),
+                ..BendingTest::benchmark_2026(1126.0)
+            };
+            let r = run_bending_with_arms(&meso, law, &test, [arm(true), arm(false)], solver)?;
+            cmod = Some(r.clone());
+            TestResult {
+                curve: r.curve,
+                summary: r.summary,
+                steps: r.steps,
+                dt: r.dt,
+                mass_scaling: r.mass_scaling,
+                nodes: r.nodes,
+                facets: r.facets,
+                wall_seconds: r.wall_seconds,
+                vtu_files: Vec::new(),
+                final_fields: r.final_fields,
+                final_normal_opening: r.final_normal_opening,
+            }
+        }
+    };
+    match &cmod {
+        Some(b) => b.write_csv(&curve_csv)?,
+        None => curve::write_csv(&curve_csv, &result.curve)?,
+    }
+    let curve_svg = dir.join("curve.svg");
+    curve::write_svg(&curve_svg, &t.kind, &result.curve)?;
+    let summary = RunSummary {
+        test: t.kind.clone(),
+        peak_stress: result.summary.peak_stress,
+        strain_at_peak: result.summary.strain_at_peak,
+        initial_modulus: result.summary.initial_modulus,
+        max_energy_error: result.summary.max_energy_error,
+        steps: result.steps,
+        time_step: result.dt,
+        mass_scaling: result.mass_scaling,
+        nodes: result.nodes,
+        facets: result.facets,
+        particles: meso.nodes.n_particles(),
+        seed,
+        wall_seconds: t0.elapsed().as_secs_f64(),
+    };
+    let summary_json = dir.join("summary.json");
+    let text = serde_json::to_string_pretty(&summary)
+        .map_err(|e| Error::Invalid(format!("cannot serialise the summary: {e}")))?;
+    std::fs::write(&summary_json, text + "\n").map_err(|e| Error::io(&summary_json, e))?;
+    Ok(RunOutput {
+        summary,
+        result,
+        curve_csv,
+        curve_svg,
+        summary_json,
+        vtu_files: Vec::new(),
+        crack_map: None,
     })
 }
 
