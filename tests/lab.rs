@@ -118,11 +118,18 @@ fn the_default_case_is_a_valid_case() {
 #[test]
 fn unavailable_tests_are_errors_naming_the_key() {
     let dir = std::env::temp_dir().join("ldpm-lab-none");
-    let text = case_text("triaxial", "prism", "[30.0, 30.0, 30.0]", 1.0, 0.01, &dir);
+    let text = case_text(
+        "uniaxial-strain",
+        "prism",
+        "[30.0, 30.0, 30.0]",
+        1.0,
+        0.01,
+        &dir,
+    );
     let case = Case::from_toml(&text, Path::new("t.toml")).unwrap();
     let e = run_case(&case, &text, Path::new("t.toml"))
         .unwrap_err()
         .to_string();
     assert!(e.starts_with("t.toml:"), "{e}");
-    assert!(e.contains("triaxial"), "{e}");
+    assert!(e.contains("uniaxial-strain"), "{e}");
 }

@@ -145,6 +145,20 @@ fn triaxial_confinement_raises_the_peak_deviator() {
     assert!(conf.summary.peak_stress > free.summary.peak_stress);
     // Poisson expansion under axial compression.
     assert!(*free.lateral_strain.last().unwrap() > 0.0);
+    // Not a cylinder on the z axis: rejected before any step.
+    let prism = generate("prism", &[30.0, 30.0, 30.0], 1);
+    let law = Ldpm2011::new(Ldpm2011Params::benchmark_2026()).unwrap();
+    let test = TriaxialTest {
+        confinement: 1.0,
+        confinement_time: 0.001,
+        hold_time: 0.0,
+        velocity: 1.0,
+        ramp_time: 0.001,
+        end_time: 0.001,
+        rows: 10,
+    };
+    let e = run_triaxial(&prism, law, &test, ExplicitOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("cylinder"), "{e}");
 }
 
 #[test]

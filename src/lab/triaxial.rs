@@ -241,6 +241,23 @@ pub fn run_triaxial<L: FacetLaw>(
     check_positive("specimen length along z", length)?;
     let radius = x0.iter().map(|p| p.x.hypot(p.y)).fold(0.0, f64::max);
     check_positive("specimen radius", radius)?;
+    let (xlo, xhi, ylo, yhi) = x0.iter().fold(
+        (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ),
+        |(a, b, c, d), p| (a.min(p.x), b.max(p.x), c.min(p.y), d.max(p.y)),
+    );
+    let off = (0.5 * (xlo + xhi)).hypot(0.5 * (ylo + yhi));
+    if off > 0.05 * radius || (xhi - xlo) < 1.9 * radius {
+        return Err(Error::Geometry(format!(
+            "triaxial needs a cylinder with its axis on z (x = y = 0): the specimen's centre is \
+             {off} mm off the axis, its width {} mm for a radius {radius} mm",
+            xhi - xlo
+        )));
+    }
     let tol = 1e-6 * length;
     let bottom = nodes_on_plane(x0, 2, zmin, tol);
     let top = nodes_on_plane(x0, 2, zmax, tol);
