@@ -19,17 +19,18 @@
 //! pressure rising to 300 MPa over 0.1 s (s = 400); `triaxial` a Ø50×100 mm cylinder confined
 //! at 0, 5 and 20 MPa (or `--confinement P`), then 20 mm/s axial loading for 0.1 s (s = 400).
 //!
-//! `tpb`: the study's notched core (peers.md §5.10; `notched-prism` [100, 200, 100, 5, 100],
-//! depth along y) with the study's load strip and protocol (15 mm/s after 2 ms, to 0.1 s) and
-//! CMOD, supported **directly on the core** (25 mm strips at span 75 mm, `lab::bending`
-//! standalone set-up): the elastic arms of the study need rigid ties (not in this build), so
-//! this is a deep-beam demonstration, not the benchmark configuration (s = 400).
+//! `tpb`: the study's rig (peers.md §5.10): notched core (`notched-prism` [100, 200, 100, 5,
+//! 100], depth along y) tied to the two condensed elastic arms (`ElasticArm::study`, span
+//! 1126 mm), the study's load strip and protocol (15 mm/s after 2 ms, to 0.1 s) and CMOD;
+//! default s = 1 (the arms' inertia forbids uniform mass scaling, docs/validation.md §10), which
+//! makes the full record a multi-hour run. `--standalone`: supports directly on the core
+//! (25 mm strips at span 75 mm, a deep-beam demonstration, s = 400).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use ldpm::lab::axial::{run_axial, AxialTest, Direction, Platens};
-use ldpm::lab::bending::{run_bending, BendingTest};
+use ldpm::lab::bending::{run_bending, run_bending_with_arms, BendingTest, ElasticArm};
 use ldpm::lab::confined::{run_uniaxial_strain, stress_at_strain, UniaxialStrainTest};
 use ldpm::lab::curve::{self, CurveRow};
 use ldpm::lab::hydrostatic::{run_hydrostatic, HydrostaticTest};
@@ -47,6 +48,7 @@ struct Args {
     mass_scaling: Option<f64>,
     end_time: Option<f64>,
     confinement: Option<f64>,
+    standalone: bool,
     out: Option<PathBuf>,
 }
 
@@ -58,6 +60,7 @@ fn parse_args() -> Result<Args> {
         mass_scaling: None,
         end_time: None,
         confinement: None,
+        standalone: false,
         out: None,
     };
     let num = |k: &str, v: Option<String>| -> Result<f64> {
@@ -76,6 +79,7 @@ fn parse_args() -> Result<Args> {
             "--mass-scaling" => a.mass_scaling = Some(num("--mass-scaling", it.next())?),
             "--end-time" => a.end_time = Some(num("--end-time", it.next())?),
             "--confinement" => a.confinement = Some(num("--confinement", it.next())?),
+            "--standalone" => a.standalone = true,
             "--out" => {
                 a.out =
                     Some(PathBuf::from(it.next().ok_or_else(|| {
@@ -91,7 +95,8 @@ fn parse_args() -> Result<Args> {
     if a.case.is_empty() {
         return Err(Error::Invalid(
             "usage: benchmark2026 uc|vibration|uniaxial-strain|dogbone|hydrostatic|triaxial|tpb \
-             [--seed N] [--mass-scaling S] [--end-time T] [--confinement P] [--out DIR]"
+             [--seed N] [--mass-scaling S] [--end-time T] [--confinement P] [--standalone] \
+             [--out DIR]"
                 .into(),
         ));
     }
@@ -425,21 +430,32 @@ fn tpb(args: &Args, dir: &Path) -> Result<serde_json::Value> {
         args.seed,
     )?;
     let law = Ldpm2011::new(Ldpm2011Params::benchmark_2026())?;
-    let s = args.mass_scaling.unwrap_or(400.0);
+    let s = args
+        .mass_scaling
+        .unwrap_or(if args.standalone { 400.0 } else { 1.0 });
     let test = BendingTest {
         end_time: args.end_time.unwrap_or(0.1),
-        ..BendingTest::benchmark_2026(75.0)
+        ..BendingTest::benchmark_2026(if args.standalone { 75.0 } else { 1126.0 })
     };
     let opts = ExplicitOptions {
         mass_scaling: s,
         energy_every: 10,
         ..ExplicitOptions::default()
     };
-    let r = run_bending(&meso, law, &test, opts)?;
+    let r = if args.standalone {
+        run_bending(&meso, law, &test, opts)?
+    } else {
+        let arms = [ElasticArm::study(true), ElasticArm::study(false)];
+        run_bending_with_arms(&meso, law, &test, arms, opts)?
+    };
     r.write_csv(&dir.join("curve.csv"))?;
     let mut plot = ldpm::io::svg::Plot::new("three-point bending", "CMOD [mm]", "P [N]");
     plot.series.push(ldpm::io::svg::Series::new(
-        "ldpm (supports on the core)",
+        if args.standalone {
+            "ldpm (supports on the core)"
+        } else {
+            "ldpm (core on elastic arms)"
+        },
         r.cmod
             .iter()
             .zip(&r.curve)
@@ -450,7 +466,11 @@ fn tpb(args: &Args, dir: &Path) -> Result<serde_json::Value> {
     plot.write(&dir.join("curve.svg"))?;
     let b = r.bending;
     Ok(serde_json::json!({
-        "test": "three-point bending, notched core, supports on the core (span 75 mm)",
+        "test": if args.standalone {
+            "three-point bending, notched core, supports on the core (span 75 mm)"
+        } else {
+            "three-point bending, notched core on condensed elastic arms (span 1126 mm)"
+        },
         "peak_force": b.peak_force,
         "time_at_peak": b.time_at_peak,
         "displacement_at_peak": b.displacement_at_peak,
