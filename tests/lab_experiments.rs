@@ -296,3 +296,54 @@ fn experiment_cases_parse_and_run_through_ldpm_run() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn elastic_beam_on_arms_has_the_timoshenko_midspan_stiffness() {
+    use ldpm::lab::bending::{run_bending_with_arms, BendingTest, ElasticArm};
+    // An un-notched elastic core 60 × 60 (depth) × 30 between arms of its section and of the
+    // lattice's own modulus: a uniform simply supported beam of span S = 60 + 2·140 = 340 mm.
+    let meso = generate("prism", &[60.0, 60.0, 30.0], 2);
+    let p = Ldpm2011Params::benchmark_2026();
+    let e_aff = p.e0 * (2.0 + 3.0 * p.alpha) / (4.0 + p.alpha);
+    let (e, nu) = (0.96 * e_aff, (1.0 - p.alpha) / (4.0 + p.alpha));
+    let arm = |left: bool| ElasticArm {
+        young: e,
+        poisson: nu,
+        length: 150.0,
+        support: 140.0,
+        depth: 60.0,
+        thickness: 30.0,
+        ..ElasticArm::study(left)
+    };
+    // Slow, damped loading (first bending mode ≈ 5.7e3 rad/s; ≈ 5 periods to the end).
+    let test = BendingTest {
+        load_width: 10.0,
+        velocity: 0.5,
+        ramp_time: 0.002,
+        end_time: 0.006,
+        rows: 50,
+        ..BendingTest::benchmark_2026(340.0)
+    };
+    let opts = ExplicitOptions {
+        damping_translation: 5000.0,
+        damping_rotation: 5000.0,
+        ..ExplicitOptions::default()
+    };
+    let law = Elastic::new(p.e0, p.alpha).unwrap();
+    let r = run_bending_with_arms(&meso, law, &test, [arm(true), arm(false)], opts).unwrap();
+    let last = r.curve.last().unwrap();
+    let k = last.force / last.displacement;
+    // Timoshenko, midspan point load: δ/P = S³/(48 E I) + S/(4 κ G A).
+    let (s, b, h): (f64, f64, f64) = (340.0, 30.0, 60.0);
+    let i = b * h.powi(3) / 12.0;
+    let g = e / (2.0 * (1.0 + nu));
+    let kappa = 10.0 * (1.0 + nu) / (12.0 + 11.0 * nu);
+    let k_beam = 1.0 / (s.powi(3) / (48.0 * e * i) + s / (4.0 * kappa * g * b * h));
+    eprintln!(
+        "P/δ = {k:.0} N/mm vs Timoshenko {k_beam:.0} ({:.3}); {} steps, {:.1} s",
+        k / k_beam,
+        r.steps,
+        r.wall_seconds
+    );
+    assert!(k > 0.9 * k_beam && k < 1.1 * k_beam, "{k} vs {k_beam}");
+}
