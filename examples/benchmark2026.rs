@@ -305,7 +305,7 @@ fn hydrostatic(args: &Args, dir: &Path) -> Result<serde_json::Value> {
     let t0 = Instant::now();
     let meso = generate("prism", &[100.0, 100.0, 100.0], args.seed)?;
     let p = Ldpm2011Params::benchmark_2026();
-    let law = Ldpm2011::new(p.clone())?;
+    let law = Ldpm2011::new(p)?;
     let s = args.mass_scaling.unwrap_or(400.0);
     let test = HydrostaticTest::linear(300.0, args.end_time.unwrap_or(0.1), 1000)?;
     let opts = ExplicitOptions {

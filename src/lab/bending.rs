@@ -1,7 +1,7 @@
 //! Three-point bending of a notched beam (issue 6; the study's configuration in
 //! `../shared/docs/peers.md` §5.10), explicit dynamics.
 //!
-//! **Frame.** The beam is the `notched-prism` specimen ([`crate::domain::notched_prism`]):
+//! **Frame.** The beam is the `notched-prism` specimen ([`crate::domain::NotchedPrism`]):
 //! `[0, LX] × [0, LY] × [0, LZ]` mm with the beam axis x, the **depth along y** (the notch is cut
 //! from the bottom face y = 0 at mid-span x = LX/2, through the thickness z) and the thickness
 //! along z. The study's frame (peers.md §5.10) has the depth along z and the thickness along
