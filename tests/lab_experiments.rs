@@ -347,3 +347,39 @@ fn elastic_beam_on_arms_has_the_timoshenko_midspan_stiffness() {
     );
     assert!(k > 0.9 * k_beam && k < 1.1 * k_beam, "{k} vs {k_beam}");
 }
+
+#[test]
+fn cmod_controlled_quasi_static_bending_follows_the_softening_branch() {
+    use ldpm::lab::bending::{run_bending_cmod_quasi_static, BendingTest};
+    use ldpm::law::Ldpm2011;
+    use ldpm::solver::quasi_static::QuasiStaticOptions;
+    let meso = generate("notched-prism", &[150.0, 50.0, 30.0, 8.0, 15.0], 2);
+    let test = BendingTest {
+        span: 120.0,
+        support_width: 10.0,
+        load_width: 10.0,
+        notch_width: 8.0,
+        ..BendingTest::benchmark_2026(120.0)
+    };
+    let law = Ldpm2011::new(Ldpm2011Params::benchmark_2026()).unwrap();
+    let r = run_bending_cmod_quasi_static(
+        &meso,
+        law,
+        &test,
+        0.06,
+        0.002,
+        QuasiStaticOptions::default(),
+    )
+    .unwrap();
+    let b = r.bending;
+    eprintln!(
+        "CMOD control: {} steps in {:.2} s: peak {:.0} N at δ {:.4} mm, CMOD {:.4}; end P {:.0} N at δ {:.4}, CMOD {:.4}",
+        r.steps, r.wall_seconds, b.peak_force, b.displacement_at_peak, b.cmod_at_peak, b.final_force,
+        r.curve.last().unwrap().displacement, b.final_cmod
+    );
+    assert!((b.final_cmod - 0.06).abs() < 1e-9);
+    // CMOD grows monotonically; the load peaks inside the record and softens after it.
+    assert!(r.cmod.windows(2).all(|w| w[1] > w[0]));
+    assert!(b.cmod_at_peak > 0.0 && b.cmod_at_peak < 0.06);
+    assert!(b.final_force < 0.95 * b.peak_force);
+}

@@ -39,6 +39,9 @@ use crate::math::{skew, Mat3, Mat6, Vec3};
 use crate::mechanics::bc::{nodes_on_plane, resultant, select_nodes};
 use crate::mechanics::{BoundaryConditions, Dof, History, RigidTie};
 use crate::mesostructure::Mesostructure;
+use crate::solver::quasi_static::{
+    Control, Loading, Prescribed as QsPrescribed, QuasiStatic, QuasiStaticOptions,
+};
 use crate::solver::{Explicit, ExplicitOptions, Observer, StepContext};
 
 /// A three-point-bending test of a notched beam (see the module docs for the frame). Lengths
@@ -320,16 +323,18 @@ fn finish<L: FacetLaw>(
     })
 }
 
-/// Runs a three-point-bending test on a notched-beam mesostructure (frame of the module docs)
-/// with the explicit solver, supports and load on the LDPM nodes.
-pub fn run_bending<L: FacetLaw>(
-    meso: &Mesostructure,
-    law: L,
-    test: &BendingTest,
-    solver: ExplicitOptions,
-) -> Result<BendingResult> {
+/// Supports, load strip and CMOD nodes of the standalone set-up.
+struct Standalone {
+    size: Vec3,
+    left: Vec<u32>,
+    right: Vec<u32>,
+    load: Vec<u32>,
+    pin_z: u32,
+    cmod: [usize; 2],
+}
+
+fn standalone(meso: &Mesostructure, test: &BendingTest) -> Result<Standalone> {
     test.validate()?;
-    let t_start = Instant::now();
     let x = &meso.nodes.positions;
     let (lo, hi) = bounds(x);
     let size = hi - lo;
@@ -372,6 +377,33 @@ pub fn run_bending<L: FacetLaw>(
                 .total_cmp(&(x[j as usize].z - zm).abs())
         })
         .unwrap_or(left[0]);
+    Ok(Standalone {
+        size,
+        left,
+        right,
+        load,
+        pin_z,
+        cmod,
+    })
+}
+
+/// Runs a three-point-bending test on a notched-beam mesostructure (frame of the module docs)
+/// with the explicit solver, supports and load on the LDPM nodes.
+pub fn run_bending<L: FacetLaw>(
+    meso: &Mesostructure,
+    law: L,
+    test: &BendingTest,
+    solver: ExplicitOptions,
+) -> Result<BendingResult> {
+    let t_start = Instant::now();
+    let Standalone {
+        size,
+        left,
+        right,
+        load,
+        pin_z,
+        cmod,
+    } = standalone(meso, test)?;
     let mut bcs = BoundaryConditions::new();
     for &n in &left {
         bcs.fix(n, Dof::Uy).fix(n, Dof::Ux);
@@ -400,6 +432,91 @@ pub fn run_bending<L: FacetLaw>(
         t_start,
     };
     finish(meso, law, test, solver, su)
+}
+
+/// Quasi-static three-point bending under **CMOD control** (the study's stretch protocol):
+/// the standalone set-up of [`run_bending`] (same supports, load strip, CMOD nodes), solved
+/// with [`QuasiStatic`] and the indirect control `τ = u_x(right mouth node) − u_x(left mouth
+/// node)` = CMOD ([`Control::Indirect`]): the load strip's vertical displacement `−λ` (mm) is
+/// solved for at each CMOD increment, so the softening branch is followed past the peak
+/// without snap-back problems. Runs from CMOD 0 to `cmod_end` (mm) starting with `increment`
+/// (mm). Rows: `time` = step index, `displacement` = λ (load-point displacement, mm), `force` =
+/// P (N); energies are not computed (zero). The test's velocity and times are not used.
+pub fn run_bending_cmod_quasi_static<L: FacetLaw>(
+    meso: &Mesostructure,
+    law: L,
+    test: &BendingTest,
+    cmod_end: f64,
+    increment: f64,
+    options: QuasiStaticOptions,
+) -> Result<BendingResult> {
+    check_positive("cmod_end", cmod_end)?;
+    check_positive("increment", increment)?;
+    let t_start = Instant::now();
+    let Standalone {
+        size,
+        left,
+        right,
+        load,
+        pin_z,
+        cmod,
+    } = standalone(meso, test)?;
+    let mut pres = Vec::new();
+    for &n in &left {
+        pres.push(QsPrescribed::fixed(n as usize, 1));
+        pres.push(QsPrescribed::fixed(n as usize, 0));
+    }
+    pres.push(QsPrescribed::fixed(pin_z as usize, 2));
+    for &n in &right {
+        pres.push(QsPrescribed::fixed(n as usize, 1));
+    }
+    let first_load = pres.len();
+    for &n in &load {
+        pres.push(QsPrescribed::new(n as usize, 1, -1.0));
+    }
+    let model = model_from_mesostructure(meso, law)?;
+    let control = Control::Indirect(vec![(6 * cmod[1], 1.0), (6 * cmod[0], -1.0)]);
+    let loading = Loading {
+        prescribed: pres,
+        force: None,
+    };
+    let mut qs = QuasiStatic::new(model, loading, control, options)?;
+    let area = 2.0 * size.z * size.y * size.y / (3.0 * test.span);
+    let mut rows = vec![CurveRow::default()];
+    let mut cmods = vec![0.0];
+    let energy = crate::solver::Energy::default();
+    qs.run_to_with(cmod_end, increment, |st| {
+        let p: f64 = -st.reactions[first_load..].iter().sum::<f64>();
+        rows.push(CurveRow::new(
+            st.step as f64,
+            st.lambda,
+            p,
+            test.span,
+            area,
+            &energy,
+        ));
+        cmods.push(st.control);
+        true
+    })?;
+    let steps = qs.steps();
+    let model = qs.into_model();
+    Ok(BendingResult {
+        bending: bending_summary(&rows, &cmods),
+        summary: curve::summarize(&rows),
+        curve: rows,
+        cmod: cmods,
+        cmod_nodes: cmod.map(|n| n as u32),
+        load_nodes: load.len(),
+        support_nodes: [left.len(), right.len()],
+        steps,
+        dt: 0.0,
+        mass_scaling: 1.0,
+        nodes: model.n_nodes(),
+        facets: model.n_facets(),
+        wall_seconds: t_start.elapsed().as_secs_f64(),
+        final_fields: facet_fields(&model),
+        final_normal_opening: normal_openings(&model),
+    })
 }
 
 /// The study's rig (peers.md §5.10) around an LDPM core (frame of the module docs): the core's
