@@ -109,7 +109,12 @@ fn tie_with_fixed_tilt_reproduces_the_per_node_platen() {
         .map(|(a, b)| (a - b).amax())
         .fold(0.0, f64::max);
     assert!(dq <= 1e-12 * scale, "max |Δq| = {dq:e} of {scale:e}");
-    assert!(r_n[2] > 0.0 || r_n[2] < 0.0);
+    eprintln!(
+        "tie vs per-node platen: max |Δq| = {dq:e}, |ΔR| = {:e} of {:e}",
+        (r_n - r_t).amax(),
+        r_n.amax()
+    );
+    assert!(r_n[2] < 0.0, "the platen pushes down: {}", r_n[2]);
     let rs = r_n.amax();
     assert!((r_n - r_t).amax() <= 1e-9 * rs, "{r_n} vs {r_t}");
     assert!(bal < 1e-9, "balance {bal}");
