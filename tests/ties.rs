@@ -915,3 +915,81 @@ fn lab_tilting_platen_and_frictionless_sleeve() {
     // Still confined: stiffer than the unconfined E = E0 (2+3α)/(4+α) (§6.1).
     assert!(c_slide > 60_000.0 * 2.75 / 4.25);
 }
+
+mod props {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn motion(k: u8) -> RefMotion {
+        match k % 4 {
+            0 => RefMotion::Free,
+            1 => RefMotion::Fixed,
+            2 => RefMotion::Prescribed(Prescribed::Displacement(History::Table(vec![
+                (0.0, 0.0),
+                (1e-4, 1e-4),
+            ]))),
+            _ => RefMotion::Force(History::Ramp {
+                value: 50.0,
+                t0: 5e-5,
+            }),
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+
+        /// Any tie (random tied components, pivot, body motions, spring, added mass) either is
+        /// refused at construction or runs with an energy balance at round-off, its tied
+        /// components following the rigid map of the body exactly.
+        #[test]
+        fn any_tie_balances_energy_and_stays_rigid(
+            seed in 0u64..1000,
+            tied in proptest::array::uniform6(any::<bool>()),
+            kinds in proptest::array::uniform6(0u8..4),
+            pivot in (-10.0..30.0f64, -10.0..30.0f64, 15.0..40.0f64),
+            k in 0.0..1e5f64,
+            added in 0.0..1e-6f64,
+            damping in prop_oneof![Just(0.0), Just(1e4)],
+        ) {
+            prop_assume!(tied.iter().any(|&t| t));
+            let mut model = elastic_box([2, 2, 2], 10.0, 0.2, seed, ModelOptions::default());
+            let x = model.positions().to_vec();
+            let bottom = nodes_on_plane(&x, 2, 0.0, 1e-9);
+            let top = nodes_on_plane(&x, 2, 20.0, 1e-9);
+            let mut tie = RigidTie::new(top.clone(), Vec3::new(pivot.0, pivot.1, pivot.2), tied);
+            for d in 0..6 {
+                tie.motion[d] = motion(kinds[d]);
+            }
+            let ks = Mat6::from_diagonal(&Vec6::new(k, k, k, 1e2 * k, 1e2 * k, 1e2 * k));
+            let ma = Mat6::from_diagonal(&Vec6::new(added, added, added, 0.0, 0.0, 0.0));
+            tie = tie.with_stiffness(ks).with_mass(ma);
+            let mut bc = BoundaryConditions::new();
+            bc.fix_nodes(&bottom);
+            bc.rigid_tie(tie.clone());
+            let opts = ExplicitOptions {
+                damping_translation: damping,
+                damping_rotation: damping,
+                ..Default::default()
+            };
+            let Ok(mut run) = Explicit::new(&mut model, bc, opts) else {
+                return Ok(()); // e.g. a load on a body DOF that moves nothing
+            };
+            let nn = model.n_nodes();
+            let mut r = Mix(seed + 1);
+            let v: Vec<Vec6> = (0..nn).map(|_| Vec6::from_fn(|_, _| 2.0 * r.next() - 1.0)).collect();
+            run.set_initial(vec![Vec6::zeros(); nn], v).unwrap();
+            let mut bal = Balance::default();
+            run.run(&mut model, 300, &mut bal).unwrap();
+            prop_assert!(bal.0 < 1e-9, "balance {}", bal.0);
+            let b = run.tie_q(0).unwrap();
+            let scale = b.amax().max(1e-12);
+            for &n in &top {
+                let qn = tie.transform(&x[n as usize]) * b;
+                for c in (0..6).filter(|&c| tied[c]) {
+                    let d = (run.q()[n as usize][c] - qn[c]).abs();
+                    prop_assert!(d <= 1e-9 * scale, "node {} DOF {}: {}", n, c, d);
+                }
+            }
+        }
+    }
+}

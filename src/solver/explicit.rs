@@ -421,11 +421,10 @@ impl Explicit {
         }
         self.q = q0;
         self.v_half = v0;
-        // Tied components: the mass-weighted rigid projection onto each body (the body's
-        // momentum equals the tied components' momentum), then the components from the body.
+        // Tied components: the mass-weighted rigid projection onto each body's free DOFs (the
+        // body's momentum equals the tied components' momentum; prescribed body DOFs start at
+        // rest), then the components from the body.
         for (b, body) in self.ties.iter_mut().enumerate() {
-            // Node part of the mass only: the added mass takes the body's velocity.
-            let mut a = body.mass - body.added;
             let mut rq = Vec6::zeros();
             let mut rv = Vec6::zeros();
             for (i, row) in &body.members {
@@ -433,22 +432,34 @@ impl Explicit {
                 rq += row * (m * self.q[i / 6][i % 6]);
                 rv += row * (m * self.v_half[i / 6][i % 6]);
             }
-            for d in 0..6 {
-                if a[(d, d)] == 0.0 {
+            let node_mass = body.mass - body.added;
+            let skip: [bool; 6] =
+                std::array::from_fn(|d| body.drive[d] != Drive::Free || node_mass[(d, d)] == 0.0);
+            let restrict = |mut a: Mat6| {
+                for d in (0..6).filter(|&d| skip[d]) {
                     for k in 0..6 {
                         a[(d, k)] = 0.0;
                         a[(k, d)] = 0.0;
                     }
                     a[(d, d)] = 1.0;
-                    rq[d] = 0.0;
-                    rv[d] = 0.0;
                 }
+                a
+            };
+            // The node part of the mass (the added mass takes the body's velocity); the whole
+            // mass, positive definite on the free DOFs, where the nodes alone do not fix them.
+            let a = restrict(node_mass);
+            let ch = a
+                .cholesky()
+                .or_else(|| restrict(body.mass).cholesky())
+                .ok_or_else(|| {
+                    Error::Invalid(format!(
+                        "set_initial: the mass of ties[{b}] is singular, cannot project"
+                    ))
+                })?;
+            for d in (0..6).filter(|&d| skip[d]) {
+                rq[d] = 0.0;
+                rv[d] = 0.0;
             }
-            let ch = a.cholesky().ok_or_else(|| {
-                Error::Invalid(format!(
-                    "set_initial: the mass of ties[{b}] is singular, cannot project"
-                ))
-            })?;
             body.q = ch.solve(&rq);
             body.v_half = ch.solve(&rv);
             for (i, row) in &body.members {
