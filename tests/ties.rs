@@ -957,9 +957,7 @@ mod props {
             let bottom = nodes_on_plane(&x, 2, 0.0, 1e-9);
             let top = nodes_on_plane(&x, 2, 20.0, 1e-9);
             let mut tie = RigidTie::new(top.clone(), Vec3::new(pivot.0, pivot.1, pivot.2), tied);
-            for d in 0..6 {
-                tie.motion[d] = motion(kinds[d]);
-            }
+            tie.motion = kinds.map(motion);
             let ks = Mat6::from_diagonal(&Vec6::new(k, k, k, 1e2 * k, 1e2 * k, 1e2 * k));
             let ma = Mat6::from_diagonal(&Vec6::new(added, added, added, 0.0, 0.0, 0.0));
             tie = tie.with_stiffness(ks).with_mass(ma);
