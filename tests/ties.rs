@@ -280,6 +280,16 @@ fn spring_tie_carries_f_equals_k_u() {
     );
     let s = run.tie_spring_force(0).unwrap()[2];
     assert!((s + f).abs() < 1e-8 * f, "spring {s} vs {f}");
+    // The reported reaction is what the ground applies: the spring on the free Uz, and the
+    // fixed DOFs' reactions (zero here: the load is central).
+    let r = run.tie_reaction(0).unwrap();
+    assert_eq!(r[2], s);
+    assert!(
+        r.iter()
+            .enumerate()
+            .all(|(d, v)| d == 2 || v.abs() < 1e-9 * f),
+        "{r}"
+    );
     assert!(run.energy().balance_error().abs() < 1e-10);
 }
 

@@ -481,10 +481,10 @@ impl Explicit {
         self.ties.get(i).map(|b| b.v_half)
     }
 
-    /// Reaction `[F; M]` (N, N·mm, about the reference point) that the prescribed or fixed
-    /// DOFs apply to the body of tie `i` at the last step (0 on its free DOFs), including the
-    /// body's inertia. Also in [`Explicit::reactions`] at
-    /// [`BoundaryConditions::tie_reaction_offset`].
+    /// Reaction `[F; M]` (N, N·mm, about the reference point) that the ground applies to the
+    /// body of tie `i` at the last step: the reaction of its prescribed or fixed DOFs
+    /// (including the body's inertia) plus its spring force `−K B` (so 0 on a free DOF without
+    /// spring). Also in [`Explicit::reactions`] at [`BoundaryConditions::tie_reaction_offset`].
     pub fn tie_reaction(&self, i: usize) -> Option<Vec6> {
         self.ties.get(i).map(|b| b.reaction)
     }
@@ -638,10 +638,12 @@ impl Explicit {
             reaction[d] = mdv[d] / dt - g[d];
         }
         body.v_new = vm + dv;
+        // Reported: everything the ground applies to the body (supports and spring).
+        let reaction = reaction + body.spring;
         body.reaction = reaction;
         body.d_cur = damp;
         // External force on the body: what is not transmitted by the tied components.
-        let mut ext = body.spring + reaction;
+        let mut ext = reaction;
         for (d, m) in self.bcs.ties[b].motion.iter().enumerate() {
             if let RefMotion::Force(h) = m {
                 ext[d] += h.value(t);
