@@ -18,13 +18,12 @@ use serde::{Deserialize, Serialize};
 
 use super::curve::{self, CurveRow, CurveSummary};
 use crate::error::{check_positive, Error, Result};
-use crate::io::vtu::{self, FacetField};
 use crate::law::FacetLaw;
 use crate::math::Vec3;
 use crate::mechanics::bc::{nodes_on_plane, resultant};
 use crate::mechanics::{BoundaryConditions, Dof, History, Masses, Model, ModelOptions, Prescribed};
 use crate::mesostructure::Mesostructure;
-use crate::solver::{Explicit, ExplicitOptions, Observer, StepContext};
+use crate::solver::{Explicit, ExplicitOptions, Observer, StepContext, VtuSeries};
 
 /// How the platens hold the specimen's loaded faces.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -136,7 +135,7 @@ pub fn model_from_mesostructure<L: FacetLaw>(meso: &Mesostructure, law: L) -> Re
     )
 }
 
-struct Recorder<'a> {
+struct Recorder {
     every: usize,
     top: Vec<usize>,
     top_node: usize,
@@ -144,58 +143,11 @@ struct Recorder<'a> {
     length: f64,
     area: f64,
     rows: Vec<CurveRow>,
-    vtu_every: usize,
-    out: Option<&'a Path>,
-    frames: Vec<(f64, String)>,
-    err: Option<Error>,
     stop_fraction: f64,
     peak: f64,
-    meso: &'a Mesostructure,
 }
 
-impl Recorder<'_> {
-    fn frame<L: FacetLaw>(&mut self, ctx: &StepContext<'_, L>) {
-        let Some(dir) = self.out else { return };
-        let k = self.frames.len();
-        let name = format!("frame-{k:05}.vtu");
-        let facets = format!("facets-{k:05}.vtu");
-        let r = write_frame(self.meso, ctx, &dir.join(&name), &dir.join(&facets));
-        match r {
-            Ok(()) => {
-                self.frames.push((ctx.time, name));
-                self.frames.push((ctx.time, facets));
-            }
-            Err(e) => self.err = Some(e),
-        }
-    }
-}
-
-/// Writes the nodes (displacement, rotation) and facets (law fields) of one instant.
-fn write_frame<L: FacetLaw>(
-    meso: &Mesostructure,
-    ctx: &StepContext<'_, L>,
-    nodes_path: &Path,
-    facets_path: &Path,
-) -> Result<()> {
-    let mut g = vtu::particles_grid(&meso.nodes)?;
-    let u: Vec<Vec3> = ctx.q.iter().map(|q| Vec3::new(q[0], q[1], q[2])).collect();
-    let th: Vec<Vec3> = ctx.q.iter().map(|q| Vec3::new(q[3], q[4], q[5])).collect();
-    g.point_vectors("displacement", &u)?;
-    g.point_vectors("rotation", &th)?;
-    g.write(nodes_path)?;
-    let values = facet_fields(ctx.model);
-    let tractions: Vec<Vec3> = (0..ctx.model.n_facets())
-        .map(|k| ctx.model.traction(k))
-        .collect();
-    let mut fields: Vec<(&str, FacetField<'_>)> = values
-        .iter()
-        .map(|(n, v)| (n.as_str(), FacetField::Scalar(v)))
-        .collect();
-    fields.push(("traction", FacetField::Vector(&tractions)));
-    vtu::write_facets(facets_path, &meso.facets, &fields)
-}
-
-impl<L: FacetLaw> Observer<L> for Recorder<'_> {
+impl<L: FacetLaw> Observer<L> for Recorder {
     fn on_step(&mut self, ctx: &StepContext<'_, L>) {
         if !ctx.step.is_multiple_of(self.every) {
             return;
@@ -205,15 +157,9 @@ impl<L: FacetLaw> Observer<L> for Recorder<'_> {
         let row = CurveRow::new(ctx.time, disp, force, self.length, self.area, ctx.energy);
         self.peak = self.peak.max(row.stress);
         self.rows.push(row);
-        if self.vtu_every > 0 && (self.rows.len() - 1).is_multiple_of(self.vtu_every) {
-            self.frame(ctx);
-        }
     }
 
     fn should_stop(&mut self, _ctx: &StepContext<'_, L>) -> bool {
-        if self.err.is_some() {
-            return true;
-        }
         match self.rows.last() {
             Some(r) if self.stop_fraction > 0.0 && self.peak > 0.0 => {
                 r.stress < self.stop_fraction * self.peak && r.strain > 0.0
@@ -221,21 +167,107 @@ impl<L: FacetLaw> Observer<L> for Recorder<'_> {
             _ => false,
         }
     }
-
-    fn on_finish(&mut self, ctx: &StepContext<'_, L>) {
-        self.frame(ctx);
-    }
 }
 
 /// Runs an axial test on a mesostructure with the explicit solver. VTU frames (nodes with
 /// displacement and rotation, facets with the law's fields and tractions) and a `frames.pvd`
-/// index go to `vtu_dir` when given.
+/// index go to `vtu_dir` when given ([`crate::solver::VtuSeries`], a frame every
+/// `vtu_every` curve rows and one at the end).
 pub fn run_axial<L: FacetLaw>(
     meso: &Mesostructure,
     law: L,
     test: &AxialTest,
     solver: ExplicitOptions,
     vtu_dir: Option<&Path>,
+) -> Result<TestResult> {
+    run_axial_with(meso, law, test, solver, vtu_dir, &mut ())
+}
+
+/// The supports and the moving platen of an axial test along z.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AxialSupports {
+    /// DOFs held at zero: `(node, dof)`.
+    pub fixed: Vec<(u32, Dof)>,
+    /// Nodes of the moving platen (z = z_max), whose u_z follows the loading.
+    pub moving: Vec<u32>,
+    /// Nodes of the fixed platen (z = z_min), u_z = 0 (also listed in `fixed`).
+    pub base: Vec<u32>,
+    /// Specimen length along z, mm.
+    pub length: f64,
+}
+
+/// The supports of an axial test with `platens` (module docs): which DOFs are fixed and which
+/// nodes form the moving platen. Shared by the explicit [`run_axial`] and the quasi-static
+/// runs of `ldpm run`.
+pub fn axial_supports(x: &[Vec3], platens: Platens) -> Result<AxialSupports> {
+    let (zmin, zmax) = x
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.z), b.max(p.z))
+        });
+    let length = zmax - zmin;
+    check_positive("specimen length along z", length)?;
+    let tol = 1e-6 * length;
+    let bottom = nodes_on_plane(x, 2, zmin, tol);
+    let top = nodes_on_plane(x, 2, zmax, tol);
+    if bottom.len() < 3 || top.len() < 3 {
+        return Err(Error::Geometry(format!(
+            "platen faces need nodes: {} on z = {zmin}, {} on z = {zmax}",
+            bottom.len(),
+            top.len()
+        )));
+    }
+    let dofs: &[Dof] = match platens {
+        Platens::Sliding => &[Dof::Uz, Dof::Rx, Dof::Ry],
+        Platens::Bonded => &Dof::ALL,
+        Platens::Grips => &[Dof::Ux, Dof::Uy, Dof::Uz, Dof::Rx, Dof::Ry],
+    };
+    let mut fixed = Vec::new();
+    for (nodes, is_top) in [(&bottom, false), (&top, true)] {
+        for &n in nodes.iter() {
+            for &d in dofs {
+                if !(is_top && d == Dof::Uz) {
+                    fixed.push((n, d));
+                }
+            }
+        }
+    }
+    if platens != Platens::Bonded {
+        // Remove the rigid in-plane motions: hold two bottom nodes in x, y and twist.
+        let a = bottom[0];
+        let b = *bottom
+            .iter()
+            .max_by(|&&i, &&j| {
+                let di = (x[i as usize] - x[a as usize]).norm();
+                let dj = (x[j as usize] - x[a as usize]).norm();
+                di.total_cmp(&dj)
+            })
+            .unwrap_or(&a);
+        for n in [a, b] {
+            if platens == Platens::Sliding {
+                fixed.push((n, Dof::Ux));
+                fixed.push((n, Dof::Uy));
+            }
+            fixed.push((n, Dof::Rz));
+        }
+    }
+    Ok(AxialSupports {
+        fixed,
+        moving: top,
+        base: bottom,
+        length,
+    })
+}
+
+/// [`run_axial`] with an extra observer (e.g. a [`crate::solver::Progress`]) called after the
+/// test's own recorder at every step.
+pub fn run_axial_with<L: FacetLaw, O: Observer<L>>(
+    meso: &Mesostructure,
+    law: L,
+    test: &AxialTest,
+    solver: ExplicitOptions,
+    vtu_dir: Option<&Path>,
+    observer: &mut O,
 ) -> Result<TestResult> {
     test.validate()?;
     let t_start = Instant::now();
@@ -315,9 +347,15 @@ pub fn run_axial<L: FacetLaw>(
     let mut solver = Explicit::new(&mut model, bcs, solver)?;
     let n_steps = (test.end_time / solver.dt()).ceil() as usize;
     let every = (n_steps / test.rows).max(1);
-    if let Some(d) = vtu_dir {
-        std::fs::create_dir_all(d).map_err(|e| Error::io(d, e))?;
-    }
+    let mut series = match vtu_dir {
+        Some(d) => Some(VtuSeries::new(
+            d,
+            &meso.nodes,
+            &meso.facets,
+            every * test.vtu_every,
+        )?),
+        None => None,
+    };
     let mut rec = Recorder {
         every,
         top: top_idx,
@@ -326,25 +364,18 @@ pub fn run_axial<L: FacetLaw>(
         length,
         area: test.area,
         rows: Vec::new(),
-        vtu_every: test.vtu_every,
-        out: vtu_dir,
-        frames: Vec::new(),
-        err: None,
         stop_fraction: test.stop_below_peak_fraction,
         peak: 0.0,
-        meso,
     };
-    let s = solver.run(&mut model, n_steps + 1, &mut rec)?;
-    if let Some(e) = rec.err {
-        return Err(e);
-    }
-    let mut vtu_files = Vec::new();
-    if let Some(d) = vtu_dir {
-        let pvd = d.join("frames.pvd");
-        vtu::write_pvd(&pvd, &rec.frames)?;
-        vtu_files = rec.frames.iter().map(|(_, f)| d.join(f)).collect();
-        vtu_files.push(pvd);
-    }
+    let s = solver.run(
+        &mut model,
+        n_steps + 1,
+        &mut (&mut rec, &mut series, &mut *observer),
+    )?;
+    let vtu_files = match series {
+        Some(v) => v.finish()?,
+        None => Vec::new(),
+    };
     let summary = curve::summarize(&rec.rows);
     let final_fields = facet_fields(&model);
     let final_normal_opening = normal_openings(&model);
@@ -383,15 +414,5 @@ pub(crate) fn normal_openings<L: FacetLaw>(model: &Model<L>) -> Vec<f64> {
 
 /// The law's named fields of every facet in the committed states.
 pub(crate) fn facet_fields<L: FacetLaw>(model: &Model<L>) -> Vec<(String, Vec<f64>)> {
-    let names = L::fields();
-    let states = model.committed_states();
-    let mut values = vec![vec![0.0; states.len()]; names.len()];
-    let mut buf = vec![0.0; names.len()];
-    for (k, s) in states.iter().enumerate() {
-        L::field_values(s, &mut buf);
-        for (v, b) in values.iter_mut().zip(&buf) {
-            v[k] = *b;
-        }
-    }
-    names.iter().map(|n| n.to_string()).zip(values).collect()
+    crate::solver::observers::law_fields(model)
 }

@@ -109,6 +109,17 @@ pub fn run_uniaxial_strain<L: FacetLaw>(
     test: &UniaxialStrainTest,
     solver: ExplicitOptions,
 ) -> Result<TestResult> {
+    run_uniaxial_strain_with(meso, law, test, solver, &mut ())
+}
+
+/// [`run_uniaxial_strain`] with an extra observer called after the recorder at every step.
+pub fn run_uniaxial_strain_with<L: FacetLaw, O: Observer<L>>(
+    meso: &Mesostructure,
+    law: L,
+    test: &UniaxialStrainTest,
+    solver: ExplicitOptions,
+    observer: &mut O,
+) -> Result<TestResult> {
     test.validate()?;
     let t_start = Instant::now();
     let x = &meso.nodes.positions;
@@ -163,7 +174,7 @@ pub fn run_uniaxial_strain<L: FacetLaw>(
         area: std::f64::consts::PI * radius * radius,
         rows: Vec::with_capacity(test.rows + 2),
     };
-    let s = run.run(&mut model, n_steps + 1, &mut rec)?;
+    let s = run.run(&mut model, n_steps + 1, &mut (&mut rec, observer))?;
     let summary = curve::summarize(&rec.rows);
     Ok(TestResult {
         curve: rec.rows,

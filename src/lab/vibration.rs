@@ -353,6 +353,18 @@ pub fn run_free_vibration<L: FacetLaw>(
     test: &FreeVibrationTest,
     solver: ExplicitOptions,
 ) -> Result<FreeVibrationResult> {
+    run_free_vibration_with(meso, law, test, solver, &mut ())
+}
+
+/// [`run_free_vibration`] with an extra observer called after the recorder at every step (its
+/// context carries the scaled clock: physical time × √s).
+pub fn run_free_vibration_with<L: FacetLaw, O: Observer<L>>(
+    meso: &Mesostructure,
+    law: L,
+    test: &FreeVibrationTest,
+    solver: ExplicitOptions,
+    observer: &mut O,
+) -> Result<FreeVibrationResult> {
     test.validate()?;
     solver.validate()?;
     let t_start = Instant::now();
@@ -403,7 +415,7 @@ pub fn run_free_vibration<L: FacetLaw>(
         tip: load_node,
         rows: Vec::with_capacity(n_steps / every + 2),
     };
-    let summary = run.run(&mut model, n_steps, &mut rec)?;
+    let summary = run.run(&mut model, n_steps, &mut (&mut rec, observer))?;
     let rows = rec.rows;
     let sample_dt = every as f64 * dt / ts;
 

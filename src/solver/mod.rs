@@ -6,12 +6,16 @@ pub mod energy;
 pub mod explicit;
 pub mod linear;
 pub mod observer;
+pub mod observers;
 pub mod quasi_static;
 pub mod timestep;
 
 pub use energy::Energy;
 pub use explicit::{Explicit, ExplicitCheckpoint, ExplicitOptions, ExplicitSummary, MassKind};
 pub use observer::{EnergyRecorder, Observer, StepContext};
+pub use observers::{
+    progress_lines, Column, CsvHistory, EnergyColumn, Progress, ProgressReport, VtuSeries,
+};
 pub use timestep::{
     gershgorin_omega_max, gershgorin_omega_max_with, power_omega_max, stable_time_step,
 };

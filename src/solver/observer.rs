@@ -1,5 +1,7 @@
 //! Observers: hooks through which the solvers report their steps (rapier-style: every method
-//! has a default, `()` is the no-op observer).
+//! has a default, `()` is the no-op observer). Observers compose: `(a, b)`, `(a, b, c)` and
+//! `&mut o` are observers. Built-in ones: [`EnergyRecorder`] here, and
+//! [`super::observers`]' [`super::CsvHistory`], [`super::VtuSeries`], [`super::Progress`].
 
 use super::energy::Energy;
 use crate::law::FacetLaw;
@@ -49,6 +51,91 @@ pub trait Observer<L: FacetLaw> {
 
 /// The no-op observer.
 impl<L: FacetLaw> Observer<L> for () {}
+
+/// A mutable reference to an observer is an observer (so that a caller keeps its observer).
+impl<L: FacetLaw, O: Observer<L> + ?Sized> Observer<L> for &mut O {
+    fn on_start(&mut self, ctx: &StepContext<'_, L>) {
+        (**self).on_start(ctx)
+    }
+    fn on_step(&mut self, ctx: &StepContext<'_, L>) {
+        (**self).on_step(ctx)
+    }
+    fn should_stop(&mut self, ctx: &StepContext<'_, L>) -> bool {
+        (**self).should_stop(ctx)
+    }
+    fn on_finish(&mut self, ctx: &StepContext<'_, L>) {
+        (**self).on_finish(ctx)
+    }
+}
+
+/// An optional observer: `None` does nothing.
+impl<L: FacetLaw, O: Observer<L>> Observer<L> for Option<O> {
+    fn on_start(&mut self, ctx: &StepContext<'_, L>) {
+        if let Some(o) = self {
+            o.on_start(ctx)
+        }
+    }
+    fn on_step(&mut self, ctx: &StepContext<'_, L>) {
+        if let Some(o) = self {
+            o.on_step(ctx)
+        }
+    }
+    fn should_stop(&mut self, ctx: &StepContext<'_, L>) -> bool {
+        self.as_mut().is_some_and(|o| o.should_stop(ctx))
+    }
+    fn on_finish(&mut self, ctx: &StepContext<'_, L>) {
+        if let Some(o) = self {
+            o.on_finish(ctx)
+        }
+    }
+}
+
+/// Two observers in turn (`a` first); the run stops when either asks (both are asked).
+/// Nest tuples for more: `(a, (b, c))`.
+impl<L: FacetLaw, A: Observer<L>, B: Observer<L>> Observer<L> for (A, B) {
+    fn on_start(&mut self, ctx: &StepContext<'_, L>) {
+        self.0.on_start(ctx);
+        self.1.on_start(ctx);
+    }
+    fn on_step(&mut self, ctx: &StepContext<'_, L>) {
+        self.0.on_step(ctx);
+        self.1.on_step(ctx);
+    }
+    fn should_stop(&mut self, ctx: &StepContext<'_, L>) -> bool {
+        let a = self.0.should_stop(ctx);
+        let b = self.1.should_stop(ctx);
+        a || b
+    }
+    fn on_finish(&mut self, ctx: &StepContext<'_, L>) {
+        self.0.on_finish(ctx);
+        self.1.on_finish(ctx);
+    }
+}
+
+/// Three observers in turn.
+impl<L: FacetLaw, A: Observer<L>, B: Observer<L>, C: Observer<L>> Observer<L> for (A, B, C) {
+    fn on_start(&mut self, ctx: &StepContext<'_, L>) {
+        self.0.on_start(ctx);
+        self.1.on_start(ctx);
+        self.2.on_start(ctx);
+    }
+    fn on_step(&mut self, ctx: &StepContext<'_, L>) {
+        self.0.on_step(ctx);
+        self.1.on_step(ctx);
+        self.2.on_step(ctx);
+    }
+    fn should_stop(&mut self, ctx: &StepContext<'_, L>) -> bool {
+        let a = self.0.should_stop(ctx);
+        let b = self.1.should_stop(ctx);
+        let c = self.2.should_stop(ctx);
+        a || b || c
+    }
+    fn on_finish(&mut self, ctx: &StepContext<'_, L>) {
+        self.0.on_finish(ctx);
+        self.1.on_finish(ctx);
+        self.2.on_finish(ctx);
+    }
+}
 
 /// Records `(step, time, energy)` every `every` steps.
 #[derive(Clone, Debug, Default)]

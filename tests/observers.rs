@@ -1,0 +1,213 @@
+//! The built-in solver observers: CSV history columns, the VTU/PVD series, composition.
+//!
+//! References are the run's own definitions (the clock t_n = n·Δt, the prescribed platen
+//! motion u = v·t, the schedule of frames), checked against what the files contain.
+
+mod common;
+use common::*;
+
+use ldpm::law::Elastic;
+use ldpm::mechanics::{BoundaryConditions, Dof, History, Model};
+use ldpm::nodes::NodeSet;
+use ldpm::solver::{
+    Column, CsvHistory, EnergyColumn, EnergyRecorder, Explicit, ExplicitOptions, VtuSeries,
+};
+
+const H: f64 = 4.0;
+const V: f64 = 2.0; // mm/s
+
+/// A 2×2×3 box: bottom fixed, top u_z at constant velocity V. Returns the model, the solver,
+/// the top node ids and the indices of their u_z constraints.
+fn bar() -> (Model<Elastic>, Explicit, Vec<usize>, Vec<usize>) {
+    let mut model = box_model(Elastic::new(30_000.0, 0.25).unwrap(), [2, 2, 3], H, 0.1, 5);
+    let mut bcs = BoundaryConditions::new();
+    for n in nodes_at(&model, 2, 0.0) {
+        bcs.fix_nodes(&[n as u32]);
+    }
+    let top = nodes_at(&model, 2, 3.0 * H);
+    let mut idx = Vec::new();
+    for &n in &top {
+        idx.push(bcs.constraints.len());
+        bcs.velocity(n as u32, Dof::Uz, History::Constant(V));
+    }
+    let run = Explicit::new(&mut model, bcs, ExplicitOptions::default()).unwrap();
+    (model, run, top, idx)
+}
+
+fn node_set(model: &Model<Elastic>) -> NodeSet {
+    NodeSet {
+        positions: model.positions().to_vec(),
+        diameters: vec![0.0; model.n_nodes()],
+        n_surface: model.n_nodes(),
+        d0: 1.0,
+    }
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("ldpm-obs-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn csv_history_writes_the_chosen_columns_every_k_steps() {
+    let (mut model, mut run, top, idx) = bar();
+    let dt = run.dt();
+    let columns = vec![
+        Column::Step,
+        Column::Time,
+        Column::Energy(EnergyColumn::Kinetic),
+        Column::ReactionSum {
+            name: "top_force".into(),
+            constraints: idx.clone(),
+        },
+        Column::Dof {
+            node: top[0],
+            dof: Dof::Uz,
+        },
+    ];
+    let mut csv = CsvHistory::new(Vec::new(), columns, 5).unwrap();
+    let mut energy = EnergyRecorder {
+        every: 5,
+        rows: Vec::new(),
+    };
+    run.run(&mut model, 23, &mut (&mut csv, &mut energy))
+        .unwrap();
+    assert_eq!(csv.rows(), 5);
+    let text = String::from_utf8(csv.into_inner().unwrap()).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        format!("step,time,kinetic_energy,top_force,node{}_uz", top[0])
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 5);
+    for (k, r) in rows.iter().enumerate() {
+        let n = 5 * k;
+        assert_eq!(r[0], n as f64);
+        assert_eq!(r[1], n as f64 * dt);
+        // The kinetic energy of the same steps as the EnergyRecorder's.
+        assert_eq!(energy.rows[k].0, n);
+        assert_eq!(r[2], energy.rows[k].2.kinetic);
+        // The prescribed platen motion u_z = V t_n.
+        assert!((r[4] - V * n as f64 * dt).abs() <= 1e-12 * (1.0 + V * n as f64 * dt));
+        // Pulling the top up: the platen pulls the nodes up (reaction > 0 after the start).
+        if n > 0 {
+            assert!(r[3] > 0.0, "top reaction {} at step {n}", r[3]);
+        }
+    }
+    // The last row's reaction is the sum of the reactions at step 20 (a fresh run to 21 steps).
+    let (mut m2, mut r2, _, idx2) = bar();
+    r2.run(&mut m2, 21, &mut ()).unwrap();
+    let sum: f64 = idx2.iter().map(|&i| r2.reactions()[i]).sum();
+    assert_eq!(rows[4][3], sum);
+}
+
+#[test]
+fn csv_history_rejects_bad_columns_and_indices() {
+    assert!(CsvHistory::new(Vec::new(), vec![], 1).is_err());
+    let bad = Column::ReactionSum {
+        name: "a,b".into(),
+        constraints: vec![],
+    };
+    assert!(CsvHistory::new(Vec::new(), vec![bad], 1).is_err());
+    let (mut model, mut run, _, _) = bar();
+    let mut csv = CsvHistory::new(
+        Vec::new(),
+        vec![Column::Dof {
+            node: 1_000_000,
+            dof: Dof::Ux,
+        }],
+        1,
+    )
+    .unwrap();
+    let s = run.run(&mut model, 10, &mut csv).unwrap();
+    // The error stops the run at its first step and is returned by into_inner.
+    assert_eq!(s.steps, 1);
+    let e = csv.into_inner().unwrap_err().to_string();
+    assert!(e.contains("1000000"), "{e}");
+}
+
+/// `(timestep, file)` of every `<DataSet>` of a PVD file.
+fn pvd_entries(path: &std::path::Path) -> Vec<(f64, String)> {
+    let text = std::fs::read_to_string(path).unwrap();
+    text.lines()
+        .filter(|l| l.contains("<DataSet"))
+        .map(|l| {
+            let attr = |name: &str| {
+                let i = l.find(&format!("{name}=\"")).unwrap() + name.len() + 2;
+                let j = i + l[i..].find('"').unwrap();
+                l[i..j].to_string()
+            };
+            (attr("timestep").parse().unwrap(), attr("file"))
+        })
+        .collect()
+}
+
+#[test]
+fn vtu_series_pvd_lists_every_frame_with_its_time() {
+    let (mut model, mut run, _, _) = bar();
+    let dt = run.dt();
+    let nodes = node_set(&model);
+    let facets = lattice::all_facets(model.positions(), model.tets());
+    let dir = tmp("series");
+    let mut series = VtuSeries::new(&dir, &nodes, &facets, 10).unwrap();
+    run.run(&mut model, 25, &mut series).unwrap();
+    assert_eq!(series.frames(), 4);
+    let files = series.finish().unwrap();
+    assert_eq!(files.len(), 9);
+    assert!(files.last().unwrap().ends_with("frames.pvd"));
+    let entries = pvd_entries(&dir.join("frames.pvd"));
+    // Steps 0, 10, 20 and the end of the run (step 25); nodes and facets at each.
+    let steps = [0usize, 10, 20, 25];
+    assert_eq!(entries.len(), 2 * steps.len());
+    for (k, &n) in steps.iter().enumerate() {
+        for (j, stem) in ["frame", "facets"].iter().enumerate() {
+            let (t, f) = &entries[2 * k + j];
+            assert_eq!(*f, format!("{stem}-{k:05}.vtu"));
+            assert!(
+                (t - n as f64 * dt).abs() <= 1e-12 * dt * (n as f64 + 1.0),
+                "{t}"
+            );
+            assert!(dir.join(f).is_file());
+        }
+    }
+    // The facet files carry the traction; the node files displacement and rotation.
+    let fac = std::fs::read_to_string(dir.join("facets-00003.vtu")).unwrap();
+    assert!(fac.contains("Name=\"traction\""));
+    let nod = std::fs::read_to_string(dir.join("frame-00003.vtu")).unwrap();
+    assert!(nod.contains("Name=\"displacement\"") && nod.contains("Name=\"rotation\""));
+}
+
+#[test]
+fn an_interrupted_series_is_still_a_valid_collection() {
+    // Steps driven one by one and never finished: the PVD lists the frames written so far.
+    let (mut model, mut run, _, _) = bar();
+    let dt = run.dt();
+    let nodes = node_set(&model);
+    let facets = lattice::all_facets(model.positions(), model.tets());
+    let dir = tmp("interrupted");
+    let mut series = VtuSeries::new(&dir, &nodes, &facets, 0)
+        .unwrap()
+        .every_time(7.5 * dt)
+        .unwrap()
+        .time_scale(2.0)
+        .unwrap();
+    for _ in 0..20 {
+        run.step(&mut model, &mut series).unwrap();
+    }
+    // Frames at the first steps at or after 0, 7.5Δt, 15Δt: steps 0, 8, 15; times halved.
+    let entries = pvd_entries(&dir.join("frames.pvd"));
+    let times: Vec<f64> = entries.iter().step_by(2).map(|e| e.0).collect();
+    let want = [0.0, 4.0 * dt, 7.5 * dt];
+    assert_eq!(times.len(), want.len(), "{times:?}");
+    for (t, w) in times.iter().zip(want) {
+        assert!((t - w).abs() <= 1e-12 * dt, "{t} vs {w}");
+    }
+    assert!(VtuSeries::new(&dir, &nodes, &facets, 1)
+        .unwrap()
+        .time_scale(0.0)
+        .is_err());
+}
