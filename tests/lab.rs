@@ -52,7 +52,7 @@ fn unconfined_compression_smoke() {
     );
     let case = Case::from_toml(&text, Path::new("uc.toml")).unwrap();
     let out = run_case(&case, &text, Path::new("uc.toml")).unwrap();
-    let s = &out.summary;
+    let s = out.summary.curve.as_ref().unwrap();
     // Affine estimate E = E0 (2 + 3α)/(4 + α) (formulation §6.1); LDPM meshes are somewhat softer.
     let (e0, alpha) = (60273.0, 0.25);
     let affine = e0 * (2.0 + 3.0 * alpha) / (4.0 + alpha);
@@ -92,7 +92,7 @@ fn direct_tension_smoke() {
     );
     let case = Case::from_toml(&text, Path::new("dt.toml")).unwrap();
     let out = run_case(&case, &text, Path::new("dt.toml")).unwrap();
-    let s = &out.summary;
+    let s = out.summary.curve.as_ref().unwrap();
     // Tensile strength of the order of the facet strength σ_t = 3.44 MPa.
     assert!(
         s.peak_stress > 1.5 && s.peak_stress < 6.0,
@@ -100,7 +100,7 @@ fn direct_tension_smoke() {
         s.peak_stress
     );
     // Softening: the last stress is below the peak.
-    let last = out.result.curve.last().unwrap();
+    let last = out.result.curve().last().unwrap();
     assert!(
         last.stress < 0.9 * s.peak_stress,
         "{} vs {}",

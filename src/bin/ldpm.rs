@@ -37,6 +37,10 @@ enum Command {
     Run {
         /// The case file.
         case: PathBuf,
+        /// Report progress on stderr even when it is not a terminal (one line per report);
+        /// on a terminal a progress bar with an ETA is always shown.
+        #[arg(long)]
+        progress: bool,
     },
     /// Drive the 12 facets of one tetrahedron through a load case (all 24 DOFs prescribed).
     SingleTet(SingleTetArgs),
@@ -212,14 +216,38 @@ fn generate(a: &GenerateArgs) -> Result<()> {
 
 fn print_run(out: &ldpm::lab::run::RunOutput) {
     let s = &out.summary;
-    println!(
-        "{}: peak stress {:.2} MPa at strain {:.3e}; initial modulus {:.0} MPa",
-        s.test, s.peak_stress, s.strain_at_peak, s.initial_modulus
-    );
-    println!(
-        "{} nodes, {} facets, {} steps of {:.3e} s (mass scaling {}), max energy error {:.2e}, {:.1} s wall",
-        s.nodes, s.facets, s.steps, s.time_step, s.mass_scaling, s.max_energy_error, s.wall_seconds
-    );
+    if let Some(c) = &s.curve {
+        println!(
+            "{}: peak stress {:.2} MPa at strain {:.3e}; initial modulus {:.0} MPa",
+            s.test, c.peak_stress, c.strain_at_peak, c.initial_modulus
+        );
+    }
+    if let Some(v) = &s.vibration {
+        println!(
+            "{}: first frequency {:.1} Hz (resolution {:.1} Hz); deflection at release {:.3e} mm",
+            s.test, v.first_frequency_hz, v.frequency_resolution_hz, v.deflection_at_release
+        );
+    }
+    let energy = s
+        .curve
+        .as_ref()
+        .map(|c| c.max_energy_error)
+        .or(s.vibration.as_ref().map(|v| v.max_energy_error))
+        .unwrap_or(0.0);
+    match (s.time_step, s.mass_scaling, &s.quasi_static) {
+        (Some(dt), Some(ms), _) => println!(
+            "{} nodes, {} facets, {} steps of {:.3e} s (mass scaling {}), max energy error {:.2e}, {:.1} s wall",
+            s.nodes, s.facets, s.steps, dt, ms, energy, s.wall_seconds
+        ),
+        (_, _, Some(q)) => println!(
+            "{} nodes, {} facets, {} quasi-static steps ({} Newton iterations, {} cuts) to strain {:.3e}, {:.1} s wall",
+            s.nodes, s.facets, s.steps, q.newton_iterations, q.cuts, q.final_strain, s.wall_seconds
+        ),
+        _ => println!("{} nodes, {} facets, {} steps, {:.1} s wall", s.nodes, s.facets, s.steps, s.wall_seconds),
+    }
+    for w in &out.warnings {
+        eprintln!("warning: {w}");
+    }
     println!("curve:    {}", out.curve_csv.display());
     println!("plot:     {}", out.curve_svg.display());
     println!("summary:  {}", out.summary_json.display());
@@ -235,13 +263,56 @@ fn print_run(out: &ldpm::lab::run::RunOutput) {
     }
 }
 
+/// Runs a case file with a progress bar (stderr is a terminal) or progress lines (`--progress`
+/// without a terminal), or silently.
+fn run_with_progress(case: &Path, lines: bool) -> Result<ldpm::lab::run::RunOutput> {
+    with_progress(lines, |sink| ldpm::lab::run::run_case_file_with(case, sink))
+}
+
+/// Calls `run` with a progress sink: a bar when stderr is a terminal, lines with `lines`,
+/// none otherwise.
+fn with_progress(
+    lines: bool,
+    run: impl FnOnce(Option<ldpm::lab::run::ProgressSink<'_>>) -> Result<ldpm::lab::run::RunOutput>,
+) -> Result<ldpm::lab::run::RunOutput> {
+    use ldpm::solver::ProgressReport;
+    use std::io::IsTerminal;
+    if std::io::stderr().is_terminal() {
+        let bar = indicatif::ProgressBar::new(1000);
+        if let Ok(style) =
+            indicatif::ProgressStyle::with_template("{bar:40.cyan/blue} {percent:>3}% {msg}")
+        {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        let mut sink = |r: &ProgressReport| {
+            bar.set_position((r.fraction * 1000.0).round() as u64);
+            let eta = r.eta.map_or("?".to_string(), |e| format!("{e:.0} s"));
+            bar.set_message(format!(
+                "step {} · {:.0} steps/s · ETA {eta}",
+                r.step, r.steps_per_second
+            ));
+            if r.finished {
+                bar.finish_and_clear();
+            }
+        };
+        let out = run(Some(&mut sink));
+        bar.finish_and_clear();
+        out
+    } else if lines {
+        let mut sink = |r: &ProgressReport| eprintln!("progress: {r}");
+        run(Some(&mut sink))
+    } else {
+        run(None)
+    }
+}
+
 fn default_job() -> Result<()> {
     use ldpm::lab::case::Case;
-    use ldpm::lab::run::{run_case, DEFAULT_CASE};
+    use ldpm::lab::run::{run_case_with, DEFAULT_CASE};
     println!("ldpm default job: unconfined compression of a 50 mm cube (2026 benchmark concrete)");
     let path = Path::new("<default case>");
     let case = Case::from_toml(DEFAULT_CASE, path)?;
-    let out = run_case(&case, DEFAULT_CASE, path)?;
+    let out = with_progress(false, |sink| run_case_with(&case, DEFAULT_CASE, path, sink))?;
     print_run(&out);
     Ok(())
 }
@@ -251,8 +322,8 @@ fn run(cli: Cli) -> Result<()> {
         None => default_job(),
         Some(Command::Generate(a)) => generate(&a),
         Some(Command::SingleTet(a)) => single_tet(&a),
-        Some(Command::Run { case }) => {
-            let out = ldpm::lab::run::run_case_file(&case)?;
+        Some(Command::Run { case, progress }) => {
+            let out = run_with_progress(&case, progress)?;
             print_run(&out);
             Ok(())
         }

@@ -103,6 +103,33 @@ pub struct TestSection {
     /// Confining pressure for triaxial tests, MPa.
     #[serde(default)]
     pub confinement: Option<f64>,
+    /// Quasi-static runs: platen strain at the end (default: the strain the explicit protocol
+    /// reaches, `velocity·(end_time − ramp_time/2)/L`).
+    #[serde(default)]
+    pub end_strain: Option<f64>,
+    /// Free vibration: peak force in x, N (default 50).
+    #[serde(default)]
+    pub force: Option<f64>,
+    /// Free vibration: the force falls back to 0 at this time, s (default 0.01004).
+    #[serde(default)]
+    pub release_time: Option<f64>,
+    /// Free vibration: the force acts on the node nearest this point, mm (default the top
+    /// corner `(x_max, y_max, z_max)` of the specimen).
+    #[serde(default)]
+    pub load_point: Option<[f64; 3]>,
+    /// Free vibration: the monitored node is the one nearest this point, mm (default the
+    /// benchmark point scaled to the specimen's box, (0.402, 0.43, 0.8995) × size).
+    #[serde(default)]
+    pub monitor_point: Option<[f64; 3]>,
+    /// Free vibration: sampling interval of the record, s (default 1e-5).
+    #[serde(default)]
+    pub sample_interval: Option<f64>,
+    /// Free vibration: lower end of the frequency search, Hz (default 200).
+    #[serde(default)]
+    pub min_frequency: Option<f64>,
+    /// Free vibration: upper end of the frequency search, Hz (default 10 000).
+    #[serde(default)]
+    pub max_frequency: Option<f64>,
 }
 
 fn default_platens() -> String {
@@ -129,9 +156,19 @@ pub struct SolverSection {
     /// `"auto"` or seconds.
     #[serde(default = "default_dt")]
     pub time_step: TimeStep,
-    /// Uniform mass-scaling factor (≥ 1).
+    /// Uniform mass-scaling factor (≥ 1; explicit only).
     #[serde(default = "default_one")]
     pub mass_scaling: f64,
+    /// Quasi-static: platen-strain increment of the first step (default end_strain / 100;
+    /// later steps grow after easy convergence, up to 4×).
+    #[serde(default)]
+    pub increment: Option<f64>,
+    /// Quasi-static: relative residual tolerance (default 1e-6).
+    #[serde(default)]
+    pub tolerance: Option<f64>,
+    /// Quasi-static: Newton tangent, `consistent | secant | elastic` (default consistent).
+    #[serde(default)]
+    pub tangent: Option<String>,
 }
 
 fn default_solver() -> String {
@@ -150,6 +187,9 @@ impl Default for SolverSection {
             kind: default_solver(),
             time_step: default_dt(),
             mass_scaling: 1.0,
+            increment: None,
+            tolerance: None,
+            tangent: None,
         }
     }
 }
@@ -200,18 +240,57 @@ pub struct Case {
     pub output: OutputSection,
 }
 
+/// The table a line opens (`[name]` → `name`), if it is a table header.
+fn header_of(line: &str) -> Option<&str> {
+    let t = line.trim();
+    let inner = t.strip_prefix('[')?.split(']').next()?;
+    Some(inner.trim())
+}
+
+/// 1-based line of `key =` inside table `section` of `text` (any table if `section` is empty);
+/// falls back to the table's header line, then to 0 when neither is found.
+fn line_in(text: &str, section: &str, key: &str) -> usize {
+    let mut current = "";
+    let mut header = 0;
+    for (i, l) in text.lines().enumerate() {
+        if let Some(h) = header_of(l) {
+            current = h;
+            if h == section {
+                header = i + 1;
+            }
+            continue;
+        }
+        if !section.is_empty() && current != section {
+            continue;
+        }
+        let t = l.trim_start();
+        let t = t
+            .strip_prefix('"')
+            .and_then(|r| r.strip_prefix(key))
+            .and_then(|r| r.strip_prefix('"'))
+            .or_else(|| t.strip_prefix(key));
+        if t.is_some_and(|r| r.trim_start().starts_with('=')) {
+            return i + 1;
+        }
+    }
+    header
+}
+
 /// 1-based line of the first occurrence of `key =` in `text` (0 if not found).
 fn line_of_key(text: &str, key: &str) -> usize {
-    text.lines()
-        .position(|l| {
-            let t = l.trim_start();
-            t.strip_prefix(key)
-                .map(|r| r.trim_start().starts_with('='))
-                .unwrap_or(false)
-        })
-        .map(|i| i + 1)
-        .unwrap_or(0)
+    line_in(text, "", key)
 }
+
+/// Every `test.kind` of a case file (not all run in `ldpm run` yet, see [`super::run`]).
+pub const KINDS: [&str; 7] = [
+    "unconfined-compression",
+    "uniaxial-strain",
+    "direct-tension",
+    "free-vibration",
+    "hydrostatic",
+    "triaxial",
+    "three-point-bending",
+];
 
 impl Case {
     /// Parses a case from TOML text; `path` is used in error messages.
@@ -219,7 +298,14 @@ impl Case {
         let case: Case = toml::from_str(text).map_err(|e| {
             let line = e
                 .span()
-                .map(|s| text[..s.start.min(text.len())].lines().count().max(1))
+                .map(|s| {
+                    let start = s.start.min(text.len());
+                    text.as_bytes()[..start]
+                        .iter()
+                        .filter(|&&b| b == b'\n')
+                        .count()
+                        + 1
+                })
                 .unwrap_or(0);
             Error::parse(path, line, e.message().to_string())
         })?;
@@ -234,38 +320,105 @@ impl Case {
     }
 
     fn check(&self, text: &str, path: &Path) -> Result<()> {
-        let bad = |key: &str, msg: String| Err(Error::parse(path, line_of_key(text, key), msg));
+        let bad = |section: &str, key: &str, msg: String| {
+            Err(Error::parse(path, line_in(text, section, key), msg))
+        };
         const SHAPES: [&str; 5] = ["prism", "cylinder", "dogbone", "notched-prism", "mesh"];
         if self.specimen.workbench.is_none() {
-            if !SHAPES.contains(&self.specimen.shape.as_str()) {
+            let shape = self.specimen.shape.as_str();
+            if !SHAPES.contains(&shape) {
                 return bad(
+                    "specimen",
                     "shape",
                     format!(
-                        "specimen.shape = \"{}\": unknown shape (expected one of {})",
-                        self.specimen.shape,
+                        "specimen.shape = \"{shape}\": unknown shape (expected one of {})",
                         SHAPES.join(", ")
                     ),
                 );
             }
-            if self.mix.is_none() {
-                return Err(Error::parse(
-                    path,
-                    0,
-                    "[mix] is required unless specimen.workbench is given",
-                ));
+            let n = match shape {
+                "prism" => 3,
+                "cylinder" => 2,
+                "mesh" => 0,
+                _ => 5,
+            };
+            let size = &self.specimen.size;
+            if shape == "mesh" {
+                if self.specimen.mesh.is_none() {
+                    return bad(
+                        "specimen",
+                        "shape",
+                        "specimen.mesh: a mesh file is required for shape = \"mesh\"".into(),
+                    );
+                }
+            } else if size.len() != n {
+                return bad(
+                    "specimen",
+                    "size",
+                    format!(
+                        "specimen.size has {} values; shape \"{shape}\" needs {n} (mm)",
+                        size.len()
+                    ),
+                );
+            }
+            if let Some(v) = size.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+                return bad(
+                    "specimen",
+                    "size",
+                    format!("specimen.size: {v} must be > 0 (mm)"),
+                );
+            }
+            match &self.mix {
+                None => {
+                    return bad(
+                        "specimen",
+                        "[mix]",
+                        "[mix] is required unless specimen.workbench is given (add a [mix] \
+                         table with d0, da, cement, water_cement)"
+                            .into(),
+                    )
+                }
+                Some(m) => {
+                    for (key, v) in [
+                        ("d0", m.d0),
+                        ("da", m.da),
+                        ("cement", m.cement),
+                        ("water_cement", m.water_cement),
+                    ] {
+                        if !(v.is_finite() && v > 0.0) {
+                            return bad("mix", key, format!("mix.{key} = {v}: must be > 0"));
+                        }
+                    }
+                    if m.da <= m.d0 {
+                        return bad(
+                            "mix",
+                            "da",
+                            format!("mix.da = {}: must exceed mix.d0 = {}", m.da, m.d0),
+                        );
+                    }
+                    if !(m.fuller_exponent > 0.0 && m.fuller_exponent < 3.0) {
+                        return bad(
+                            "mix",
+                            "fuller_exponent",
+                            format!(
+                                "mix.fuller_exponent = {}: must be in (0, 3)",
+                                m.fuller_exponent
+                            ),
+                        );
+                    }
+                    if !(m.air.is_finite() && (0.0..1.0).contains(&m.air)) {
+                        return bad(
+                            "mix",
+                            "air",
+                            format!("mix.air = {}: must be in [0, 1)", m.air),
+                        );
+                    }
+                }
             }
         }
-        const KINDS: [&str; 7] = [
-            "unconfined-compression",
-            "uniaxial-strain",
-            "direct-tension",
-            "free-vibration",
-            "hydrostatic",
-            "triaxial",
-            "three-point-bending",
-        ];
         if !KINDS.contains(&self.test.kind.as_str()) {
             return bad(
+                "test",
                 "kind",
                 format!(
                     "test.kind = \"{}\": unknown test (expected one of {})",
@@ -276,6 +429,7 @@ impl Case {
         }
         if !["sliding", "bonded"].contains(&self.test.platens.as_str()) {
             return bad(
+                "test",
                 "platens",
                 format!(
                     "test.platens = \"{}\": expected sliding or bonded",
@@ -285,6 +439,7 @@ impl Case {
         }
         if !["explicit", "quasi-static"].contains(&self.solver.kind.as_str()) {
             return bad(
+                "solver",
                 "kind",
                 format!(
                     "solver.kind = \"{}\": expected explicit or quasi-static",
@@ -295,6 +450,7 @@ impl Case {
         if let TimeStep::Auto(s) = &self.solver.time_step {
             if s != "auto" {
                 return bad(
+                    "solver",
                     "time_step",
                     format!("solver.time_step = \"{s}\": expected \"auto\" or a number of seconds"),
                 );
@@ -302,11 +458,16 @@ impl Case {
         }
         if let TimeStep::Fixed(dt) = self.solver.time_step {
             if !(dt.is_finite() && dt > 0.0) {
-                return bad("time_step", format!("solver.time_step = {dt}: must be > 0"));
+                return bad(
+                    "solver",
+                    "time_step",
+                    format!("solver.time_step = {dt}: must be > 0"),
+                );
             }
         }
         if !(self.solver.mass_scaling.is_finite() && self.solver.mass_scaling >= 1.0) {
             return bad(
+                "solver",
                 "mass_scaling",
                 format!(
                     "solver.mass_scaling = {}: must be >= 1",
@@ -315,17 +476,65 @@ impl Case {
             );
         }
         for (key, v) in [
-            ("velocity", self.test.velocity),
-            ("ramp_time", self.test.ramp_time),
-            ("end_time", self.test.end_time),
+            ("increment", self.solver.increment),
+            ("tolerance", self.solver.tolerance),
         ] {
             if let Some(v) = v {
                 if !(v.is_finite() && v > 0.0) {
-                    return bad(key, format!("test.{key} = {v}: must be > 0"));
+                    return bad("solver", key, format!("solver.{key} = {v}: must be > 0"));
+                }
+            }
+        }
+        if let Some(t) = &self.solver.tangent {
+            if !["consistent", "secant", "elastic"].contains(&t.as_str()) {
+                return bad(
+                    "solver",
+                    "tangent",
+                    format!("solver.tangent = \"{t}\": expected consistent, secant or elastic"),
+                );
+            }
+        }
+        let t = &self.test;
+        for (key, v) in [
+            ("velocity", t.velocity),
+            ("ramp_time", t.ramp_time),
+            ("end_time", t.end_time),
+            ("confinement", t.confinement),
+            ("end_strain", t.end_strain),
+            ("release_time", t.release_time),
+            ("sample_interval", t.sample_interval),
+            ("min_frequency", t.min_frequency),
+            ("max_frequency", t.max_frequency),
+        ] {
+            if let Some(v) = v {
+                if !(v.is_finite() && v > 0.0) {
+                    return bad("test", key, format!("test.{key} = {v}: must be > 0"));
+                }
+            }
+        }
+        if let Some(f) = t.force {
+            if !f.is_finite() {
+                return bad("test", "force", format!("test.force = {f}: must be finite"));
+            }
+        }
+        for (key, p) in [
+            ("load_point", t.load_point),
+            ("monitor_point", t.monitor_point),
+        ] {
+            if let Some(p) = p {
+                if !p.iter().all(|v| v.is_finite()) {
+                    return bad("test", key, format!("test.{key} = {p:?}: must be finite"));
                 }
             }
         }
         Ok(())
+    }
+
+    /// The 1-based line of `key` inside table `section` of the case text (the table's header
+    /// line if the key is absent, 0 if the table is absent too): for callers that validate
+    /// further and want their errors to point into the file.
+    pub fn line_in(text: &str, section: &str, key: &str) -> usize {
+        line_in(text, section, key)
     }
 
     /// Line (1-based) of a key in the original text, for callers that validate further

@@ -1,22 +1,36 @@
 //! `ldpm run CASE.toml`: a case file ([`super::case::Case`]) run end to end — mesostructure,
 //! law, experiment, solver — with `curve.csv`, `curve.svg`, `summary.json` and ParaView files
 //! in the output directory.
+//!
+//! [`run_case`] prepares a [`RunSetup`] (parsed case, material parameters, generated
+//! mesostructure, output directory, progress sink) and dispatches on `test.kind` and
+//! `solver.kind`: one match arm per kind, each calling one `run_<kind>` function that returns a
+//! [`RunOutput`]. A new experiment is one function and one arm.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::axial::{run_axial, AxialTest, Direction, Platens, TestResult};
+use super::axial::{
+    axial_supports, model_from_mesostructure, run_axial_with, AxialTest, Direction, Platens,
+    TestResult,
+};
 use super::case::{Case, TimeStep};
-use super::curve;
+use super::confined::{run_uniaxial_strain_with, UniaxialStrainTest};
+use super::curve::{self, CurveRow, CurveSummary};
+use super::vibration::{run_free_vibration_with, FreeVibrationResult, FreeVibrationTest};
 use crate::error::{Error, Result};
 use crate::geometry::FacetNormal;
-use crate::law::{Ldpm2011, Ldpm2011Params};
+use crate::law::{Elastic, FacetLaw, Ldpm2011, Ldpm2011Params};
+use crate::math::Vec6;
 use crate::mesostructure::Mesostructure;
 use crate::placement::PlacementOptions;
 use crate::psd::MixDesign;
-use crate::solver::ExplicitOptions;
+use crate::solver::quasi_static::{
+    Control, Loading, NewtonTangent, Prescribed, QuasiStatic, QuasiStaticOptions,
+};
+use crate::solver::{Energy, ExplicitOptions, Progress, ProgressReport, StepContext, VtuSeries};
 use crate::specimen::SpecimenSpec;
 
 /// The default job of `cargo run --release`: unconfined compression of a 50 mm cube of the
@@ -56,25 +70,63 @@ dir = "ldpm-out"
 vtu_every = 20
 "#;
 
-/// `summary.json` of a run.
+/// Numbers of a stress–strain test in `summary.json`.
+pub type CurveNumbers = CurveSummary;
+
+/// Numbers of a free-vibration run in `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct VibrationNumbers {
+    /// First (bending) frequency, Hz.
+    pub first_frequency_hz: f64,
+    /// The same on the mass-scaled clock, Hz.
+    pub first_frequency_scaled_hz: f64,
+    /// Natural resolution of the spectrum, Hz.
+    pub frequency_resolution_hz: f64,
+    /// x displacement of the monitored node at the end of the ramp, mm.
+    pub deflection_at_release: f64,
+    /// Largest |energy-balance error| after the first 10 % of the record.
+    pub max_energy_error: f64,
+    /// Largest relative drift of `E_kin + E_elastic` during free vibration.
+    pub max_energy_drift: f64,
+    /// Id of the monitored node.
+    pub monitor_node: usize,
+    /// Id of the loaded node.
+    pub load_node: usize,
+}
+
+/// Numbers of a quasi-static run in `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct QuasiStaticNumbers {
+    /// Newton iterations in total.
+    pub newton_iterations: usize,
+    /// Increment cuts in total.
+    pub cuts: usize,
+    /// Platen strain reached.
+    pub final_strain: f64,
+    /// Why the run ended before `end_strain` (the last step that did not converge), if it did.
+    pub stopped: Option<String>,
+}
+
+/// `summary.json` of a run. The numbers that only some tests have are flattened in (and
+/// absent from the file when they do not apply).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct RunSummary {
     /// Test kind.
     pub test: String,
-    /// Largest stress, MPa.
-    pub peak_stress: f64,
-    /// Strain at the peak.
-    pub strain_at_peak: f64,
-    /// Secant modulus between 10 % and 40 % of the peak, MPa.
-    pub initial_modulus: f64,
-    /// Largest |energy-balance error| after the first 10 % of the record.
-    pub max_energy_error: f64,
-    /// Solver steps.
+    /// Peak, strain at peak, initial modulus, energy error (stress–strain tests).
+    #[serde(flatten)]
+    pub curve: Option<CurveNumbers>,
+    /// First frequency and deflection (free vibration).
+    #[serde(flatten)]
+    pub vibration: Option<VibrationNumbers>,
+    /// Solver steps (explicit time steps or converged quasi-static load steps).
     pub steps: usize,
-    /// Time step, s.
-    pub time_step: f64,
-    /// Uniform mass-scaling factor.
-    pub mass_scaling: f64,
+    /// Time step, s (explicit runs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_step: Option<f64>,
+    /// Uniform mass-scaling factor (explicit runs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass_scaling: Option<f64>,
     /// Nodes.
     pub nodes: usize,
     /// Facets.
@@ -85,6 +137,28 @@ pub struct RunSummary {
     pub seed: u64,
     /// Wall time of the whole run (generation, solve, files), s.
     pub wall_seconds: f64,
+    /// Newton statistics (quasi-static runs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub quasi_static: Option<QuasiStaticNumbers>,
+}
+
+/// What a run computed.
+#[derive(Clone, Debug)]
+pub enum RunResult {
+    /// A stress–strain test (compression, tension, uniaxial strain).
+    Curve(TestResult),
+    /// A free-vibration run.
+    Vibration(FreeVibrationResult),
+}
+
+impl RunResult {
+    /// The stress–strain curve (empty for a free-vibration run).
+    pub fn curve(&self) -> &[CurveRow] {
+        match self {
+            RunResult::Curve(r) => &r.curve,
+            RunResult::Vibration(_) => &[],
+        }
+    }
 }
 
 /// Files a run wrote.
@@ -92,25 +166,131 @@ pub struct RunSummary {
 pub struct RunOutput {
     /// The summary.
     pub summary: RunSummary,
-    /// The test result with its curve.
-    pub result: TestResult,
+    /// The result.
+    pub result: RunResult,
     /// `curve.csv`.
     pub curve_csv: PathBuf,
     /// `curve.svg`.
     pub curve_svg: PathBuf,
     /// `summary.json`.
     pub summary_json: PathBuf,
-    /// VTU/PVD files.
+    /// VTU files and, last, their PVD collection.
     pub vtu_files: Vec<PathBuf>,
     /// `cracks.svg`: the crack map at the end of the run (when the law reports crack openings).
     pub crack_map: Option<PathBuf>,
+    /// Non-fatal notes (e.g. a quasi-static run that stopped before its end strain).
+    pub warnings: Vec<String>,
 }
 
-fn spec_of(case: &Case) -> Result<(SpecimenSpec, u64)> {
-    let mix = case
-        .mix
-        .as_ref()
-        .ok_or_else(|| Error::Invalid("[mix] is required to generate a specimen".into()))?;
+/// A progress sink: receives [`ProgressReport`]s at most every few hundred ms.
+pub type ProgressSink<'a> = &'a mut (dyn FnMut(&ProgressReport) + 'a);
+
+/// A progress observer for a run to `end` on the solver's clock (s), or none without a sink.
+pub fn progress_for<'p>(
+    sink: Option<ProgressSink<'p>>,
+    end: f64,
+) -> Result<Option<Progress<ProgressSink<'p>>>> {
+    sink.map(|p| Progress::new(end, PROGRESS_MS, p)).transpose()
+}
+
+/// Everything a `run_<kind>` function needs, prepared by [`run_case_with`] (the progress sink
+/// is passed beside it).
+pub struct RunSetup<'a> {
+    /// The parsed case.
+    pub case: &'a Case,
+    /// Its text (for line numbers in errors).
+    pub source: &'a str,
+    /// Its path (for errors).
+    pub path: &'a Path,
+    /// Material parameters: the preset with the overrides applied.
+    pub params: Ldpm2011Params,
+    /// The generation spec of the specimen.
+    pub spec: SpecimenSpec,
+    /// Seed of the mesostructure.
+    pub seed: u64,
+    /// The generated mesostructure.
+    pub meso: Mesostructure,
+    /// Output directory (created).
+    pub dir: PathBuf,
+    /// Start of the run (for `wall_seconds`).
+    pub started: Instant,
+}
+
+/// Progress reports at most this often, ms.
+const PROGRESS_MS: u64 = 200;
+
+impl RunSetup<'_> {
+    /// A parse error at `section.key` of the case file.
+    pub fn error(&self, section: &str, key: &str, msg: impl Into<String>) -> Error {
+        Error::parse(self.path, Case::line_in(self.source, section, key), msg)
+    }
+
+    /// Points an [`Error::InvalidParameter`] into the case file when its name is a key of
+    /// `section` (`section.name`); other errors are returned as they are.
+    pub fn locate(&self, section: &str, e: Error) -> Error {
+        match &e {
+            Error::InvalidParameter { name, .. } => {
+                let line = Case::line_in(self.source, section, name);
+                if line > 0 {
+                    Error::parse(self.path, line, format!("{section}.{e}"))
+                } else {
+                    e
+                }
+            }
+            _ => e,
+        }
+    }
+
+    /// The LDPM law of the material parameters.
+    pub fn law(&self) -> Result<Ldpm2011> {
+        Ldpm2011::new(self.params.clone()).map_err(|e| self.locate("material", e))
+    }
+
+    /// Explicit-solver options from `[solver]`.
+    pub fn explicit_options(&self) -> ExplicitOptions {
+        ExplicitOptions {
+            dt: match self.case.solver.time_step {
+                TimeStep::Fixed(dt) => Some(dt),
+                TimeStep::Auto(_) => None,
+            },
+            mass_scaling: self.case.solver.mass_scaling,
+            energy_every: 10,
+            ..ExplicitOptions::default()
+        }
+    }
+
+    /// Whether `[solver] kind = "quasi-static"`.
+    pub fn quasi_static(&self) -> bool {
+        self.case.solver.kind == "quasi-static"
+    }
+
+    /// Common summary fields of a run with `steps`.
+    fn summary(&self, steps: usize, nodes: usize, facets: usize) -> RunSummary {
+        RunSummary {
+            test: self.case.test.kind.clone(),
+            curve: None,
+            vibration: None,
+            steps,
+            time_step: None,
+            mass_scaling: None,
+            nodes,
+            facets,
+            particles: self.meso.nodes.n_particles(),
+            seed: self.seed,
+            wall_seconds: 0.0,
+            quasi_static: None,
+        }
+    }
+}
+
+fn spec_of(case: &Case, source: &str, path: &Path) -> Result<(SpecimenSpec, u64)> {
+    let mix = case.mix.as_ref().ok_or_else(|| {
+        Error::parse(
+            path,
+            Case::line_in(source, "specimen", "[mix]"),
+            "[mix] is required to generate a specimen",
+        )
+    })?;
     let spec = SpecimenSpec {
         shape: case.specimen.shape.clone(),
         size: case.specimen.size.clone(),
@@ -118,7 +298,17 @@ fn spec_of(case: &Case) -> Result<(SpecimenSpec, u64)> {
         d0: mix.d0,
         da: mix.da,
         fuller_exponent: mix.fuller_exponent,
-        mix: MixDesign::new(mix.cement, mix.water_cement, mix.air)?,
+        mix: MixDesign::new(mix.cement, mix.water_cement, mix.air).map_err(|e| match &e {
+            Error::InvalidParameter { name, .. } => {
+                let key = match name.as_str() {
+                    n if n.contains("water") => "water_cement",
+                    n if n.contains("air") => "air",
+                    _ => "cement",
+                };
+                Error::parse(path, Case::line_in(source, "mix", key), format!("mix: {e}"))
+            }
+            _ => e,
+        })?,
         placement: PlacementOptions::default(),
         density: 2.338e-9,
         normal: FacetNormal::Projected,
@@ -141,106 +331,216 @@ fn cross_section(spec: &SpecimenSpec) -> Result<f64> {
     })
 }
 
-/// Runs a parsed case; `source` (the case text) lets errors in material overrides name their
-/// line.
+/// Runs a parsed case; `source` (the case text) lets errors name their line.
 pub fn run_case(case: &Case, source: &str, case_path: &Path) -> Result<RunOutput> {
-    let t0 = Instant::now();
+    run_case_with(case, source, case_path, None)
+}
+
+/// [`run_case`] with a progress sink (e.g. a terminal bar): it receives a report at most every
+/// 200 ms and one at the end of the solve.
+pub fn run_case_with(
+    case: &Case,
+    source: &str,
+    case_path: &Path,
+    progress: Option<ProgressSink<'_>>,
+) -> Result<RunOutput> {
+    let started = Instant::now();
     if case.specimen.workbench.is_some() {
-        return Err(Error::Invalid(
-            "specimen.workbench: running an imported Workbench mesostructure is not supported by `ldpm run` yet".into(),
+        return Err(Error::parse(
+            case_path,
+            Case::line_in(source, "specimen", "workbench"),
+            "specimen.workbench: running an imported Workbench mesostructure is not supported by `ldpm run` yet",
         ));
     }
+    let line = |k: &str| Case::line_in(source, "material", k);
     let mut params = Ldpm2011Params::preset(&case.material.preset)
-        .map_err(|e| Error::parse(case_path, Case::line_of(source, "preset"), e.to_string()))?;
+        .map_err(|e| Error::parse(case_path, line("preset"), e.to_string()))?;
     for (k, v) in &case.material.overrides {
         params
             .set(k, *v)
-            .map_err(|e| Error::parse(case_path, Case::line_of(source, k), e.to_string()))?;
+            .map_err(|e| Error::parse(case_path, line(k), e.to_string()))?;
     }
-    let (mut spec, seed) = spec_of(case)?;
-    spec.density = params.rho;
-    let area = cross_section(&spec)?;
-    let law = Ldpm2011::new(params)?;
-    let (direction, platens) = match case.test.kind.as_str() {
-        "unconfined-compression" => (
-            Direction::Compression,
-            if case.test.platens == "bonded" {
-                Platens::Bonded
-            } else {
-                Platens::Sliding
-            },
-        ),
-        "direct-tension" => (Direction::Tension, Platens::Grips),
-        other => {
-            return Err(Error::parse(
-                case_path,
-                Case::line_of(source, "kind"),
-                format!("test.kind = \"{other}\" is not available in `ldpm run` yet (available: unconfined-compression, direct-tension)"),
-            ))
-        }
-    };
-    if case.solver.kind != "explicit" {
+    // Kinds and solvers are checked before the (long) generation.
+    let kind = case.test.kind.as_str();
+    const RUNNABLE: [&str; 4] = [
+        "unconfined-compression",
+        "direct-tension",
+        "uniaxial-strain",
+        "free-vibration",
+    ];
+    if !RUNNABLE.contains(&kind) {
         return Err(Error::parse(
             case_path,
-            Case::line_of(source, "kind"),
-            "solver.kind = \"quasi-static\" is not available in `ldpm run` yet",
+            Case::line_in(source, "test", "kind"),
+            format!(
+                "test.kind = \"{kind}\" is not available in `ldpm run` yet (available: {})",
+                RUNNABLE.join(", ")
+            ),
         ));
     }
+    let at = |section: &str, key: &str, msg: String| {
+        Error::parse(case_path, Case::line_in(source, section, key), msg)
+    };
+    let qs = case.solver.kind == "quasi-static";
+    if qs && !["unconfined-compression", "direct-tension"].contains(&kind) {
+        return Err(at(
+            "solver",
+            "kind",
+            format!(
+                "solver.kind = \"quasi-static\" is not available for test.kind = \"{kind}\" \
+                 (quasi-static: unconfined-compression, direct-tension)"
+            ),
+        ));
+    }
+    if kind == "uniaxial-strain" && case.specimen.shape != "cylinder" {
+        return Err(at(
+            "specimen",
+            "shape",
+            format!(
+                "test.kind = \"uniaxial-strain\" needs specimen.shape = \"cylinder\" (got \"{}\")",
+                case.specimen.shape
+            ),
+        ));
+    }
+    let (mut spec, seed) = spec_of(case, source, case_path)?;
+    spec.density = params.rho;
     let (meso, _) = Mesostructure::generate(&spec, seed)?;
-    let test = AxialTest {
+    let dir = case.output.dir.clone();
+    std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
+    let setup = RunSetup {
+        case,
+        source,
+        path: case_path,
+        params,
+        spec,
+        seed,
+        meso,
+        dir,
+        started,
+    };
+    let mut out = match (kind, qs) {
+        ("unconfined-compression", false) => run_unconfined_compression(&setup, progress)?,
+        ("unconfined-compression", true) => run_unconfined_compression_qs(&setup, progress)?,
+        ("direct-tension", false) => run_direct_tension(&setup, progress)?,
+        ("direct-tension", true) => run_direct_tension_qs(&setup, progress)?,
+        ("uniaxial-strain", false) => run_uniaxial_strain(&setup, progress)?,
+        ("free-vibration", false) => run_free_vibration(&setup, progress)?,
+        _ => unreachable!("kinds and solvers are checked above"),
+    };
+    out.summary.wall_seconds = setup.started.elapsed().as_secs_f64();
+    write_summary(&out.summary_json, &out.summary)?;
+    Ok(out)
+}
+
+fn write_summary(path: &Path, s: &RunSummary) -> Result<()> {
+    let text = serde_json::to_string_pretty(s)
+        .map_err(|e| Error::Invalid(format!("cannot serialise the summary: {e}")))?;
+    std::fs::write(path, text + "\n").map_err(|e| Error::io(path, e))
+}
+
+/// The platens of `[test]` for compression.
+fn compression_platens(setup: &RunSetup<'_>) -> Platens {
+    if setup.case.test.platens == "bonded" {
+        Platens::Bonded
+    } else {
+        Platens::Sliding
+    }
+}
+
+/// `unconfined-compression`, explicit: [`super::axial::run_axial`] between sliding or bonded
+/// platens.
+pub fn run_unconfined_compression(
+    setup: &RunSetup<'_>,
+    progress: Option<ProgressSink<'_>>,
+) -> Result<RunOutput> {
+    let platens = compression_platens(setup);
+    run_axial_kind(setup, progress, Direction::Compression, platens)
+}
+
+/// `direct-tension`, explicit: [`super::axial::run_axial`] between non-rotating grips.
+pub fn run_direct_tension(
+    setup: &RunSetup<'_>,
+    progress: Option<ProgressSink<'_>>,
+) -> Result<RunOutput> {
+    run_axial_kind(setup, progress, Direction::Tension, Platens::Grips)
+}
+
+fn axial_test(setup: &RunSetup<'_>, direction: Direction, platens: Platens) -> Result<AxialTest> {
+    let t = &setup.case.test;
+    Ok(AxialTest {
         direction,
         platens,
-        velocity: case.test.velocity.unwrap_or(5.0),
-        ramp_time: case.test.ramp_time.unwrap_or(0.002),
-        end_time: case.test.end_time.unwrap_or(0.2),
-        area,
+        velocity: t.velocity.unwrap_or(5.0),
+        ramp_time: t.ramp_time.unwrap_or(0.002),
+        end_time: t.end_time.unwrap_or(0.2),
+        area: cross_section(&setup.spec)?,
         rows: 1000,
-        vtu_every: case.output.vtu_every,
+        vtu_every: setup.case.output.vtu_every,
         stop_below_peak_fraction: 0.0,
-    };
-    let solver = ExplicitOptions {
-        dt: match case.solver.time_step {
-            TimeStep::Fixed(dt) => Some(dt),
-            TimeStep::Auto(_) => None,
-        },
-        mass_scaling: case.solver.mass_scaling,
-        energy_every: 10,
-        ..ExplicitOptions::default()
-    };
-    let dir = &case.output.dir;
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    let vtu_dir = dir.join("vtu");
-    let result = run_axial(&meso, law, &test, solver, Some(&vtu_dir))?;
+    })
+}
+
+fn run_axial_kind(
+    setup: &RunSetup<'_>,
+    progress: Option<ProgressSink<'_>>,
+    direction: Direction,
+    platens: Platens,
+) -> Result<RunOutput> {
+    let test = axial_test(setup, direction, platens)?;
+    let law = setup.law()?;
+    let solver = setup.explicit_options();
+    let vtu_dir = setup.dir.join("vtu");
+    let mut progress = progress_for(progress, test.end_time)?;
+    let result = run_axial_with(
+        &setup.meso,
+        law,
+        &test,
+        solver,
+        Some(&vtu_dir),
+        &mut progress,
+    )
+    .map_err(|e| setup.locate("test", e))?;
+    drop(progress);
+    let title = format!("{} ({})", setup.case.test.kind, setup.case.test.platens);
+    curve_output(setup, result, &title, true)
+}
+
+/// Writes `curve.csv`, `curve.svg` and `cracks.svg` of a stress–strain test and fills the
+/// summary (written by [`run_case_with`]).
+fn curve_output(
+    setup: &RunSetup<'_>,
+    result: TestResult,
+    title: &str,
+    explicit: bool,
+) -> Result<RunOutput> {
+    let dir = &setup.dir;
     let curve_csv = dir.join("curve.csv");
     curve::write_csv(&curve_csv, &result.curve)?;
     let curve_svg = dir.join("curve.svg");
-    curve::write_svg(
-        &curve_svg,
-        &format!("{} ({})", case.test.kind, case.test.platens),
-        &result.curve,
-    )?;
-    let summary = RunSummary {
-        test: case.test.kind.clone(),
-        peak_stress: result.summary.peak_stress,
-        strain_at_peak: result.summary.strain_at_peak,
-        initial_modulus: result.summary.initial_modulus,
-        max_energy_error: result.summary.max_energy_error,
-        steps: result.steps,
-        time_step: result.dt,
-        mass_scaling: result.mass_scaling,
-        nodes: result.nodes,
-        facets: result.facets,
-        particles: meso.nodes.n_particles(),
-        seed,
-        wall_seconds: t0.elapsed().as_secs_f64(),
-    };
-    let summary_json = dir.join("summary.json");
-    let text = serde_json::to_string_pretty(&summary)
-        .map_err(|e| Error::Invalid(format!("cannot serialise the summary: {e}")))?;
-    std::fs::write(&summary_json, text + "\n").map_err(|e| Error::io(&summary_json, e))?;
-    let vtu_files = result.vtu_files.clone();
-    // Crack map: normal openings above 20 µm (visible cracks) in the middle fifth of the
-    // specimen's depth (y), seen along y.
+    curve::write_svg(&curve_svg, title, &result.curve)?;
+    let mut summary = setup.summary(result.steps, result.nodes, result.facets);
+    summary.curve = Some(result.summary);
+    if explicit {
+        summary.time_step = Some(result.dt);
+        summary.mass_scaling = Some(result.mass_scaling);
+    }
+    let crack_map = Some(write_crack_map(setup, &result.final_normal_opening)?);
+    Ok(RunOutput {
+        summary,
+        vtu_files: result.vtu_files.clone(),
+        result: RunResult::Curve(result),
+        curve_csv,
+        curve_svg,
+        summary_json: dir.join("summary.json"),
+        crack_map,
+        warnings: Vec::new(),
+    })
+}
+
+/// Crack map: normal openings above 20 µm (visible cracks) in the middle fifth of the
+/// specimen's depth (y), seen along y.
+fn write_crack_map(setup: &RunSetup<'_>, openings: &[f64]) -> Result<PathBuf> {
+    let meso = &setup.meso;
     let (ylo, yhi) = meso
         .nodes
         .positions
@@ -250,31 +550,403 @@ pub fn run_case(case: &Case, source: &str, case_path: &Path) -> Result<RunOutput
         });
     let ymid = 0.5 * (ylo + yhi);
     let slab = Some((ymid - 0.1 * (yhi - ylo), ymid + 0.1 * (yhi - ylo)));
-    let crack_map = dir.join("cracks.svg");
+    let crack_map = setup.dir.join("cracks.svg");
     crate::io::crackmap::write_crack_map(
         &crack_map,
         &meso.facets,
-        &result.final_normal_opening,
+        openings,
         0.02,
         (0, 2),
         slab,
-        &case.test.kind,
+        &setup.case.test.kind,
     )?;
-    let crack_map = Some(crack_map);
+    Ok(crack_map)
+}
+
+/// A VTU series into `dir/vtu` with frames every `interval` s of the solver's clock (and one at
+/// the end), or none when `output.vtu_every = 0`.
+fn vtu_by_time<'m>(setup: &'m RunSetup<'_>, end: f64, scale: f64) -> Result<Option<VtuSeries<'m>>> {
+    let every = setup.case.output.vtu_every;
+    if every == 0 {
+        return Ok(None);
+    }
+    // `vtu_every` counts curve rows; the tests record about 1000 rows over the run.
+    let interval = end * every as f64 / 1000.0;
+    let s = VtuSeries::new(
+        &setup.dir.join("vtu"),
+        &setup.meso.nodes,
+        &setup.meso.facets,
+        0,
+    )?
+    .every_time(interval)?
+    .time_scale(scale)?;
+    Ok(Some(s))
+}
+
+/// `uniaxial-strain`, explicit: [`super::confined::run_uniaxial_strain`] on a cylinder (axis z
+/// through x = y = 0); defaults of [`UniaxialStrainTest::benchmark_2026`].
+pub fn run_uniaxial_strain(
+    setup: &RunSetup<'_>,
+    progress: Option<ProgressSink<'_>>,
+) -> Result<RunOutput> {
+    let b = UniaxialStrainTest::benchmark_2026();
+    let t = &setup.case.test;
+    let test = UniaxialStrainTest {
+        velocity: t.velocity.unwrap_or(b.velocity),
+        ramp_time: t.ramp_time.unwrap_or(b.ramp_time),
+        end_time: t.end_time.unwrap_or(b.end_time),
+        rows: 1000,
+    };
+    let law = setup.law()?;
+    let solver = setup.explicit_options();
+    let progress = progress_for(progress, test.end_time)?;
+    let series = vtu_by_time(setup, test.end_time, 1.0)?;
+    let mut obs = (series, progress);
+    let mut result = run_uniaxial_strain_with(&setup.meso, law, &test, solver, &mut obs)
+        .map_err(|e| setup.locate("test", e))?;
+    let (series, progress) = obs;
+    drop(progress);
+    if let Some(s) = series {
+        result.vtu_files = s.finish()?;
+    }
+    curve_output(setup, result, "uniaxial strain", true)
+}
+
+/// `free-vibration`, explicit: [`super::vibration::run_free_vibration`] of an elastic
+/// cantilever (`Elastic` with the material's E0 and α; base z = z_min fixed). Writes
+/// `curve.csv` (monitor and tip displacements, energies), `spectrum.csv`, `curve.svg` (the
+/// monitored and tip x displacements against time) and `summary.json` with
+/// `first_frequency_hz`.
+pub fn run_free_vibration(
+    setup: &RunSetup<'_>,
+    progress: Option<ProgressSink<'_>>,
+) -> Result<RunOutput> {
+    let b = FreeVibrationTest::benchmark_2026();
+    let x = &setup.meso.nodes.positions;
+    let (lo, hi) = x.iter().fold(
+        ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
+        |(mut lo, mut hi), p| {
+            for i in 0..3 {
+                lo[i] = lo[i].min(p[i]);
+                hi[i] = hi[i].max(p[i]);
+            }
+            (lo, hi)
+        },
+    );
+    // The benchmark monitor point (40.2, 43.0, 179.9) of the 100×100×200 prism, scaled.
+    let rel = [0.402, 0.43, 0.8995];
+    let monitor = std::array::from_fn(|i| lo[i] + rel[i] * (hi[i] - lo[i]));
+    let t = &setup.case.test;
+    let test = FreeVibrationTest {
+        load_point: t.load_point.unwrap_or(hi),
+        monitor_point: t.monitor_point.unwrap_or(monitor),
+        force: t.force.unwrap_or(b.force),
+        ramp_time: t.ramp_time.unwrap_or(b.ramp_time),
+        release_time: t.release_time.unwrap_or(b.release_time),
+        end_time: t.end_time.unwrap_or(b.end_time),
+        sample_interval: t.sample_interval.unwrap_or(b.sample_interval),
+        min_frequency: t.min_frequency.unwrap_or(b.min_frequency),
+        max_frequency: t.max_frequency.unwrap_or(b.max_frequency),
+    };
+    let law = Elastic::new(setup.params.e0, setup.params.alpha)
+        .map_err(|e| setup.locate("material", e))?;
+    let solver = setup.explicit_options();
+    // The run's clock is scaled by √s (see the vibration module).
+    let ts = solver.mass_scaling.sqrt();
+    let progress = progress_for(progress, test.end_time * ts)?;
+    let series = vtu_by_time(setup, test.end_time * ts, ts)?;
+    let mut obs = (series, progress);
+    let result = run_free_vibration_with(&setup.meso, law, &test, solver, &mut obs)
+        .map_err(|e| setup.locate("test", e))?;
+    let (series, progress) = obs;
+    drop(progress);
+    let vtu_files = match series {
+        Some(s) => s.finish()?,
+        None => Vec::new(),
+    };
+    let dir = &setup.dir;
+    let curve_csv = dir.join("curve.csv");
+    result.write_csv(&curve_csv)?;
+    result.write_spectrum_csv(&dir.join("spectrum.csv"))?;
+    let curve_svg = dir.join("curve.svg");
+    let mut plot = crate::io::svg::Plot::new(
+        "free vibration (elastic cantilever)",
+        "time [s]",
+        "x displacement [mm]",
+    );
+    plot.series.push(crate::io::svg::Series::new(
+        "monitor",
+        result.rows.iter().map(|r| (r.time, r.monitor[0])).collect(),
+        "#1f77b4",
+    ));
+    plot.series.push(crate::io::svg::Series::new(
+        "tip",
+        result.rows.iter().map(|r| (r.time, r.tip[0])).collect(),
+        "#d62728",
+    ));
+    plot.write(&curve_svg)?;
+    let mut summary = setup.summary(result.steps, result.nodes, result.facets);
+    summary.time_step = Some(result.dt);
+    summary.mass_scaling = Some(result.mass_scaling);
+    summary.vibration = Some(VibrationNumbers {
+        first_frequency_hz: result.first_frequency_hz,
+        first_frequency_scaled_hz: result.first_frequency_scaled_hz,
+        frequency_resolution_hz: result.frequency_resolution_hz,
+        deflection_at_release: result.deflection_at_release,
+        max_energy_error: result.max_energy_error,
+        max_energy_drift: result.max_energy_drift,
+        monitor_node: result.monitor_node,
+        load_node: result.load_node,
+    });
     Ok(RunOutput {
         summary,
-        result,
+        result: RunResult::Vibration(result),
         curve_csv,
         curve_svg,
-        summary_json,
+        summary_json: dir.join("summary.json"),
         vtu_files,
-        crack_map,
+        crack_map: None,
+        warnings: Vec::new(),
     })
+}
+
+/// `unconfined-compression`, quasi-static: [`run_axial_quasi_static`] between sliding or
+/// bonded platens.
+pub fn run_unconfined_compression_qs(
+    setup: &RunSetup<'_>,
+    progress: Option<ProgressSink<'_>>,
+) -> Result<RunOutput> {
+    let platens = compression_platens(setup);
+    run_axial_quasi_static(setup, progress, Direction::Compression, platens)
+}
+
+/// `direct-tension`, quasi-static: [`run_axial_quasi_static`] between non-rotating grips.
+pub fn run_direct_tension_qs(
+    setup: &RunSetup<'_>,
+    progress: Option<ProgressSink<'_>>,
+) -> Result<RunOutput> {
+    run_axial_quasi_static(setup, progress, Direction::Tension, Platens::Grips)
+}
+
+/// An axial test with the quasi-static Newton solver ([`QuasiStatic`], displacement control):
+/// the supports of [`axial_supports`], the moving platen's u_z = ∓λ (mm), λ from 0 to
+/// `end_strain · L` in steps starting at `increment · L`. A step that does not converge ends
+/// the run early with a warning; the curve up to the last converged step is kept. The energy
+/// columns hold the external work of the platen reaction (trapezoidal), the internal work and
+/// the dissipated energy of the facets (no kinetic energy).
+pub fn run_axial_quasi_static(
+    setup: &RunSetup<'_>,
+    progress: Option<ProgressSink<'_>>,
+    direction: Direction,
+    platens: Platens,
+) -> Result<RunOutput> {
+    let t0 = Instant::now();
+    let ax = axial_test(setup, direction, platens)?;
+    let sup = axial_supports(&setup.meso.nodes.positions, platens)?;
+    let len = sup.length;
+    let end_strain = setup
+        .case
+        .test
+        .end_strain
+        .unwrap_or_else(|| (ax.velocity * (ax.end_time - 0.5 * ax.ramp_time)).max(0.0) / len);
+    if !(end_strain > 0.0) {
+        return Err(setup.error(
+            "test",
+            "end_strain",
+            format!("test.end_strain = {end_strain}: must be > 0"),
+        ));
+    }
+    let increment = setup.case.solver.increment.unwrap_or(end_strain / 100.0);
+    let sign = match direction {
+        Direction::Compression => 1.0,
+        Direction::Tension => -1.0,
+    };
+    let mut prescribed: Vec<Prescribed> = sup
+        .fixed
+        .iter()
+        .map(|&(n, d)| Prescribed::fixed(n as usize, d.index()))
+        .collect();
+    let mut top = Vec::with_capacity(sup.moving.len());
+    for &n in &sup.moving {
+        top.push(prescribed.len());
+        prescribed.push(Prescribed::new(n as usize, 2, -sign));
+    }
+    let tangent = match setup.case.solver.tangent.as_deref() {
+        Some("secant") => NewtonTangent::Secant,
+        Some("elastic") => NewtonTangent::Elastic,
+        _ => NewtonTangent::Consistent,
+    };
+    let opts = QuasiStaticOptions {
+        tangent,
+        residual_tolerance: setup.case.solver.tolerance.unwrap_or(1e-6),
+        ..QuasiStaticOptions::default()
+    };
+    let law = setup.law()?;
+    let model = model_from_mesostructure(&setup.meso, law)?;
+    let mut qs = QuasiStatic::new(
+        model,
+        Loading {
+            prescribed,
+            force: None,
+        },
+        Control::LoadFactor,
+        opts.clone(),
+    )?;
+    let end = end_strain * len;
+    let inc0 = increment * len;
+    let vtu_every = setup.case.output.vtu_every;
+    let mut series = if vtu_every > 0 {
+        Some(VtuSeries::new(
+            &setup.dir.join("vtu"),
+            &setup.meso.nodes,
+            &setup.meso.facets,
+            vtu_every,
+        )?)
+    } else {
+        None
+    };
+    let mut progress = progress_for(progress, 1.0)?;
+    let nn = setup.meso.nodes.len();
+    let zeros = vec![Vec6::zeros(); nn];
+    let mut energy = Energy::default();
+    let mut rows = vec![CurveRow::new(0.0, 0.0, 0.0, len, ax.area, &energy)];
+    let frame = |series: &mut Option<VtuSeries<'_>>,
+                 qs: &QuasiStatic<Ldpm2011>,
+                 step: usize,
+                 energy: &Energy|
+     -> Result<()> {
+        if let Some(s) = series {
+            let q = qs.displacements();
+            let f: Vec<Vec6> = qs
+                .internal_forces()
+                .chunks(6)
+                .map(Vec6::from_column_slice)
+                .collect();
+            let ctx = StepContext {
+                step,
+                time: qs.lambda(),
+                dt: 0.0,
+                mass_scaling: 1.0,
+                model: qs.model(),
+                q: &q,
+                v: &zeros,
+                f_int: &f,
+                reactions: &[],
+                energy,
+            };
+            s.write_frame(&ctx)?;
+        }
+        Ok(())
+    };
+    frame(&mut series, &qs, 0, &energy)?;
+    let max_inc = inc0 * opts.max_increment_factor;
+    let mut inc = inc0;
+    let mut stopped = None;
+    let (mut iterations, mut cuts) = (0usize, 0usize);
+    let (mut f_prev, mut u_prev) = (0.0, 0.0);
+    let tol = 1e-12 * end;
+    while end - qs.lambda() > tol {
+        let take = inc.min(end - qs.lambda());
+        let res = match qs.advance(take) {
+            Ok(r) => r,
+            Err(e @ Error::NoConvergence { .. }) => {
+                stopped = Some(e.to_string());
+                break;
+            }
+            Err(e) => return Err(e),
+        };
+        iterations += res.iterations;
+        cuts += res.cuts;
+        if res.cuts > 0 {
+            inc = res.increment.abs();
+        } else if res.iterations <= opts.easy_iterations && take == inc {
+            inc = (inc * opts.growth).min(max_inc);
+        }
+        let force = -sign * top.iter().map(|&i| res.reactions[i]).sum::<f64>();
+        let u = res.lambda;
+        energy.external_work += 0.5 * (f_prev + force) * (u - u_prev);
+        (f_prev, u_prev) = (force, u);
+        let m = qs.model();
+        energy.internal_work = m.internal_work();
+        energy.dissipated = m
+            .committed_states()
+            .iter()
+            .enumerate()
+            .map(|(k, st)| m.facet_info(k).area * Ldpm2011::dissipated_energy(st))
+            .sum();
+        rows.push(CurveRow::new(
+            res.step as f64,
+            u,
+            force,
+            len,
+            ax.area,
+            &energy,
+        ));
+        if vtu_every > 0 && res.step.is_multiple_of(vtu_every) {
+            frame(&mut series, &qs, res.step, &energy)?;
+        }
+        if let Some(p) = progress.as_mut() {
+            p.update(res.step, u / end);
+        }
+    }
+    let steps = qs.steps();
+    if let Some(p) = progress.as_mut() {
+        p.finish(steps);
+    }
+    drop(progress);
+    if series.as_ref().is_some_and(|s| s.frames() > 0)
+        && steps > 0
+        && !steps.is_multiple_of(vtu_every.max(1))
+    {
+        frame(&mut series, &qs, steps, &energy)?;
+    }
+    let vtu_files = match series {
+        Some(s) => s.finish()?,
+        None => Vec::new(),
+    };
+    let final_strain = qs.lambda() / len;
+    let model = qs.into_model();
+    let summary = curve::summarize(&rows);
+    let result = TestResult {
+        summary,
+        steps,
+        dt: 0.0,
+        mass_scaling: 1.0,
+        nodes: model.n_nodes(),
+        facets: model.n_facets(),
+        wall_seconds: t0.elapsed().as_secs_f64(),
+        vtu_files,
+        final_fields: super::axial::facet_fields(&model),
+        final_normal_opening: super::axial::normal_openings(&model),
+        curve: rows,
+    };
+    let title = format!(
+        "{} ({}, quasi-static)",
+        setup.case.test.kind, setup.case.test.platens
+    );
+    let mut out = curve_output(setup, result, &title, false)?;
+    out.summary.quasi_static = Some(QuasiStaticNumbers {
+        newton_iterations: iterations,
+        cuts,
+        final_strain,
+        stopped: stopped.clone(),
+    });
+    if let Some(s) = stopped {
+        out.warnings.push(format!(
+            "the quasi-static run stopped at strain {final_strain:.3e} of {end_strain:.3e}: {s}"
+        ));
+    }
+    Ok(out)
 }
 
 /// Reads and runs a case file.
 pub fn run_case_file(path: &Path) -> Result<RunOutput> {
+    run_case_file_with(path, None)
+}
+
+/// Reads and runs a case file with a progress sink.
+pub fn run_case_file_with(path: &Path, progress: Option<ProgressSink<'_>>) -> Result<RunOutput> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     let case = Case::from_toml(&text, path)?;
-    run_case(&case, &text, path)
+    run_case_with(&case, &text, path, progress)
 }
