@@ -126,3 +126,263 @@ fn unavailable_tests_are_errors_naming_the_key() {
     assert!(e.starts_with("t.toml:"), "{e}");
     assert!(e.contains("triaxial"), "{e}");
 }
+
+/// A case of `kind` with extra `[test]` and `[solver]` lines.
+fn case_with(kind: &str, shape: &str, size: &str, test: &str, solver: &str, dir: &Path) -> String {
+    format!(
+        r#"
+[specimen]
+shape = "{shape}"
+size = {size}
+
+[mix]
+d0 = 6.0
+da = 12.0
+cement = 375.0
+water_cement = 0.4
+seed = 3
+
+[material]
+preset = "benchmark-2026"
+
+[test]
+kind = "{kind}"
+{test}
+
+[solver]
+{solver}
+
+[output]
+dir = "{}"
+vtu_every = 0
+"#,
+        dir.display()
+    )
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    std::env::temp_dir().join(format!("ldpm-lab-{name}-{}", std::process::id()))
+}
+
+/// Affine elastic constants of the LDPM lattice (formulation §6.1): E = E0(2+3α)/(4+α),
+/// ν = (1−α)/(4+α), for the benchmark E0 = 60 273 MPa, α = 0.25.
+fn affine() -> (f64, f64) {
+    let (e0, a) = (60273.0, 0.25);
+    (e0 * (2.0 + 3.0 * a) / (4.0 + a), (1.0 - a) / (4.0 + a))
+}
+
+#[test]
+fn free_vibration_smoke() {
+    let dir = tmp("fv");
+    let text = case_with(
+        "free-vibration",
+        "prism",
+        "[30.0, 30.0, 60.0]",
+        "force = 5.0\nramp_time = 0.0004\nrelease_time = 0.00041\nend_time = 0.0024\n\
+         sample_interval = 2e-6\nmin_frequency = 1000.0\nmax_frequency = 40000.0",
+        "mass_scaling = 4.0",
+        &dir,
+    );
+    let case = Case::from_toml(&text, Path::new("fv.toml")).unwrap();
+    let out = run_case(&case, &text, Path::new("fv.toml")).unwrap();
+    let v = out.summary.vibration.as_ref().unwrap();
+    // Euler–Bernoulli cantilever with the affine (upper-bound) modulus: f1 = 1.875²/(2π L²)
+    // √(EI/(ρA)); shear and rotary inertia of this stubby beam (L/h = 2) and the softer mesh
+    // only lower it.
+    let (e, _) = affine();
+    let (h, l, rho) = (30.0f64, 60.0f64, 2.338e-9);
+    let f_eb = 1.875f64.powi(2) / (2.0 * std::f64::consts::PI * l * l)
+        * (e * h.powi(4) / 12.0 / (rho * h * h)).sqrt();
+    assert!(
+        v.first_frequency_hz < f_eb && v.first_frequency_hz > 0.5 * f_eb,
+        "f1 = {} Hz, Euler–Bernoulli bound {f_eb} Hz",
+        v.first_frequency_hz
+    );
+    // The mass scaling is compensated exactly: the scaled-clock frequency is f/√s.
+    assert!((v.first_frequency_scaled_hz * 2.0 - v.first_frequency_hz).abs() < 1e-9 * f_eb);
+    assert!(v.max_energy_error < 1e-6, "{}", v.max_energy_error);
+    let csv = std::fs::read_to_string(&out.curve_csv).unwrap();
+    assert!(
+        csv.starts_with("time,ux,uy,uz,tip_ux,tip_uy,tip_uz,"),
+        "{csv:.80}"
+    );
+    assert!(out.curve_svg.is_file() && dir.join("spectrum.csv").is_file());
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out.summary_json).unwrap()).unwrap();
+    assert_eq!(json["test"], "free-vibration");
+    assert!(json["first_frequency_hz"].as_f64().unwrap() > 0.0);
+    assert!(json.get("peak_stress").is_none());
+}
+
+#[test]
+fn uniaxial_strain_smoke() {
+    let dir = tmp("us");
+    let text = case_with(
+        "uniaxial-strain",
+        "cylinder",
+        "[40.0, 40.0]",
+        "velocity = 10.0\nramp_time = 0.002\nend_time = 0.008",
+        "mass_scaling = 400.0",
+        &dir,
+    );
+    let case = Case::from_toml(&text, Path::new("us.toml")).unwrap();
+    let out = run_case(&case, &text, Path::new("us.toml")).unwrap();
+    let c = out.summary.curve.as_ref().unwrap();
+    // Constrained modulus M = E(1−ν)/((1+ν)(1−2ν)) of the affine constants (an upper bound).
+    let (e, nu) = affine();
+    let m = e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu));
+    assert!(
+        c.initial_modulus > 0.6 * m && c.initial_modulus < 1.05 * m,
+        "initial modulus {} vs affine constrained modulus {m}",
+        c.initial_modulus
+    );
+    // Confined: stiffer than unconfined (E < M), and the stress keeps rising.
+    assert!(c.initial_modulus > 0.75 * e);
+    let rows = out.result.curve();
+    assert!(rows.last().unwrap().stress >= 0.99 * c.peak_stress);
+    assert!(out.crack_map.as_ref().unwrap().is_file());
+}
+
+#[test]
+fn quasi_static_compression_and_tension_smoke() {
+    let (e, _) = affine();
+    for (kind, platens, end, inc) in [
+        ("unconfined-compression", "sliding", 4e-4, 1e-4),
+        ("direct-tension", "sliding", 4e-5, 1e-5),
+    ] {
+        let dir = tmp(&format!("qs-{kind}"));
+        let text = case_with(
+            kind,
+            "prism",
+            "[30.0, 30.0, 30.0]",
+            &format!("platens = \"{platens}\"\nend_strain = {end}"),
+            &format!("kind = \"quasi-static\"\nincrement = {inc}"),
+            &dir,
+        );
+        let case = Case::from_toml(&text, Path::new("qs.toml")).unwrap();
+        let out = run_case(&case, &text, Path::new("qs.toml")).unwrap();
+        let s = &out.summary;
+        let q = s.quasi_static.as_ref().unwrap();
+        assert!(q.stopped.is_none(), "{kind}: {:?}", q.stopped);
+        assert!(
+            (q.final_strain - end).abs() < 1e-9 * end,
+            "{kind}: {}",
+            q.final_strain
+        );
+        assert!(s.time_step.is_none() && s.mass_scaling.is_none());
+        let c = s.curve.as_ref().unwrap();
+        // Below the facet strengths the response is elastic: between 0.75 and 1.05 of the affine
+        // modulus (formulation §6.1; LDPM meshes are somewhat softer than affine).
+        assert!(
+            c.initial_modulus > 0.75 * e && c.initial_modulus < 1.05 * e,
+            "{kind}: initial modulus {} vs affine {e}",
+            c.initial_modulus
+        );
+        // Static equilibrium: the external work of the platen equals the internal work.
+        let last = out.result.curve().last().unwrap();
+        assert!(
+            (last.external_work - last.internal_work).abs() < 1e-3 * last.internal_work,
+            "{kind}: W_ext {} vs W_int {}",
+            last.external_work,
+            last.internal_work
+        );
+        assert_eq!(out.result.curve().len(), s.steps + 1);
+    }
+}
+
+#[test]
+fn the_explicit_summary_keeps_its_keys() {
+    // The default job's summary.json: the same keys in the same order as before the
+    // per-kind summaries.
+    let dir = tmp("keys");
+    let text = case_text(
+        "unconfined-compression",
+        "prism",
+        "[24.0, 24.0, 24.0]",
+        10.0,
+        0.002,
+        &dir,
+    );
+    let case = Case::from_toml(&text, Path::new("k.toml")).unwrap();
+    let out = run_case(&case, &text, Path::new("k.toml")).unwrap();
+    let json = std::fs::read_to_string(&out.summary_json).unwrap();
+    let keys: Vec<&str> = json
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix('"')?.split('"').next())
+        .collect();
+    assert_eq!(
+        keys,
+        [
+            "test",
+            "peak_stress",
+            "strain_at_peak",
+            "initial_modulus",
+            "max_energy_error",
+            "steps",
+            "time_step",
+            "mass_scaling",
+            "nodes",
+            "facets",
+            "particles",
+            "seed",
+            "wall_seconds"
+        ]
+    );
+}
+
+#[test]
+fn run_errors_name_the_key_and_the_line() {
+    let dir = tmp("errs");
+    let base = case_with(
+        "free-vibration",
+        "prism",
+        "[30.0, 30.0, 30.0]",
+        "force = 5.0",
+        "kind = \"quasi-static\"",
+        &dir,
+    );
+    let line_of =
+        |text: &str, needle: &str| text.lines().position(|l| l.starts_with(needle)).unwrap() + 1;
+    let run = |text: &str| {
+        let case = Case::from_toml(text, Path::new("e.toml")).unwrap();
+        run_case(&case, text, Path::new("e.toml"))
+            .unwrap_err()
+            .to_string()
+    };
+    // Quasi-static free vibration: the solver's kind line, not the test's.
+    let e = run(&base);
+    let l = line_of(&base, "kind = \"quasi-static\"");
+    assert!(e.starts_with(&format!("e.toml:{l}:")), "{e}");
+    assert!(e.contains("quasi-static"), "{e}");
+    // Uniaxial strain needs a cylinder: the shape line.
+    let text = base
+        .replace("free-vibration", "uniaxial-strain")
+        .replace("kind = \"quasi-static\"", "");
+    let e = run(&text);
+    assert!(
+        e.starts_with(&format!("e.toml:{}:", line_of(&text, "shape"))),
+        "{e}"
+    );
+    // An unknown material parameter: its line.
+    let text = base.replace("kind = \"quasi-static\"", "").replace(
+        "preset = \"benchmark-2026\"",
+        "preset = \"benchmark-2026\"\nE9 = 1.0",
+    );
+    let e = run(&text);
+    assert!(
+        e.starts_with(&format!("e.toml:{}:", line_of(&text, "E9"))),
+        "{e}"
+    );
+    // Not yet runnable kinds: the test's kind line.
+    let text = base
+        .replace("free-vibration", "hydrostatic")
+        .replace("kind = \"quasi-static\"", "");
+    let e = run(&text);
+    assert!(
+        e.starts_with(&format!(
+            "e.toml:{}:",
+            line_of(&text, "kind = \"hydrostatic\"")
+        )),
+        "{e}"
+    );
+}

@@ -607,4 +607,130 @@ end_time = 0.2
             .to_string();
         assert!(e.contains("speed"), "{e}");
     }
+
+    fn err(text: &str) -> String {
+        Case::from_toml(text, Path::new("c.toml"))
+            .unwrap_err()
+            .to_string()
+    }
+
+    fn line(text: &str, needle: &str) -> usize {
+        text.lines().position(|l| l.starts_with(needle)).unwrap() + 1
+    }
+
+    #[test]
+    fn every_check_names_its_key_and_line() {
+        let full = format!("{GOOD}\n[solver]\nkind = \"explicit\"\nmass_scaling = 10.0\n");
+        for (from, to, key) in [
+            (
+                "kind = \"unconfined-compression\"",
+                "kind = \"squash\"",
+                "test.kind",
+            ),
+            (
+                "velocity = 5.0",
+                "velocity = 5.0\nplatens = \"glued\"",
+                "test.platens",
+            ),
+            ("velocity = 5.0", "velocity = -5.0", "test.velocity"),
+            ("end_time = 0.2", "end_time = 0.0", "test.end_time"),
+            (
+                "mass_scaling = 10.0",
+                "mass_scaling = 0.5",
+                "solver.mass_scaling",
+            ),
+            ("kind = \"explicit\"", "kind = \"implicit\"", "solver.kind"),
+            (
+                "mass_scaling = 10.0",
+                "time_step = \"fast\"",
+                "solver.time_step",
+            ),
+            (
+                "mass_scaling = 10.0",
+                "increment = -1e-4",
+                "solver.increment",
+            ),
+            (
+                "mass_scaling = 10.0",
+                "tangent = \"newton\"",
+                "solver.tangent",
+            ),
+            ("shape = \"prism\"", "shape = \"sphere\"", "specimen.shape"),
+            (
+                "size = [100.0, 100.0, 200.0]",
+                "size = [100.0, 200.0]",
+                "specimen.size",
+            ),
+            (
+                "size = [100.0, 100.0, 200.0]",
+                "size = [100.0, 0.0, 200.0]",
+                "specimen.size",
+            ),
+            ("da = 12.0", "da = 4.0", "mix.da"),
+            ("cement = 375.0", "cement = -375.0", "mix.cement"),
+            (
+                "velocity = 5.0",
+                "velocity = 5.0\nforce = nan",
+                "test.force",
+            ),
+        ] {
+            let text = full.replacen(from, to, 1);
+            let e = err(&text);
+            let needle = to.lines().last().unwrap();
+            let l = line(&text, needle);
+            assert!(e.starts_with(&format!("c.toml:{l}:")), "{key}: {e}");
+            assert!(e.contains(key), "{key}: {e}");
+        }
+        // The solver's kind is found in [solver], not in [test].
+        let text = full.replace("kind = \"explicit\"", "kind = \"implicit\"");
+        assert!(line(&text, "kind = \"implicit\"") > line(&text, "kind = \"unconfined"));
+        // A missing [mix] points at [specimen]; an unknown key at its own line.
+        let no_mix = full.replace("[mix]", "[unused]");
+        let e = err(&no_mix);
+        assert!(e.contains("unused") || e.contains("[mix]"), "{e}");
+        let start = full.find("[mix]").unwrap();
+        let end = full.find("[material]").unwrap();
+        let no_mix = format!("{}{}", &full[..start], &full[end..]);
+        let e = err(&no_mix);
+        assert!(
+            e.starts_with(&format!("c.toml:{}:", line(&no_mix, "[specimen]"))),
+            "{e}"
+        );
+        assert!(e.contains("[mix]"), "{e}");
+        let text = full.replace("[test]", "[test]\nspeed = 3.0");
+        let e = err(&text);
+        assert!(
+            e.starts_with(&format!("c.toml:{}:", line(&text, "speed"))),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn vibration_and_quasi_static_keys_parse() {
+        let text = GOOD.replace(
+            "end_time = 0.2",
+            "end_time = 0.1\nforce = 50.0\nrelease_time = 0.01004\nload_point = [100.0, 100.0, 200.0]\n\
+             monitor_point = [40.2, 43.0, 179.9]\nsample_interval = 1e-5\nend_strain = 0.004",
+        ) + "\n[solver]\nkind = \"quasi-static\"\nincrement = 1e-4\ntolerance = 1e-7\ntangent = \"secant\"\n";
+        let c = Case::from_toml(&text, Path::new("c.toml")).unwrap();
+        assert_eq!(c.test.load_point, Some([100.0, 100.0, 200.0]));
+        assert_eq!(c.test.release_time, Some(0.01004));
+        assert_eq!(c.test.end_strain, Some(0.004));
+        assert_eq!(c.solver.increment, Some(1e-4));
+        assert_eq!(c.solver.tangent.as_deref(), Some("secant"));
+    }
+
+    #[test]
+    fn the_benchmark_case_files_parse() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/benchmark2026");
+        let mut n = 0;
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let p = entry.unwrap().path();
+            if p.extension().is_some_and(|e| e == "toml") {
+                Case::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+                n += 1;
+            }
+        }
+        assert!(n >= 5, "{n} case files");
+    }
 }
