@@ -236,3 +236,121 @@ fn single_tet_builtin_case_matches_oas_history() {
     }
     assert!(worst <= 1e-4 * peak, "worst {worst} MPa vs peak {peak} MPa");
 }
+
+/// A small case file of `kind` in `dir`; returns its path.
+fn case_file(dir: &Path, kind: &str, test: &str, solver: &str) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    let text = format!(
+        r#"[specimen]
+shape = "prism"
+size = [30.0, 30.0, 60.0]
+
+[mix]
+d0 = 6.0
+da = 12.0
+cement = 375.0
+water_cement = 0.4
+seed = 2
+
+[material]
+preset = "benchmark-2026"
+
+[test]
+kind = "{kind}"
+{test}
+
+[solver]
+{solver}
+
+[output]
+dir = "{}"
+vtu_every = 0
+"#,
+        dir.join("out").display()
+    );
+    let p = dir.join("case.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn run_reports_progress_only_when_asked() {
+    let dir = tmp("run-progress");
+    let case = case_file(
+        &dir,
+        "direct-tension",
+        "velocity = 2.0\nramp_time = 0.001\nend_time = 0.002",
+        "mass_scaling = 400.0",
+    );
+    let o = ldpm().arg("run").arg(&case).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // stderr is not a terminal here: no bar, no lines.
+    assert!(
+        o.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("direct-tension: peak stress"), "{stdout}");
+    assert!(stdout.contains("summary:"), "{stdout}");
+    let o = ldpm()
+        .arg("run")
+        .arg(&case)
+        .arg("--progress")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    let lines: Vec<&str> = err.lines().collect();
+    assert!(
+        !lines.is_empty() && lines.iter().all(|l| l.starts_with("progress: ")),
+        "{err}"
+    );
+    assert!(lines.last().unwrap().contains("100.0 %") && lines.last().unwrap().ends_with("done"));
+    assert!(dir.join("out/summary.json").is_file());
+}
+
+#[test]
+fn run_free_vibration_prints_the_first_frequency() {
+    let dir = tmp("run-fv");
+    let case = case_file(
+        &dir,
+        "free-vibration",
+        "force = 5.0\nramp_time = 0.0004\nrelease_time = 0.00041\nend_time = 0.002\n\
+         sample_interval = 2e-6\nmin_frequency = 1000.0\nmax_frequency = 40000.0",
+        "mass_scaling = 1.0",
+    );
+    let o = ldpm().arg("run").arg(&case).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("free-vibration: first frequency"),
+        "{stdout}"
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out/summary.json")).unwrap())
+            .unwrap();
+    assert!(s["first_frequency_hz"].as_f64().unwrap() > 1000.0);
+    assert!(dir.join("out/curve.csv").is_file() && dir.join("out/curve.svg").is_file());
+}
+
+#[test]
+fn run_errors_are_one_line_with_file_and_line() {
+    let dir = tmp("run-bad");
+    let case = case_file(
+        &dir,
+        "direct-tension",
+        "velocity = -2.0",
+        "mass_scaling = 400.0",
+    );
+    let o = ldpm().arg("run").arg(&case).output().unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    // `velocity = -2.0` is line 17 of the file written by case_file.
+    assert!(
+        err.starts_with(&format!("error: {}:17:", case.display())),
+        "{err}"
+    );
+    assert!(err.contains("test.velocity"), "{err}");
+}
