@@ -255,10 +255,11 @@ fn print_run(out: &ldpm::lab::run::RunOutput) {
         println!("cracks:   {}", c.display());
     }
     if let Some(pvd) = out.vtu_files.last() {
+        // Two VTU files (nodes, facets) per frame, then the PVD.
         println!(
             "ParaView: {} ({} frames)",
             pvd.display(),
-            out.vtu_files.len() - 1
+            (out.vtu_files.len() - 1) / 2
         );
     }
 }

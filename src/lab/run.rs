@@ -243,7 +243,7 @@ impl RunSetup<'_> {
 
     /// The LDPM law of the material parameters.
     pub fn law(&self) -> Result<Ldpm2011> {
-        Ldpm2011::new(self.params.clone()).map_err(|e| self.locate("material", e))
+        Ldpm2011::new(self.params).map_err(|e| self.locate("material", e))
     }
 
     /// Explicit-solver options from `[solver]`.
@@ -749,7 +749,7 @@ pub fn run_axial_quasi_static(
         .test
         .end_strain
         .unwrap_or_else(|| (ax.velocity * (ax.end_time - 0.5 * ax.ramp_time)).max(0.0) / len);
-    if !(end_strain > 0.0) {
+    if !(end_strain.is_finite() && end_strain > 0.0) {
         return Err(setup.error(
             "test",
             "end_strain",
