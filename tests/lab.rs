@@ -183,6 +183,7 @@ fn free_vibration_smoke() {
         "mass_scaling = 4.0",
         &dir,
     );
+    let text = text.replace("vtu_every = 0", "vtu_every = 250");
     let case = Case::from_toml(&text, Path::new("fv.toml")).unwrap();
     let out = run_case(&case, &text, Path::new("fv.toml")).unwrap();
     let v = out.summary.vibration.as_ref().unwrap();
@@ -212,6 +213,23 @@ fn free_vibration_smoke() {
     assert_eq!(json["test"], "free-vibration");
     assert!(json["first_frequency_hz"].as_f64().unwrap() > 0.0);
     assert!(json.get("peak_stress").is_none());
+    // ParaView frames on the physical clock: about every 250 of ~1000 rows, and the end.
+    let pvd = std::fs::read_to_string(out.vtu_files.last().unwrap()).unwrap();
+    let times: Vec<f64> = pvd
+        .lines()
+        .filter_map(|l| {
+            l.split("timestep=\"")
+                .nth(1)?
+                .split('"')
+                .next()?
+                .parse()
+                .ok()
+        })
+        .collect();
+    assert!(times.len() >= 8 && times.len() % 2 == 0, "{times:?}");
+    let last = *times.last().unwrap();
+    assert!((last - 0.0024).abs() < 1e-6, "last frame at {last} s");
+    assert!(times.windows(2).all(|w| w[1] >= w[0]));
 }
 
 #[test]
@@ -258,7 +276,8 @@ fn quasi_static_compression_and_tension_smoke() {
             &format!("platens = \"{platens}\"\nend_strain = {end}"),
             &format!("kind = \"quasi-static\"\nincrement = {inc}"),
             &dir,
-        );
+        )
+        .replace("vtu_every = 0", "vtu_every = 2");
         let case = Case::from_toml(&text, Path::new("qs.toml")).unwrap();
         let out = run_case(&case, &text, Path::new("qs.toml")).unwrap();
         let s = &out.summary;
@@ -287,6 +306,14 @@ fn quasi_static_compression_and_tension_smoke() {
             last.internal_work
         );
         assert_eq!(out.result.curve().len(), s.steps + 1);
+        // Frames at load steps 0, 2, 4, … and the last one; two files each, then the PVD.
+        let frames = s.steps / 2 + 1 + usize::from(s.steps % 2 == 1);
+        assert_eq!(
+            out.vtu_files.len(),
+            2 * frames + 1,
+            "{kind}: {:?}",
+            out.vtu_files
+        );
     }
 }
 

@@ -824,7 +824,7 @@ pub fn run_axial_quasi_static(
                 .collect();
             let ctx = StepContext {
                 step,
-                time: qs.lambda(),
+                time: step as f64,
                 dt: 0.0,
                 mass_scaling: 1.0,
                 model: qs.model(),
