@@ -300,7 +300,14 @@ fn with_progress(
         bar.finish_and_clear();
         out
     } else if lines {
-        let mut sink = |r: &ProgressReport| eprintln!("progress: {r}");
+        // Lines for logs: at most one every 2 s, and the last one.
+        let mut last = f64::NEG_INFINITY;
+        let mut sink = |r: &ProgressReport| {
+            if r.finished || r.elapsed - last >= 2.0 {
+                last = r.elapsed;
+                eprintln!("progress: {r}");
+            }
+        };
         run(Some(&mut sink))
     } else {
         run(None)
