@@ -3,9 +3,9 @@
 //! in the output directory.
 //!
 //! [`run_case`] prepares a [`RunSetup`] (parsed case, material parameters, generated
-//! mesostructure, output directory, progress sink) and dispatches on `test.kind` and
-//! `solver.kind`: one match arm per kind, each calling one `run_<kind>` function that returns a
-//! [`RunOutput`]. A new experiment is one function and one arm.
+//! mesostructure, output directory) and dispatches on `test.kind` and `solver.kind` through
+//! [`runner`]: one match arm per kind and solver, each naming one `run_<kind>` function that
+//! returns a [`RunOutput`]. A new experiment is one function and one arm.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -362,36 +362,40 @@ pub fn run_case_with(
     }
     // Kinds and solvers are checked before the (long) generation.
     let kind = case.test.kind.as_str();
-    const RUNNABLE: [&str; 4] = [
-        "unconfined-compression",
-        "direct-tension",
-        "uniaxial-strain",
-        "free-vibration",
-    ];
-    if !RUNNABLE.contains(&kind) {
-        return Err(Error::parse(
-            case_path,
-            Case::line_in(source, "test", "kind"),
-            format!(
-                "test.kind = \"{kind}\" is not available in `ldpm run` yet (available: {})",
-                RUNNABLE.join(", ")
-            ),
-        ));
-    }
+    let qs = case.solver.kind == "quasi-static";
     let at = |section: &str, key: &str, msg: String| {
         Error::parse(case_path, Case::line_in(source, section, key), msg)
     };
-    let qs = case.solver.kind == "quasi-static";
-    if qs && !["unconfined-compression", "direct-tension"].contains(&kind) {
-        return Err(at(
-            "solver",
-            "kind",
-            format!(
-                "solver.kind = \"quasi-static\" is not available for test.kind = \"{kind}\" \
-                 (quasi-static: unconfined-compression, direct-tension)"
-            ),
-        ));
-    }
+    let available = |q: bool| {
+        super::case::KINDS
+            .iter()
+            .filter(|k| runner(k, q).is_some())
+            .copied()
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let Some(run_kind) = runner(kind, qs) else {
+        return Err(if qs && runner(kind, false).is_some() {
+            at(
+                "solver",
+                "kind",
+                format!(
+                    "solver.kind = \"quasi-static\" is not available for test.kind = \"{kind}\" \
+                     (quasi-static: {})",
+                    available(true)
+                ),
+            )
+        } else {
+            at(
+                "test",
+                "kind",
+                format!(
+                    "test.kind = \"{kind}\" is not available in `ldpm run` yet (available: {})",
+                    available(false)
+                ),
+            )
+        });
+    };
     if kind == "uniaxial-strain" && case.specimen.shape != "cylinder" {
         return Err(at(
             "specimen",
@@ -418,18 +422,27 @@ pub fn run_case_with(
         dir,
         started,
     };
-    let mut out = match (kind, qs) {
-        ("unconfined-compression", false) => run_unconfined_compression(&setup, progress)?,
-        ("unconfined-compression", true) => run_unconfined_compression_qs(&setup, progress)?,
-        ("direct-tension", false) => run_direct_tension(&setup, progress)?,
-        ("direct-tension", true) => run_direct_tension_qs(&setup, progress)?,
-        ("uniaxial-strain", false) => run_uniaxial_strain(&setup, progress)?,
-        ("free-vibration", false) => run_free_vibration(&setup, progress)?,
-        _ => unreachable!("kinds and solvers are checked above"),
-    };
+    let mut out = run_kind(&setup, progress)?;
     out.summary.wall_seconds = setup.started.elapsed().as_secs_f64();
     write_summary(&out.summary_json, &out.summary)?;
     Ok(out)
+}
+
+/// A `run_<kind>` function.
+pub type KindRunner = fn(&RunSetup<'_>, Option<ProgressSink<'_>>) -> Result<RunOutput>;
+
+/// The function that runs `kind` with the explicit (`quasi_static = false`) or the
+/// quasi-static solver, if `ldpm run` has one: one arm per kind and solver.
+pub fn runner(kind: &str, quasi_static: bool) -> Option<KindRunner> {
+    Some(match (kind, quasi_static) {
+        ("unconfined-compression", false) => run_unconfined_compression,
+        ("unconfined-compression", true) => run_unconfined_compression_qs,
+        ("direct-tension", false) => run_direct_tension,
+        ("direct-tension", true) => run_direct_tension_qs,
+        ("uniaxial-strain", false) => run_uniaxial_strain,
+        ("free-vibration", false) => run_free_vibration,
+        _ => return None,
+    })
 }
 
 fn write_summary(path: &Path, s: &RunSummary) -> Result<()> {
