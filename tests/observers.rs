@@ -211,3 +211,67 @@ fn an_interrupted_series_is_still_a_valid_collection() {
         .time_scale(0.0)
         .is_err());
 }
+
+/// Stops the run after step `at`.
+struct StopAt(usize);
+
+impl<L: ldpm::law::FacetLaw> ldpm::solver::Observer<L> for StopAt {
+    fn should_stop(&mut self, ctx: &ldpm::solver::StepContext<'_, L>) -> bool {
+        ctx.step >= self.0
+    }
+}
+
+#[test]
+fn composed_observers_all_see_every_step_and_either_can_stop() {
+    let (mut model, mut run, _, _) = bar();
+    let mut csv = CsvHistory::new(Vec::new(), vec![Column::Step], 1).unwrap();
+    let mut none: Option<EnergyRecorder> = None;
+    let mut rec = Some(EnergyRecorder {
+        every: 1,
+        rows: Vec::new(),
+    });
+    // The stopper comes first: the later observers still see the step it stops at.
+    let s = run
+        .run(
+            &mut model,
+            100,
+            &mut (StopAt(6), (&mut csv, &mut none), &mut rec),
+        )
+        .unwrap();
+    assert_eq!(s.steps, 7);
+    assert_eq!(csv.rows(), 7);
+    assert_eq!(rec.unwrap().rows.len(), 7);
+    let text = String::from_utf8(csv.into_inner().unwrap()).unwrap();
+    assert_eq!(text.lines().last(), Some("6"));
+}
+
+#[test]
+fn progress_follows_the_solver_clock() {
+    use std::cell::RefCell;
+    use std::rc::Rc;
+    let (mut model, mut run, _, _) = bar();
+    let end = 40.0 * run.dt();
+    let reports = Rc::new(RefCell::new(Vec::new()));
+    let r2 = reports.clone();
+    // A fake clock: every read advances 1 ms.
+    let mut t = 0.0;
+    let mut p = ldpm::solver::Progress::new(end, 0, move |r| r2.borrow_mut().push(*r))
+        .unwrap()
+        .with_clock(move || {
+            t += 1e-3;
+            t
+        });
+    run.run_until(&mut model, end, &mut p).unwrap();
+    drop(p);
+    let reports = reports.borrow();
+    // One report per step (interval 0) and the final one.
+    assert_eq!(reports.len(), 41);
+    for (n, r) in reports[..40].iter().enumerate() {
+        assert_eq!(r.step, n);
+        assert!((r.fraction - n as f64 / 40.0).abs() < 1e-12);
+    }
+    for w in reports[1..].windows(2) {
+        assert!(w[1].eta.unwrap() <= w[0].eta.unwrap());
+    }
+    assert!(reports[40].finished && reports[40].step == 40);
+}
