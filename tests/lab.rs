@@ -400,6 +400,17 @@ fn run_errors_name_the_key_and_the_line() {
         e.starts_with(&format!("e.toml:{}:", line_of(&text, "E9"))),
         "{e}"
     );
+    // A protocol error found by the experiment (release before the end of the ramp): its line.
+    let text = base.replace("kind = \"quasi-static\"", "").replace(
+        "force = 5.0",
+        "force = 5.0\nramp_time = 0.001\nrelease_time = 0.0005",
+    );
+    let e = run(&text);
+    assert!(
+        e.starts_with(&format!("e.toml:{}:", line_of(&text, "release_time"))),
+        "{e}"
+    );
+    assert!(e.contains("test.release_time = 0.0005"), "{e}");
     // Not yet runnable kinds: the test's kind line.
     let text = base
         .replace("free-vibration", "hydrostatic")

@@ -247,9 +247,9 @@ fn header_of(line: &str) -> Option<&str> {
     Some(inner.trim())
 }
 
-/// 1-based line of `key =` inside table `section` of `text` (any table if `section` is empty);
-/// falls back to the table's header line, then to 0 when neither is found.
-fn line_in(text: &str, section: &str, key: &str) -> usize {
+/// 1-based line of `key =` inside table `section` of `text` (any table if `section` is empty),
+/// and the line of the table's header (0 if absent).
+fn find_key(text: &str, section: &str, key: &str) -> (Option<usize>, usize) {
     let mut current = "";
     let mut header = 0;
     for (i, l) in text.lines().enumerate() {
@@ -270,10 +270,17 @@ fn line_in(text: &str, section: &str, key: &str) -> usize {
             .and_then(|r| r.strip_prefix('"'))
             .or_else(|| t.strip_prefix(key));
         if t.is_some_and(|r| r.trim_start().starts_with('=')) {
-            return i + 1;
+            return (Some(i + 1), header);
         }
     }
-    header
+    (None, header)
+}
+
+/// 1-based line of `key =` inside table `section` of `text`; falls back to the table's header
+/// line, then to 0 when neither is found.
+fn line_in(text: &str, section: &str, key: &str) -> usize {
+    let (line, header) = find_key(text, section, key);
+    line.unwrap_or(header)
 }
 
 /// 1-based line of the first occurrence of `key =` in `text` (0 if not found).
@@ -535,6 +542,11 @@ impl Case {
     /// further and want their errors to point into the file.
     pub fn line_in(text: &str, section: &str, key: &str) -> usize {
         line_in(text, section, key)
+    }
+
+    /// The 1-based line of `key` inside table `section`, if the key is written there.
+    pub fn key_line(text: &str, section: &str, key: &str) -> Option<usize> {
+        find_key(text, section, key).0
     }
 
     /// Line (1-based) of a key in the original text, for callers that validate further

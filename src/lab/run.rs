@@ -228,17 +228,21 @@ impl RunSetup<'_> {
     /// Points an [`Error::InvalidParameter`] into the case file when its name is a key of
     /// `section` (`section.name`); other errors are returned as they are.
     pub fn locate(&self, section: &str, e: Error) -> Error {
-        match &e {
-            Error::InvalidParameter { name, .. } => {
-                let line = Case::line_in(self.source, section, name);
-                if line > 0 {
-                    Error::parse(self.path, line, format!("{section}.{e}"))
-                } else {
-                    e
-                }
+        if let Error::InvalidParameter {
+            name,
+            value,
+            reason,
+        } = &e
+        {
+            if let Some(line) = Case::key_line(self.source, section, name) {
+                return Error::parse(
+                    self.path,
+                    line,
+                    format!("{section}.{name} = {value}: {reason}"),
+                );
             }
-            _ => e,
         }
+        e
     }
 
     /// The LDPM law of the material parameters.
