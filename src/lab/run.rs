@@ -17,7 +17,7 @@ use super::axial::{
     TestResult,
 };
 use super::case::{Case, TimeStep};
-use super::confined::{run_uniaxial_strain_with, UniaxialStrainTest};
+use super::confined::{run_uniaxial_strain_observed, LateralConfinement, UniaxialStrainTest};
 use super::curve::{self, CurveRow, CurveSummary};
 use super::vibration::{run_free_vibration_with, FreeVibrationResult, FreeVibrationTest};
 use crate::error::{Error, Result};
@@ -619,8 +619,15 @@ pub fn run_uniaxial_strain(
     let progress = progress_for(progress, test.end_time)?;
     let series = vtu_by_time(setup, test.end_time, 1.0)?;
     let mut obs = (series, progress);
-    let mut result = run_uniaxial_strain_with(&setup.meso, law, &test, solver, &mut obs)
-        .map_err(|e| setup.locate("test", e))?;
+    let mut result = run_uniaxial_strain_observed(
+        &setup.meso,
+        law,
+        &test,
+        solver,
+        LateralConfinement::Fixed,
+        &mut obs,
+    )
+    .map_err(|e| setup.locate("test", e))?;
     let (series, progress) = obs;
     drop(progress);
     if let Some(s) = series {
