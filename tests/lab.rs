@@ -358,6 +358,24 @@ fn the_explicit_summary_keeps_its_keys() {
 }
 
 #[test]
+fn sliding_tilting_platens_run_explicitly() {
+    let dir = tmp("tilt");
+    let text = case_text(
+        "unconfined-compression",
+        "prism",
+        "[24.0, 24.0, 24.0]",
+        10.0,
+        0.002,
+        &dir,
+    )
+    .replace("[test]", "[test]\nplatens = \"sliding-tilting\"");
+    let case = Case::from_toml(&text, Path::new("t.toml")).unwrap();
+    let out = run_case(&case, &text, Path::new("t.toml")).unwrap();
+    let c = out.summary.curve.as_ref().unwrap();
+    assert!(c.peak_stress > 0.0 && c.max_energy_error < 1e-3, "{c:?}");
+}
+
+#[test]
 fn run_errors_name_the_key_and_the_line() {
     let dir = tmp("errs");
     let base = case_with(
@@ -411,6 +429,20 @@ fn run_errors_name_the_key_and_the_line() {
         "{e}"
     );
     assert!(e.contains("test.release_time = 0.0005"), "{e}");
+    // The tilting platen is an explicit-solver tie: quasi-static runs reject it at its line.
+    let text = case_with(
+        "unconfined-compression",
+        "prism",
+        "[30.0, 30.0, 30.0]",
+        "platens = \"sliding-tilting\"",
+        "kind = \"quasi-static\"",
+        &dir,
+    );
+    let e = run(&text);
+    assert!(
+        e.starts_with(&format!("e.toml:{}:", line_of(&text, "platens"))),
+        "{e}"
+    );
     // Not yet runnable kinds: the test's kind line.
     let text = base
         .replace("free-vibration", "hydrostatic")

@@ -88,7 +88,7 @@ pub struct TestSection {
     /// `unconfined-compression | uniaxial-strain | direct-tension | free-vibration |
     /// hydrostatic | triaxial | three-point-bending`.
     pub kind: String,
-    /// `sliding | bonded` platens (compression tests).
+    /// `sliding | bonded | sliding-tilting` platens (compression tests).
     #[serde(default = "default_platens")]
     pub platens: String,
     /// Velocity of the moving platen or grip, mm/s.
@@ -434,12 +434,12 @@ impl Case {
                 ),
             );
         }
-        if !["sliding", "bonded"].contains(&self.test.platens.as_str()) {
+        if !["sliding", "bonded", "sliding-tilting"].contains(&self.test.platens.as_str()) {
             return bad(
                 "test",
                 "platens",
                 format!(
-                    "test.platens = \"{}\": expected sliding or bonded",
+                    "test.platens = \"{}\": expected sliding, bonded or sliding-tilting",
                     self.test.platens
                 ),
             );

@@ -457,10 +457,10 @@ fn write_summary(path: &Path, s: &RunSummary) -> Result<()> {
 
 /// The platens of `[test]` for compression.
 fn compression_platens(setup: &RunSetup<'_>) -> Platens {
-    if setup.case.test.platens == "bonded" {
-        Platens::Bonded
-    } else {
-        Platens::Sliding
+    match setup.case.test.platens.as_str() {
+        "bonded" => Platens::Bonded,
+        "sliding-tilting" => Platens::SlidingTilting,
+        _ => Platens::Sliding,
     }
 }
 
@@ -766,7 +766,8 @@ pub fn run_axial_quasi_static(
 ) -> Result<RunOutput> {
     let t0 = Instant::now();
     let ax = axial_test(setup, direction, platens)?;
-    let sup = axial_supports(&setup.meso.nodes.positions, platens)?;
+    let sup = axial_supports(&setup.meso.nodes.positions, platens)
+        .map_err(|e| setup.locate("test", e))?;
     let len = sup.length;
     let end_strain = setup
         .case
