@@ -266,6 +266,11 @@ fn experiment_cases_parse_and_run_through_ldpm_run() {
             "[40.0, 50.0]",
             "confinement = 5.0\nvelocity = 20.0\nend_time = 0.001",
         ),
+        (
+            "three-point-bending",
+            "[60.0, 60.0, 30.0, 8.0, 20.0]",
+            "end_time = 0.0004",
+        ),
     ] {
         let path = root.join(format!("{name}.toml"));
         let text = std::fs::read_to_string(&path).unwrap();
@@ -293,6 +298,10 @@ fn experiment_cases_parse_and_run_through_ldpm_run() {
         let out = run_case(&case, &text, &path).unwrap();
         assert_eq!(out.summary.test, name);
         assert!(out.summary.steps > 0 && out.curve_csv.exists());
+        if name == "three-point-bending" {
+            let csv = std::fs::read_to_string(&out.curve_csv).unwrap();
+            assert!(csv.lines().next().unwrap().contains("cmod"), "{csv:.200}");
+        }
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

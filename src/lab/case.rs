@@ -88,7 +88,7 @@ pub struct TestSection {
     /// `unconfined-compression | uniaxial-strain | direct-tension | free-vibration |
     /// hydrostatic | triaxial | three-point-bending`.
     pub kind: String,
-    /// `sliding | bonded` platens (compression tests).
+    /// `sliding | bonded | sliding-tilting` platens (compression tests).
     #[serde(default = "default_platens")]
     pub platens: String,
     /// Velocity of the moving platen or grip, mm/s.
@@ -103,6 +103,33 @@ pub struct TestSection {
     /// Confining pressure for triaxial tests, MPa.
     #[serde(default)]
     pub confinement: Option<f64>,
+    /// Quasi-static runs: platen strain at the end (default: the strain the explicit protocol
+    /// reaches, `velocity·(end_time − ramp_time/2)/L`).
+    #[serde(default)]
+    pub end_strain: Option<f64>,
+    /// Free vibration: peak force in x, N (default 50).
+    #[serde(default)]
+    pub force: Option<f64>,
+    /// Free vibration: the force falls back to 0 at this time, s (default 0.01004).
+    #[serde(default)]
+    pub release_time: Option<f64>,
+    /// Free vibration: the force acts on the node nearest this point, mm (default the top
+    /// corner `(x_max, y_max, z_max)` of the specimen).
+    #[serde(default)]
+    pub load_point: Option<[f64; 3]>,
+    /// Free vibration: the monitored node is the one nearest this point, mm (default the
+    /// benchmark point scaled to the specimen's box, (0.402, 0.43, 0.8995) × size).
+    #[serde(default)]
+    pub monitor_point: Option<[f64; 3]>,
+    /// Free vibration: sampling interval of the record, s (default 1e-5).
+    #[serde(default)]
+    pub sample_interval: Option<f64>,
+    /// Free vibration: lower end of the frequency search, Hz (default 200).
+    #[serde(default)]
+    pub min_frequency: Option<f64>,
+    /// Free vibration: upper end of the frequency search, Hz (default 10 000).
+    #[serde(default)]
+    pub max_frequency: Option<f64>,
 }
 
 fn default_platens() -> String {
@@ -129,9 +156,19 @@ pub struct SolverSection {
     /// `"auto"` or seconds.
     #[serde(default = "default_dt")]
     pub time_step: TimeStep,
-    /// Uniform mass-scaling factor (≥ 1).
+    /// Uniform mass-scaling factor (≥ 1; explicit only).
     #[serde(default = "default_one")]
     pub mass_scaling: f64,
+    /// Quasi-static: platen-strain increment of the first step (default end_strain / 100;
+    /// later steps grow after easy convergence, up to 4×).
+    #[serde(default)]
+    pub increment: Option<f64>,
+    /// Quasi-static: relative residual tolerance (default 1e-6).
+    #[serde(default)]
+    pub tolerance: Option<f64>,
+    /// Quasi-static: Newton tangent, `consistent | secant | elastic` (default consistent).
+    #[serde(default)]
+    pub tangent: Option<String>,
 }
 
 fn default_solver() -> String {
@@ -150,6 +187,9 @@ impl Default for SolverSection {
             kind: default_solver(),
             time_step: default_dt(),
             mass_scaling: 1.0,
+            increment: None,
+            tolerance: None,
+            tangent: None,
         }
     }
 }
@@ -200,18 +240,64 @@ pub struct Case {
     pub output: OutputSection,
 }
 
+/// The table a line opens (`[name]` → `name`), if it is a table header.
+fn header_of(line: &str) -> Option<&str> {
+    let t = line.trim();
+    let inner = t.strip_prefix('[')?.split(']').next()?;
+    Some(inner.trim())
+}
+
+/// 1-based line of `key =` inside table `section` of `text` (any table if `section` is empty),
+/// and the line of the table's header (0 if absent).
+fn find_key(text: &str, section: &str, key: &str) -> (Option<usize>, usize) {
+    let mut current = "";
+    let mut header = 0;
+    for (i, l) in text.lines().enumerate() {
+        if let Some(h) = header_of(l) {
+            current = h;
+            if h == section {
+                header = i + 1;
+            }
+            continue;
+        }
+        if !section.is_empty() && current != section {
+            continue;
+        }
+        let t = l.trim_start();
+        let t = t
+            .strip_prefix('"')
+            .and_then(|r| r.strip_prefix(key))
+            .and_then(|r| r.strip_prefix('"'))
+            .or_else(|| t.strip_prefix(key));
+        if t.is_some_and(|r| r.trim_start().starts_with('=')) {
+            return (Some(i + 1), header);
+        }
+    }
+    (None, header)
+}
+
+/// 1-based line of `key =` inside table `section` of `text`; falls back to the table's header
+/// line, then to 0 when neither is found.
+fn line_in(text: &str, section: &str, key: &str) -> usize {
+    let (line, header) = find_key(text, section, key);
+    line.unwrap_or(header)
+}
+
 /// 1-based line of the first occurrence of `key =` in `text` (0 if not found).
 fn line_of_key(text: &str, key: &str) -> usize {
-    text.lines()
-        .position(|l| {
-            let t = l.trim_start();
-            t.strip_prefix(key)
-                .map(|r| r.trim_start().starts_with('='))
-                .unwrap_or(false)
-        })
-        .map(|i| i + 1)
-        .unwrap_or(0)
+    line_in(text, "", key)
 }
+
+/// Every `test.kind` of a case file (not all run in `ldpm run` yet, see [`super::run`]).
+pub const KINDS: [&str; 7] = [
+    "unconfined-compression",
+    "uniaxial-strain",
+    "direct-tension",
+    "free-vibration",
+    "hydrostatic",
+    "triaxial",
+    "three-point-bending",
+];
 
 impl Case {
     /// Parses a case from TOML text; `path` is used in error messages.
@@ -219,7 +305,14 @@ impl Case {
         let case: Case = toml::from_str(text).map_err(|e| {
             let line = e
                 .span()
-                .map(|s| text[..s.start.min(text.len())].lines().count().max(1))
+                .map(|s| {
+                    let start = s.start.min(text.len());
+                    text.as_bytes()[..start]
+                        .iter()
+                        .filter(|&&b| b == b'\n')
+                        .count()
+                        + 1
+                })
                 .unwrap_or(0);
             Error::parse(path, line, e.message().to_string())
         })?;
@@ -234,38 +327,105 @@ impl Case {
     }
 
     fn check(&self, text: &str, path: &Path) -> Result<()> {
-        let bad = |key: &str, msg: String| Err(Error::parse(path, line_of_key(text, key), msg));
+        let bad = |section: &str, key: &str, msg: String| {
+            Err(Error::parse(path, line_in(text, section, key), msg))
+        };
         const SHAPES: [&str; 5] = ["prism", "cylinder", "dogbone", "notched-prism", "mesh"];
         if self.specimen.workbench.is_none() {
-            if !SHAPES.contains(&self.specimen.shape.as_str()) {
+            let shape = self.specimen.shape.as_str();
+            if !SHAPES.contains(&shape) {
                 return bad(
+                    "specimen",
                     "shape",
                     format!(
-                        "specimen.shape = \"{}\": unknown shape (expected one of {})",
-                        self.specimen.shape,
+                        "specimen.shape = \"{shape}\": unknown shape (expected one of {})",
                         SHAPES.join(", ")
                     ),
                 );
             }
-            if self.mix.is_none() {
-                return Err(Error::parse(
-                    path,
-                    0,
-                    "[mix] is required unless specimen.workbench is given",
-                ));
+            let n = match shape {
+                "prism" => 3,
+                "cylinder" => 2,
+                "mesh" => 0,
+                _ => 5,
+            };
+            let size = &self.specimen.size;
+            if shape == "mesh" {
+                if self.specimen.mesh.is_none() {
+                    return bad(
+                        "specimen",
+                        "shape",
+                        "specimen.mesh: a mesh file is required for shape = \"mesh\"".into(),
+                    );
+                }
+            } else if size.len() != n {
+                return bad(
+                    "specimen",
+                    "size",
+                    format!(
+                        "specimen.size has {} values; shape \"{shape}\" needs {n} (mm)",
+                        size.len()
+                    ),
+                );
+            }
+            if let Some(v) = size.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+                return bad(
+                    "specimen",
+                    "size",
+                    format!("specimen.size: {v} must be > 0 (mm)"),
+                );
+            }
+            match &self.mix {
+                None => {
+                    return bad(
+                        "specimen",
+                        "[mix]",
+                        "[mix] is required unless specimen.workbench is given (add a [mix] \
+                         table with d0, da, cement, water_cement)"
+                            .into(),
+                    )
+                }
+                Some(m) => {
+                    for (key, v) in [
+                        ("d0", m.d0),
+                        ("da", m.da),
+                        ("cement", m.cement),
+                        ("water_cement", m.water_cement),
+                    ] {
+                        if !(v.is_finite() && v > 0.0) {
+                            return bad("mix", key, format!("mix.{key} = {v}: must be > 0"));
+                        }
+                    }
+                    if m.da <= m.d0 {
+                        return bad(
+                            "mix",
+                            "da",
+                            format!("mix.da = {}: must exceed mix.d0 = {}", m.da, m.d0),
+                        );
+                    }
+                    if !(m.fuller_exponent > 0.0 && m.fuller_exponent < 3.0) {
+                        return bad(
+                            "mix",
+                            "fuller_exponent",
+                            format!(
+                                "mix.fuller_exponent = {}: must be in (0, 3)",
+                                m.fuller_exponent
+                            ),
+                        );
+                    }
+                    if !(m.air.is_finite() && (0.0..1.0).contains(&m.air)) {
+                        return bad(
+                            "mix",
+                            "air",
+                            format!("mix.air = {}: must be in [0, 1)", m.air),
+                        );
+                    }
+                }
             }
         }
-        const KINDS: [&str; 7] = [
-            "unconfined-compression",
-            "uniaxial-strain",
-            "direct-tension",
-            "free-vibration",
-            "hydrostatic",
-            "triaxial",
-            "three-point-bending",
-        ];
         if !KINDS.contains(&self.test.kind.as_str()) {
             return bad(
+                "test",
                 "kind",
                 format!(
                     "test.kind = \"{}\": unknown test (expected one of {})",
@@ -274,17 +434,19 @@ impl Case {
                 ),
             );
         }
-        if !["sliding", "bonded"].contains(&self.test.platens.as_str()) {
+        if !["sliding", "bonded", "sliding-tilting"].contains(&self.test.platens.as_str()) {
             return bad(
+                "test",
                 "platens",
                 format!(
-                    "test.platens = \"{}\": expected sliding or bonded",
+                    "test.platens = \"{}\": expected sliding, bonded or sliding-tilting",
                     self.test.platens
                 ),
             );
         }
         if !["explicit", "quasi-static"].contains(&self.solver.kind.as_str()) {
             return bad(
+                "solver",
                 "kind",
                 format!(
                     "solver.kind = \"{}\": expected explicit or quasi-static",
@@ -295,6 +457,7 @@ impl Case {
         if let TimeStep::Auto(s) = &self.solver.time_step {
             if s != "auto" {
                 return bad(
+                    "solver",
                     "time_step",
                     format!("solver.time_step = \"{s}\": expected \"auto\" or a number of seconds"),
                 );
@@ -302,11 +465,16 @@ impl Case {
         }
         if let TimeStep::Fixed(dt) = self.solver.time_step {
             if !(dt.is_finite() && dt > 0.0) {
-                return bad("time_step", format!("solver.time_step = {dt}: must be > 0"));
+                return bad(
+                    "solver",
+                    "time_step",
+                    format!("solver.time_step = {dt}: must be > 0"),
+                );
             }
         }
         if !(self.solver.mass_scaling.is_finite() && self.solver.mass_scaling >= 1.0) {
             return bad(
+                "solver",
                 "mass_scaling",
                 format!(
                     "solver.mass_scaling = {}: must be >= 1",
@@ -315,17 +483,70 @@ impl Case {
             );
         }
         for (key, v) in [
-            ("velocity", self.test.velocity),
-            ("ramp_time", self.test.ramp_time),
-            ("end_time", self.test.end_time),
+            ("increment", self.solver.increment),
+            ("tolerance", self.solver.tolerance),
         ] {
             if let Some(v) = v {
                 if !(v.is_finite() && v > 0.0) {
-                    return bad(key, format!("test.{key} = {v}: must be > 0"));
+                    return bad("solver", key, format!("solver.{key} = {v}: must be > 0"));
+                }
+            }
+        }
+        if let Some(t) = &self.solver.tangent {
+            if !["consistent", "secant", "elastic"].contains(&t.as_str()) {
+                return bad(
+                    "solver",
+                    "tangent",
+                    format!("solver.tangent = \"{t}\": expected consistent, secant or elastic"),
+                );
+            }
+        }
+        let t = &self.test;
+        for (key, v) in [
+            ("velocity", t.velocity),
+            ("ramp_time", t.ramp_time),
+            ("end_time", t.end_time),
+            ("confinement", t.confinement),
+            ("end_strain", t.end_strain),
+            ("release_time", t.release_time),
+            ("sample_interval", t.sample_interval),
+            ("min_frequency", t.min_frequency),
+            ("max_frequency", t.max_frequency),
+        ] {
+            if let Some(v) = v {
+                if !(v.is_finite() && v > 0.0) {
+                    return bad("test", key, format!("test.{key} = {v}: must be > 0"));
+                }
+            }
+        }
+        if let Some(f) = t.force {
+            if !f.is_finite() {
+                return bad("test", "force", format!("test.force = {f}: must be finite"));
+            }
+        }
+        for (key, p) in [
+            ("load_point", t.load_point),
+            ("monitor_point", t.monitor_point),
+        ] {
+            if let Some(p) = p {
+                if !p.iter().all(|v| v.is_finite()) {
+                    return bad("test", key, format!("test.{key} = {p:?}: must be finite"));
                 }
             }
         }
         Ok(())
+    }
+
+    /// The 1-based line of `key` inside table `section` of the case text (the table's header
+    /// line if the key is absent, 0 if the table is absent too): for callers that validate
+    /// further and want their errors to point into the file.
+    pub fn line_in(text: &str, section: &str, key: &str) -> usize {
+        line_in(text, section, key)
+    }
+
+    /// The 1-based line of `key` inside table `section`, if the key is written there.
+    pub fn key_line(text: &str, section: &str, key: &str) -> Option<usize> {
+        find_key(text, section, key).0
     }
 
     /// Line (1-based) of a key in the original text, for callers that validate further
@@ -397,5 +618,131 @@ end_time = 0.2
             .unwrap_err()
             .to_string();
         assert!(e.contains("speed"), "{e}");
+    }
+
+    fn err(text: &str) -> String {
+        Case::from_toml(text, Path::new("c.toml"))
+            .unwrap_err()
+            .to_string()
+    }
+
+    fn line(text: &str, needle: &str) -> usize {
+        text.lines().position(|l| l.starts_with(needle)).unwrap() + 1
+    }
+
+    #[test]
+    fn every_check_names_its_key_and_line() {
+        let full = format!("{GOOD}\n[solver]\nkind = \"explicit\"\nmass_scaling = 10.0\n");
+        for (from, to, key) in [
+            (
+                "kind = \"unconfined-compression\"",
+                "kind = \"squash\"",
+                "test.kind",
+            ),
+            (
+                "velocity = 5.0",
+                "velocity = 5.0\nplatens = \"glued\"",
+                "test.platens",
+            ),
+            ("velocity = 5.0", "velocity = -5.0", "test.velocity"),
+            ("end_time = 0.2", "end_time = 0.0", "test.end_time"),
+            (
+                "mass_scaling = 10.0",
+                "mass_scaling = 0.5",
+                "solver.mass_scaling",
+            ),
+            ("kind = \"explicit\"", "kind = \"implicit\"", "solver.kind"),
+            (
+                "mass_scaling = 10.0",
+                "time_step = \"fast\"",
+                "solver.time_step",
+            ),
+            (
+                "mass_scaling = 10.0",
+                "increment = -1e-4",
+                "solver.increment",
+            ),
+            (
+                "mass_scaling = 10.0",
+                "tangent = \"newton\"",
+                "solver.tangent",
+            ),
+            ("shape = \"prism\"", "shape = \"sphere\"", "specimen.shape"),
+            (
+                "size = [100.0, 100.0, 200.0]",
+                "size = [100.0, 200.0]",
+                "specimen.size",
+            ),
+            (
+                "size = [100.0, 100.0, 200.0]",
+                "size = [100.0, 0.0, 200.0]",
+                "specimen.size",
+            ),
+            ("da = 12.0", "da = 4.0", "mix.da"),
+            ("cement = 375.0", "cement = -375.0", "mix.cement"),
+            (
+                "velocity = 5.0",
+                "velocity = 5.0\nforce = nan",
+                "test.force",
+            ),
+        ] {
+            let text = full.replacen(from, to, 1);
+            let e = err(&text);
+            let needle = to.lines().last().unwrap();
+            let l = line(&text, needle);
+            assert!(e.starts_with(&format!("c.toml:{l}:")), "{key}: {e}");
+            assert!(e.contains(key), "{key}: {e}");
+        }
+        // The solver's kind is found in [solver], not in [test].
+        let text = full.replace("kind = \"explicit\"", "kind = \"implicit\"");
+        assert!(line(&text, "kind = \"implicit\"") > line(&text, "kind = \"unconfined"));
+        // A missing [mix] points at [specimen]; an unknown key at its own line.
+        let no_mix = full.replace("[mix]", "[unused]");
+        let e = err(&no_mix);
+        assert!(e.contains("unused") || e.contains("[mix]"), "{e}");
+        let start = full.find("[mix]").unwrap();
+        let end = full.find("[material]").unwrap();
+        let no_mix = format!("{}{}", &full[..start], &full[end..]);
+        let e = err(&no_mix);
+        assert!(
+            e.starts_with(&format!("c.toml:{}:", line(&no_mix, "[specimen]"))),
+            "{e}"
+        );
+        assert!(e.contains("[mix]"), "{e}");
+        let text = full.replace("[test]", "[test]\nspeed = 3.0");
+        let e = err(&text);
+        assert!(
+            e.starts_with(&format!("c.toml:{}:", line(&text, "speed"))),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn vibration_and_quasi_static_keys_parse() {
+        let text = GOOD.replace(
+            "end_time = 0.2",
+            "end_time = 0.1\nforce = 50.0\nrelease_time = 0.01004\nload_point = [100.0, 100.0, 200.0]\n\
+             monitor_point = [40.2, 43.0, 179.9]\nsample_interval = 1e-5\nend_strain = 0.004",
+        ) + "\n[solver]\nkind = \"quasi-static\"\nincrement = 1e-4\ntolerance = 1e-7\ntangent = \"secant\"\n";
+        let c = Case::from_toml(&text, Path::new("c.toml")).unwrap();
+        assert_eq!(c.test.load_point, Some([100.0, 100.0, 200.0]));
+        assert_eq!(c.test.release_time, Some(0.01004));
+        assert_eq!(c.test.end_strain, Some(0.004));
+        assert_eq!(c.solver.increment, Some(1e-4));
+        assert_eq!(c.solver.tangent.as_deref(), Some("secant"));
+    }
+
+    #[test]
+    fn the_benchmark_case_files_parse() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/benchmark2026");
+        let mut n = 0;
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let p = entry.unwrap().path();
+            if p.extension().is_some_and(|e| e == "toml") {
+                Case::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+                n += 1;
+            }
+        }
+        assert!(n >= 5, "{n} case files");
     }
 }

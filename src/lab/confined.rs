@@ -133,6 +133,19 @@ pub fn run_uniaxial_strain_with<L: FacetLaw>(
     solver: ExplicitOptions,
     lateral_confinement: LateralConfinement,
 ) -> Result<TestResult> {
+    run_uniaxial_strain_observed(meso, law, test, solver, lateral_confinement, &mut ())
+}
+
+/// [`run_uniaxial_strain_with`] with an extra observer called after the recorder at every step
+/// (e.g. a [`crate::solver::Progress`] or [`crate::solver::VtuSeries`]).
+pub fn run_uniaxial_strain_observed<L: FacetLaw, O: Observer<L>>(
+    meso: &Mesostructure,
+    law: L,
+    test: &UniaxialStrainTest,
+    solver: ExplicitOptions,
+    lateral_confinement: LateralConfinement,
+    observer: &mut O,
+) -> Result<TestResult> {
     test.validate()?;
     let t_start = Instant::now();
     let x = &meso.nodes.positions;
@@ -222,7 +235,7 @@ pub fn run_uniaxial_strain_with<L: FacetLaw>(
         area: std::f64::consts::PI * radius * radius,
         rows: Vec::with_capacity(test.rows + 2),
     };
-    let s = run.run(&mut model, n_steps + 1, &mut rec)?;
+    let s = run.run(&mut model, n_steps + 1, &mut (&mut rec, observer))?;
     let summary = curve::summarize(&rec.rows);
     Ok(TestResult {
         curve: rec.rows,
