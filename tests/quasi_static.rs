@@ -674,7 +674,16 @@ fn generated_prism_in_compression_past_the_peak() {
         .collect();
     let spec = ldpm::specimen::SpecimenSpec::benchmark_prism(size[0], size[1], size[2]).unwrap();
     let (meso, _) = ldpm::mesostructure::Mesostructure::generate(&spec, 1).unwrap();
-    let model = ldpm::lab::axial::model_from_mesostructure(&meso, softening_law()).unwrap();
+    let band: f64 = std::env::var("QS_BAND").map_or(0.0, |v| v.parse().unwrap());
+    let law = Ldpm2011::with_variants(
+        Ldpm2011Params::benchmark_2026(),
+        ldpm::law::LawVariants {
+            crossing_band: band,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let model = ldpm::lab::axial::model_from_mesostructure(&meso, law).unwrap();
     let lz = size[2];
     let tol = 1e-6 * lz;
     let mut prescribed = Vec::new();
@@ -774,6 +783,51 @@ fn generated_prism_in_compression_past_the_peak() {
             diff / fnorm,
             diff / eps
         );
+    }
+    // Tangent check per facet: σ(e + h Δe) − σ(e) against D(e)·Δe, grouped by regime.
+    {
+        use ldpm::law::FacetLaw;
+        let mut f2 = vec![Vec6::zeros(); nn];
+        m.internal_forces(&q, &mut f2).unwrap();
+        let s0: Vec<_> = m.states().to_vec();
+        let e0: Vec<[f64; 3]> = m.strains().to_vec();
+        m.revert();
+        for h in [1e-6, 1e-8] {
+            let q2: Vec<Vec6> = q.iter().zip(&d).map(|(a, b)| a + b * h).collect();
+            m.internal_forces(&q2, &mut f2).unwrap();
+            let s1: Vec<_> = m.states().to_vec();
+            let e1: Vec<[f64; 3]> = m.strains().to_vec();
+            m.revert();
+            let mut groups: std::collections::BTreeMap<String, (usize, f64, f64)> =
+                Default::default();
+            let mut worst: Vec<(f64, usize)> = Vec::new();
+            for k in 0..s0.len() {
+                let dk = m.law().tangent(m.facet_info(k), &s0[k]);
+                let de = nalgebra::Vector3::from_fn(|i, _| e1[k][i] - e0[k][i]);
+                let pred = dk * de;
+                let fd = nalgebra::Vector3::from_fn(|i, _| s1[k].sigma[i] - s0[k].sigma[i]);
+                let a = m.facet_info(k).area;
+                let err = (fd - pred).norm() * a;
+                let key = format!(
+                    "{:?}{}",
+                    s0[k].regime,
+                    if s0[k].e[0] > 0.0 { "+" } else { "" }
+                );
+                let g = groups.entry(key).or_default();
+                g.0 += 1;
+                g.1 += err;
+                g.2 += fd.norm() * a;
+                worst.push((err, k));
+            }
+            eprintln!("h = {h:e}: Σ A|Δσ − DΔe| / Σ A|Δσ| by regime:");
+            for (k, v) in &groups {
+                eprintln!("  {k}: {} facets, {:e} / {:e}", v.0, v.1, v.2);
+            }
+            worst.sort_by(|x, y| y.0.total_cmp(&x.0));
+            for &(err, k) in worst.iter().take(4) {
+                eprintln!("  facet {k}: {err:e}; {:?} -> {:?}", s0[k], s1[k].sigma);
+            }
+        }
     }
     // The facets whose traction jumps most between two tiny perturbations.
     let snap = |m: &mut Model<Ldpm2011>, eps: f64| {

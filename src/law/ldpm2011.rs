@@ -422,10 +422,80 @@ impl Ldpm2011 {
         self.commit(ell, st, e, [s_n, s_m, s_l], inv_enc);
     }
 
-    /// Derivative of the loading tensile boundary σ_bt(e) (history maxima following e), by
-    /// central differences; used by the tangent.
-    fn boundary_gradient(&self, ell: f64, e: [f64; 3]) -> [f64; 3] {
+    /// The continuous crossing of [`LawVariants::crossing_band`]: from a committed state `c` in
+    /// the compression/friction regime to `s.e` with 0 < e_N < δ (δ = band·σ_t/E0), s = e_N/δ.
+    /// With C the compression/friction branch from `c` at `(0, e_M, e_L)` (§6.3–6.4), T the
+    /// tension branch from `c` at `e` (§6.2), s_c = max(e_N,c, 0)/δ and, for s ≥ s_c,
+    /// w = (s − s_c)/(1 − s_c):
+    ///
+    /// - s ≥ s_c: σ_T = C_T + w (T_T − C_T), σ_N = N0 + w (T_N − N0), N0 = σ_N,c if s_c > 0 else C_N;
+    /// - s < s_c: σ_T = C_T, σ_N = min(σ_N,c, 0) + (s/s_c) max(σ_N,c, 0).
+    ///
+    /// This is continuous in `e` for a fixed `c` (at e_N = 0 with the compression branch, at δ
+    /// with the tension branch, at s_c), and reproduces `c` at `e = e_c` (idempotent). The
+    /// history maxima and damage come from T; the state keeps the compression regime.
+    fn crossing_blend(
+        &self,
+        info: &FacetInfo,
+        committed: &Ldpm2011State,
+        s: &FacetStrain,
+    ) -> Ldpm2011State {
+        let ell = info.length;
+        let e = s.e;
+        let delta = self.v.crossing_band * self.p.sigma_t * self.inv_e0;
+        let c = self.update(
+            info,
+            committed,
+            &FacetStrain {
+                e: [0.0, e[1], e[2]],
+                e_v: s.e_v,
+            },
+        );
+        let mut t = *committed;
+        let et = (e[1] * e[1] + e[2] * e[2]).sqrt();
+        t.e_n_max = t.e_n_max.max(e[0]);
+        t.e_t_max = t.e_t_max.max(et);
+        self.tension(ell, &mut t, e, et);
+        let x = e[0] / delta;
+        let xc = (committed.e[0] / delta).clamp(0.0, 1.0);
+        let sn_c = committed.sigma[0];
+        let sig = if x >= xc {
+            let w = (x - xc) / (1.0 - xc);
+            let n0 = if xc > 0.0 { sn_c } else { c.sigma[0] };
+            [
+                n0 + w * (t.sigma[0] - n0),
+                c.sigma[1] + w * (t.sigma[1] - c.sigma[1]),
+                c.sigma[2] + w * (t.sigma[2] - c.sigma[2]),
+            ]
+        } else {
+            [
+                sn_c.min(0.0) + x / xc * sn_c.max(0.0),
+                c.sigma[1],
+                c.sigma[2],
+            ]
+        };
+        let mut st = t;
+        st.e = committed.e;
+        st.sigma = committed.sigma;
+        st.dissipated = committed.dissipated;
+        self.commit(ell, &mut st, e, sig, self.inv_e0);
+        st.regime = c.regime;
+        st.e_v = s.e_v;
+        let wn = e[0] - sig[0] * self.inv_e0;
+        let wm = e[1] - sig[1] * self.inv_et;
+        let wl = e[2] - sig[2] * self.inv_et;
+        st.crack_opening = ell * (wn * wn + wm * wm + wl * wl).sqrt();
+        st
+    }
+
+    /// Derivative of the tensile boundary σ_bt(e) for continued loading from the state `st`
+    /// (history maxima `max(e_N,max, e_N)`, `max(e_T,max, e_T)`: a strain component at its
+    /// maximum drags it along, one below it does not), by one-sided differences in the direction
+    /// that increases each |e_j|; used by the tangent.
+    fn boundary_gradient(&self, ell: f64, st: &Ldpm2011State) -> [f64; 3] {
         let a = self.p.alpha;
+        let e = st.e;
+        let (mn, mt) = (st.e_n_max, st.e_t_max);
         let f = |x: [f64; 3]| {
             let en = x[0].max(0.0);
             let et = (x[1] * x[1] + x[2] * x[2]).sqrt();
@@ -433,17 +503,17 @@ impl Ldpm2011 {
             if eps == 0.0 {
                 return 0.0;
             }
-            self.tensile_boundary(ell, en, et, eps, en, et)
+            self.tensile_boundary(ell, en, et, eps, mn.max(en), mt.max(et))
         };
         let eps = (e[0] * e[0] + a * (e[1] * e[1] + e[2] * e[2])).sqrt();
-        let h = 1e-6 * eps;
+        let h = 1e-7 * eps;
+        let f0 = f(e);
         let mut g = [0.0; 3];
         for j in 0..3 {
+            let dir = if j > 0 && e[j] < 0.0 { -1.0 } else { 1.0 };
             let mut xp = e;
-            let mut xm = e;
-            xp[j] += h;
-            xm[j] -= h;
-            g[j] = (f(xp) - f(xm)) / (2.0 * h);
+            xp[j] += dir * h;
+            g[j] = (f(xp) - f0) / (dir * h);
         }
         g
     }
@@ -468,8 +538,13 @@ impl FacetLaw for Ldpm2011 {
             st.regime = Regime::Elastic;
             return st;
         }
+        // Optional continuous compression → tension crossing (`LawVariants::crossing_band`).
+        let blend = self.v.crossing_band > 0.0 && matches!(st.regime, Regime::Compression { .. });
+        if blend && e[0] > 0.0 && e[0] < self.v.crossing_band * self.p.sigma_t * self.inv_e0 {
+            return self.crossing_blend(info, committed, s);
+        }
         // §6.5 rule 1: split at the tension → compression crossing.
-        if self.v.split_at_crossing && st.e[0] > 0.0 && e[0] <= 0.0 {
+        if self.v.split_at_crossing && st.e[0] > 0.0 && e[0] <= 0.0 && !blend {
             let lam = st.e[0] / (st.e[0] - e[0]);
             let mid = [
                 0.0,
@@ -536,7 +611,7 @@ impl FacetLaw for Ldpm2011 {
                 let dsig = if st.regime == Regime::TensionElastic {
                     g * (e0 / eps)
                 } else {
-                    let gr = self.boundary_gradient(info.length, st.e);
+                    let gr = self.boundary_gradient(info.length, st);
                     Vec3::new(gr[0], gr[1], gr[2])
                 };
                 g / eps * dsig.transpose() + geo
@@ -688,5 +763,76 @@ mod tests {
                 }
             }
         }
+    }
+    #[test]
+    fn crossing_band_makes_the_compression_to_tension_crossing_continuous() {
+        // A facet compressed, then sheared in y until it slips, then sheared back in x and
+        // relieved to e_N ≈ 0⁻: σ_T (slip direction) is not parallel to e_T (total strain).
+        let p = Ldpm2011Params::benchmark_2026();
+        let path = [
+            [-1e-4, 0.0, 0.0],
+            [-1e-4, 0.0, 4e-3],
+            [-1e-4, 1e-3, 4e-3],
+            [-1e-9, 1e-3, 4e-3],
+        ];
+        let run = |law: &Ldpm2011| {
+            let mut st = Ldpm2011State::default();
+            for e in path {
+                st = law.update(&info(10.0), &st, &FacetStrain { e, e_v: -3e-5 });
+            }
+            st
+        };
+        let at = |law: &Ldpm2011, st: &Ldpm2011State, en: f64| {
+            let e = [en, 1e-3, 4e-3];
+            law.update(&info(10.0), st, &FacetStrain { e, e_v: -3e-5 })
+        };
+        let dist = |a: &Ldpm2011State, b: &Ldpm2011State| {
+            (0..3)
+                .map(|i| (a.sigma[i] - b.sigma[i]).abs())
+                .fold(0.0, f64::max)
+        };
+        let spec = Ldpm2011::new(p).unwrap();
+        let c = run(&spec);
+        assert!(matches!(c.regime, Regime::Compression { slip: true, .. }));
+        // The spec's update jumps at e_N = 0 (σ_T turns to the total-strain direction).
+        let jump = dist(&at(&spec, &c, -1e-13), &at(&spec, &c, 1e-13));
+        assert!(jump > 0.1, "{jump}");
+        let band = 0.1;
+        let law = Ldpm2011::with_variants(
+            p,
+            LawVariants {
+                crossing_band: band,
+                ..LawVariants::default()
+            },
+        )
+        .unwrap();
+        let c = run(&law);
+        let delta = band * p.sigma_t / p.e0;
+        // Continuous at 0 (compression side), at δ (tension branch) and inside the band.
+        for x in [0.0, delta, 0.37 * delta] {
+            let d = dist(&at(&law, &c, x - 1e-13), &at(&law, &c, x + 1e-13));
+            assert!(d < 1e-6, "x = {x}: {d}");
+        }
+        // Outside the band the tension branch of the spec is unchanged.
+        assert_eq!(
+            at(&law, &c, 2.0 * delta).sigma,
+            at(&spec, &c, 2.0 * delta).sigma
+        );
+        // A committed state inside the band: idempotent, and continuous around its own strain,
+        // at 0 and at δ.
+        let b = at(&law, &c, 0.4 * delta);
+        assert!(dist(&at(&law, &b, 0.4 * delta), &b) < 1e-12);
+        for x in [0.0, 0.4 * delta, delta] {
+            let d = dist(&at(&law, &b, x - 1e-13), &at(&law, &b, x + 1e-13));
+            assert!(d < 1e-6, "from the band state, x = {x}: {d}");
+        }
+        // The end of the band is the tension branch from the band state.
+        let mut t = b;
+        let e = [delta, 1e-3, 4e-3];
+        let et = (e[1] * e[1] + e[2] * e[2]).sqrt();
+        t.e_n_max = t.e_n_max.max(e[0]);
+        t.e_t_max = t.e_t_max.max(et);
+        law.tension(10.0, &mut t, e, et);
+        assert!(dist(&at(&law, &b, delta * (1.0 - 1e-12)), &t) < 1e-6);
     }
 }

@@ -504,6 +504,14 @@ pub struct LawVariants {
     /// §6.5 rule 2: no "ε = 0 ⇒ σ = 0" shortcut; e_N ≤ 0 always takes the compression/friction
     /// branch (default on).
     pub no_zero_strain_shortcut: bool,
+    /// Continuous compression → tension crossing (an addition, not in the spec; default 0 =
+    /// off, the spec's literal §6.5 update). When > 0, a facet whose committed state is in the
+    /// compression/friction branch and whose new e_N lies in `(0, δ)`, δ = `crossing_band`·σ_t/E0,
+    /// takes σ_N from the tension branch and blends the shear traction linearly in e_N between
+    /// the compression/friction value at e_N = 0 and the tension-branch value at δ. Without it the
+    /// shear traction of a slipping facet jumps at e_N = 0 (it turns from the slip direction to
+    /// the total-strain direction of §6.2), which stalls Newton iterations. Dimensionless, ≥ 0.
+    pub crossing_band: f64,
 }
 
 impl Default for LawVariants {
@@ -516,6 +524,7 @@ impl Default for LawVariants {
             guard_chi: 0.99,
             split_at_crossing: true,
             no_zero_strain_shortcut: true,
+            crossing_band: 0.0,
         }
     }
 }
@@ -537,6 +546,13 @@ impl LawVariants {
                 "guard_chi",
                 self.guard_chi,
                 "must be in (0, 1)",
+            ));
+        }
+        if !(self.crossing_band.is_finite() && self.crossing_band >= 0.0) {
+            return Err(Error::param(
+                "crossing_band",
+                self.crossing_band,
+                "must be finite and ≥ 0",
             ));
         }
         Ok(())

@@ -226,6 +226,11 @@ pub struct StepResult {
     /// Relative residual norms `‖r‖/F_ref` of the converged attempt, one per evaluation at an
     /// accepted iterate.
     pub residuals: Vec<f64>,
+    /// Per Newton iterate of the converged attempt: the number of facets whose normal strain
+    /// e_N changed sign (tension ↔ compression branch) from the previous iterate (the first
+    /// entry counts from the committed state). Facets that keep flipping in the later entries
+    /// are the signature of a discontinuity of the law at e_N = 0.
+    pub sign_changes: Vec<usize>,
     /// Final energy-norm ratio `|δQ_f·r| / (F_ref ‖ΔQ‖)`.
     pub energy_ratio: f64,
     /// Reaction force at every prescribed DOF, in the order of [`Loading::prescribed`]
@@ -289,6 +294,7 @@ impl std::fmt::Display for Failure {
 struct Converged {
     iterations: usize,
     residuals: Vec<f64>,
+    sign_changes: Vec<usize>,
     energy_ratio: f64,
 }
 
@@ -795,6 +801,19 @@ impl<L: FacetLaw> QuasiStatic<L> {
         }
     }
 
+    /// Number of facets whose trial e_N sign differs from `signs` (updated).
+    fn sign_flips(&self, signs: &mut [bool]) -> usize {
+        let mut n = 0;
+        for (s, e) in signs.iter_mut().zip(self.model.strains()) {
+            let t = e[0] > 0.0;
+            if t != *s {
+                n += 1;
+                *s = t;
+            }
+        }
+        n
+    }
+
     /// One Newton attempt of `increment` with `tangent`.
     fn attempt(
         &mut self,
@@ -827,6 +846,13 @@ impl<L: FacetLaw> QuasiStatic<L> {
             Ok(x) => x,
             Err(f) => return fail(f, &hist),
         };
+        let mut signs: Vec<bool> = self
+            .model
+            .committed_strains()
+            .iter()
+            .map(|e| e[0] > 0.0)
+            .collect();
+        let mut flips = vec![self.sign_flips(&mut signs)];
         let mut stalls = 0;
         loop {
             let fref = reference
@@ -861,6 +887,7 @@ impl<L: FacetLaw> QuasiStatic<L> {
                     return Ok(Converged {
                         iterations,
                         residuals: hist,
+                        sign_changes: flips,
                         energy_ratio: ratio,
                     });
                 }
@@ -878,6 +905,7 @@ impl<L: FacetLaw> QuasiStatic<L> {
                     }
                     Err(f) => return fail(f, &hist),
                 }
+                flips.push(self.sign_flips(&mut signs));
                 continue;
             }
             if iterations >= self.opts.max_iterations {
@@ -942,6 +970,7 @@ impl<L: FacetLaw> QuasiStatic<L> {
                 }
             };
             lambda = lam_cur + s_acc * dlc;
+            flips.push(self.sign_flips(&mut signs));
             norm = n_new;
             reference = r_new;
             iterations += 1;
@@ -998,6 +1027,7 @@ impl<L: FacetLaw> QuasiStatic<L> {
                             failed_attempts: failed,
                             tangent: t,
                             residuals: c.residuals,
+                            sign_changes: c.sign_changes,
                             energy_ratio: c.energy_ratio,
                             reactions: self.reactions(),
                             evaluations: self.evals,
