@@ -7,6 +7,7 @@
 //!     [--platens sliding|bonded] [--control displacement|lateral] [--band 0.1]
 //!     [--tol 1e-4] [--end-strain 0.003] [--increment-strain 5e-5] [--post-peak 0.8]
 //!     [--tangent consistent|secant|elastic] [--fallback secant,elastic] [--max-iterations 25]
+//!     [--damping 1e-3]
 //!     [--out DIR]
 //! ```
 //!
@@ -47,6 +48,7 @@ struct Args {
     tangent: NewtonTangent,
     fallback: Vec<NewtonTangent>,
     max_iterations: usize,
+    damping: f64,
     out: Option<PathBuf>,
 }
 
@@ -73,6 +75,7 @@ fn parse_args() -> Result<Args> {
         tangent: NewtonTangent::Consistent,
         fallback: vec![NewtonTangent::Secant],
         max_iterations: 25,
+        damping: 1e-3,
         out: None,
     };
     let mut it = std::env::args().skip(1);
@@ -127,6 +130,7 @@ fn parse_args() -> Result<Args> {
                     .collect::<Result<_>>()?
             }
             "--max-iterations" => a.max_iterations = num(&k, &v)? as usize,
+            "--damping" => a.damping = num(&k, &v)?,
             "--out" => a.out = Some(PathBuf::from(v)),
             _ => return Err(Error::Invalid(format!("unknown option {k}"))),
         }
@@ -225,6 +229,7 @@ fn main() -> Result<()> {
         tangent: a.tangent,
         fallback: a.fallback.clone(),
         max_iterations: a.max_iterations,
+        damping: a.damping,
         ..Default::default()
     };
     let mut qs = QuasiStatic::new(model, loading, control, opts)?;

@@ -136,6 +136,13 @@ pub struct QuasiStaticOptions {
     /// elastic modulus: a smaller |entry| (an open crack) is raised to it, so that a node whose
     /// facets are all open keeps a tiny stiffness (default 1e-6).
     pub tangent_floor: f64,
+    /// Levenberg–Marquardt damping of the corrections (0 = off, the default): when the line
+    /// search finds no decrease of ‖r‖, the correction is recomputed from the same iterate with
+    /// `K + μ·diag|K|`, μ starting at this value and growing ×10 on every further failure (up to
+    /// 100), shrinking ×10 after a successful correction (and dropped below it). It changes the
+    /// path of the iterations only, not the converged solution; it helps where the consistent
+    /// tangent is indefinite or wrong in the direction taken (softening facets that unload).
+    pub damping: f64,
     /// Linear solver (default sparse direct).
     pub linear: LinearSolverKind,
     /// Parallel factorisations and solves (faer over the current rayon pool; default true).
@@ -157,6 +164,7 @@ impl Default for QuasiStaticOptions {
             easy_iterations: 4,
             max_increment_factor: 4.0,
             tangent_floor: 1e-6,
+            damping: 0.0,
             linear: LinearSolverKind::Direct,
             parallel_linear: true,
         }
@@ -190,6 +198,13 @@ impl QuasiStaticOptions {
                 "max_increment_factor",
                 self.max_increment_factor,
                 "must be finite and >= 1",
+            ));
+        }
+        if !(self.damping.is_finite() && self.damping >= 0.0) {
+            return Err(Error::param(
+                "damping",
+                self.damping,
+                "must be finite and >= 0",
             ));
         }
         if !(self.tangent_floor.is_finite() && (0.0..1.0).contains(&self.tangent_floor)) {
@@ -330,6 +345,10 @@ pub struct QuasiStatic<L: FacetLaw> {
     dmat: Vec<Mat3>,
     /// Whether the current factorisation is of the elastic tangent (reusable).
     elastic_factored: bool,
+    /// Position of every diagonal entry in the CSR values.
+    diag_pos: Vec<usize>,
+    /// Current Levenberg–Marquardt damping μ of the factorisation (0 = none).
+    mu: f64,
     /// δb = K_ff⁻¹(F̂_f − K_fp û_p) of the current factorisation.
     db: Option<Vec<f64>>,
     /// Committed DOFs (flat, 6 per node).
@@ -460,6 +479,15 @@ impl<L: FacetLaw> QuasiStatic<L> {
         let system = FreeSystem::new(&pattern, &fixed, options.linear, options.parallel_linear)?;
         let nfree = system.n_free();
         let nf = model.n_facets();
+        let diag_pos: Vec<usize> = (0..nd)
+            .map(|i| {
+                let (a, b) = (pattern.row_ptr()[i], pattern.row_ptr()[i + 1]);
+                a + pattern.col_idx()[a..b]
+                    .iter()
+                    .position(|&c| c == i)
+                    .unwrap_or(0)
+            })
+            .collect();
         let mut s = QuasiStatic {
             model,
             loading,
@@ -473,6 +501,8 @@ impl<L: FacetLaw> QuasiStatic<L> {
             kvals: Vec::new(),
             dmat: vec![Mat3::zeros(); nf],
             elastic_factored: false,
+            diag_pos,
+            mu: 0.0,
             db: None,
             q: vec![0.0; nd],
             lambda: 0.0,
@@ -698,6 +728,11 @@ impl<L: FacetLaw> QuasiStatic<L> {
         let dmat = &self.dmat;
         self.pattern
             .assemble(&self.model, &|k| dmat[k], &mut self.kvals);
+        if self.mu > 0.0 && tangent != NewtonTangent::Elastic {
+            for &p in &self.diag_pos {
+                self.kvals[p] += self.mu * self.kvals[p].abs();
+            }
+        }
         self.assembly_time += t0.elapsed().as_secs_f64();
         self.elastic_factored = false;
         self.db = None;
@@ -823,6 +858,7 @@ impl<L: FacetLaw> QuasiStatic<L> {
         let mut hist = Vec::new();
         let fail = |f: Failure, h: &Vec<f64>| Err((f, h.clone()));
         let target = self.control_value() + increment;
+        self.mu = 0.0;
         // Predictor: tangent of the committed state.
         self.model.revert();
         if let Err(f) = self.factor(tangent) {
@@ -953,7 +989,37 @@ impl<L: FacetLaw> QuasiStatic<L> {
                 }
             }
             let (n_new, r_new, s_acc) = match accepted {
-                Some(a) => a,
+                Some(a) => {
+                    if self.mu > 0.0 {
+                        self.mu *= 0.1;
+                        if self.mu < self.opts.damping {
+                            self.mu = 0.0;
+                        }
+                    }
+                    a
+                }
+                None if self.opts.damping > 0.0
+                    && tangent != NewtonTangent::Elastic
+                    && self.mu < 100.0 =>
+                {
+                    // Damped correction from the same iterate: restore its trial states.
+                    self.mu = if self.mu == 0.0 {
+                        self.opts.damping
+                    } else {
+                        10.0 * self.mu
+                    };
+                    self.set_iterate(&cur, &d, 0.0, lam_cur);
+                    match self.evaluate(lam_cur) {
+                        Ok((n, r)) => {
+                            norm = n;
+                            reference = r;
+                        }
+                        Err(f) => return fail(f, &hist),
+                    }
+                    lambda = lam_cur;
+                    iterations += 1;
+                    continue;
+                }
                 None => {
                     stalls += 1;
                     if stalls > 3 {
