@@ -7,7 +7,7 @@
 //!     [--platens sliding|bonded] [--control displacement|lateral] [--band 0.1]
 //!     [--tol 1e-4] [--end-strain 0.003] [--increment-strain 5e-5] [--post-peak 0.8]
 //!     [--tangent consistent|secant|elastic] [--fallback secant,elastic] [--max-iterations 25]
-//!     [--damping 1e-3]
+//!     [--damping 0]
 //!     [--out DIR]
 //! ```
 //!
@@ -75,7 +75,7 @@ fn parse_args() -> Result<Args> {
         tangent: NewtonTangent::Consistent,
         fallback: vec![NewtonTangent::Secant],
         max_iterations: 25,
-        damping: 1e-3,
+        damping: 0.0,
         out: None,
     };
     let mut it = std::env::args().skip(1);
