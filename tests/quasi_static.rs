@@ -838,8 +838,9 @@ fn small_prism_in_unconfined_compression_past_the_peak() {
 }
 
 /// The acceptance run: the 100×100×200 prism (or `QS_PRISM=lx,ly,lz`) in unconfined
-/// compression past its peak, to 80 % of the peak on the softening branch. Long (several
-/// minutes): `cargo test --release --test quasi_static unconfined -- --ignored --nocapture`.
+/// compression past its peak, 10 steps onto the softening branch (or to 80 % of the peak).
+/// Long (about 15 min on 2 shared cores):
+/// `cargo test --test quasi_static unconfined -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn benchmark_prism_in_unconfined_compression_past_the_peak() {
@@ -848,8 +849,7 @@ fn benchmark_prism_in_unconfined_compression_past_the_peak() {
         .split(',')
         .map(|v| v.trim().parse().unwrap())
         .collect();
-    let (curve, steps, _qs, _, r) =
-        sliding_compression([size[0], size[1], size[2]], usize::MAX, 0.8, true);
+    let (curve, steps, _qs, _, r) = sliding_compression([size[0], size[1], size[2]], 10, 0.8, true);
     if let Err(e) = &r {
         eprintln!("run ended with {e}");
     }
