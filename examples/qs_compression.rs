@@ -7,7 +7,7 @@
 //!     [--platens sliding|bonded] [--control displacement|lateral] [--band 0.1]
 //!     [--tol 1e-4] [--end-strain 0.003] [--increment-strain 5e-5] [--post-peak 0.8]
 //!     [--tangent consistent|secant|elastic] [--fallback secant,elastic] [--max-iterations 25]
-//!     [--damping 0]
+//!     [--damping 0] [--easy-iterations 4]
 //!     [--out DIR]
 //! ```
 //!
@@ -49,6 +49,7 @@ struct Args {
     fallback: Vec<NewtonTangent>,
     max_iterations: usize,
     damping: f64,
+    easy_iterations: usize,
     out: Option<PathBuf>,
 }
 
@@ -76,6 +77,7 @@ fn parse_args() -> Result<Args> {
         fallback: vec![NewtonTangent::Secant],
         max_iterations: 25,
         damping: 0.0,
+        easy_iterations: 4,
         out: None,
     };
     let mut it = std::env::args().skip(1);
@@ -131,6 +133,7 @@ fn parse_args() -> Result<Args> {
             }
             "--max-iterations" => a.max_iterations = num(&k, &v)? as usize,
             "--damping" => a.damping = num(&k, &v)?,
+            "--easy-iterations" => a.easy_iterations = num(&k, &v)? as usize,
             "--out" => a.out = Some(PathBuf::from(v)),
             _ => return Err(Error::Invalid(format!("unknown option {k}"))),
         }
@@ -230,6 +233,7 @@ fn main() -> Result<()> {
         fallback: a.fallback.clone(),
         max_iterations: a.max_iterations,
         damping: a.damping,
+        easy_iterations: a.easy_iterations,
         ..Default::default()
     };
     let mut qs = QuasiStatic::new(model, loading, control, opts)?;
