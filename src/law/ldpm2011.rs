@@ -77,6 +77,24 @@ pub struct Ldpm2011State {
     pub eff: [f64; 2],
 }
 
+/// Block size of the batched [`FacetLaw::update_many`] of [`Ldpm2011`].
+const BATCH: usize = 32;
+
+/// Intermediate values of the tension branch (§6.2) between strength and softening.
+#[derive(Clone, Copy, Debug, Default)]
+struct TensionPre {
+    /// Effective strain ε and 1/ε.
+    eps: f64,
+    inv_eps: f64,
+    /// σ0(ω) (MPa) and 1/σ0.
+    s0: f64,
+    inv_s0: f64,
+    /// ε0 = σ0/E0.
+    eps0: f64,
+    /// ε_max² = e_N,max² + α e_T,max².
+    emax2: f64,
+}
+
 /// The LDPM 2011 facet law: validated parameters, variants and derived constants.
 #[derive(Clone, Debug)]
 pub struct Ldpm2011 {
@@ -222,6 +240,13 @@ impl Ldpm2011 {
             // x^n = exp(n ln x): same accuracy here, cheaper than powf.
             (self.p.n_t * (omega * std::f64::consts::FRAC_2_PI).ln()).exp()
         };
+        self.soften_ratio(ht, inv_s0, eps0, emax, f)
+    }
+
+    /// The last step of [`Self::soften`]: exp(−H0 (ε_max − ε0)/σ0) with
+    /// H0 = H_s/α + (H_t − H_s/α) f and f = (2ω/π)^n_t (§6.2).
+    #[inline(always)]
+    fn soften_ratio(&self, ht: f64, inv_s0: f64, eps0: f64, emax: f64, f: f64) -> f64 {
         let hs_a = self.h_s * self.inv_alpha;
         let h0 = hs_a + (ht - hs_a) * f;
         (-h0 * (emax - eps0) * inv_s0).exp()
@@ -277,13 +302,56 @@ impl Ldpm2011 {
             st.eff = [0.0; 2];
             return;
         }
+        let pre = self.tension_pre(ell, st, en, t2, eps);
+        let ratio = if pre.emax2 > pre.eps0 * pre.eps0 {
+            Some(self.soften(ell, pre.inv_s0, pre.eps0, pre.emax2.sqrt(), en, et))
+        } else {
+            None
+        };
+        self.tension_finish(ell, st, e, &pre, ratio);
+    }
+
+    /// First part of the tension branch (§6.2): strength σ0(ω) and the history effective strain,
+    /// for e_N ≥ 0, `t2` = e_M² + e_L² and the effective strain `eps` > 0.
+    #[inline(always)]
+    fn tension_pre(&self, ell: f64, st: &Ldpm2011State, en: f64, t2: f64, eps: f64) -> TensionPre {
+        let a = self.p.alpha;
         let inv_eps = 1.0 / eps;
         let (s0, inv_s0) = self.strength(ell, en, t2, eps, inv_eps);
         let eps0 = s0 * self.inv_e0;
         let emax2 = st.e_n_max * st.e_n_max + a * st.e_t_max * st.e_t_max;
+        TensionPre {
+            eps,
+            inv_eps,
+            s0,
+            inv_s0,
+            eps0,
+            emax2,
+        }
+    }
+
+    /// Last part of the tension branch (§6.2) given the softening ratio σ_bt/σ0 (`None` when
+    /// ε_max ≤ ε0): damage, k_t rule, incremental update and commit.
+    #[inline(always)]
+    fn tension_finish(
+        &self,
+        ell: f64,
+        st: &mut Ldpm2011State,
+        e: [f64; 3],
+        pre: &TensionPre,
+        ratio: Option<f64>,
+    ) {
+        let a = self.p.alpha;
+        let [en, em, el] = e;
+        let TensionPre {
+            eps,
+            inv_eps,
+            s0,
+            emax2,
+            ..
+        } = *pre;
         let mut sbt = s0;
-        if emax2 > eps0 * eps0 {
-            let ratio = self.soften(ell, inv_s0, eps0, emax2.sqrt(), en, et);
+        if let Some(ratio) = ratio {
             sbt = s0 * ratio;
             st.damage = st.damage.max(1.0 - ratio);
         }
@@ -438,6 +506,106 @@ impl Ldpm2011 {
         self.commit(ell, st, e, [s_n, s_m, s_l], inv_enc);
     }
 
+    /// Common end of every update: volumetric strain and crack opening (§5.3).
+    #[inline(always)]
+    fn finish_update(&self, ell: f64, st: &mut Ldpm2011State, s: &FacetStrain) {
+        let e = s.e;
+        st.e_v = s.e_v;
+        let wn = e[0] - st.sigma[0] * self.inv_e0;
+        let wm = e[1] - st.sigma[1] * self.inv_et;
+        let wl = e[2] - st.sigma[2] * self.inv_et;
+        st.crack_opening = ell * (wn * wn + wm * wm + wl * wl).sqrt();
+    }
+
+    /// One block (≤ [`BATCH`] facets) of [`FacetLaw::update_many`].
+    fn update_block(
+        &self,
+        infos: &[FacetInfo],
+        committed: &[Ldpm2011State],
+        strains: &[FacetStrain],
+        out: &mut [Ldpm2011State],
+    ) {
+        let a = self.p.alpha;
+        // Stage 1: classify; scalar path for everything but plain tension; for tension facets the
+        // maxima and the strength, and the list of those needing the softening ratio.
+        let mut slot = [0usize; BATCH];
+        let mut pre = [TensionPre::default(); BATCH];
+        let mut ratio = [None::<f64>; BATCH];
+        let mut ns = 0;
+        let mut soft = [0usize; BATCH];
+        let mut y = [0.0f64; BATCH];
+        let mut x = [0.0f64; BATCH];
+        let mut nsoft = 0;
+        for i in 0..out.len() {
+            let c = &committed[i];
+            let e = strains[i].e;
+            // Plain tension path: e_N > 0 from a non-compressive committed state (so neither the
+            // §6.5 split nor a compression → tension crossing variant applies).
+            if self.p.elastic_only
+                || !(e[0] > 0.0)
+                || matches!(c.regime, Regime::Compression { .. })
+            {
+                out[i] = self.update(&infos[i], c, &strains[i]);
+                continue;
+            }
+            let [en, em, el] = e;
+            let t2 = em * em + el * el;
+            let eps = (en * en + a * t2).sqrt();
+            if eps == 0.0 {
+                out[i] = self.update(&infos[i], c, &strains[i]);
+                continue;
+            }
+            let ell = infos[i].length;
+            let mut st = *c;
+            let et = (e[1] * e[1] + e[2] * e[2]).sqrt();
+            st.e_n_max = st.e_n_max.max(e[0]);
+            st.e_t_max = st.e_t_max.max(et);
+            let p = self.tension_pre(ell, &st, en, t2, eps);
+            if p.emax2 > p.eps0 * p.eps0 {
+                if et == 0.0 {
+                    ratio[ns] = Some(self.soften(ell, p.inv_s0, p.eps0, p.emax2.sqrt(), en, et));
+                } else {
+                    soft[nsoft] = ns;
+                    y[nsoft] = en;
+                    x[nsoft] = self.sqrt_alpha * et;
+                    nsoft += 1;
+                }
+            }
+            out[i] = st;
+            slot[ns] = i;
+            pre[ns] = p;
+            ns += 1;
+        }
+        // Stages 2–4: (2ω/π)^n_t = exp(n_t ln(2ω/π)), ω = atan2(e_N, √α e_T), as independent
+        // loops over the block (same operations as `soften`).
+        let mut f = [0.0f64; BATCH];
+        for j in 0..nsoft {
+            f[j] = y[j].atan2(x[j]);
+        }
+        for v in f.iter_mut().take(nsoft) {
+            *v = (*v * std::f64::consts::FRAC_2_PI).ln();
+        }
+        for v in f.iter_mut().take(nsoft) {
+            *v = (self.p.n_t * *v).exp();
+        }
+        // Stage 5: the softening ratio.
+        for j in 0..nsoft {
+            let s = soft[j];
+            let p = &pre[s];
+            let (_, ht, _) = self.tensile_constants(infos[slot[s]].length);
+            ratio[s] = Some(self.soften_ratio(ht, p.inv_s0, p.eps0, p.emax2.sqrt(), f[j]));
+        }
+        // Stage 6: finish the tension facets.
+        for s in 0..ns {
+            let i = slot[s];
+            let ell = infos[i].length;
+            let mut st = out[i];
+            self.tension_finish(ell, &mut st, strains[i].e, &pre[s], ratio[s]);
+            self.finish_update(ell, &mut st, &strains[i]);
+            out[i] = st;
+        }
+    }
+
     /// Derivative of the loading tensile boundary σ_bt(e) (history maxima following e), by
     /// central differences; used by the tangent.
     fn boundary_gradient(&self, ell: f64, e: [f64; 3]) -> [f64; 3] {
@@ -507,12 +675,39 @@ impl FacetLaw for Ldpm2011 {
         } else {
             self.compression(ell, &mut st, e, s.e_v);
         }
-        st.e_v = s.e_v;
-        let wn = e[0] - st.sigma[0] * self.inv_e0;
-        let wm = e[1] - st.sigma[1] * self.inv_et;
-        let wl = e[2] - st.sigma[2] * self.inv_et;
-        st.crack_opening = ell * (wn * wn + wm * wm + wl * wl).sqrt();
+        self.finish_update(ell, &mut st, s);
         st
+    }
+
+    /// Batched update (bit-identical to [`FacetLaw::update`] per facet): blocks of
+    /// [`BATCH`] facets; the tension facets of a block are staged so that the transcendental
+    /// functions of the softening path (atan2, ln, exp, exp) of different facets are evaluated in
+    /// independent tight loops and overlap, instead of one serial chain per facet. Every facet
+    /// outside the plain tension path (elastic-only law, compression, crossings, committed
+    /// compression states, ε = 0) goes through the scalar `update`.
+    fn update_many(
+        &self,
+        infos: &[FacetInfo],
+        committed: &[Ldpm2011State],
+        strains: &[FacetStrain],
+        out: &mut [Ldpm2011State],
+    ) {
+        let n = infos
+            .len()
+            .min(committed.len())
+            .min(strains.len())
+            .min(out.len());
+        let mut start = 0;
+        while start < n {
+            let end = n.min(start + BATCH);
+            self.update_block(
+                &infos[start..end],
+                &committed[start..end],
+                &strains[start..end],
+                &mut out[start..end],
+            );
+            start = end;
+        }
     }
 
     #[inline]

@@ -67,6 +67,25 @@ pub trait FacetLaw: Send + Sync {
         strain: &FacetStrain,
     ) -> Self::State;
 
+    /// Trial updates of many facets at once: `out[i] = self.update(&infos[i], &committed[i],
+    /// &strains[i])` for every `i`.
+    ///
+    /// The slices are expected to have the same length; only the first
+    /// `min` of the four lengths is processed. The default loops over [`FacetLaw::update`]; a law
+    /// may override it with a faster form (e.g. one that overlaps the transcendental functions of
+    /// different facets), but the results must be bit-identical to the loop.
+    fn update_many(
+        &self,
+        infos: &[FacetInfo],
+        committed: &[Self::State],
+        strains: &[FacetStrain],
+        out: &mut [Self::State],
+    ) {
+        for (((o, info), c), s) in out.iter_mut().zip(infos).zip(committed).zip(strains) {
+            *o = self.update(info, c, s);
+        }
+    }
+
     /// Traction `[σ_N, σ_M, σ_L]` of a state, MPa.
     fn traction(state: &Self::State) -> Vec3;
 
