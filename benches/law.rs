@@ -71,6 +71,14 @@ fn bench_law(c: &mut Criterion) {
             black_box(&mut out);
         })
     });
+    // The same mix through the batched `update_many` (bit-identical; overlaps the
+    // transcendental chains of different tension facets).
+    g.bench_function(BenchmarkId::new("ldpm2011_update_many_mix", N), |b| {
+        b.iter(|| {
+            law.update_many(&infos, &states, &strains, &mut out);
+            black_box(&mut out);
+        })
+    });
     for (name, k) in [("elastic", 0usize), ("softening", 1), ("compression", 2)] {
         let idx: Vec<usize> = (0..N).filter(|i| i % 3 == k).collect();
         g.throughput(Throughput::Elements(idx.len() as u64));
@@ -82,6 +90,21 @@ fn bench_law(c: &mut Criterion) {
                         out[i] = law.update(&infos[i], &states[i], &strains[i]);
                     }
                     black_box(&mut out);
+                })
+            },
+        );
+        let (bi, bs, be): (Vec<_>, Vec<_>, Vec<_>) = (
+            idx.iter().map(|&i| infos[i]).collect(),
+            idx.iter().map(|&i| states[i]).collect(),
+            idx.iter().map(|&i| strains[i]).collect(),
+        );
+        let mut bo = vec![Ldpm2011State::default(); idx.len()];
+        g.bench_function(
+            BenchmarkId::new(format!("ldpm2011_update_many_{name}"), idx.len()),
+            |b| {
+                b.iter(|| {
+                    law.update_many(&bi, &bs, &be, &mut bo);
+                    black_box(&mut bo);
                 })
             },
         );

@@ -14,6 +14,8 @@ use rayon::prelude::*;
 /// Facets per work unit of the parallel loops (fixed, so results never depend on the thread
 /// count).
 pub(crate) const CHUNK: usize = 2048;
+/// Facets per batched law update inside a chunk of the internal-force loop.
+const LAW_BLOCK: usize = 64;
 
 /// Options of a [`Model`]; `Default` gives the reference choices of the formulation.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -586,39 +588,52 @@ impl<L: FacetLaw> Model<L> {
          -> Option<usize> {
             let base = ci * CHUNK;
             let mut bad = None;
-            for o in 0..trial.len() {
-                let k = base + o;
-                let g = &kin[k];
-                let e = g.strain(&q[g.nodes[0] as usize], &q[g.nodes[1] as usize]);
-                let st = law.update(
-                    &info[k],
-                    &committed[k],
-                    &FacetStrain {
+            // Strains of a sub-block first, then one batched law update (bit-identical to the
+            // per-facet `update`), then tractions and forces.
+            let mut fs = [FacetStrain::default(); LAW_BLOCK];
+            let mut o0 = 0;
+            while o0 < trial.len() {
+                let o1 = trial.len().min(o0 + LAW_BLOCK);
+                for o in o0..o1 {
+                    let g = &kin[base + o];
+                    let e = g.strain(&q[g.nodes[0] as usize], &q[g.nodes[1] as usize]);
+                    strain[o] = e;
+                    fs[o - o0] = FacetStrain {
                         e,
                         e_v: ev[g.tet as usize],
-                    },
-                );
-                let t = L::traction(&st);
-                let tc = L::traction(&committed[k]);
-                let ec = &strain_c[k];
-                work[o] = 0.5
-                    * g.w
-                    * ((tc[0] + t[0]) * (e[0] - ec[0])
-                        + (tc[1] + t[1]) * (e[1] - ec[1])
-                        + (tc[2] + t[2]) * (e[2] - ec[2]));
-                let s = t * g.w;
-                forces[o] = FacetForce {
-                    f: g.a[0] * s[0] + g.a[1] * s[1] + g.a[2] * s[2],
-                    mi: -(g.bi[0] * s[0] + g.bi[1] * s[1] + g.bi[2] * s[2]),
-                    mj: g.bj[0] * s[0] + g.bj[1] * s[1] + g.bj[2] * s[2],
-                };
-                trial[o] = st;
-                strain[o] = e;
-                if bad.is_none()
-                    && !(e.iter().all(|v| v.is_finite()) && t.iter().all(|v| v.is_finite()))
-                {
-                    bad = Some(k);
+                    };
                 }
+                law.update_many(
+                    &info[base + o0..base + o1],
+                    &committed[base + o0..base + o1],
+                    &fs[..o1 - o0],
+                    &mut trial[o0..o1],
+                );
+                for o in o0..o1 {
+                    let k = base + o;
+                    let g = &kin[k];
+                    let e = strain[o];
+                    let t = L::traction(&trial[o]);
+                    let tc = L::traction(&committed[k]);
+                    let ec = &strain_c[k];
+                    work[o] = 0.5
+                        * g.w
+                        * ((tc[0] + t[0]) * (e[0] - ec[0])
+                            + (tc[1] + t[1]) * (e[1] - ec[1])
+                            + (tc[2] + t[2]) * (e[2] - ec[2]));
+                    let s = t * g.w;
+                    forces[o] = FacetForce {
+                        f: g.a[0] * s[0] + g.a[1] * s[1] + g.a[2] * s[2],
+                        mi: -(g.bi[0] * s[0] + g.bi[1] * s[1] + g.bi[2] * s[2]),
+                        mj: g.bj[0] * s[0] + g.bj[1] * s[1] + g.bj[2] * s[2],
+                    };
+                    if bad.is_none()
+                        && !(e.iter().all(|v| v.is_finite()) && t.iter().all(|v| v.is_finite()))
+                    {
+                        bad = Some(k);
+                    }
+                }
+                o0 = o1;
             }
             bad
         };
