@@ -52,7 +52,7 @@ fn unconfined_compression_smoke() {
     );
     let case = Case::from_toml(&text, Path::new("uc.toml")).unwrap();
     let out = run_case(&case, &text, Path::new("uc.toml")).unwrap();
-    let s = &out.summary;
+    let s = out.summary.curve.as_ref().unwrap();
     // Affine estimate E = E0 (2 + 3α)/(4 + α) (formulation §6.1); LDPM meshes are somewhat softer.
     let (e0, alpha) = (60273.0, 0.25);
     let affine = e0 * (2.0 + 3.0 * alpha) / (4.0 + alpha);
@@ -92,7 +92,7 @@ fn direct_tension_smoke() {
     );
     let case = Case::from_toml(&text, Path::new("dt.toml")).unwrap();
     let out = run_case(&case, &text, Path::new("dt.toml")).unwrap();
-    let s = &out.summary;
+    let s = out.summary.curve.as_ref().unwrap();
     // Tensile strength of the order of the facet strength σ_t = 3.44 MPa.
     assert!(
         s.peak_stress > 1.5 && s.peak_stress < 6.0,
@@ -100,7 +100,7 @@ fn direct_tension_smoke() {
         s.peak_stress
     );
     // Softening: the last stress is below the peak.
-    let last = out.result.curve.last().unwrap();
+    let last = out.result.curve().last().unwrap();
     assert!(
         last.stress < 0.9 * s.peak_stress,
         "{} vs {}",
@@ -118,11 +118,347 @@ fn the_default_case_is_a_valid_case() {
 #[test]
 fn unavailable_tests_are_errors_naming_the_key() {
     let dir = std::env::temp_dir().join("ldpm-lab-none");
-    let text = case_text("triaxial", "prism", "[30.0, 30.0, 30.0]", 1.0, 0.01, &dir);
+    let text = case_text(
+        "uniaxial-strain",
+        "prism",
+        "[30.0, 30.0, 30.0]",
+        1.0,
+        0.01,
+        &dir,
+    );
     let case = Case::from_toml(&text, Path::new("t.toml")).unwrap();
     let e = run_case(&case, &text, Path::new("t.toml"))
         .unwrap_err()
         .to_string();
     assert!(e.starts_with("t.toml:"), "{e}");
-    assert!(e.contains("triaxial"), "{e}");
+    assert!(e.contains("uniaxial-strain"), "{e}");
+}
+
+/// A case of `kind` with extra `[test]` and `[solver]` lines.
+fn case_with(kind: &str, shape: &str, size: &str, test: &str, solver: &str, dir: &Path) -> String {
+    format!(
+        r#"
+[specimen]
+shape = "{shape}"
+size = {size}
+
+[mix]
+d0 = 6.0
+da = 12.0
+cement = 375.0
+water_cement = 0.4
+seed = 3
+
+[material]
+preset = "benchmark-2026"
+
+[test]
+kind = "{kind}"
+{test}
+
+[solver]
+{solver}
+
+[output]
+dir = "{}"
+vtu_every = 0
+"#,
+        dir.display()
+    )
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    std::env::temp_dir().join(format!("ldpm-lab-{name}-{}", std::process::id()))
+}
+
+/// Affine elastic constants of the LDPM lattice (formulation §6.1): E = E0(2+3α)/(4+α),
+/// ν = (1−α)/(4+α), for the benchmark E0 = 60 273 MPa, α = 0.25.
+fn affine() -> (f64, f64) {
+    let (e0, a) = (60273.0, 0.25);
+    (e0 * (2.0 + 3.0 * a) / (4.0 + a), (1.0 - a) / (4.0 + a))
+}
+
+#[test]
+fn free_vibration_smoke() {
+    let dir = tmp("fv");
+    let text = case_with(
+        "free-vibration",
+        "prism",
+        "[30.0, 30.0, 60.0]",
+        "force = 5.0\nramp_time = 0.0004\nrelease_time = 0.00041\nend_time = 0.0024\n\
+         sample_interval = 2e-6\nmin_frequency = 1000.0\nmax_frequency = 40000.0",
+        "mass_scaling = 4.0",
+        &dir,
+    );
+    let text = text.replace("vtu_every = 0", "vtu_every = 250");
+    let case = Case::from_toml(&text, Path::new("fv.toml")).unwrap();
+    let out = run_case(&case, &text, Path::new("fv.toml")).unwrap();
+    let v = out.summary.vibration.as_ref().unwrap();
+    // Euler–Bernoulli cantilever with the affine (upper-bound) modulus: f1 = 1.875²/(2π L²)
+    // √(EI/(ρA)); shear and rotary inertia of this stubby beam (L/h = 2) and the softer mesh
+    // only lower it.
+    let (e, _) = affine();
+    let (h, l, rho) = (30.0f64, 60.0f64, 2.338e-9);
+    let f_eb = 1.875f64.powi(2) / (2.0 * std::f64::consts::PI * l * l)
+        * (e * h.powi(4) / 12.0 / (rho * h * h)).sqrt();
+    assert!(
+        v.first_frequency_hz < f_eb && v.first_frequency_hz > 0.5 * f_eb,
+        "f1 = {} Hz, Euler–Bernoulli bound {f_eb} Hz",
+        v.first_frequency_hz
+    );
+    // The mass scaling is compensated exactly: the scaled-clock frequency is f/√s.
+    assert!((v.first_frequency_scaled_hz * 2.0 - v.first_frequency_hz).abs() < 1e-9 * f_eb);
+    assert!(v.max_energy_error < 1e-6, "{}", v.max_energy_error);
+    let csv = std::fs::read_to_string(&out.curve_csv).unwrap();
+    assert!(
+        csv.starts_with("time,ux,uy,uz,tip_ux,tip_uy,tip_uz,"),
+        "{csv:.80}"
+    );
+    assert!(out.curve_svg.is_file() && dir.join("spectrum.csv").is_file());
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out.summary_json).unwrap()).unwrap();
+    assert_eq!(json["test"], "free-vibration");
+    assert!(json["first_frequency_hz"].as_f64().unwrap() > 0.0);
+    assert!(json.get("peak_stress").is_none());
+    // ParaView frames on the physical clock: about every 250 of ~1000 rows, and the end.
+    let pvd = std::fs::read_to_string(out.vtu_files.last().unwrap()).unwrap();
+    let times: Vec<f64> = pvd
+        .lines()
+        .filter_map(|l| {
+            l.split("timestep=\"")
+                .nth(1)?
+                .split('"')
+                .next()?
+                .parse()
+                .ok()
+        })
+        .collect();
+    assert!(times.len() >= 8 && times.len() % 2 == 0, "{times:?}");
+    let last = *times.last().unwrap();
+    assert!((last - 0.0024).abs() < 1e-6, "last frame at {last} s");
+    assert!(times.windows(2).all(|w| w[1] >= w[0]));
+}
+
+#[test]
+fn uniaxial_strain_smoke() {
+    let dir = tmp("us");
+    let text = case_with(
+        "uniaxial-strain",
+        "cylinder",
+        "[40.0, 40.0]",
+        "velocity = 10.0\nramp_time = 0.002\nend_time = 0.008",
+        "mass_scaling = 400.0",
+        &dir,
+    );
+    let case = Case::from_toml(&text, Path::new("us.toml")).unwrap();
+    let out = run_case(&case, &text, Path::new("us.toml")).unwrap();
+    let c = out.summary.curve.as_ref().unwrap();
+    // Constrained modulus M = E(1−ν)/((1+ν)(1−2ν)) of the affine constants (an upper bound).
+    let (e, nu) = affine();
+    let m = e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu));
+    assert!(
+        c.initial_modulus > 0.6 * m && c.initial_modulus < 1.05 * m,
+        "initial modulus {} vs affine constrained modulus {m}",
+        c.initial_modulus
+    );
+    // Confined: stiffer than unconfined (E < M), and the stress keeps rising.
+    assert!(c.initial_modulus > 0.75 * e);
+    let rows = out.result.curve();
+    assert!(rows.last().unwrap().stress >= 0.99 * c.peak_stress);
+    assert!(out.crack_map.as_ref().unwrap().is_file());
+}
+
+#[test]
+fn quasi_static_compression_and_tension_smoke() {
+    let (e, _) = affine();
+    for (kind, platens, end, inc) in [
+        ("unconfined-compression", "sliding", 4e-4, 1e-4),
+        ("direct-tension", "sliding", 4e-5, 1e-5),
+    ] {
+        let dir = tmp(&format!("qs-{kind}"));
+        let text = case_with(
+            kind,
+            "prism",
+            "[30.0, 30.0, 30.0]",
+            &format!("platens = \"{platens}\"\nend_strain = {end}"),
+            &format!("kind = \"quasi-static\"\nincrement = {inc}"),
+            &dir,
+        )
+        .replace("vtu_every = 0", "vtu_every = 2");
+        let case = Case::from_toml(&text, Path::new("qs.toml")).unwrap();
+        let out = run_case(&case, &text, Path::new("qs.toml")).unwrap();
+        let s = &out.summary;
+        let q = s.quasi_static.as_ref().unwrap();
+        assert!(q.stopped.is_none(), "{kind}: {:?}", q.stopped);
+        assert!(
+            (q.final_strain - end).abs() < 1e-9 * end,
+            "{kind}: {}",
+            q.final_strain
+        );
+        assert!(s.time_step.is_none() && s.mass_scaling.is_none());
+        let c = s.curve.as_ref().unwrap();
+        // Below the facet strengths the response is elastic: between 0.75 and 1.05 of the affine
+        // modulus (formulation §6.1; LDPM meshes are somewhat softer than affine).
+        assert!(
+            c.initial_modulus > 0.75 * e && c.initial_modulus < 1.05 * e,
+            "{kind}: initial modulus {} vs affine {e}",
+            c.initial_modulus
+        );
+        // Static equilibrium: the external work of the platen equals the internal work.
+        let last = out.result.curve().last().unwrap();
+        assert!(
+            (last.external_work - last.internal_work).abs() < 1e-3 * last.internal_work,
+            "{kind}: W_ext {} vs W_int {}",
+            last.external_work,
+            last.internal_work
+        );
+        assert_eq!(out.result.curve().len(), s.steps + 1);
+        // Frames at load steps 0, 2, 4, … and the last one; two files each, then the PVD.
+        let frames = s.steps / 2 + 1 + usize::from(s.steps % 2 == 1);
+        assert_eq!(
+            out.vtu_files.len(),
+            2 * frames + 1,
+            "{kind}: {:?}",
+            out.vtu_files
+        );
+    }
+}
+
+#[test]
+fn the_explicit_summary_keeps_its_keys() {
+    // The default job's summary.json: the same keys in the same order as before the
+    // per-kind summaries.
+    let dir = tmp("keys");
+    let text = case_text(
+        "unconfined-compression",
+        "prism",
+        "[24.0, 24.0, 24.0]",
+        10.0,
+        0.002,
+        &dir,
+    );
+    let case = Case::from_toml(&text, Path::new("k.toml")).unwrap();
+    let out = run_case(&case, &text, Path::new("k.toml")).unwrap();
+    let json = std::fs::read_to_string(&out.summary_json).unwrap();
+    let keys: Vec<&str> = json
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix('"')?.split('"').next())
+        .collect();
+    assert_eq!(
+        keys,
+        [
+            "test",
+            "peak_stress",
+            "strain_at_peak",
+            "initial_modulus",
+            "max_energy_error",
+            "steps",
+            "time_step",
+            "mass_scaling",
+            "nodes",
+            "facets",
+            "particles",
+            "seed",
+            "wall_seconds"
+        ]
+    );
+}
+
+#[test]
+fn sliding_tilting_platens_run_explicitly() {
+    let dir = tmp("tilt");
+    let text = case_text(
+        "unconfined-compression",
+        "prism",
+        "[24.0, 24.0, 24.0]",
+        10.0,
+        0.002,
+        &dir,
+    )
+    .replace("[test]", "[test]\nplatens = \"sliding-tilting\"");
+    let case = Case::from_toml(&text, Path::new("t.toml")).unwrap();
+    let out = run_case(&case, &text, Path::new("t.toml")).unwrap();
+    let c = out.summary.curve.as_ref().unwrap();
+    assert!(c.peak_stress > 0.0 && c.max_energy_error < 1e-3, "{c:?}");
+}
+
+#[test]
+fn run_errors_name_the_key_and_the_line() {
+    let dir = tmp("errs");
+    let base = case_with(
+        "free-vibration",
+        "prism",
+        "[30.0, 30.0, 30.0]",
+        "force = 5.0",
+        "kind = \"quasi-static\"",
+        &dir,
+    );
+    let line_of =
+        |text: &str, needle: &str| text.lines().position(|l| l.starts_with(needle)).unwrap() + 1;
+    let run = |text: &str| {
+        let case = Case::from_toml(text, Path::new("e.toml")).unwrap();
+        run_case(&case, text, Path::new("e.toml"))
+            .unwrap_err()
+            .to_string()
+    };
+    // Quasi-static free vibration: the solver's kind line, not the test's.
+    let e = run(&base);
+    let l = line_of(&base, "kind = \"quasi-static\"");
+    assert!(e.starts_with(&format!("e.toml:{l}:")), "{e}");
+    assert!(e.contains("quasi-static"), "{e}");
+    // Uniaxial strain needs a cylinder: the shape line.
+    let text = base
+        .replace("free-vibration", "uniaxial-strain")
+        .replace("kind = \"quasi-static\"", "");
+    let e = run(&text);
+    assert!(
+        e.starts_with(&format!("e.toml:{}:", line_of(&text, "shape"))),
+        "{e}"
+    );
+    // An unknown material parameter: its line.
+    let text = base.replace("kind = \"quasi-static\"", "").replace(
+        "preset = \"benchmark-2026\"",
+        "preset = \"benchmark-2026\"\nE9 = 1.0",
+    );
+    let e = run(&text);
+    assert!(
+        e.starts_with(&format!("e.toml:{}:", line_of(&text, "E9"))),
+        "{e}"
+    );
+    // A protocol error found by the experiment (release before the end of the ramp): its line.
+    let text = base.replace("kind = \"quasi-static\"", "").replace(
+        "force = 5.0",
+        "force = 5.0\nramp_time = 0.001\nrelease_time = 0.0005",
+    );
+    let e = run(&text);
+    assert!(
+        e.starts_with(&format!("e.toml:{}:", line_of(&text, "release_time"))),
+        "{e}"
+    );
+    assert!(e.contains("test.release_time = 0.0005"), "{e}");
+    // The tilting platen is an explicit-solver tie: quasi-static runs reject it at its line.
+    let text = case_with(
+        "unconfined-compression",
+        "prism",
+        "[30.0, 30.0, 30.0]",
+        "platens = \"sliding-tilting\"",
+        "kind = \"quasi-static\"",
+        &dir,
+    );
+    let e = run(&text);
+    assert!(
+        e.starts_with(&format!("e.toml:{}:", line_of(&text, "platens"))),
+        "{e}"
+    );
+    // Kinds without a quasi-static runner: the solver's kind line, naming the kind.
+    let text = base.replace("free-vibration", "hydrostatic");
+    let e = run(&text);
+    assert!(
+        e.starts_with(&format!(
+            "e.toml:{}:",
+            line_of(&text, "kind = \"quasi-static\"")
+        )),
+        "{e}"
+    );
+    assert!(e.contains("hydrostatic"), "{e}");
 }

@@ -111,6 +111,7 @@ proptest! {
         split in any::<bool>(),
         no_shortcut in any::<bool>(),
         elastic_only in prop::bool::weighted(0.1),
+        band in prop_oneof![Just(0.0), 0.05..0.5f64],
     ) {
         let law = Ldpm2011::with_variants(
             Ldpm2011Params {
@@ -124,6 +125,7 @@ proptest! {
                 long_facet_guard: guard,
                 split_at_crossing: split,
                 no_zero_strain_shortcut: no_shortcut,
+                crossing_band: band,
                 ..LawVariants::default()
             },
         )

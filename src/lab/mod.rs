@@ -1,11 +1,15 @@
 //! The virtual laboratory: ready-made experiments composing every layer below.
 
 pub mod axial;
+pub mod bending;
 pub mod case;
 pub mod confined;
 pub mod curve;
 pub mod elastic_constants;
 pub mod generate;
+pub mod hydrostatic;
+pub mod pressure;
 pub mod run;
 pub mod single_tet;
+pub mod triaxial;
 pub mod vibration;
