@@ -95,8 +95,8 @@ fn parse_args() -> Result<Args> {
                 if p.len() != 3 {
                     return Err(Error::param("--size", &v, "expected lx,ly,lz"));
                 }
-                for i in 0..3 {
-                    a.size[i] = num("--size", p[i].trim())?;
+                for (s, x) in a.size.iter_mut().zip(&p) {
+                    *s = num("--size", x.trim())?;
                 }
             }
             "--seed" => {

@@ -233,7 +233,10 @@ fn free_vibration_smoke() {
                 .ok()
         })
         .collect();
-    assert!(times.len() >= 8 && times.len() % 2 == 0, "{times:?}");
+    assert!(
+        times.len() >= 8 && times.len().is_multiple_of(2),
+        "{times:?}"
+    );
     let last = *times.last().unwrap();
     assert!((last - 0.0024).abs() < 1e-6, "last frame at {last} s");
     assert!(times.windows(2).all(|w| w[1] >= w[0]));

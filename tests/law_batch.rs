@@ -50,10 +50,10 @@ fn facet() -> impl Strategy<Value = (f64, Vec<[f64; 3]>, [f64; 3], f64)> {
     )
 }
 
-fn check(
-    law: &Ldpm2011,
-    facets: &[(f64, Vec<[f64; 3]>, [f64; 3], f64)],
-) -> Result<(), TestCaseError> {
+/// A facet of a test: length, strain path, next strain, e_V ratio.
+type TestFacet = (f64, Vec<[f64; 3]>, [f64; 3], f64);
+
+fn check(law: &Ldpm2011, facets: &[TestFacet]) -> Result<(), TestCaseError> {
     let mut infos = Vec::new();
     let mut committed = Vec::new();
     let mut strains = Vec::new();

@@ -660,6 +660,16 @@ fn runs_are_reproducible_with_sequential_and_parallel_factorisations() {
     assert_eq!(run(false), run(true));
 }
 
+/// What [`sliding_compression`] returns: (strain, stress) per step, the steps, the solver, the
+/// top u_z indices and the outcome.
+type SlidingRun = (
+    Vec<(f64, f64)>,
+    Vec<StepResult>,
+    QuasiStatic<Ldpm2011>,
+    Vec<usize>,
+    ldpm::Result<usize>,
+);
+
 /// Unconfined compression of a generated benchmark-2026 prism of `size` mm (seed 1) between
 /// sliding platens (as `lab::axial`: u_z, θx, θy of the platen nodes prescribed, two bottom
 /// nodes held in x, y and twist), the law with `LawVariants::crossing_band = 0.1`, indirect
@@ -672,13 +682,7 @@ fn sliding_compression(
     post_peak_steps: usize,
     stop_fraction: f64,
     verbose: bool,
-) -> (
-    Vec<(f64, f64)>,
-    Vec<StepResult>,
-    QuasiStatic<Ldpm2011>,
-    Vec<usize>,
-    ldpm::Result<usize>,
-) {
+) -> SlidingRun {
     let [lx, ly, lz] = size;
     let spec = ldpm::specimen::SpecimenSpec::benchmark_prism(lx, ly, lz).unwrap();
     let (meso, _) = ldpm::mesostructure::Mesostructure::generate(&spec, 1).unwrap();

@@ -542,7 +542,8 @@ impl Ldpm2011 {
             // Plain tension path: e_N > 0 from a non-compressive committed state (so neither the
             // §6.5 split nor a compression → tension crossing variant applies).
             if self.p.elastic_only
-                || !(e[0] > 0.0)
+                || e[0] <= 0.0
+                || e[0].is_nan()
                 || matches!(c.regime, Regime::Compression { .. })
             {
                 out[i] = self.update(&infos[i], c, &strains[i]);
@@ -755,7 +756,7 @@ impl FacetLaw for Ldpm2011 {
     }
 
     /// Batched update (bit-identical to [`FacetLaw::update`] per facet): blocks of
-    /// [`BATCH`] facets; the tension facets of a block are staged so that the transcendental
+    /// 32 facets (`BATCH`); the tension facets of a block are staged so that the transcendental
     /// functions of the softening path (atan2, ln, exp, exp) of different facets are evaluated in
     /// independent tight loops and overlap, instead of one serial chain per facet. Every facet
     /// outside the plain tension path (elastic-only law, compression, crossings, committed

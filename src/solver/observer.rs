@@ -27,9 +27,12 @@ pub struct StepContext<'a, L: FacetLaw> {
     pub v: &'a [Vec6],
     /// Internal forces `F_int(Q^n)` per node (N, N·mm).
     pub f_int: &'a [Vec6],
-    /// Reaction of every constraint, in the order of
-    /// [`crate::mechanics::BoundaryConditions::constraints`] (N or N·mm): the generalized force
-    /// the constraint applies to the node.
+    /// Reactions (N or N·mm), [`crate::mechanics::BoundaryConditions::n_reactions`] of them:
+    /// first one per constraint, in the order of
+    /// [`crate::mechanics::BoundaryConditions::constraints`] (the generalized force the
+    /// constraint applies to the node), then six `[F; M]` per rigid tie
+    /// ([`crate::mechanics::BoundaryConditions::tie_reaction_offset`]), then one per normal
+    /// support ([`crate::mechanics::BoundaryConditions::support_reaction_offset`]).
     pub reactions: &'a [f64],
     /// Energies up to step n.
     pub energy: &'a Energy,
