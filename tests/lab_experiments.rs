@@ -264,7 +264,8 @@ fn experiment_cases_parse_and_run_through_ldpm_run() {
         (
             "triaxial",
             "[40.0, 50.0]",
-            "confinement = 5.0\nvelocity = 20.0\nend_time = 0.001",
+            "confinement = 5.0\nconfinement_time = 0.0004\nhold_time = 0.0001\nvelocity = 20.0\n\
+             end_time = 0.001",
         ),
         (
             "three-point-bending",
@@ -298,6 +299,13 @@ fn experiment_cases_parse_and_run_through_ldpm_run() {
         let out = run_case(&case, &text, &path).unwrap();
         assert_eq!(out.summary.test, name);
         assert!(out.summary.steps > 0 && out.curve_csv.exists());
+        if name == "triaxial" {
+            // The case's confinement_time and hold_time are used: the axial loading starts at
+            // 0.5 ms and the platen has moved by the end.
+            let rows = out.result.curve();
+            let last = rows.last().unwrap();
+            assert!(last.displacement > 0.0, "{last:?}");
+        }
         if name == "three-point-bending" {
             let csv = std::fs::read_to_string(&out.curve_csv).unwrap();
             assert!(csv.lines().next().unwrap().contains("cmod"), "{csv:.200}");

@@ -100,9 +100,16 @@ pub struct TestSection {
     /// End time, s.
     #[serde(default)]
     pub end_time: Option<f64>,
-    /// Confining pressure for triaxial tests, MPa.
+    /// Hydrostatic: the final pressure (default 300); triaxial: the confining pressure σ_c
+    /// (default 0), MPa.
     #[serde(default)]
     pub confinement: Option<f64>,
+    /// Triaxial: duration of the confinement ramp, s (default 0.01).
+    #[serde(default)]
+    pub confinement_time: Option<f64>,
+    /// Triaxial: hold at σ_c before the axial loading, s (default 0.002).
+    #[serde(default)]
+    pub hold_time: Option<f64>,
     /// Quasi-static runs: platen strain at the end (default: the strain the explicit protocol
     /// reaches, `velocity·(end_time − ramp_time/2)/L`).
     #[serde(default)]
@@ -507,6 +514,8 @@ impl Case {
             ("ramp_time", t.ramp_time),
             ("end_time", t.end_time),
             ("confinement", t.confinement),
+            ("confinement_time", t.confinement_time),
+            ("hold_time", t.hold_time),
             ("end_strain", t.end_strain),
             ("release_time", t.release_time),
             ("sample_interval", t.sample_interval),

@@ -1037,8 +1037,8 @@ pub fn run_hydrostatic_kind(
 }
 
 /// `triaxial`, explicit: [`super::triaxial::run_triaxial`] — `test.confinement` = σ_c (MPa,
-/// default 0) over 10 ms and a 2 ms hold, then the platen at `velocity` (mm/s, default 20)
-/// after `ramp_time` to `end_time` (s).
+/// default 0) over `confinement_time` (s, default 0.01) and a `hold_time` (s, default 0.002),
+/// then the platen at `velocity` (mm/s, default 20) after `ramp_time` to `end_time` (s).
 pub fn run_triaxial_kind(
     setup: &RunSetup<'_>,
     _progress: Option<ProgressSink<'_>>,
@@ -1047,8 +1047,8 @@ pub fn run_triaxial_kind(
     let t = &setup.case.test;
     let test = TriaxialTest {
         confinement: t.confinement.unwrap_or(0.0),
-        confinement_time: 0.01,
-        hold_time: 0.002,
+        confinement_time: t.confinement_time.unwrap_or(0.01),
+        hold_time: t.hold_time.unwrap_or(0.002),
         velocity: t.velocity.unwrap_or(20.0),
         ramp_time: t.ramp_time.unwrap_or(0.002),
         end_time: t.end_time.unwrap_or(0.1),
