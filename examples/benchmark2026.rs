@@ -4,9 +4,12 @@
 //!
 //! ```text
 //! cargo run --release --example benchmark2026 -- CASE [--seed N] [--mass-scaling S]
-//!     [--end-time T] [--out DIR]
+//!     [--target-dt DT] [--end-time T] [--out DIR]
 //! CASE = uc | vibration | uniaxial-strain | dogbone | hydrostatic | triaxial | tpb
 //! ```
+//!
+//! `--target-dt DT` (s): selective (nodal) mass scaling to the stable step DT
+//! (`ExplicitOptions::target_time_step`, applied after the uniform scaling; docs/solver.md).
 //!
 //! Each case writes `curve.csv` and `summary.json` (and `curve.svg`; `spectrum.csv` for the
 //! vibration) into `DIR` (default `out/benchmark2026/CASE-seedN`).
@@ -46,6 +49,7 @@ struct Args {
     case: String,
     seed: u64,
     mass_scaling: Option<f64>,
+    target_dt: Option<f64>,
     end_time: Option<f64>,
     confinement: Option<f64>,
     standalone: bool,
@@ -58,6 +62,7 @@ fn parse_args() -> Result<Args> {
         case: String::new(),
         seed: 1,
         mass_scaling: None,
+        target_dt: None,
         end_time: None,
         confinement: None,
         standalone: false,
@@ -77,6 +82,7 @@ fn parse_args() -> Result<Args> {
                     .map_err(|_| Error::param("--seed", &v, "expected an unsigned integer"))?;
             }
             "--mass-scaling" => a.mass_scaling = Some(num("--mass-scaling", it.next())?),
+            "--target-dt" => a.target_dt = Some(num("--target-dt", it.next())?),
             "--end-time" => a.end_time = Some(num("--end-time", it.next())?),
             "--confinement" => a.confinement = Some(num("--confinement", it.next())?),
             "--standalone" => a.standalone = true,
@@ -95,7 +101,7 @@ fn parse_args() -> Result<Args> {
     if a.case.is_empty() {
         return Err(Error::Invalid(
             "usage: benchmark2026 uc|vibration|uniaxial-strain|dogbone|hydrostatic|triaxial|tpb \
-             [--seed N] [--mass-scaling S] [--end-time T] [--confinement P] [--standalone] \
+             [--seed N] [--mass-scaling S] [--target-dt DT] [--end-time T] [--confinement P] [--standalone] \
              [--out DIR]"
                 .into(),
         ));
@@ -184,6 +190,7 @@ fn axial(args: &Args, dir: &Path, dogbone: bool) -> Result<serde_json::Value> {
     let opts = ExplicitOptions {
         mass_scaling: s,
         energy_every: 10,
+        target_time_step: args.target_dt,
         ..ExplicitOptions::default()
     };
     let r = run_axial(&meso, law, &test, opts, None)?;
@@ -234,6 +241,7 @@ fn vibration(args: &Args, dir: &Path) -> Result<serde_json::Value> {
     let opts = ExplicitOptions {
         mass_scaling: s,
         energy_every: 10,
+        target_time_step: args.target_dt,
         ..ExplicitOptions::default()
     };
     let r = run_free_vibration(&meso, law, &test, opts)?;
@@ -275,6 +283,7 @@ fn uniaxial_strain(args: &Args, dir: &Path) -> Result<serde_json::Value> {
     let opts = ExplicitOptions {
         mass_scaling: s,
         energy_every: 10,
+        target_time_step: args.target_dt,
         ..ExplicitOptions::default()
     };
     let r = run_uniaxial_strain(&meso, law, &test, opts)?;
@@ -311,6 +320,7 @@ fn hydrostatic(args: &Args, dir: &Path) -> Result<serde_json::Value> {
     let opts = ExplicitOptions {
         mass_scaling: s,
         energy_every: 10,
+        target_time_step: args.target_dt,
         ..ExplicitOptions::default()
     };
     let r = run_hydrostatic(&meso, law, &test, opts)?;
@@ -375,6 +385,7 @@ fn triaxial(args: &Args, dir: &Path) -> Result<serde_json::Value> {
         let opts = ExplicitOptions {
             mass_scaling: s,
             energy_every: 10,
+            target_time_step: args.target_dt,
             ..ExplicitOptions::default()
         };
         let law = Ldpm2011::new(Ldpm2011Params::benchmark_2026())?;
@@ -440,6 +451,7 @@ fn tpb(args: &Args, dir: &Path) -> Result<serde_json::Value> {
     let opts = ExplicitOptions {
         mass_scaling: s,
         energy_every: 10,
+        target_time_step: args.target_dt,
         ..ExplicitOptions::default()
     };
     let r = if args.standalone {
@@ -485,6 +497,10 @@ fn tpb(args: &Args, dir: &Path) -> Result<serde_json::Value> {
         "steps": r.steps,
         "time_step": r.dt,
         "mass_scaling": r.mass_scaling,
+        "target_time_step": r.target_time_step,
+        "added_mass": r.added_mass,
+        "added_mass_fraction": r.added_mass_fraction,
+        "scaled_nodes": r.scaled_nodes,
         "nodes": r.nodes,
         "facets": r.facets,
         "particles": meso.nodes.n_particles(),

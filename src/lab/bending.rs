@@ -142,6 +142,18 @@ pub struct BendingResult {
     pub dt: f64,
     /// Mass-scaling factor used.
     pub mass_scaling: f64,
+    /// Target time step of the selective mass scaling, s (`None` = none).
+    #[serde(default)]
+    pub target_time_step: Option<f64>,
+    /// Translational mass added by the selective mass scaling, t.
+    #[serde(default)]
+    pub added_mass: f64,
+    /// Added mass over the total translational mass (nodes and arms).
+    #[serde(default)]
+    pub added_mass_fraction: f64,
+    /// Nodes whose mass the selective scaling raised.
+    #[serde(default)]
+    pub scaled_nodes: usize,
     /// Nodes of the model.
     pub nodes: usize,
     /// Facets of the model.
@@ -315,6 +327,10 @@ fn finish<L: FacetLaw>(
         steps: s.steps,
         dt: s.dt,
         mass_scaling: s.mass_scaling,
+        target_time_step: s.target_time_step,
+        added_mass: s.added_mass,
+        added_mass_fraction: s.added_mass_fraction,
+        scaled_nodes: s.scaled_nodes,
         nodes: model.n_nodes(),
         facets: model.n_facets(),
         wall_seconds: su.t_start.elapsed().as_secs_f64(),
@@ -511,6 +527,10 @@ pub fn run_bending_cmod_quasi_static<L: FacetLaw>(
         steps,
         dt: 0.0,
         mass_scaling: 1.0,
+        target_time_step: None,
+        added_mass: 0.0,
+        added_mass_fraction: 0.0,
+        scaled_nodes: 0,
         nodes: model.n_nodes(),
         facets: model.n_facets(),
         wall_seconds: t_start.elapsed().as_secs_f64(),

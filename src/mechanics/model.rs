@@ -375,6 +375,31 @@ impl<L: FacetLaw> Model<L> {
         Ok(())
     }
 
+    /// Multiplies the masses (lumped and block: translations and rotational inertias alike) of
+    /// each node by its own factor `factors[node]` (selective mass scaling, docs/solver.md);
+    /// every factor must be finite and > 0.
+    pub fn scale_node_masses(&mut self, factors: &[f64]) -> Result<()> {
+        if factors.len() != self.masses.lumped.len() {
+            return Err(Error::Invalid(format!(
+                "scale_node_masses: {} factors for {} nodes",
+                factors.len(),
+                self.masses.lumped.len()
+            )));
+        }
+        for (n, f) in factors.iter().enumerate() {
+            check_positive(&format!("mass factor of node {n}"), *f)?;
+        }
+        for (m, f) in self.masses.lumped.iter_mut().zip(factors) {
+            *m *= *f;
+        }
+        if let Some(b) = &mut self.masses.block {
+            for (m, f) in b.iter_mut().zip(factors) {
+                *m *= *f;
+            }
+        }
+        Ok(())
+    }
+
     /// Global node ids `[I, J]` of facet `k`.
     pub fn facet_nodes(&self, k: usize) -> [u32; 2] {
         self.kin[k].nodes

@@ -113,6 +113,15 @@ pub struct ExplicitOptions {
     /// Interval in steps at which the facet energies (elastic, dissipated) are updated; the
     /// works and the kinetic energy are accumulated at every step regardless (default 1).
     pub energy_every: usize,
+    /// Target time step of selective (nodal) mass scaling, s (finite > 0; default `None` =
+    /// none). The lumped mass and, in the same ratio, the rotational inertias of exactly those
+    /// nodes whose Gershgorin row bound needs it are raised so that `safety · 2/ω_max ≥
+    /// target` (per DOF `m_a ≥ r_a (target/(2·safety))²`, with the springs of rigid ties
+    /// taken into account); every other node keeps its mass. Applied after the uniform
+    /// [`Self::mass_scaling`], on the uniformly scaled masses. Lumped masses only
+    /// ([`MassKind::Block`] is refused). See docs/solver.md, "Selective mass scaling".
+    #[serde(default)]
+    pub target_time_step: Option<f64>,
 }
 
 impl Default for ExplicitOptions {
@@ -125,6 +134,7 @@ impl Default for ExplicitOptions {
             mass_scaling: 1.0,
             mass: MassKind::Lumped,
             energy_every: 1,
+            target_time_step: None,
         }
     }
 }
@@ -136,6 +146,9 @@ impl ExplicitOptions {
             check_positive("dt", dt)?;
         }
         check_range("safety", self.safety, f64::MIN_POSITIVE, 1.0)?;
+        if let Some(t) = self.target_time_step {
+            check_positive("target_time_step", t)?;
+        }
         check_non_negative("damping_translation", self.damping_translation)?;
         check_non_negative("damping_rotation", self.damping_rotation)?;
         if !(self.mass_scaling.is_finite() && self.mass_scaling >= 1.0) {
@@ -162,8 +175,34 @@ pub struct ExplicitSummary {
     pub stable_dt: f64,
     /// Uniform mass-scaling factor used.
     pub mass_scaling: f64,
+    /// Target time step of the selective mass scaling, s (`None` = none).
+    #[serde(default)]
+    pub target_time_step: Option<f64>,
+    /// Translational mass added by the selective mass scaling, t (one mass per node, not per
+    /// DOF; 0 without it).
+    #[serde(default)]
+    pub added_mass: f64,
+    /// [`Self::added_mass`] over the model's total translational mass before the selective
+    /// scaling (node masses plus the rigid ties' added masses, both after the uniform scaling).
+    #[serde(default)]
+    pub added_mass_fraction: f64,
+    /// Number of nodes whose mass the selective scaling raised.
+    #[serde(default)]
+    pub scaled_nodes: usize,
     /// Energies at the end.
     pub energy: Energy,
+}
+
+/// What the selective mass scaling did (see [`ExplicitOptions::target_time_step`]).
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
+struct Selective {
+    /// Mass factor per node (empty without selective scaling).
+    factors: Vec<f64>,
+    /// Added translational mass, t.
+    added_mass: f64,
+    /// Total translational mass before the selective scaling (nodes and tie bodies), t.
+    total_mass: f64,
+    scaled_nodes: usize,
 }
 
 /// The state of an explicit run (positions, velocities, forces, energies); drive it with
@@ -196,6 +235,9 @@ pub struct Explicit {
     d_prev: Vec<f64>,
     d_cur: Vec<f64>,
     reactions: Vec<f64>,
+    /// The selective mass scaling applied to the model.
+    #[serde(default)]
+    selective: Selective,
     /// Rigid-tie bodies, in the order of [`BoundaryConditions::ties`].
     #[serde(default)]
     ties: Vec<TieBody>,
@@ -223,6 +265,18 @@ impl Explicit {
         if opts.mass_scaling != 1.0 {
             model.scale_masses(opts.mass_scaling)?;
         }
+        let selective = match opts.target_time_step {
+            None => Selective::default(),
+            Some(target) if opts.mass == MassKind::Block => {
+                return Err(Error::param(
+                    "target_time_step",
+                    target,
+                    "selective mass scaling needs MassKind::Lumped (the 6×6 block-mass step \
+                     bound is not implemented for it)",
+                ))
+            }
+            Some(target) => selective_scaling(model, &bcs, &opts, target)?,
+        };
         let (blocks, mass_diag, mu_min) = match opts.mass {
             MassKind::Lumped => (None, None, 1.0),
             MassKind::Block => {
@@ -306,15 +360,7 @@ impl Explicit {
         // A tie is a linear constraint: on the tied subspace the Rayleigh quotient of (K, M)
         // cannot exceed its unconstrained maximum, so the lattice bound stays valid; only the
         // springs to ground add stiffness (ω² ≤ ω_lattice² + max ω_spring²).
-        let w_spring2 = ties
-            .iter()
-            .filter_map(|b| {
-                b.stiffness.as_ref().map(|k| {
-                    let free = b.drive.map(|d| d == Drive::Free);
-                    super::timestep::tie_omega_sq(&b.mass, k, &free)
-                })
-            })
-            .fold(0.0f64, f64::max);
+        let w_spring2 = tie_spring_omega_sq(&ties);
         let (stable_dt, dt) = if w_spring2 > 0.0 {
             let w_l = if stable_dt.is_finite() {
                 2.0 / stable_dt
@@ -385,6 +431,7 @@ impl Explicit {
             d_prev: vec![0.0; 6 * nn],
             d_cur: vec![0.0; 6 * nn],
             reactions: vec![0.0; nc],
+            selective,
             ties,
             supports,
             energy: Energy::default(),
@@ -518,6 +565,31 @@ impl Explicit {
     /// Uniform mass-scaling factor applied to the model.
     pub fn mass_scaling(&self) -> f64 {
         self.opts.mass_scaling
+    }
+
+    /// Translational mass added by the selective mass scaling, t (0 without it).
+    pub fn added_mass(&self) -> f64 {
+        self.selective.added_mass
+    }
+
+    /// Added translational mass over the model's total translational mass (nodes and rigid
+    /// ties' added masses) before the selective scaling (0 without it).
+    pub fn added_mass_fraction(&self) -> f64 {
+        if self.selective.total_mass > 0.0 {
+            self.selective.added_mass / self.selective.total_mass
+        } else {
+            0.0
+        }
+    }
+
+    /// Number of nodes whose mass the selective scaling raised.
+    pub fn scaled_nodes(&self) -> usize {
+        self.selective.scaled_nodes
+    }
+
+    /// Selective mass factor of every node (empty without selective scaling).
+    pub fn node_mass_factors(&self) -> &[f64] {
+        &self.selective.factors
     }
 
     /// Current time t_n, s.
@@ -980,6 +1052,10 @@ impl Explicit {
             dt: self.dt,
             stable_dt: self.stable_dt,
             mass_scaling: self.opts.mass_scaling,
+            target_time_step: self.opts.target_time_step,
+            added_mass: self.selective.added_mass,
+            added_mass_fraction: self.added_mass_fraction(),
+            scaled_nodes: self.selective.scaled_nodes,
             energy: self.energy,
         }
     }
@@ -1004,6 +1080,86 @@ impl Explicit {
         };
         f(observer, &ctx);
     }
+}
+
+/// Highest `ω²` (rad²/s²) of the rigid ties' springs on their bodies' masses
+/// ([`super::timestep::tie_omega_sq`] over the free body DOFs); 0 without springs.
+fn tie_spring_omega_sq(ties: &[TieBody]) -> f64 {
+    ties.iter()
+        .filter_map(|b| {
+            b.stiffness.as_ref().map(|k| {
+                let free = b.drive.map(|d| d == Drive::Free);
+                super::timestep::tie_omega_sq(&b.mass, k, &free)
+            })
+        })
+        .fold(0.0f64, f64::max)
+}
+
+/// Selective mass scaling to `target` (s): the admissible lattice bound is
+/// `ω_L² = (2·safety/target)² − ω_spring²` with the tie springs' `ω_spring²` on the bodies
+/// before the scaling (raising tied node masses only lowers it, so the final bound
+/// `ω_L² + ω_spring²` stays below `(2·safety/target)²`); each node's masses are multiplied by
+/// the factor of [`super::timestep::selective_mass_factors`].
+fn selective_scaling<L: FacetLaw>(
+    model: &mut Model<L>,
+    bcs: &BoundaryConditions,
+    opts: &ExplicitOptions,
+    target: f64,
+) -> Result<Selective> {
+    let nn = model.n_nodes();
+    let mass: Vec<f64> = model
+        .masses()
+        .lumped
+        .iter()
+        .flat_map(|m| m.iter().copied().collect::<Vec<_>>())
+        .collect();
+    let mut constraint_of = vec![usize::MAX; 6 * nn];
+    for (i, c) in bcs.constraints.iter().enumerate() {
+        constraint_of[6 * c.node as usize + c.dof.index()] = i;
+    }
+    let ties = build_ties(model, bcs, &mass, opts, &mut constraint_of)?;
+    let w_spring2 = tie_spring_omega_sq(&ties);
+    let w_target = 2.0 * opts.safety / target;
+    let w_lattice2 = w_target * w_target - w_spring2;
+    if !(w_lattice2.is_finite() && w_lattice2 > 0.0) {
+        return Err(Error::param(
+            "target_time_step",
+            target,
+            &format!(
+                "the rigid ties' springs alone limit the step to {:e} s (safety {}); \
+                 node mass scaling cannot reach the target",
+                opts.safety * 2.0 / w_spring2.sqrt(),
+                opts.safety
+            ),
+        ));
+    }
+    let rows = super::timestep::gershgorin_rows(model);
+    let factors = super::timestep::selective_mass_factors(&rows, &mass, w_lattice2)?;
+    let lumped = &model.masses().lumped;
+    let mut added = 0.0;
+    let mut scaled = 0;
+    for (m, f) in lumped.iter().zip(&factors) {
+        if *f > 1.0 {
+            added += (f - 1.0) * m[0];
+            scaled += 1;
+        }
+    }
+    let tie_mass: f64 = bcs
+        .ties
+        .iter()
+        .filter_map(|t| t.mass)
+        .map(|m| (m[(0, 0)] + m[(1, 1)] + m[(2, 2)]) / 3.0 * opts.mass_scaling)
+        .sum();
+    let total = lumped.iter().map(|m| m[0]).sum::<f64>() + tie_mass;
+    if scaled > 0 {
+        model.scale_node_masses(&factors)?;
+    }
+    Ok(Selective {
+        factors,
+        added_mass: added,
+        total_mass: total,
+        scaled_nodes: scaled,
+    })
 }
 
 /// Builds the tie bodies: members and their node-map rows, generalized masses, damping, drives;
@@ -1202,8 +1358,8 @@ impl Explicit {
     }
 
     /// Restores a run from a checkpoint into `model`, a model built like the original one
-    /// (its masses either unscaled, then the checkpoint's mass scaling is applied, or already
-    /// scaled). Errors if the sizes or masses do not match.
+    /// (its masses either unscaled, then the checkpoint's uniform and selective mass scaling
+    /// are applied, or already scaled). Errors if the sizes or masses do not match.
     pub fn restore<L: FacetLaw>(
         model: &mut Model<L>,
         ckpt: ExplicitCheckpoint<L::State>,
@@ -1223,14 +1379,27 @@ impl Explicit {
             .iter()
             .flat_map(|v| v.iter().copied().collect::<Vec<_>>())
             .collect();
-        let same = |f: f64| {
-            m.iter()
-                .zip(&solver.mass)
-                .all(|(a, b)| (a * f - b).abs() <= 1e-12 * b.abs())
+        let fac = &solver.selective.factors;
+        let node_f = |i: usize| if fac.is_empty() { 1.0 } else { fac[i / 6] };
+        let same = |f: f64, sel: bool| {
+            m.iter().zip(&solver.mass).enumerate().all(|(i, (a, b))| {
+                let g = if sel { f * node_f(i) } else { f };
+                (a * g - b).abs() <= 1e-12 * b.abs()
+            })
         };
-        if s != 1.0 && same(s) {
-            model.scale_masses(s)?;
-        } else if !same(1.0) {
+        if !fac.is_empty() && fac.len() != model.n_nodes() {
+            return Err(Error::Invalid(
+                "restore: the checkpoint's node mass factors do not match the model".into(),
+            ));
+        }
+        if (s != 1.0 || !fac.is_empty()) && same(s, true) {
+            if s != 1.0 {
+                model.scale_masses(s)?;
+            }
+            if !fac.is_empty() {
+                model.scale_node_masses(fac)?;
+            }
+        } else if !same(1.0, false) {
             return Err(Error::Invalid(
                 "restore: the model's masses do not match the checkpoint".into(),
             ));

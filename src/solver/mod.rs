@@ -17,5 +17,6 @@ pub use observers::{
     progress_lines, Column, CsvHistory, EnergyColumn, Progress, ProgressReport, VtuSeries,
 };
 pub use timestep::{
-    gershgorin_omega_max, gershgorin_omega_max_with, power_omega_max, stable_time_step,
+    gershgorin_omega_max, gershgorin_omega_max_with, gershgorin_rows, power_omega_max,
+    selective_mass_factors, stable_time_step,
 };

@@ -27,6 +27,19 @@ pub fn gershgorin_omega_max<L: FacetLaw>(model: &Model<L>) -> f64 {
 
 /// As [`gershgorin_omega_max`] with the given diagonal masses per DOF (6 per node, node-major).
 pub fn gershgorin_omega_max_with<L: FacetLaw>(model: &Model<L>, mass: &[f64]) -> f64 {
+    let rows = gershgorin_rows(model);
+    let mut w2: f64 = 0.0;
+    for (r, m) in rows.iter().zip(mass) {
+        w2 = w2.max(r / m);
+    }
+    w2.sqrt()
+}
+
+/// Gershgorin row sums `r_a = Σ_b |K_ab|` of the [`Tangent::MaxNormal`] stiffness per DOF
+/// (6 per node, node-major; N/mm on translations, N·mm on rotations, mixed off-diagonal
+/// terms included), gathered facet by facet in facet order (deterministic). With the lumped
+/// mass `m_a` of DOF a, `ω_max² ≤ max_a r_a/m_a`.
+pub fn gershgorin_rows<L: FacetLaw>(model: &Model<L>) -> Vec<f64> {
     let nn = model.n_nodes();
     let mut rows = vec![0.0; 6 * nn];
     for k in 0..model.n_facets() {
@@ -39,11 +52,47 @@ pub fn gershgorin_omega_max_with<L: FacetLaw>(model: &Model<L>, mass: &[f64]) ->
             rows[model.facet_dof(k, a)] += s;
         }
     }
-    let mut w2: f64 = 0.0;
-    for (r, m) in rows.iter().zip(mass) {
-        w2 = w2.max(r / m);
+    rows
+}
+
+/// Per-node mass factors of selective mass scaling: the smallest `f_n ≥ 1` such that every
+/// DOF a of node n meets `r_a/(f_n m_a) ≤ omega_sq` (`rows` from [`gershgorin_rows`], `mass`
+/// the lumped masses per DOF, t and t·mm², `omega_sq` the admissible ω_max², rad²/s²). The
+/// same factor scales the node's translational mass and rotational inertias, so the node's
+/// inertia shape is kept. A node that already meets the bound keeps `f_n = 1` exactly; a
+/// raised factor carries a relative margin of 1e-12 against rounding. Errors on a DOF with
+/// stiffness but no positive mass, or on `omega_sq` not finite and > 0.
+pub fn selective_mass_factors(rows: &[f64], mass: &[f64], omega_sq: f64) -> Result<Vec<f64>> {
+    check_positive("omega_sq", omega_sq)?;
+    if rows.len() != mass.len() || rows.len() % 6 != 0 {
+        return Err(Error::Invalid(format!(
+            "selective_mass_factors: {} rows for {} masses",
+            rows.len(),
+            mass.len()
+        )));
     }
-    w2.sqrt()
+    let mut out = Vec::with_capacity(rows.len() / 6);
+    for (n, (r, m)) in rows.chunks_exact(6).zip(mass.chunks_exact(6)).enumerate() {
+        let mut f: f64 = 1.0;
+        for d in 0..6 {
+            if r[d] <= 0.0 {
+                continue;
+            }
+            if !(m[d].is_finite() && m[d] > 0.0) {
+                return Err(Error::param(
+                    &format!("mass of node {n} DOF {d}"),
+                    m[d],
+                    "selective mass scaling needs a finite mass > 0 on every stiff DOF",
+                ));
+            }
+            let need = r[d] / (omega_sq * m[d]);
+            if need > f {
+                f = need;
+            }
+        }
+        out.push(if f > 1.0 { f * (1.0 + 1e-12) } else { 1.0 });
+    }
+    Ok(out)
 }
 
 /// Stable time step estimate `safety · 2/ω_max` (s) with the Gershgorin bound; `safety` in
@@ -138,4 +187,51 @@ pub fn tie_omega_sq(mass: &Mat6, stiffness: &Mat6, free: &[bool; 6]) -> f64 {
     let c = li * k * li.transpose();
     let c = (c + c.transpose()) * 0.5;
     c.symmetric_eigenvalues().max().max(0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn selective_factors_closed_form() {
+        // Node 0: DOF 0 needs r/(ω² m) = 8/(2·1) = 4, DOF 3 needs 6/(2·0.5) = 6 → f = 6.
+        // Node 1: every DOF already meets r ≤ ω² m → exactly 1.
+        let rows = [8.0, 1.0, 0.0, 6.0, 0.0, 0.0, 1.0, 2.0, 0.0, 0.5, 0.5, 0.5];
+        let mass = [
+            1.0, 1.0, 1.0, 0.5, 0.5, 0.5, 1.0, 1.0, 1.0, 0.25, 0.25, 0.25,
+        ];
+        let f = selective_mass_factors(&rows, &mass, 2.0).unwrap();
+        assert_eq!(f.len(), 2);
+        assert!((f[0] - 6.0).abs() <= 1e-11 * 6.0 && f[0] >= 6.0, "{}", f[0]);
+        assert_eq!(f[1], 1.0);
+        // After scaling, every row meets the bound.
+        for (n, fac) in f.iter().enumerate() {
+            for d in 0..6 {
+                let i = 6 * n + d;
+                assert!(rows[i] / (fac * mass[i]) <= 2.0);
+            }
+        }
+    }
+
+    #[test]
+    fn selective_factors_refuse_bad_input() {
+        let rows = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let mut mass = [1.0; 6];
+        for w in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            match selective_mass_factors(&rows, &mass, w) {
+                Err(Error::InvalidParameter { name, .. }) => assert_eq!(name, "omega_sq"),
+                other => panic!("{other:?}"),
+            }
+        }
+        mass[0] = 0.0;
+        assert!(selective_mass_factors(&rows, &mass, 1.0).is_err());
+        // A massless DOF without stiffness is left alone.
+        let rows = [0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
+        assert_eq!(
+            selective_mass_factors(&rows, &mass, 1.0).unwrap(),
+            vec![1.0]
+        );
+        assert!(selective_mass_factors(&rows[..5], &mass[..5], 1.0).is_err());
+    }
 }
