@@ -245,6 +245,13 @@ fn print_run(out: &ldpm::lab::run::RunOutput) {
         ),
         _ => println!("{} nodes, {} facets, {} steps, {:.1} s wall", s.nodes, s.facets, s.steps, s.wall_seconds),
     }
+    if let (Some(t), Some(f), Some(n)) = (s.target_time_step, s.added_mass_fraction, s.scaled_nodes)
+    {
+        println!(
+            "selective mass scaling to {t:.3e} s: {n} nodes scaled, added mass {:.3} % of the total",
+            100.0 * f
+        );
+    }
     for w in &out.warnings {
         eprintln!("warning: {w}");
     }

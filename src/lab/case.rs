@@ -159,6 +159,10 @@ pub struct SolverSection {
     /// Uniform mass-scaling factor (≥ 1; explicit only).
     #[serde(default = "default_one")]
     pub mass_scaling: f64,
+    /// Target time step of selective (nodal) mass scaling, s (> 0; explicit only; default
+    /// none): see [`crate::solver::ExplicitOptions::target_time_step`].
+    #[serde(default)]
+    pub target_time_step: Option<f64>,
     /// Quasi-static: platen-strain increment of the first step (default end_strain / 100;
     /// later steps grow after easy convergence, up to 4×).
     #[serde(default)]
@@ -187,6 +191,7 @@ impl Default for SolverSection {
             kind: default_solver(),
             time_step: default_dt(),
             mass_scaling: 1.0,
+            target_time_step: None,
             increment: None,
             tolerance: None,
             tangent: None,
@@ -483,6 +488,7 @@ impl Case {
             );
         }
         for (key, v) in [
+            ("target_time_step", self.solver.target_time_step),
             ("increment", self.solver.increment),
             ("tolerance", self.solver.tolerance),
         ] {
@@ -631,6 +637,15 @@ end_time = 0.2
     }
 
     #[test]
+    fn target_time_step_is_read() {
+        let text = format!("{GOOD}\n[solver]\ntarget_time_step = 2e-6\n");
+        let c = Case::from_toml(&text, Path::new("c.toml")).unwrap();
+        assert_eq!(c.solver.target_time_step, Some(2e-6));
+        let c = Case::from_toml(GOOD, Path::new("c.toml")).unwrap();
+        assert_eq!(c.solver.target_time_step, None);
+    }
+
+    #[test]
     fn every_check_names_its_key_and_line() {
         let full = format!("{GOOD}\n[solver]\nkind = \"explicit\"\nmass_scaling = 10.0\n");
         for (from, to, key) in [
@@ -661,6 +676,16 @@ end_time = 0.2
                 "mass_scaling = 10.0",
                 "increment = -1e-4",
                 "solver.increment",
+            ),
+            (
+                "mass_scaling = 10.0",
+                "target_time_step = 0.0",
+                "solver.target_time_step",
+            ),
+            (
+                "mass_scaling = 10.0",
+                "target_time_step = -2e-6",
+                "solver.target_time_step",
             ),
             (
                 "mass_scaling = 10.0",

@@ -243,6 +243,8 @@ pub fn run_uniaxial_strain_observed<L: FacetLaw, O: Observer<L>>(
         steps: s.steps,
         dt: s.dt,
         mass_scaling: s.mass_scaling,
+        added_mass_fraction: s.target_time_step.map(|_| s.added_mass_fraction),
+        scaled_nodes: s.target_time_step.map(|_| s.scaled_nodes),
         nodes: model.n_nodes(),
         facets: model.n_facets(),
         wall_seconds: t_start.elapsed().as_secs_f64(),

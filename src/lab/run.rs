@@ -127,6 +127,16 @@ pub struct RunSummary {
     /// Uniform mass-scaling factor (explicit runs).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mass_scaling: Option<f64>,
+    /// Selective mass scaling (`[solver] target_time_step`): the target step, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target_time_step: Option<f64>,
+    /// Selective mass scaling: added translational mass over the model's total (nodes and
+    /// rigid-tie bodies), where the test reports it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub added_mass_fraction: Option<f64>,
+    /// Selective mass scaling: nodes whose mass was raised, where the test reports it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scaled_nodes: Option<usize>,
     /// Nodes.
     pub nodes: usize,
     /// Facets.
@@ -258,6 +268,7 @@ impl RunSetup<'_> {
                 TimeStep::Auto(_) => None,
             },
             mass_scaling: self.case.solver.mass_scaling,
+            target_time_step: self.case.solver.target_time_step,
             energy_every: 10,
             ..ExplicitOptions::default()
         }
@@ -277,6 +288,9 @@ impl RunSetup<'_> {
             steps,
             time_step: None,
             mass_scaling: None,
+            target_time_step: None,
+            added_mass_fraction: None,
+            scaled_nodes: None,
             nodes,
             facets,
             particles: self.meso.nodes.n_particles(),
@@ -543,6 +557,9 @@ fn curve_output(
     if explicit {
         summary.time_step = Some(result.dt);
         summary.mass_scaling = Some(result.mass_scaling);
+        summary.target_time_step = setup.case.solver.target_time_step;
+        summary.added_mass_fraction = result.added_mass_fraction;
+        summary.scaled_nodes = result.scaled_nodes;
     }
     let crack_map = Some(write_crack_map(setup, &result.final_normal_opening)?);
     Ok(RunOutput {
@@ -940,6 +957,8 @@ pub fn run_axial_quasi_static(
         steps,
         dt: 0.0,
         mass_scaling: 1.0,
+        added_mass_fraction: None,
+        scaled_nodes: None,
         nodes: model.n_nodes(),
         facets: model.n_facets(),
         wall_seconds: t0.elapsed().as_secs_f64(),
@@ -986,6 +1005,9 @@ fn pressure_or_bending_output(
     summary.curve = Some(result.summary);
     summary.time_step = Some(result.dt);
     summary.mass_scaling = Some(result.mass_scaling);
+    summary.target_time_step = setup.case.solver.target_time_step;
+    summary.added_mass_fraction = result.added_mass_fraction;
+    summary.scaled_nodes = result.scaled_nodes;
     let crack_map = if result.final_normal_opening.is_empty() {
         None
     } else {
@@ -1026,6 +1048,8 @@ pub fn run_hydrostatic_kind(
         steps: r.steps,
         dt: r.dt,
         mass_scaling: r.mass_scaling,
+        added_mass_fraction: None,
+        scaled_nodes: None,
         nodes: r.nodes,
         facets: r.facets,
         wall_seconds: r.wall_seconds,
@@ -1062,6 +1086,8 @@ pub fn run_triaxial_kind(
         steps: r.steps[0] + r.steps[1],
         dt: r.dt,
         mass_scaling: r.mass_scaling,
+        added_mass_fraction: None,
+        scaled_nodes: None,
         nodes: r.nodes,
         facets: r.facets,
         wall_seconds: r.wall_seconds,
@@ -1119,6 +1145,8 @@ pub fn run_three_point_bending(
         steps: r.steps,
         dt: r.dt,
         mass_scaling: r.mass_scaling,
+        added_mass_fraction: r.target_time_step.map(|_| r.added_mass_fraction),
+        scaled_nodes: r.target_time_step.map(|_| r.scaled_nodes),
         nodes: r.nodes,
         facets: r.facets,
         wall_seconds: r.wall_seconds,
