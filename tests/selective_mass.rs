@@ -368,3 +368,37 @@ fn restart_from_checkpoint_reapplies_the_node_factors() {
         .zip(b.iter())
         .all(|(x, y)| x.to_bits() == y.to_bits())));
 }
+
+#[cfg(feature = "parallel")]
+#[test]
+fn factors_and_run_do_not_depend_on_the_thread_count() {
+    let (_, target) = target();
+    let go = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut model = graded();
+            let nn = model.n_nodes();
+            let opts = ExplicitOptions {
+                target_time_step: Some(target),
+                ..Default::default()
+            };
+            let mut run = Explicit::new(&mut model, BoundaryConditions::new(), opts).unwrap();
+            run.set_initial(vec![Vec6::zeros(); nn], velocities(&model, 11))
+                .unwrap();
+            run.run(&mut model, 50, &mut ()).unwrap();
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            (
+                bits(run.node_mass_factors()),
+                run.dt().to_bits(),
+                run.q()
+                    .iter()
+                    .flat_map(|q| q.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
+                    .collect::<Vec<_>>(),
+            )
+        })
+    };
+    assert_eq!(go(1), go(2));
+}
