@@ -354,3 +354,41 @@ fn run_errors_are_one_line_with_file_and_line() {
     );
     assert!(err.contains("test.velocity"), "{err}");
 }
+
+#[test]
+fn run_with_target_time_step_reports_the_added_mass() {
+    let dir = tmp("run-target-dt");
+    let run = |solver: &str| -> serde_json::Value {
+        let case = case_file(
+            &dir,
+            "direct-tension",
+            "velocity = 2.0\nramp_time = 0.0002\nend_time = 0.0005",
+            solver,
+        );
+        let o = ldpm().arg("run").arg(&case).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out/summary.json")).unwrap())
+            .unwrap()
+    };
+    let plain = run("mass_scaling = 400.0");
+    assert!(plain.get("added_mass_fraction").is_none());
+    let dt0 = plain["time_step"].as_f64().unwrap();
+    // A target above the natural step: some nodes are scaled, the step reaches the target.
+    let s = run(&format!(
+        "mass_scaling = 400.0\ntarget_time_step = {:e}",
+        1.5 * dt0
+    ));
+    assert!(s["time_step"].as_f64().unwrap() >= 1.5 * dt0 * (1.0 - 1e-9));
+    assert!(s["scaled_nodes"].as_u64().unwrap() > 0);
+    let f = s["added_mass_fraction"].as_f64().unwrap();
+    assert!(f > 0.0 && f <= 1.25, "{f}"); // factors ≤ 1.5² (per node), so ≤ 1.5² − 1 in all
+    assert_eq!(s["target_time_step"].as_f64().unwrap(), 1.5 * dt0);
+    // A target below it: nothing changes.
+    let s = run(&format!(
+        "mass_scaling = 400.0\ntarget_time_step = {:e}",
+        0.5 * dt0
+    ));
+    assert_eq!(s["scaled_nodes"].as_u64().unwrap(), 0);
+    assert_eq!(s["added_mass_fraction"].as_f64().unwrap(), 0.0);
+    assert_eq!(s["time_step"].as_f64().unwrap(), dt0);
+}
