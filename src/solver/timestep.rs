@@ -64,7 +64,7 @@ pub fn gershgorin_rows<L: FacetLaw>(model: &Model<L>) -> Vec<f64> {
 /// stiffness but no positive mass, or on `omega_sq` not finite and > 0.
 pub fn selective_mass_factors(rows: &[f64], mass: &[f64], omega_sq: f64) -> Result<Vec<f64>> {
     check_positive("omega_sq", omega_sq)?;
-    if rows.len() != mass.len() || rows.len() % 6 != 0 {
+    if rows.len() != mass.len() || !rows.len().is_multiple_of(6) {
         return Err(Error::Invalid(format!(
             "selective_mass_factors: {} rows for {} masses",
             rows.len(),
