@@ -8,7 +8,7 @@
 //! Q^{n+1} = Q^n + Δt V^{n+½}
 //! ```
 //!
-//! `m_i` are the lumped masses `diag(M)` of §5.2 (times the mass-scaling factor), `c_i` the
+//! `m_i` are the lumped masses `diag(M)` of §5.2 (times the uniform mass-scaling factor and any selective node factor), `c_i` the
 //! mass-proportional damping coefficient of translations or rotations (1/s). The run starts with
 //! `V^{−½} = v_0 − ½Δt M⁻¹(F_ext^0 − F_int^0)` on the free DOFs, so that `V^{½}` is the
 //! second-order start. The law states are committed at every step.
@@ -252,7 +252,8 @@ pub struct Explicit {
 
 impl Explicit {
     /// Prepares a run: validates options and boundary conditions, applies the mass scaling to
-    /// the model's masses (once), and fixes the time step. The run starts at rest in the
+    /// the model's masses (once: the uniform factor, then the selective node factors of
+    /// [`ExplicitOptions::target_time_step`]), and fixes the time step. The run starts at rest in the
     /// initial configuration unless [`Explicit::set_initial`] is called before the first step.
     pub fn new<L: FacetLaw>(
         model: &mut Model<L>,
