@@ -8,8 +8,9 @@
 //! Q^{n+1} = Q^n + Δt V^{n+½}
 //! ```
 //!
-//! `m_i` are the lumped masses `diag(M)` of §5.2 (times the uniform mass-scaling factor and any selective node factor), `c_i` the
-//! mass-proportional damping coefficient of translations or rotations (1/s). The run starts with
+//! `m_i` are the lumped masses `diag(M)` of §5.2 (times the uniform mass-scaling factor and any
+//! selective node factor), `c_i` the mass-proportional damping coefficient of translations or
+//! rotations (1/s). The run starts with
 //! `V^{−½} = v_0 − ½Δt M⁻¹(F_ext^0 − F_int^0)` on the free DOFs, so that `V^{½}` is the
 //! second-order start. The law states are committed at every step.
 //!
