@@ -6,7 +6,7 @@
 mod lattice;
 use lattice::*;
 use ldpm::math::{Mat6, Vec3, Vec6};
-use ldpm::mechanics::{BoundaryConditions, Masses, Model, ModelOptions, RigidTie};
+use ldpm::mechanics::{BoundaryConditions, Model, ModelOptions, RigidTie};
 use ldpm::solver::{
     gershgorin_omega_max, power_omega_max, stable_time_step, Explicit, ExplicitOptions, MassKind,
     Observer, StepContext,
@@ -23,25 +23,7 @@ fn graded() -> Model<TestElastic> {
             0.5 + (p.z - 10.0)
         };
     }
-    let options = ModelOptions::default();
-    let facets = all_facets(&pos, &tets);
-    let lumped = lumped_masses(&pos, &facets, options.density);
-    let law = TestElastic {
-        en: 30_000.0,
-        et: 0.25 * 30_000.0,
-    };
-    Model::new(
-        law,
-        pos,
-        tets,
-        &facets,
-        Masses {
-            lumped,
-            block: None,
-        },
-        options,
-    )
-    .expect("valid test model")
+    elastic_model(pos, tets, ModelOptions::default())
 }
 
 /// The same box without the thin layer (all cubes 10 mm).

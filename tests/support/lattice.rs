@@ -217,6 +217,16 @@ pub fn elastic_box(
     options: ModelOptions,
 ) -> Model<TestElastic> {
     let (pos, tets) = kuhn_box(n, h, jitter, seed);
+    elastic_model(pos, tets, options)
+}
+
+/// An elastic model (E_N = 30 000, E_T = 7 500 MPa; zero-radius facets, lumped §5.2 masses) on
+/// given node positions (mm) and tets.
+pub fn elastic_model(
+    pos: Vec<Vec3>,
+    tets: Vec<[u32; 4]>,
+    options: ModelOptions,
+) -> Model<TestElastic> {
     let facets = all_facets(&pos, &tets);
     let lumped = lumped_masses(&pos, &facets, options.density);
     let law = TestElastic {
