@@ -174,20 +174,12 @@ impl BendingResult {
         s.push_str(curve::CURVE_HEADER);
         s.push_str(",cmod\n");
         for (r, c) in self.curve.iter().zip(&self.cmod) {
-            let v = [
-                r.time,
-                r.displacement,
-                r.force,
-                r.strain,
-                r.stress,
-                r.kinetic_energy,
-                r.external_work,
-                r.internal_work,
-                r.dissipated_energy,
-                r.energy_error,
-                *c,
-            ];
-            let line: Vec<String> = v.iter().map(|x| format!("{x:e}")).collect();
+            let line: Vec<String> = r
+                .values()
+                .iter()
+                .chain(std::iter::once(c))
+                .map(|x| format!("{x:e}"))
+                .collect();
             s.push_str(&line.join(","));
             s.push('\n');
         }
@@ -240,6 +232,26 @@ impl<L: FacetLaw> Observer<L> for Rec {
         let [a, b] = self.cmod_nodes;
         self.cmod.push(ctx.q[b][0] - ctx.q[a][0]);
     }
+}
+
+/// Prescribes u_y of the load-strip nodes: −`velocity` (mm/s) after the constant-acceleration
+/// `ramp_time` (s); returns the indices of those constraints (for the load reaction).
+fn prescribe_load_strip(
+    bcs: &mut BoundaryConditions,
+    load: &[u32],
+    test: &BendingTest,
+) -> Vec<usize> {
+    let motion = History::Ramp {
+        value: -test.velocity,
+        t0: test.ramp_time,
+    };
+    load.iter()
+        .map(|&n| {
+            let k = bcs.constraints.len();
+            bcs.velocity(n, Dof::Uy, motion.clone());
+            k
+        })
+        .collect()
 }
 
 fn bounds(x: &[Vec3]) -> (Vec3, Vec3) {
@@ -428,15 +440,7 @@ pub fn run_bending<L: FacetLaw>(
     for &n in &right {
         bcs.fix(n, Dof::Uy);
     }
-    let motion = History::Ramp {
-        value: -test.velocity,
-        t0: test.ramp_time,
-    };
-    let mut load_idx = Vec::with_capacity(load.len());
-    for &n in &load {
-        load_idx.push(bcs.constraints.len());
-        bcs.velocity(n, Dof::Uy, motion.clone());
-    }
+    let load_idx = prescribe_load_strip(&mut bcs, &load, test);
     let su = Setup {
         bcs,
         load_idx,
@@ -599,15 +603,7 @@ pub fn run_bending_with_arms<L: FacetLaw>(
         ));
     }
     let cmod = cmod_nodes(meso, lo, xm, zm, test.notch_width, tol)?;
-    let motion = History::Ramp {
-        value: -test.velocity,
-        t0: test.ramp_time,
-    };
-    let mut load_idx = Vec::with_capacity(load.len());
-    for &n in &load {
-        load_idx.push(bcs.constraints.len());
-        bcs.velocity(n, Dof::Uy, motion.clone());
-    }
+    let load_idx = prescribe_load_strip(&mut bcs, &load, test);
     let su = Setup {
         bcs,
         load_idx,

@@ -36,6 +36,22 @@ pub struct CurveRow {
 }
 
 impl CurveRow {
+    /// The row's values in the column order of [`CURVE_HEADER`] (units as in the fields).
+    pub fn values(&self) -> [f64; 10] {
+        [
+            self.time,
+            self.displacement,
+            self.force,
+            self.strain,
+            self.stress,
+            self.kinetic_energy,
+            self.external_work,
+            self.internal_work,
+            self.dissipated_energy,
+            self.energy_error,
+        ]
+    }
+
     /// A row from the platen force (N) and displacement (mm), the specimen length (mm) and
     /// nominal section (mm²), and the solver's energies at `time` (s).
     pub fn new(
@@ -83,19 +99,7 @@ pub fn write_csv(path: &Path, rows: &[CurveRow]) -> Result<()> {
     s.push_str(CURVE_HEADER);
     s.push('\n');
     for r in rows {
-        let v = [
-            r.time,
-            r.displacement,
-            r.force,
-            r.strain,
-            r.stress,
-            r.kinetic_energy,
-            r.external_work,
-            r.internal_work,
-            r.dissipated_energy,
-            r.energy_error,
-        ];
-        let line: Vec<String> = v.iter().map(|x| format!("{x:e}")).collect();
+        let line: Vec<String> = r.values().iter().map(|x| format!("{x:e}")).collect();
         s.push_str(&line.join(","));
         s.push('\n');
     }
