@@ -68,6 +68,15 @@ fn bench_law<L: FacetLaw>(
             black_box(&out);
         })
     });
+    // The same through the batched `update_many` (what the internal-force loop calls).
+    g.bench_function(format!("law_many_{nf}_facets_{name}_1thread"), |b| {
+        b.iter(|| {
+            model
+                .law()
+                .update_many(&infos, &committed, &strains, &mut out);
+            black_box(&out);
+        })
+    });
 }
 
 /// One explicit leapfrog step (forces + commit + velocity/position update + energies) on the

@@ -1,7 +1,8 @@
 //! The batched law update `FacetLaw::update_many` is bit-identical to the scalar `update`.
 
 use ldpm::law::{
-    FacetInfo, FacetLaw, FacetStrain, LawVariants, Ldpm2011, Ldpm2011Params, Ldpm2011State,
+    FacetInfo, FacetLaw, FacetStrain, FrictionSigmaN, HcVariant, LawVariants, Ldpm2011,
+    Ldpm2011Params, Ldpm2011State, RdvVariant,
 };
 use proptest::prelude::*;
 
@@ -112,6 +113,9 @@ proptest! {
         no_shortcut in any::<bool>(),
         elastic_only in prop::bool::weighted(0.1),
         band in prop_oneof![Just(0.0), 0.05..0.5f64],
+        legacy_hc in any::<bool>(),
+        legacy_rdv in any::<bool>(),
+        old_sigma_n in prop::bool::weighted(0.3),
     ) {
         let law = Ldpm2011::with_variants(
             Ldpm2011Params {
@@ -126,6 +130,9 @@ proptest! {
                 split_at_crossing: split,
                 no_zero_strain_shortcut: no_shortcut,
                 crossing_band: band,
+                hc: if legacy_hc { HcVariant::Legacy2011 } else { HcVariant::Implementation },
+                rdv: if legacy_rdv { RdvVariant::Ratio2011 } else { RdvVariant::Implementation },
+                friction_sigma_n: if old_sigma_n { FrictionSigmaN::Old } else { FrictionSigmaN::New },
                 ..LawVariants::default()
             },
         )

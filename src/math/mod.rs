@@ -2,6 +2,8 @@
 //!
 //! All geometry is in mm; see the crate docs for the unit system.
 
+pub mod elementary;
+
 /// The floating-point type of the crate.
 pub type Real = f64;
 /// A 3-vector (position in mm, displacement in mm, force in N, ...).

@@ -26,7 +26,105 @@
 use super::params::{FrictionSigmaN, HcVariant, LawVariants, Ldpm2011Params, RdvVariant};
 use super::{FacetInfo, FacetLaw, FacetStrain};
 use crate::error::Result;
-use crate::math::{Mat3, Vec3};
+use crate::math::{elementary, Mat3, Vec3};
+
+mod batch;
+
+/// Inputs of the tension branch (§6.2) of one facet step ([`Ldpm2011::tension_strength`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct TensionIn {
+    /// New total strains `[e_N, e_M, e_L]` (e_N ≥ 0).
+    pub e: [f64; 3],
+    /// Committed history maxima of e_N and e_T.
+    pub e_n_max: f64,
+    pub e_t_max: f64,
+    /// Committed damage index.
+    pub damage: f64,
+    /// Committed effective strain ε and stress σ̂ (MPa), [`Ldpm2011::eff_old`].
+    pub eps_old: f64,
+    pub sig_old: f64,
+    /// σ_t' (MPa) and 4α(σ_t'/σ_s)² of the edge ([`Ldpm2011::tensile_constants`]).
+    pub st: f64,
+    pub faq2: f64,
+}
+
+/// Results of [`Ldpm2011::tension_strength`].
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct TensionStrength {
+    /// e_T = hypot(e_M, e_L) and the new history maxima.
+    pub et: f64,
+    pub e_n_max: f64,
+    pub e_t_max: f64,
+    /// Effective strain ε and 1/ε.
+    pub eps: f64,
+    pub inv_eps: f64,
+    /// The strength's denominator e_N + √(e_N² + 4α²(σ_t/σ_s)² e_T²).
+    pub d: f64,
+    /// σ0(ω) (MPa) and ε0 = σ0/E0.
+    pub s0: f64,
+    pub eps0: f64,
+    /// ε_max² = e_N,max² + α e_T,max².
+    pub emax2: f64,
+    /// ε_max > ε0: the softening stage applies.
+    pub soft: bool,
+}
+
+/// Results of [`Ldpm2011::tension_finish`].
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct TensionOut {
+    /// New traction, MPa.
+    pub sigma: [f64; 3],
+    /// New damage index.
+    pub damage: f64,
+    /// Effective stress σ̂ (MPa), the elastic trial and the boundary σ_bt (MPa) after the k_t
+    /// rule (they decide the [`Regime`], [`tension_regime`]).
+    pub sg: f64,
+    pub trial: f64,
+    pub sbt: f64,
+}
+
+/// Inputs of the compression/friction branch (§6.3–6.4) of one facet step
+/// ([`Ldpm2011::compression_trial`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct CompressionIn {
+    /// New total strains (e_N ≤ 0).
+    pub e: [f64; 3],
+    /// Committed strains and traction (MPa).
+    pub e_old: [f64; 3],
+    pub s_old: [f64; 3],
+    /// Committed history maxima of e_N and e_T.
+    pub e_n_max: f64,
+    pub e_t_max: f64,
+}
+
+/// Results of [`Ldpm2011::compression_trial`].
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct CompressionTrial {
+    /// New history maxima.
+    pub e_n_max: f64,
+    pub e_t_max: f64,
+    /// 1/E_Nc of the step (1/MPa).
+    pub inv_enc: f64,
+    /// Normal trial (MPa) and whether it is below −σ_c0.
+    pub trial_n: f64,
+    pub beyond: bool,
+    /// Shear trial (MPa) and its magnitude.
+    pub tm: f64,
+    pub tl: f64,
+    pub tt: f64,
+}
+
+/// Regime of a tension step from σ̂, the elastic trial and σ_bt (MPa).
+#[inline(always)]
+fn tension_regime(sg: f64, trial: f64, sbt: f64) -> Regime {
+    if sg <= 0.0 {
+        Regime::TensionOpen
+    } else if trial >= sbt {
+        Regime::TensionBoundary
+    } else {
+        Regime::TensionElastic
+    }
+}
 
 /// Which part of the law produced a state (used by the tangent and for output).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -77,24 +175,6 @@ pub struct Ldpm2011State {
     pub eff: [f64; 2],
 }
 
-/// Block size of the batched [`FacetLaw::update_many`] of [`Ldpm2011`].
-const BATCH: usize = 32;
-
-/// Intermediate values of the tension branch (§6.2) between strength and softening.
-#[derive(Clone, Copy, Debug, Default)]
-struct TensionPre {
-    /// Effective strain ε and 1/ε.
-    eps: f64,
-    inv_eps: f64,
-    /// σ0(ω) (MPa) and 1/σ0.
-    s0: f64,
-    inv_s0: f64,
-    /// ε0 = σ0/E0.
-    eps0: f64,
-    /// ε_max² = e_N,max² + α e_T,max².
-    emax2: f64,
-}
-
 /// The LDPM 2011 facet law: validated parameters, variants and derived constants.
 #[derive(Clone, Debug)]
 pub struct Ldpm2011 {
@@ -118,6 +198,10 @@ pub struct Ldpm2011 {
     four_alpha_q2: f64,
     /// 1/σ_N0, 1/MPa.
     inv_sigma_n0: f64,
+    /// 0^n_t (1 for n_t = 0, else 0): (2ω/π)^n_t in pure shear.
+    zero_pow_nt: f64,
+    /// 1/(2σ_t), 1/MPa.
+    inv_two_sigma_t: f64,
 }
 
 impl Ldpm2011 {
@@ -151,6 +235,8 @@ impl Ldpm2011 {
             inv_alpha: 1.0 / p.alpha,
             four_alpha_q2: 4.0 * p.alpha / (p.r_st * p.r_st),
             inv_sigma_n0: 1.0 / p.sigma_n0,
+            zero_pow_nt: if p.n_t == 0.0 { 1.0 } else { 0.0 },
+            inv_two_sigma_t: 1.0 / (2.0 * p.sigma_t),
         })
     }
 
@@ -234,11 +320,10 @@ impl Ldpm2011 {
         let f = if et == 0.0 {
             1.0
         } else if e_n == 0.0 {
-            0.0f64.powf(self.p.n_t)
+            self.zero_pow_nt
         } else {
-            let omega = e_n.atan2(self.sqrt_alpha * et);
-            // x^n = exp(n ln x): same accuracy here, cheaper than powf.
-            (self.p.n_t * (omega * std::f64::consts::FRAC_2_PI).ln()).exp()
+            let omega = elementary::atan2_first_quadrant(e_n, self.sqrt_alpha * et);
+            elementary::exp(self.p.n_t * elementary::ln(omega * std::f64::consts::FRAC_2_PI))
         };
         self.soften_ratio(ht, inv_s0, eps0, emax, f)
     }
@@ -249,7 +334,7 @@ impl Ldpm2011 {
     fn soften_ratio(&self, ht: f64, inv_s0: f64, eps0: f64, emax: f64, f: f64) -> f64 {
         let hs_a = self.h_s * self.inv_alpha;
         let h0 = hs_a + (ht - hs_a) * f;
-        (-h0 * (emax - eps0) * inv_s0).exp()
+        elementary::exp(-h0 * (emax - eps0) * inv_s0)
     }
 
     /// Tensile boundary σ_bt (MPa, before the k_t rule) for strains with e_N ≥ 0, effective
@@ -273,125 +358,205 @@ impl Ldpm2011 {
         }
     }
 
+    /// Energy dissipated per unit area after a step (N/mm, §5.3): `dissipated_old + ℓ Σ ½(σ_old +
+    /// σ)·Δe_inel` with Δe_inel = Δe − Δσ/E (E = (E_Nc, αE0, αE0), `inv_enc` = 1/E_Nc).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn dissipation(
+        &self,
+        ell: f64,
+        dissipated_old: f64,
+        e_old: [f64; 3],
+        s_old: [f64; 3],
+        e: [f64; 3],
+        sig: [f64; 3],
+        inv_enc: f64,
+    ) -> f64 {
+        let mut w = 0.0;
+        let inv = [inv_enc, self.inv_et, self.inv_et];
+        for i in 0..3 {
+            let ds = sig[i] - s_old[i];
+            let de_inel = (e[i] - e_old[i]) - ds * inv[i];
+            w += 0.5 * (sig[i] + s_old[i]) * de_inel;
+        }
+        dissipated_old + ell * w
+    }
+
     /// Records the new strain and stress, accumulating the dissipated energy (§5.3).
     /// `inv_enc` = 1/E_Nc.
     #[inline(always)]
     fn commit(&self, ell: f64, st: &mut Ldpm2011State, e: [f64; 3], sig: [f64; 3], inv_enc: f64) {
-        let mut w = 0.0;
-        let inv = [inv_enc, self.inv_et, self.inv_et];
-        for i in 0..3 {
-            let ds = sig[i] - st.sigma[i];
-            let de_inel = (e[i] - st.e[i]) - ds * inv[i];
-            w += 0.5 * (sig[i] + st.sigma[i]) * de_inel;
-        }
-        st.dissipated += ell * w;
+        st.dissipated = self.dissipation(ell, st.dissipated, st.e, st.sigma, e, sig, inv_enc);
         st.e = e;
         st.sigma = sig;
     }
 
-    /// Tension branch (§6.2) from `st` to the strain `e` (e_N ≥ 0, `et` = hypot(e_M, e_L)).
+    /// Crack opening w = ℓ |e − σ/E| (mm, §5.3), E = (E0, αE0, αE0).
     #[inline(always)]
-    fn tension(&self, ell: f64, st: &mut Ldpm2011State, e: [f64; 3], et: f64) {
+    fn crack_opening(&self, ell: f64, e: [f64; 3], sig: [f64; 3]) -> f64 {
+        let wn = e[0] - sig[0] * self.inv_e0;
+        let wm = e[1] - sig[1] * self.inv_et;
+        let wl = e[2] - sig[2] * self.inv_et;
+        ell * (wn * wn + wm * wm + wl * wl).sqrt()
+    }
+
+    /// Committed effective strain ε and stress σ̂ (MPa) that the incremental tension update
+    /// starts from (§6.2): the cache of a tension state, otherwise recomputed from `e` and σ
+    /// (with the compressive parts clamped to zero under the §6.5 split rule).
+    #[inline(always)]
+    fn eff_old(&self, c: &Ldpm2011State) -> [f64; 2] {
+        let a = self.p.alpha;
+        if matches!(
+            c.regime,
+            Regime::TensionElastic | Regime::TensionBoundary | Regime::TensionOpen
+        ) {
+            c.eff
+        } else {
+            let (eno, sno) = if self.v.split_at_crossing {
+                (c.e[0].max(0.0), c.sigma[0].max(0.0))
+            } else {
+                (c.e[0], c.sigma[0])
+            };
+            [
+                (eno * eno + a * (c.e[1] * c.e[1] + c.e[2] * c.e[2])).sqrt(),
+                (sno * sno + (c.sigma[1] * c.sigma[1] + c.sigma[2] * c.sigma[2]) * self.inv_alpha)
+                    .sqrt(),
+            ]
+        }
+    }
+
+    /// Tension branch (§6.2) from `st` to the strain `e` (e_N ≥ 0).
+    #[inline(always)]
+    fn tension(&self, ell: f64, st: &mut Ldpm2011State, e: [f64; 3]) {
         let a = self.p.alpha;
         let [en, em, el] = e;
         let t2 = em * em + el * el;
-        let eps = (en * en + a * t2).sqrt();
-        if eps == 0.0 {
+        if en * en + a * t2 == 0.0 {
             self.commit(ell, st, e, [0.0; 3], self.inv_e0);
             st.regime = Regime::TensionOpen;
             st.eff = [0.0; 2];
             return;
         }
-        let pre = self.tension_pre(ell, st, en, t2, eps);
-        let ratio = if pre.emax2 > pre.eps0 * pre.eps0 {
-            Some(self.soften(ell, pre.inv_s0, pre.eps0, pre.emax2.sqrt(), en, et))
-        } else {
-            None
+        let (st_eff, ht, faq2) = self.tensile_constants(ell);
+        let [eps_old, sig_old] = self.eff_old(st);
+        let x = TensionIn {
+            e,
+            e_n_max: st.e_n_max,
+            e_t_max: st.e_t_max,
+            damage: st.damage,
+            eps_old,
+            sig_old,
+            st: st_eff,
+            faq2,
         };
-        self.tension_finish(ell, st, e, &pre, ratio);
+        let s = self.tension_strength(&x);
+        let (ratio, emax) = if s.soft {
+            self.tension_softening(en, ht, 1.0 / (2.0 * st_eff), &s)
+        } else {
+            (1.0, 0.0)
+        };
+        let o = self.tension_finish(&x, &s, ratio, emax);
+        st.e_n_max = s.e_n_max;
+        st.e_t_max = s.e_t_max;
+        st.damage = o.damage;
+        st.regime = tension_regime(o.sg, o.trial, o.sbt);
+        st.eff = [s.eps, o.sg];
+        self.commit(ell, st, e, o.sigma, self.inv_e0);
     }
 
-    /// First part of the tension branch (§6.2): strength σ0(ω) and the history effective strain,
-    /// for e_N ≥ 0, `t2` = e_M² + e_L² and the effective strain `eps` > 0.
+    /// First stage of the tension branch (§6.2), without branches: history maxima, effective
+    /// strain ε, strength σ0(ω) = 2σ_t ε/(e_N + √(e_N² + 4α²(σ_t/σ_s)² e_T²)) (the §6.2 form
+    /// with sin ω = e_N/ε and cos ω = √α e_T/ε multiplied through by ε) and the test
+    /// ε_max > ε0 = σ0/E0 for softening. `x.e` has e_N ≥ 0 and a nonzero ε.
     #[inline(always)]
-    fn tension_pre(&self, ell: f64, st: &Ldpm2011State, en: f64, t2: f64, eps: f64) -> TensionPre {
+    pub(super) fn tension_strength(&self, x: &TensionIn) -> TensionStrength {
         let a = self.p.alpha;
+        let [en, em, el] = x.e;
+        let t2 = em * em + el * el;
+        let et = t2.sqrt();
+        let e_n_max = x.e_n_max.max(en);
+        let e_t_max = x.e_t_max.max(et);
+        let eps = (en * en + a * t2).sqrt();
         let inv_eps = 1.0 / eps;
-        let (s0, inv_s0) = self.strength(ell, en, t2, eps, inv_eps);
+        let d = en + (en * en + x.faq2 * a * t2).sqrt();
+        let s0 = 2.0 * x.st * eps / d;
         let eps0 = s0 * self.inv_e0;
-        let emax2 = st.e_n_max * st.e_n_max + a * st.e_t_max * st.e_t_max;
-        TensionPre {
+        let emax2 = e_n_max * e_n_max + a * e_t_max * e_t_max;
+        TensionStrength {
+            et,
+            e_n_max,
+            e_t_max,
             eps,
             inv_eps,
+            d,
             s0,
-            inv_s0,
             eps0,
             emax2,
+            soft: emax2 > eps0 * eps0,
         }
     }
 
-    /// Last part of the tension branch (§6.2) given the softening ratio σ_bt/σ0 (`None` when
-    /// ε_max ≤ ε0): damage, k_t rule, incremental update and commit.
+    /// Softening stage of the tension branch (§6.2) for a facet with ε_max > ε0, without
+    /// branches: the ratio σ_bt/σ0 = exp(−H0(ω)(ε_max − ε0)/σ0) with H0 = H_s/α + (H_t −
+    /// H_s/α)(2ω/π)^n_t, ω = atan2(e_N, √α e_T), and ε_max. `ht` = H_t (MPa), `inv_two_st` =
+    /// 1/(2σ_t') (1/MPa).
     #[inline(always)]
-    fn tension_finish(
+    pub(super) fn tension_softening(
         &self,
-        ell: f64,
-        st: &mut Ldpm2011State,
-        e: [f64; 3],
-        pre: &TensionPre,
-        ratio: Option<f64>,
-    ) {
-        let a = self.p.alpha;
-        let [en, em, el] = e;
-        let TensionPre {
-            eps,
-            inv_eps,
-            s0,
-            emax2,
-            ..
-        } = *pre;
-        let mut sbt = s0;
-        if let Some(ratio) = ratio {
-            sbt = s0 * ratio;
-            st.damage = st.damage.max(1.0 - ratio);
-        }
-        if self.p.k_t > 0.0 && self.p.k_t * (emax2.sqrt() - sbt * self.inv_e0) > eps {
-            sbt = 0.0;
-        }
-        let [eps_old, sig_old] = if matches!(
-            st.regime,
-            Regime::TensionElastic | Regime::TensionBoundary | Regime::TensionOpen
-        ) {
-            st.eff
+        en: f64,
+        ht: f64,
+        inv_two_st: f64,
+        s: &TensionStrength,
+    ) -> (f64, f64) {
+        let inv_s0 = s.d * s.inv_eps * inv_two_st;
+        let emax = s.emax2.sqrt();
+        // (2ω/π)^n_t = exp(n_t ln(2ω/π)); exact at the pure-tension and pure-shear ends.
+        let omega = elementary::atan2_first_quadrant(en, self.sqrt_alpha * s.et);
+        let pw = elementary::exp(self.p.n_t * elementary::ln(omega * std::f64::consts::FRAC_2_PI));
+        let f = if s.et == 0.0 {
+            1.0
+        } else if en == 0.0 {
+            self.zero_pow_nt
         } else {
-            let (eno, sno) = if self.v.split_at_crossing {
-                (st.e[0].max(0.0), st.sigma[0].max(0.0))
-            } else {
-                (st.e[0], st.sigma[0])
-            };
-            [
-                (eno * eno + a * (st.e[1] * st.e[1] + st.e[2] * st.e[2])).sqrt(),
-                (sno * sno
-                    + (st.sigma[1] * st.sigma[1] + st.sigma[2] * st.sigma[2]) * self.inv_alpha)
-                    .sqrt(),
-            ]
+            pw
         };
-        let trial = sig_old + self.p.e0 * (eps - eps_old);
-        let sg = sbt.min(trial.max(0.0));
-        st.regime = if sg <= 0.0 {
-            Regime::TensionOpen
-        } else if trial >= sbt {
-            Regime::TensionBoundary
-        } else {
-            Regime::TensionElastic
-        };
-        st.eff = [eps, sg];
-        let k = sg * inv_eps;
-        self.commit(ell, st, e, [k * en, a * k * em, a * k * el], self.inv_e0);
+        (self.soften_ratio(ht, inv_s0, s.eps0, emax, f), emax)
     }
 
-    /// Compressive boundary σ_bc (MPa, positive) and its slope dσ_bc/dx (x = −e_DV) (§6.3).
-    #[inline]
+    /// Last stage of the tension branch (§6.2), without branches: damage, the k_t rule and the
+    /// incremental update σ̂ = min(σ_bt, max(0, σ̂_old + E0 Δε)). `ratio` = σ_bt/σ0 and `emax` =
+    /// ε_max are those of [`Self::tension_softening`] when `s.soft`, and 1 and 0 otherwise (the
+    /// boundary is then σ0, the damage unchanged, and the k_t rule, which needs ε_max > σ_bt/E0,
+    /// cannot apply).
+    #[inline(always)]
+    pub(super) fn tension_finish(
+        &self,
+        x: &TensionIn,
+        s: &TensionStrength,
+        ratio: f64,
+        emax: f64,
+    ) -> TensionOut {
+        let a = self.p.alpha;
+        let [en, em, el] = x.e;
+        let sbt0 = s.s0 * ratio;
+        let damage = x.damage.max(1.0 - ratio);
+        let kt_open = (self.p.k_t > 0.0) & (self.p.k_t * (emax - sbt0 * self.inv_e0) > s.eps);
+        let sbt = if kt_open { 0.0 } else { sbt0 };
+        let trial = x.sig_old + self.p.e0 * (s.eps - x.eps_old);
+        let sg = sbt.min(trial.max(0.0));
+        let k = sg * s.inv_eps;
+        TensionOut {
+            sigma: [k * en, a * k * em, a * k * el],
+            damage,
+            sg,
+            trial,
+            sbt,
+        }
+    }
+
+    /// Compressive boundary σ_bc (MPa, positive) and its slope dσ_bc/dx (x = −e_DV) (§6.3),
+    /// without branches on the strain (all three parts are evaluated and one is selected).
+    #[inline(always)]
     fn compressive_boundary(&self, e_n: f64, e_v: f64) -> (f64, f64) {
         let p = &self.p;
         let e_d = e_n - e_v;
@@ -408,14 +573,8 @@ impl Ldpm2011 {
                     self.eps_v0
                 };
                 let excess = u - p.kappa_c1 * w;
-                (
-                    if excess > 0.0 {
-                        w + p.kappa_c2 * excess
-                    } else {
-                        w
-                    },
-                    w,
-                )
+                let m = w + p.kappa_c2 * excess;
+                (if excess > 0.0 { m } else { w }, w)
             }
             RdvVariant::Ratio2011 => {
                 let r_dv = if e_v != 0.0 { e_d / e_v } else { 0.0 };
@@ -428,183 +587,144 @@ impl Ldpm2011 {
             HcVariant::Legacy2011 => self.h_c0 * w,
         };
         let x = -e_dv;
+        let h_c = n_h / m;
+        let linear = p.sigma_c0 + (x - self.eps_c0) * h_c;
+        // σ_c1 = σ_c0 + (ε_c1 − ε_c0) H_c = den / m and H_c/σ_c1 = n_h / den.
+        let den = p.sigma_c0 * m + (self.eps_c1 - self.eps_c0) * n_h;
+        let k = n_h / den;
+        let expo = den / m * elementary::exp((x - self.eps_c1) * k);
         if x <= self.eps_c0 {
             (p.sigma_c0, 0.0)
         } else if x <= self.eps_c1 {
-            let h_c = n_h / m;
-            (p.sigma_c0 + (x - self.eps_c0) * h_c, h_c)
+            (linear, h_c)
         } else {
-            // σ_c1 = σ_c0 + (ε_c1 − ε_c0) H_c = den / m and H_c/σ_c1 = n_h / den.
-            let den = p.sigma_c0 * m + (self.eps_c1 - self.eps_c0) * n_h;
-            let k = n_h / den;
-            let s = den / m * ((x - self.eps_c1) * k).exp();
-            (s, k * s)
+            (expo, k * expo)
         }
     }
 
-    /// Frictional boundary σ_bs(σ_N) (MPa) and −dσ_bs/dσ_N (§6.4), with the cohesive part σ_s
-    /// softened by H_s when r_s > 0.
-    #[inline]
-    fn friction_boundary(&self, s_n: f64, st: &Ldpm2011State) -> (f64, f64) {
+    /// Frictional boundary σ_bs(σ_N) (MPa) and −dσ_bs/dσ_N (§6.4) for history maxima
+    /// `(e_n_max, e_t_max)`, with the cohesive part σ_s softened by H_s when r_s > 0.
+    #[inline(always)]
+    fn friction_boundary(&self, s_n: f64, e_n_max: f64, e_t_max: f64) -> (f64, f64) {
         let p = &self.p;
-        let mut s_s = self.sigma_s;
-        if self.h_s > 0.0 {
-            let emax = (st.e_n_max * st.e_n_max + p.alpha * st.e_t_max * st.e_t_max).sqrt();
-            let bracket = emax / self.sqrt_alpha - s_s / self.e_t;
+        let s_s = if self.h_s > 0.0 {
+            let emax = (e_n_max * e_n_max + p.alpha * e_t_max * e_t_max).sqrt();
+            let bracket = emax / self.sqrt_alpha - self.sigma_s / self.e_t;
+            let softened = self.sigma_s * elementary::exp(-self.h_s * bracket / self.sigma_s);
             if bracket > 0.0 {
-                s_s *= (-self.h_s * bracket / s_s).exp();
+                softened
+            } else {
+                self.sigma_s
             }
-        }
+        } else {
+            self.sigma_s
+        };
         let dmu = p.mu_0 - p.mu_inf;
-        let ex = (s_n * self.inv_sigma_n0).exp();
+        let ex = elementary::exp(s_n * self.inv_sigma_n0);
         let sbs = s_s + dmu * p.sigma_n0 - p.mu_inf * s_n - dmu * p.sigma_n0 * ex;
         (sbs.max(0.0), p.mu_inf + dmu * ex)
     }
 
-    /// Compression and friction branch (§6.3, §6.4) from `st` to `e` (e_N ≤ 0).
+    /// Compression and friction branch (§6.3, §6.4) from `st` to `e` (e_N ≤ 0); the history
+    /// maxima of `st` already include this step.
     fn compression(&self, ell: f64, st: &mut Ldpm2011State, e: [f64; 3], e_v: f64) {
-        let [en, em, el] = e;
-        let (e_nc, inv_enc) = if st.sigma[0] > -self.p.sigma_c0 {
-            (self.p.e0, self.inv_e0)
-        } else {
-            (self.e_d, self.inv_ed)
+        let x = CompressionIn {
+            e,
+            e_old: st.e,
+            s_old: st.sigma,
+            e_n_max: st.e_n_max,
+            e_t_max: st.e_t_max,
         };
-        let (sno, eno) = if self.v.split_at_crossing {
-            (st.sigma[0].min(0.0), st.e[0].min(0.0))
+        let t = self.compression_trial(&x);
+        let (s_n, cap) = if t.beyond {
+            self.compression_cap(e[0], e_v, t.trial_n)
         } else {
-            (st.sigma[0], st.e[0])
+            (t.trial_n.min(0.0), false)
+        };
+        let s_nf = self.friction_sigma_n(s_n, st.sigma[0]);
+        let sbs = if self.needs_friction_boundary(t.tt, s_nf) {
+            self.friction_boundary(s_nf, t.e_n_max, t.e_t_max).0
+        } else {
+            self.sigma_s
+        };
+        let (s_m, s_l, slip) = self.friction_return(&t, sbs);
+        st.e_n_max = t.e_n_max;
+        st.e_t_max = t.e_t_max;
+        st.regime = Regime::Compression { cap, slip };
+        self.commit(ell, st, e, [s_n, s_m, s_l], t.inv_enc);
+    }
+
+    /// First stage of the compression/friction branch (§6.3, §6.4), without branches: history
+    /// maxima, the modulus E_Nc (E_d once σ_N,old ≤ −σ_c0), the normal trial σ_N,old + E_Nc Δe_N
+    /// and whether it passes −σ_c0 (then the cap σ_bc ≥ σ_c0 must be evaluated), and the shear
+    /// trial.
+    #[inline(always)]
+    pub(super) fn compression_trial(&self, x: &CompressionIn) -> CompressionTrial {
+        let [en, em, el] = x.e;
+        let et = (em * em + el * el).sqrt();
+        let virgin = x.s_old[0] > -self.p.sigma_c0;
+        let e_nc = if virgin { self.p.e0 } else { self.e_d };
+        let (sno, eno) = if self.v.split_at_crossing {
+            (x.s_old[0].min(0.0), x.e_old[0].min(0.0))
+        } else {
+            (x.s_old[0], x.e_old[0])
         };
         let trial_n = sno + e_nc * (en - eno);
-        // σ_bc ≥ σ_c0 (H_c ≥ 0), so the boundary is needed only below −σ_c0.
-        let (cap, s_n) = if trial_n < -self.p.sigma_c0 {
-            let (sbc, _) = self.compressive_boundary(en, e_v);
-            (trial_n < -sbc, trial_n.max(-sbc))
-        } else {
-            (false, trial_n.min(0.0))
-        };
-        let s_nf = match self.v.friction_sigma_n {
+        let tm = x.s_old[1] + self.e_t * (em - x.e_old[1]);
+        let tl = x.s_old[2] + self.e_t * (el - x.e_old[2]);
+        CompressionTrial {
+            e_n_max: x.e_n_max.max(en),
+            e_t_max: x.e_t_max.max(et),
+            inv_enc: if virgin { self.inv_e0 } else { self.inv_ed },
+            trial_n,
+            beyond: trial_n < -self.p.sigma_c0,
+            tm,
+            tl,
+            tt: (tm * tm + tl * tl).sqrt(),
+        }
+    }
+
+    /// σ_N = max(trial, −σ_bc(e_N, e_V)) and whether it is on the cap, for a trial below −σ_c0
+    /// (§6.3).
+    #[inline(always)]
+    pub(super) fn compression_cap(&self, en: f64, e_v: f64, trial_n: f64) -> (f64, bool) {
+        let sbc = self.compressive_boundary(en, e_v).0;
+        (trial_n.max(-sbc), trial_n < -sbc)
+    }
+
+    /// The σ_N the frictional boundary uses ([`FrictionSigmaN`]): the new or the committed one.
+    #[inline(always)]
+    pub(super) fn friction_sigma_n(&self, s_n: f64, s_n_old: f64) -> f64 {
+        match self.v.friction_sigma_n {
             FrictionSigmaN::New => s_n,
-            FrictionSigmaN::Old => st.sigma[0],
-        };
-        let tm = st.sigma[1] + self.e_t * (em - st.e[1]);
-        let tl = st.sigma[2] + self.e_t * (el - st.e[2]);
-        let tt = (tm * tm + tl * tl).sqrt();
-        // σ_bs ≥ σ_s for σ_N ≤ 0 without shear softening: skip it for small trials.
-        let sbs = if tt <= self.sigma_s && s_nf <= 0.0 && self.h_s == 0.0 {
-            self.sigma_s
+            FrictionSigmaN::Old => s_n_old,
+        }
+    }
+
+    /// Whether σ_bs must be evaluated: σ_bs ≥ σ_s for σ_N ≤ 0 without shear softening, so a
+    /// shear trial |σ_T| ≤ σ_s sticks with σ_bs taken as σ_s (§6.4).
+    #[inline(always)]
+    pub(super) fn needs_friction_boundary(&self, tt: f64, s_nf: f64) -> bool {
+        !((tt <= self.sigma_s) & (s_nf <= 0.0) & (self.h_s == 0.0))
+    }
+
+    /// Radial return of the shear trial onto σ_bs (MPa) (§6.4): (σ_M, σ_L, slipping).
+    #[inline(always)]
+    pub(super) fn friction_return(&self, t: &CompressionTrial, sbs: f64) -> (f64, f64, bool) {
+        let slip = t.tt > sbs;
+        let k = sbs / t.tt;
+        if slip {
+            (k * t.tm, k * t.tl, true)
         } else {
-            self.friction_boundary(s_nf, st).0
-        };
-        let slip = tt > sbs;
-        let (s_m, s_l) = if slip {
-            let k = sbs / tt;
-            (k * tm, k * tl)
-        } else {
-            (tm, tl)
-        };
-        st.regime = Regime::Compression { cap, slip };
-        self.commit(ell, st, e, [s_n, s_m, s_l], inv_enc);
+            (t.tm, t.tl, false)
+        }
     }
 
     /// Common end of every update: volumetric strain and crack opening (§5.3).
     #[inline(always)]
     fn finish_update(&self, ell: f64, st: &mut Ldpm2011State, s: &FacetStrain) {
-        let e = s.e;
         st.e_v = s.e_v;
-        let wn = e[0] - st.sigma[0] * self.inv_e0;
-        let wm = e[1] - st.sigma[1] * self.inv_et;
-        let wl = e[2] - st.sigma[2] * self.inv_et;
-        st.crack_opening = ell * (wn * wn + wm * wm + wl * wl).sqrt();
-    }
-
-    /// One block (≤ [`BATCH`] facets) of [`FacetLaw::update_many`].
-    fn update_block(
-        &self,
-        infos: &[FacetInfo],
-        committed: &[Ldpm2011State],
-        strains: &[FacetStrain],
-        out: &mut [Ldpm2011State],
-    ) {
-        let a = self.p.alpha;
-        // Stage 1: classify; scalar path for everything but plain tension; for tension facets the
-        // maxima and the strength, and the list of those needing the softening ratio.
-        let mut slot = [0usize; BATCH];
-        let mut pre = [TensionPre::default(); BATCH];
-        let mut ratio = [None::<f64>; BATCH];
-        let mut ns = 0;
-        let mut soft = [0usize; BATCH];
-        let mut y = [0.0f64; BATCH];
-        let mut x = [0.0f64; BATCH];
-        let mut nsoft = 0;
-        for i in 0..out.len() {
-            let c = &committed[i];
-            let e = strains[i].e;
-            // Plain tension path: e_N > 0 from a non-compressive committed state (so neither the
-            // §6.5 split nor a compression → tension crossing variant applies).
-            if self.p.elastic_only
-                || e[0] <= 0.0
-                || e[0].is_nan()
-                || matches!(c.regime, Regime::Compression { .. })
-            {
-                out[i] = self.update(&infos[i], c, &strains[i]);
-                continue;
-            }
-            let [en, em, el] = e;
-            let t2 = em * em + el * el;
-            let eps = (en * en + a * t2).sqrt();
-            if eps == 0.0 {
-                out[i] = self.update(&infos[i], c, &strains[i]);
-                continue;
-            }
-            let ell = infos[i].length;
-            let mut st = *c;
-            let et = (e[1] * e[1] + e[2] * e[2]).sqrt();
-            st.e_n_max = st.e_n_max.max(e[0]);
-            st.e_t_max = st.e_t_max.max(et);
-            let p = self.tension_pre(ell, &st, en, t2, eps);
-            if p.emax2 > p.eps0 * p.eps0 {
-                if et == 0.0 {
-                    ratio[ns] = Some(self.soften(ell, p.inv_s0, p.eps0, p.emax2.sqrt(), en, et));
-                } else {
-                    soft[nsoft] = ns;
-                    y[nsoft] = en;
-                    x[nsoft] = self.sqrt_alpha * et;
-                    nsoft += 1;
-                }
-            }
-            out[i] = st;
-            slot[ns] = i;
-            pre[ns] = p;
-            ns += 1;
-        }
-        // Stages 2–4: (2ω/π)^n_t = exp(n_t ln(2ω/π)), ω = atan2(e_N, √α e_T), as independent
-        // loops over the block (same operations as `soften`).
-        let mut f = [0.0f64; BATCH];
-        for j in 0..nsoft {
-            f[j] = y[j].atan2(x[j]);
-        }
-        for v in f.iter_mut().take(nsoft) {
-            *v = (*v * std::f64::consts::FRAC_2_PI).ln();
-        }
-        for v in f.iter_mut().take(nsoft) {
-            *v = (self.p.n_t * *v).exp();
-        }
-        // Stage 5: the softening ratio.
-        for j in 0..nsoft {
-            let s = soft[j];
-            let p = &pre[s];
-            let (_, ht, _) = self.tensile_constants(infos[slot[s]].length);
-            ratio[s] = Some(self.soften_ratio(ht, p.inv_s0, p.eps0, p.emax2.sqrt(), f[j]));
-        }
-        // Stage 6: finish the tension facets.
-        for s in 0..ns {
-            let i = slot[s];
-            let ell = infos[i].length;
-            let mut st = out[i];
-            self.tension_finish(ell, &mut st, strains[i].e, &pre[s], ratio[s]);
-            self.finish_update(ell, &mut st, &strains[i]);
-            out[i] = st;
-        }
+        st.crack_opening = self.crack_opening(ell, s.e, st.sigma);
     }
 
     /// The continuous crossing of [`LawVariants::crossing_band`]: from a committed state `c` in
@@ -640,7 +760,7 @@ impl Ldpm2011 {
         let et = (e[1] * e[1] + e[2] * e[2]).sqrt();
         t.e_n_max = t.e_n_max.max(e[0]);
         t.e_t_max = t.e_t_max.max(et);
-        self.tension(ell, &mut t, e, et);
+        self.tension(ell, &mut t, e);
         let x = e[0] / delta;
         let xc = (committed.e[0] / delta).clamp(0.0, 1.0);
         let sn_c = committed.sigma[0];
@@ -738,13 +858,13 @@ impl FacetLaw for Ldpm2011 {
             ];
             let et_mid = (mid[1] * mid[1] + mid[2] * mid[2]).sqrt();
             st.e_t_max = st.e_t_max.max(et_mid);
-            self.tension(ell, &mut st, mid, et_mid);
+            self.tension(ell, &mut st, mid);
         }
         let et = (e[1] * e[1] + e[2] * e[2]).sqrt();
         st.e_n_max = st.e_n_max.max(e[0]);
         st.e_t_max = st.e_t_max.max(et);
         if e[0] > 0.0 {
-            self.tension(ell, &mut st, e, et);
+            self.tension(ell, &mut st, e);
         } else if !self.v.no_zero_strain_shortcut && e[0] == 0.0 && e[1] == 0.0 && e[2] == 0.0 {
             self.commit(ell, &mut st, e, [0.0; 3], self.inv_e0);
             st.regime = Regime::Elastic;
@@ -755,12 +875,10 @@ impl FacetLaw for Ldpm2011 {
         st
     }
 
-    /// Batched update (bit-identical to [`FacetLaw::update`] per facet): blocks of
-    /// 32 facets (`BATCH`); the tension facets of a block are staged so that the transcendental
-    /// functions of the softening path (atan2, ln, exp, exp) of different facets are evaluated in
-    /// independent tight loops and overlap, instead of one serial chain per facet. Every facet
-    /// outside the plain tension path (elastic-only law, compression, crossings, committed
-    /// compression states, ε = 0) goes through the scalar `update`.
+    /// Batched update, bit-identical to [`FacetLaw::update`] per facet: blocks of 64 facets
+    /// whose plain tension and plain compression facets run through the branch-free lane
+    /// functions in vectorisable loops (see the `batch` module); the rest (crossings, the
+    /// zero-strain shortcut, long facets, the elastic-only law, ε = 0, NaN) through `update`.
     fn update_many(
         &self,
         infos: &[FacetInfo],
@@ -768,22 +886,7 @@ impl FacetLaw for Ldpm2011 {
         strains: &[FacetStrain],
         out: &mut [Ldpm2011State],
     ) {
-        let n = infos
-            .len()
-            .min(committed.len())
-            .min(strains.len())
-            .min(out.len());
-        let mut start = 0;
-        while start < n {
-            let end = n.min(start + BATCH);
-            self.update_block(
-                &infos[start..end],
-                &committed[start..end],
-                &strains[start..end],
-                &mut out[start..end],
-            );
-            start = end;
-        }
+        batch::update_many(self, infos, committed, strains, out);
     }
 
     #[inline]
@@ -848,7 +951,7 @@ impl FacetLaw for Ldpm2011 {
                         }
                     }
                     if self.v.friction_sigma_n == FrictionSigmaN::New {
-                        let (_, mu) = self.friction_boundary(st.sigma[0], st);
+                        let (_, mu) = self.friction_boundary(st.sigma[0], st.e_n_max, st.e_t_max);
                         k[(1, 0)] = -mu * k_nn * t[0];
                         k[(2, 0)] = -mu * k_nn * t[1];
                     }
@@ -1044,7 +1147,7 @@ mod tests {
         let et = (e[1] * e[1] + e[2] * e[2]).sqrt();
         t.e_n_max = t.e_n_max.max(e[0]);
         t.e_t_max = t.e_t_max.max(et);
-        law.tension(10.0, &mut t, e, et);
+        law.tension(10.0, &mut t, e);
         assert!(dist(&at(&law, &b, delta * (1.0 - 1e-12)), &t) < 1e-6);
     }
 }

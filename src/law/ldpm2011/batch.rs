@@ -1,0 +1,452 @@
+//! The batched update of [`Ldpm2011`] ([`FacetLaw::update_many`]).
+//!
+//! A block of facets is classified once: facets in the plain tension branch and in the plain
+//! compression/friction branch are gathered into structure-of-arrays lanes and run through the
+//! stages of the branch (the very functions the scalar [`FacetLaw::update`] calls, so the batch
+//! is bit-identical to it) in loops without calls or branches — the elementary functions are
+//! [`crate::math::elementary`]'s — which the compiler vectorises. The expensive optional stages
+//! (tensile softening; the compressive cap; the frictional boundary) run only over the lanes that
+//! need them, compacted. Every other facet (elastic-only law, a §6.5 split step, the crossing
+//! band, the zero-strain shortcut, the long-facet guard, ε = 0, NaN input) takes the scalar
+//! [`FacetLaw::update`]. The lane arrays live in one scratch value per call, reused by its blocks.
+
+use super::TensionStrength;
+use super::{CompressionIn, CompressionTrial, Ldpm2011, Ldpm2011State, Regime, TensionIn};
+use crate::law::{FacetInfo, FacetLaw, FacetStrain};
+
+/// Facets per block of the batched update.
+pub(super) const BATCH: usize = 64;
+
+/// A lane array of one block.
+type Lane = [f64; BATCH];
+/// A lane mask of one block.
+type Mask = [bool; BATCH];
+
+/// Indices `j` with `flags[j]`, written without branches; returns their number.
+#[inline(always)]
+fn compact(flags: &[bool], list: &mut [u8; BATCH]) -> usize {
+    let mut n = 0;
+    for (j, &f) in flags.iter().enumerate() {
+        list[n] = j as u8;
+        n += f as usize;
+    }
+    n
+}
+
+macro_rules! lanes {
+    ($(#[$m:meta])* $name:ident { $($f:ident: $t:ident = $v:expr),* $(,)? }) => {
+        $(#[$m])*
+        struct $name { $($f: $t,)* }
+        impl $name {
+            fn new() -> Self {
+                Self { $($f: [$v; BATCH],)* }
+            }
+        }
+    };
+}
+
+lanes!(
+    /// Structure-of-arrays lanes of the tension stages.
+    TensionLanes {
+        ell: Lane = 0.0, en: Lane = 0.0, em: Lane = 0.0, el: Lane = 0.0,
+        e_n_max: Lane = 0.0, e_t_max: Lane = 0.0, damage: Lane = 0.0,
+        eps_old: Lane = 0.0, sig_old: Lane = 0.0,
+        et: Lane = 0.0, n_max: Lane = 0.0, t_max: Lane = 0.0, eps: Lane = 0.0,
+        inv_eps: Lane = 0.0, d: Lane = 0.0, s0: Lane = 0.0, eps0: Lane = 0.0, emax2: Lane = 0.0,
+        soft: Mask = false, ratio: Lane = 1.0, emax: Lane = 0.0,
+        b_en: Lane = 0.0, b_ell: Lane = 0.0, b_et: Lane = 0.0, b_d: Lane = 0.0,
+        b_inv_eps: Lane = 0.0, b_eps0: Lane = 0.0, b_emax2: Lane = 0.0,
+        b_ratio: Lane = 0.0, b_emax: Lane = 0.0,
+        sn: Lane = 0.0, sm: Lane = 0.0, sl: Lane = 0.0, new_damage: Lane = 0.0,
+        sg: Lane = 0.0, trial: Lane = 0.0, sbt: Lane = 0.0, crack: Lane = 0.0,
+    }
+);
+
+lanes!(
+    /// Structure-of-arrays lanes of the compression/friction stages.
+    CompressionLanes {
+        ell: Lane = 0.0, en: Lane = 0.0, em: Lane = 0.0, el: Lane = 0.0, e_v: Lane = 0.0,
+        eno: Lane = 0.0, emo: Lane = 0.0, elo: Lane = 0.0,
+        sno: Lane = 0.0, smo: Lane = 0.0, slo: Lane = 0.0,
+        e_n_max: Lane = 0.0, e_t_max: Lane = 0.0,
+        n_max: Lane = 0.0, t_max: Lane = 0.0, inv_enc: Lane = 0.0, trial_n: Lane = 0.0,
+        tm: Lane = 0.0, tl: Lane = 0.0, tt: Lane = 0.0, s_n: Lane = 0.0,
+        beyond: Mask = false, cap: Mask = false,
+        b_en: Lane = 0.0, b_ev: Lane = 0.0, b_tr: Lane = 0.0, b_sn: Lane = 0.0, b_cap: Mask = false,
+        s_nf: Lane = 0.0, need: Mask = false,
+        f_snf: Lane = 0.0, f_nmax: Lane = 0.0, f_tmax: Lane = 0.0, f_sbs: Lane = 0.0,
+        sbs: Lane = 0.0, sm: Lane = 0.0, sl: Lane = 0.0, slip: Mask = false, crack: Lane = 0.0,
+    }
+);
+
+/// The scratch space of one batched call.
+struct Scratch {
+    t: TensionLanes,
+    c: CompressionLanes,
+    t_idx: [u8; BATCH],
+    c_idx: [u8; BATCH],
+    list: [u8; BATCH],
+}
+
+impl Scratch {
+    fn new() -> Self {
+        Scratch {
+            t: TensionLanes::new(),
+            c: CompressionLanes::new(),
+            t_idx: [0; BATCH],
+            c_idx: [0; BATCH],
+            list: [0; BATCH],
+        }
+    }
+}
+
+/// [`FacetLaw::update_many`] of [`Ldpm2011`]: blocks of [`BATCH`] facets. On x86-64 CPUs with
+/// AVX2 the same code is compiled a second time for AVX2 (four lanes per instruction instead of
+/// two) and chosen at run time; both use the same IEEE operations (no fused multiply–add), so
+/// their results are the same bits.
+pub(super) fn update_many(
+    law: &Ldpm2011,
+    infos: &[FacetInfo],
+    committed: &[Ldpm2011State],
+    strains: &[FacetStrain],
+    out: &mut [Ldpm2011State],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        unsafe { update_many_avx2(law, infos, committed, strains, out) };
+        return;
+    }
+    update_many_blocks(law, infos, committed, strains, out);
+}
+
+/// [`update_many_blocks`] compiled with AVX2 enabled.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn update_many_avx2(
+    law: &Ldpm2011,
+    infos: &[FacetInfo],
+    committed: &[Ldpm2011State],
+    strains: &[FacetStrain],
+    out: &mut [Ldpm2011State],
+) {
+    update_many_blocks(law, infos, committed, strains, out);
+}
+
+/// The blocks of one batched call, sharing one scratch space.
+#[inline(always)]
+fn update_many_blocks(
+    law: &Ldpm2011,
+    infos: &[FacetInfo],
+    committed: &[Ldpm2011State],
+    strains: &[FacetStrain],
+    out: &mut [Ldpm2011State],
+) {
+    let n = infos
+        .len()
+        .min(committed.len())
+        .min(strains.len())
+        .min(out.len());
+    let mut sc = Scratch::new();
+    let mut start = 0;
+    while start < n {
+        let end = n.min(start + BATCH);
+        law.update_block(
+            &mut sc,
+            &infos[start..end],
+            &committed[start..end],
+            &strains[start..end],
+            &mut out[start..end],
+        );
+        start = end;
+    }
+}
+
+impl Ldpm2011 {
+    /// One block (≤ [`BATCH`] facets) of [`FacetLaw::update_many`].
+    #[inline(always)]
+    fn update_block(
+        &self,
+        sc: &mut Scratch,
+        infos: &[FacetInfo],
+        committed: &[Ldpm2011State],
+        strains: &[FacetStrain],
+        out: &mut [Ldpm2011State],
+    ) {
+        let n = out.len();
+        if self.p.elastic_only {
+            for i in 0..n {
+                out[i] = self.update(&infos[i], &committed[i], &strains[i]);
+            }
+            return;
+        }
+        let a = self.p.alpha;
+        let band = self.v.crossing_band;
+        let delta = band * self.p.sigma_t * self.inv_e0;
+        let long_from = if self.v.long_facet_guard {
+            self.v.guard_chi * self.p.l_t
+        } else {
+            f64::INFINITY
+        };
+        // Classification (the conditions of `update`'s branches) and gathering in one pass:
+        // every facet is written into the next free tension lane and the next free compression
+        // lane, and the counter of its class advances (no branches on the class).
+        let (mut nt, mut nc) = (0, 0);
+        for i in 0..n {
+            let c = &committed[i];
+            let s = &strains[i];
+            let e = s.e;
+            let ell = infos[i].length;
+            let blend = band > 0.0 && matches!(c.regime, Regime::Compression { .. });
+            let t2 = e[1] * e[1] + e[2] * e[2];
+            let is_t = (e[0] > 0.0)
+                & !(blend & (e[0] < delta))
+                & (e[0] * e[0] + a * t2 != 0.0)
+                & (ell < long_from);
+            let split = self.v.split_at_crossing & (c.e[0] > 0.0) & !blend;
+            let zero = !self.v.no_zero_strain_shortcut & (e[0] == 0.0) & (t2 == 0.0);
+            let is_c = (e[0] <= 0.0) & !split & !zero;
+            let (t, j) = (&mut sc.t, nt);
+            sc.t_idx[j] = i as u8;
+            t.ell[j] = ell;
+            [t.en[j], t.em[j], t.el[j]] = e;
+            t.e_n_max[j] = c.e_n_max;
+            t.e_t_max[j] = c.e_t_max;
+            t.damage[j] = c.damage;
+            if is_t {
+                [t.eps_old[j], t.sig_old[j]] = self.eff_old(c);
+            }
+            let (l, j) = (&mut sc.c, nc);
+            sc.c_idx[j] = i as u8;
+            l.ell[j] = ell;
+            [l.en[j], l.em[j], l.el[j]] = e;
+            l.e_v[j] = s.e_v;
+            [l.eno[j], l.emo[j], l.elo[j]] = c.e;
+            [l.sno[j], l.smo[j], l.slo[j]] = c.sigma;
+            l.e_n_max[j] = c.e_n_max;
+            l.e_t_max[j] = c.e_t_max;
+            nt += is_t as usize;
+            nc += is_c as usize;
+            if !(is_t | is_c) {
+                out[i] = self.update(&infos[i], c, s);
+            }
+        }
+        if nt > 0 {
+            self.tension_block(sc, nt, committed, strains, out);
+        }
+        if nc > 0 {
+            self.compression_block(sc, nc, committed, strains, out);
+        }
+    }
+
+    /// The tension lanes `sc.t_idx[..nt]` of a block: gather, strength, softening (compacted),
+    /// finish, scatter.
+    #[inline(always)]
+    fn tension_block(
+        &self,
+        sc: &mut Scratch,
+        nt: usize,
+        committed: &[Ldpm2011State],
+        strains: &[FacetStrain],
+        out: &mut [Ldpm2011State],
+    ) {
+        let Scratch {
+            t: l, t_idx, list, ..
+        } = sc;
+        // Strength stage, every lane.
+        for j in 0..nt {
+            let r = self.tension_strength(&TensionIn {
+                e: [l.en[j], l.em[j], l.el[j]],
+                e_n_max: l.e_n_max[j],
+                e_t_max: l.e_t_max[j],
+                damage: l.damage[j],
+                eps_old: l.eps_old[j],
+                sig_old: l.sig_old[j],
+                st: self.p.sigma_t,
+                faq2: self.four_alpha_q2,
+            });
+            l.et[j] = r.et;
+            l.n_max[j] = r.e_n_max;
+            l.t_max[j] = r.e_t_max;
+            l.eps[j] = r.eps;
+            l.inv_eps[j] = r.inv_eps;
+            l.d[j] = r.d;
+            l.s0[j] = r.s0;
+            l.eps0[j] = r.eps0;
+            l.emax2[j] = r.emax2;
+            l.soft[j] = r.soft;
+            l.ratio[j] = 1.0;
+            l.emax[j] = 0.0;
+        }
+        // Softening stage, the softening lanes only (H_t in `tensile_constants`' short form:
+        // every edge here is shorter than the guard length).
+        let ns = compact(&l.soft[..nt], list);
+        for (k, &j) in list[..ns].iter().enumerate() {
+            let j = j as usize;
+            l.b_en[k] = l.en[j];
+            l.b_ell[k] = l.ell[j];
+            l.b_et[k] = l.et[j];
+            l.b_d[k] = l.d[j];
+            l.b_inv_eps[k] = l.inv_eps[j];
+            l.b_eps0[k] = l.eps0[j];
+            l.b_emax2[k] = l.emax2[j];
+        }
+        for k in 0..ns {
+            let ht = 2.0 * self.p.e0 * l.b_ell[k] / (self.p.l_t - l.b_ell[k]);
+            let st = TensionStrength {
+                et: l.b_et[k],
+                d: l.b_d[k],
+                inv_eps: l.b_inv_eps[k],
+                eps0: l.b_eps0[k],
+                emax2: l.b_emax2[k],
+                ..TensionStrength::default()
+            };
+            (l.b_ratio[k], l.b_emax[k]) =
+                self.tension_softening(l.b_en[k], ht, self.inv_two_sigma_t, &st);
+        }
+        for (k, &j) in list[..ns].iter().enumerate() {
+            l.ratio[j as usize] = l.b_ratio[k];
+            l.emax[j as usize] = l.b_emax[k];
+        }
+        // Finish stage, every lane.
+        for j in 0..nt {
+            let e = [l.en[j], l.em[j], l.el[j]];
+            let x = TensionIn {
+                e,
+                damage: l.damage[j],
+                eps_old: l.eps_old[j],
+                sig_old: l.sig_old[j],
+                ..TensionIn::default()
+            };
+            let s = TensionStrength {
+                eps: l.eps[j],
+                inv_eps: l.inv_eps[j],
+                s0: l.s0[j],
+                ..TensionStrength::default()
+            };
+            let o = self.tension_finish(&x, &s, l.ratio[j], l.emax[j]);
+            [l.sn[j], l.sm[j], l.sl[j]] = o.sigma;
+            l.new_damage[j] = o.damage;
+            l.sg[j] = o.sg;
+            l.trial[j] = o.trial;
+            l.sbt[j] = o.sbt;
+            l.crack[j] = self.crack_opening(l.ell[j], e, o.sigma);
+        }
+        for (j, &i) in t_idx[..nt].iter().enumerate() {
+            let i = i as usize;
+            let mut st = committed[i];
+            st.e_n_max = l.n_max[j];
+            st.e_t_max = l.t_max[j];
+            st.damage = l.new_damage[j];
+            st.regime = super::tension_regime(l.sg[j], l.trial[j], l.sbt[j]);
+            st.eff = [l.eps[j], l.sg[j]];
+            let sig = [l.sn[j], l.sm[j], l.sl[j]];
+            self.commit(l.ell[j], &mut st, strains[i].e, sig, self.inv_e0);
+            st.e_v = strains[i].e_v;
+            st.crack_opening = l.crack[j];
+            out[i] = st;
+        }
+    }
+
+    /// The compression/friction lanes `sc.c_idx[..nc]` of a block: gather, trial, cap
+    /// (compacted), frictional boundary (compacted), return, scatter.
+    #[inline(always)]
+    fn compression_block(
+        &self,
+        sc: &mut Scratch,
+        nc: usize,
+        committed: &[Ldpm2011State],
+        strains: &[FacetStrain],
+        out: &mut [Ldpm2011State],
+    ) {
+        let Scratch {
+            c: l, c_idx, list, ..
+        } = sc;
+        // Trial stage, every lane.
+        for j in 0..nc {
+            let r = self.compression_trial(&CompressionIn {
+                e: [l.en[j], l.em[j], l.el[j]],
+                e_old: [l.eno[j], l.emo[j], l.elo[j]],
+                s_old: [l.sno[j], l.smo[j], l.slo[j]],
+                e_n_max: l.e_n_max[j],
+                e_t_max: l.e_t_max[j],
+            });
+            l.n_max[j] = r.e_n_max;
+            l.t_max[j] = r.e_t_max;
+            l.inv_enc[j] = r.inv_enc;
+            l.trial_n[j] = r.trial_n;
+            l.beyond[j] = r.beyond;
+            l.tm[j] = r.tm;
+            l.tl[j] = r.tl;
+            l.tt[j] = r.tt;
+            l.s_n[j] = r.trial_n.min(0.0);
+            l.cap[j] = false;
+            l.sbs[j] = self.sigma_s;
+        }
+        // Cap stage, the lanes below −σ_c0 only.
+        let nb = compact(&l.beyond[..nc], list);
+        for (k, &j) in list[..nb].iter().enumerate() {
+            let j = j as usize;
+            l.b_en[k] = l.en[j];
+            l.b_ev[k] = l.e_v[j];
+            l.b_tr[k] = l.trial_n[j];
+        }
+        for k in 0..nb {
+            (l.b_sn[k], l.b_cap[k]) = self.compression_cap(l.b_en[k], l.b_ev[k], l.b_tr[k]);
+        }
+        for (k, &j) in list[..nb].iter().enumerate() {
+            l.s_n[j as usize] = l.b_sn[k];
+            l.cap[j as usize] = l.b_cap[k];
+        }
+        // Frictional boundary stage, the lanes that need it only.
+        for j in 0..nc {
+            l.s_nf[j] = self.friction_sigma_n(l.s_n[j], l.sno[j]);
+            l.need[j] = self.needs_friction_boundary(l.tt[j], l.s_nf[j]);
+        }
+        let nf = compact(&l.need[..nc], list);
+        for (k, &j) in list[..nf].iter().enumerate() {
+            let j = j as usize;
+            l.f_snf[k] = l.s_nf[j];
+            l.f_nmax[k] = l.n_max[j];
+            l.f_tmax[k] = l.t_max[j];
+        }
+        for k in 0..nf {
+            l.f_sbs[k] = self
+                .friction_boundary(l.f_snf[k], l.f_nmax[k], l.f_tmax[k])
+                .0;
+        }
+        for (k, &j) in list[..nf].iter().enumerate() {
+            l.sbs[j as usize] = l.f_sbs[k];
+        }
+        // Return stage, every lane.
+        for j in 0..nc {
+            let trial = CompressionTrial {
+                tm: l.tm[j],
+                tl: l.tl[j],
+                tt: l.tt[j],
+                ..CompressionTrial::default()
+            };
+            let (m, t, s) = self.friction_return(&trial, l.sbs[j]);
+            l.sm[j] = m;
+            l.sl[j] = t;
+            l.slip[j] = s;
+            l.crack[j] =
+                self.crack_opening(l.ell[j], [l.en[j], l.em[j], l.el[j]], [l.s_n[j], m, t]);
+        }
+        for (j, &i) in c_idx[..nc].iter().enumerate() {
+            let i = i as usize;
+            let mut st = committed[i];
+            st.e_n_max = l.n_max[j];
+            st.e_t_max = l.t_max[j];
+            st.regime = Regime::Compression {
+                cap: l.cap[j],
+                slip: l.slip[j],
+            };
+            let sig = [l.s_n[j], l.sm[j], l.sl[j]];
+            self.commit(l.ell[j], &mut st, strains[i].e, sig, l.inv_enc[j]);
+            st.e_v = strains[i].e_v;
+            st.crack_opening = l.crack[j];
+            out[i] = st;
+        }
+    }
+}
