@@ -33,7 +33,9 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use ldpm::lab::axial::{run_axial, AxialTest, Direction, Platens};
-use ldpm::lab::bending::{run_bending, run_bending_with_arms, BendingTest, ElasticArm};
+use ldpm::lab::bending::{
+    run_bending_observed, run_bending_with_arms_observed, BendingTest, ElasticArm,
+};
 use ldpm::lab::confined::{run_uniaxial_strain, stress_at_strain, UniaxialStrainTest};
 use ldpm::lab::curve::{self, CurveRow};
 use ldpm::lab::hydrostatic::{run_hydrostatic, HydrostaticTest};
@@ -41,7 +43,7 @@ use ldpm::lab::triaxial::{run_triaxial, TriaxialTest};
 use ldpm::lab::vibration::{run_free_vibration, FreeVibrationTest};
 use ldpm::law::{Elastic, Ldpm2011, Ldpm2011Params};
 use ldpm::mesostructure::Mesostructure;
-use ldpm::solver::ExplicitOptions;
+use ldpm::solver::{ExplicitOptions, Progress, ProgressReport};
 use ldpm::specimen::SpecimenSpec;
 use ldpm::{Error, Result};
 
@@ -454,11 +456,15 @@ fn tpb(args: &Args, dir: &Path) -> Result<serde_json::Value> {
         target_time_step: args.target_dt,
         ..ExplicitOptions::default()
     };
+    // A line on stderr every 30 s (the run takes hours at the study's mass).
+    let mut progress = Progress::new(test.end_time, 30_000, |r: &ProgressReport| {
+        eprintln!("tpb: {r}")
+    })?;
     let r = if args.standalone {
-        run_bending(&meso, law, &test, opts)?
+        run_bending_observed(&meso, law, &test, opts, &mut progress)?
     } else {
         let arms = [ElasticArm::study(true), ElasticArm::study(false)];
-        run_bending_with_arms(&meso, law, &test, arms, opts)?
+        run_bending_with_arms_observed(&meso, law, &test, arms, opts, &mut progress)?
     };
     r.write_csv(&dir.join("curve.csv"))?;
     let mut plot = ldpm::io::svg::Plot::new("three-point bending", "CMOD [mm]", "P [N]");

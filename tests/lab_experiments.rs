@@ -244,7 +244,7 @@ fn notched_core_on_elastic_arms_runs_and_opens() {
 #[test]
 fn experiment_cases_parse_and_run_through_ldpm_run() {
     use ldpm::lab::case::Case;
-    use ldpm::lab::run::run_case;
+    use ldpm::lab::run::run_case_with;
     use std::path::Path;
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/experiments");
     for name in ["hydrostatic", "triaxial", "three-point-bending"] {
@@ -296,8 +296,13 @@ fn experiment_cases_parse_and_run_through_ldpm_run() {
             .collect::<Vec<_>>()
             .join("\n");
         let case = Case::from_toml(&text, &path).unwrap();
-        let out = run_case(&case, &text, &path).unwrap();
+        let mut finished = false;
+        let mut sink = |r: &ldpm::solver::ProgressReport| finished |= r.finished;
+        let out = run_case_with(&case, &text, &path, Some(&mut sink)).unwrap();
         assert_eq!(out.summary.test, name);
+        if name == "three-point-bending" {
+            assert!(finished, "the bending run feeds the progress sink");
+        }
         assert!(out.summary.steps > 0 && out.curve_csv.exists());
         if name == "triaxial" {
             // The case's confinement_time and hold_time are used: the axial loading starts at

@@ -305,12 +305,13 @@ struct Setup {
     t_start: Instant,
 }
 
-fn finish<L: FacetLaw>(
+fn finish<L: FacetLaw, O: Observer<L>>(
     meso: &Mesostructure,
     law: L,
     test: &BendingTest,
     solver: ExplicitOptions,
     su: Setup,
+    observer: &mut O,
 ) -> Result<BendingResult> {
     let n_load = su.load_idx.len();
     let mut model = model_from_mesostructure(meso, law)?;
@@ -327,7 +328,7 @@ fn finish<L: FacetLaw>(
         rows: Vec::with_capacity(test.rows + 2),
         cmod: Vec::with_capacity(test.rows + 2),
     };
-    let s = run.run(&mut model, n_steps + 1, &mut rec)?;
+    let s = run.run(&mut model, n_steps + 1, &mut (&mut rec, observer))?;
     Ok(BendingResult {
         bending: bending_summary(&rec.rows, &rec.cmod),
         summary: curve::summarize(&rec.rows),
@@ -423,6 +424,18 @@ pub fn run_bending<L: FacetLaw>(
     test: &BendingTest,
     solver: ExplicitOptions,
 ) -> Result<BendingResult> {
+    run_bending_observed(meso, law, test, solver, &mut ())
+}
+
+/// [`run_bending`] with an extra observer called after the test's recorder at every step (e.g.
+/// a [`crate::solver::Progress`]).
+pub fn run_bending_observed<L: FacetLaw, O: Observer<L>>(
+    meso: &Mesostructure,
+    law: L,
+    test: &BendingTest,
+    solver: ExplicitOptions,
+    observer: &mut O,
+) -> Result<BendingResult> {
     let t_start = Instant::now();
     let Standalone {
         size,
@@ -451,7 +464,7 @@ pub fn run_bending<L: FacetLaw>(
         support_nodes: [left.len(), right.len()],
         t_start,
     };
-    finish(meso, law, test, solver, su)
+    finish(meso, law, test, solver, su, observer)
 }
 
 /// Quasi-static three-point bending under **CMOD control** (the study's stretch protocol):
@@ -557,6 +570,19 @@ pub fn run_bending_with_arms<L: FacetLaw>(
     arms: [ElasticArm; 2],
     solver: ExplicitOptions,
 ) -> Result<BendingResult> {
+    run_bending_with_arms_observed(meso, law, test, arms, solver, &mut ())
+}
+
+/// [`run_bending_with_arms`] with an extra observer called after the test's recorder at every
+/// step (e.g. a [`crate::solver::Progress`]).
+pub fn run_bending_with_arms_observed<L: FacetLaw, O: Observer<L>>(
+    meso: &Mesostructure,
+    law: L,
+    test: &BendingTest,
+    arms: [ElasticArm; 2],
+    solver: ExplicitOptions,
+    observer: &mut O,
+) -> Result<BendingResult> {
     test.validate()?;
     let t_start = Instant::now();
     let x = &meso.nodes.positions;
@@ -614,7 +640,7 @@ pub fn run_bending_with_arms<L: FacetLaw>(
         support_nodes: face_nodes,
         t_start,
     };
-    finish(meso, law, test, solver, su)
+    finish(meso, law, test, solver, su, observer)
 }
 
 /// An elastic arm of the study's bending rig (peers.md §5.10): a prismatic Timoshenko beam of

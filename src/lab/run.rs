@@ -1104,9 +1104,9 @@ pub fn run_triaxial_kind(
 /// `cmod` column (mm).
 pub fn run_three_point_bending(
     setup: &RunSetup<'_>,
-    _progress: Option<ProgressSink<'_>>,
+    progress: Option<ProgressSink<'_>>,
 ) -> Result<RunOutput> {
-    use super::bending::{run_bending_with_arms, BendingTest, ElasticArm};
+    use super::bending::{run_bending_with_arms_observed, BendingTest, ElasticArm};
     let spec = &setup.spec;
     if spec.shape != "notched-prism" {
         return Err(setup.error(
@@ -1131,14 +1131,17 @@ pub fn run_three_point_bending(
         end_time: t.end_time.unwrap_or(0.1),
         ..BendingTest::benchmark_2026(1126.0)
     };
-    let r = run_bending_with_arms(
+    let mut progress = progress_for(progress, test.end_time)?;
+    let r = run_bending_with_arms_observed(
         &setup.meso,
         setup.law()?,
         &test,
         [arm(true), arm(false)],
         setup.explicit_options(),
+        &mut progress,
     )
     .map_err(|e| setup.locate("test", e))?;
+    drop(progress);
     let result = TestResult {
         curve: r.curve.clone(),
         summary: r.summary,
