@@ -300,8 +300,8 @@ fn experiment_cases_parse_and_run_through_ldpm_run() {
         let mut sink = |r: &ldpm::solver::ProgressReport| finished |= r.finished;
         let out = run_case_with(&case, &text, &path, Some(&mut sink)).unwrap();
         assert_eq!(out.summary.test, name);
-        if name == "three-point-bending" {
-            assert!(finished, "the bending run feeds the progress sink");
+        if name != "triaxial" {
+            assert!(finished, "the {name} run feeds the progress sink");
         }
         assert!(out.summary.steps > 0 && out.curve_csv.exists());
         if name == "triaxial" {

@@ -227,6 +227,18 @@ pub fn run_hydrostatic<L: FacetLaw>(
     test: &HydrostaticTest,
     solver: ExplicitOptions,
 ) -> Result<HydrostaticResult> {
+    run_hydrostatic_observed(meso, law, test, solver, &mut ())
+}
+
+/// [`run_hydrostatic`] with an extra observer called after the test's recorder at every step
+/// (e.g. a [`crate::solver::Progress`]).
+pub fn run_hydrostatic_observed<L: FacetLaw, O: Observer<L>>(
+    meso: &Mesostructure,
+    law: L,
+    test: &HydrostaticTest,
+    solver: ExplicitOptions,
+    observer: &mut O,
+) -> Result<HydrostaticResult> {
     test.validate()?;
     let t_start = Instant::now();
     let faces = boundary_faces(meso);
@@ -250,7 +262,7 @@ pub fn run_hydrostatic<L: FacetLaw>(
         rows: Vec::with_capacity(test.rows + 2),
         max_reaction: 0.0,
     };
-    let s = run.run(&mut model, n_steps + 1, &mut rec)?;
+    let s = run.run(&mut model, n_steps + 1, &mut (&mut rec, observer))?;
     let [lo, hi] = test.modulus_range;
     let k = secant_between(&rec.rows, lo, hi);
     let knee_pressure = if k > 0.0 {

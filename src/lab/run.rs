@@ -1030,9 +1030,9 @@ fn pressure_or_bending_output(
 /// start; `strain`/`stress` of the curve are the volumetric strain and the pressure.
 pub fn run_hydrostatic_kind(
     setup: &RunSetup<'_>,
-    _progress: Option<ProgressSink<'_>>,
+    progress: Option<ProgressSink<'_>>,
 ) -> Result<RunOutput> {
-    use super::hydrostatic::{run_hydrostatic, HydrostaticTest};
+    use super::hydrostatic::{run_hydrostatic_observed, HydrostaticTest};
     let t = &setup.case.test;
     let test = HydrostaticTest::linear(
         t.confinement.unwrap_or(300.0),
@@ -1040,8 +1040,16 @@ pub fn run_hydrostatic_kind(
         1000,
     )
     .map_err(|e| setup.locate("test", e))?;
-    let r = run_hydrostatic(&setup.meso, setup.law()?, &test, setup.explicit_options())
-        .map_err(|e| setup.locate("test", e))?;
+    let mut progress = progress_for(progress, test.end_time)?;
+    let r = run_hydrostatic_observed(
+        &setup.meso,
+        setup.law()?,
+        &test,
+        setup.explicit_options(),
+        &mut progress,
+    )
+    .map_err(|e| setup.locate("test", e))?;
+    drop(progress);
     let result = TestResult {
         curve: r.curve,
         summary: r.summary,
