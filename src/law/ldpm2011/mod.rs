@@ -291,44 +291,7 @@ impl Ldpm2011 {
         }
     }
 
-    /// (σ0(ω), 1/σ0) (MPa, 1/MPa) for e_N ≥ 0 and `t2` = e_T² = e_M² + e_L², with the effective
-    /// strain `eps` = √(e_N² + α e_T²) > 0 and `inv_eps` = 1/ε.
-    ///
-    /// With sin ω = e_N/ε and cos ω = √α e_T/ε, σ0 = 2σ_t/(sin ω + √(sin²ω + 4α(σ_t/σ_s)² cos²ω))
-    /// (§6.2) is evaluated as 2σ_t ε/(e_N + √(e_N² + 4α²(σ_t/σ_s)² e_T²)): the same value
-    /// without the division by ε on the critical path.
-    #[inline(always)]
-    fn strength(&self, ell: f64, e_n: f64, t2: f64, eps: f64, inv_eps: f64) -> (f64, f64) {
-        let p = &self.p;
-        let (st, faq2) = if self.v.long_facet_guard && ell >= self.v.guard_chi * p.l_t {
-            let (st_eff, _, faq2) = self.tensile_constants(ell);
-            (st_eff, faq2)
-        } else {
-            (p.sigma_t, self.four_alpha_q2)
-        };
-        let d = e_n + (e_n * e_n + faq2 * p.alpha * t2).sqrt();
-        let two_st = 2.0 * st;
-        (two_st * eps / d, d * inv_eps / two_st)
-    }
-
-    /// Strength ratio σ_bt/σ0 = exp(−H0(ω)(ε_max − ε0)/σ0) for ε_max > ε0 (§6.2), with
-    /// `inv_s0` = 1/σ0.
-    #[inline(always)]
-    fn soften(&self, ell: f64, inv_s0: f64, eps0: f64, emax: f64, e_n: f64, et: f64) -> f64 {
-        let (_, ht, _) = self.tensile_constants(ell);
-        // (2ω/π)^n_t, exact at the pure-tension and pure-shear ends.
-        let f = if et == 0.0 {
-            1.0
-        } else if e_n == 0.0 {
-            self.zero_pow_nt
-        } else {
-            let omega = elementary::atan2_first_quadrant(e_n, self.sqrt_alpha * et);
-            elementary::exp(self.p.n_t * elementary::ln(omega * std::f64::consts::FRAC_2_PI))
-        };
-        self.soften_ratio(ht, inv_s0, eps0, emax, f)
-    }
-
-    /// The last step of [`Self::soften`]: exp(−H0 (ε_max − ε0)/σ0) with
+    /// The last step of [`Self::tension_softening`]: exp(−H0 (ε_max − ε0)/σ0) with
     /// H0 = H_s/α + (H_t − H_s/α) f and f = (2ω/π)^n_t (§6.2).
     #[inline(always)]
     fn soften_ratio(&self, ht: f64, inv_s0: f64, eps0: f64, emax: f64, f: f64) -> f64 {
@@ -337,24 +300,24 @@ impl Ldpm2011 {
         elementary::exp(-h0 * (emax - eps0) * inv_s0)
     }
 
-    /// Tensile boundary σ_bt (MPa, before the k_t rule) for strains with e_N ≥ 0, effective
-    /// strain `eps` > 0 and history maxima `(e_n_max, e_t_max)`.
-    fn tensile_boundary(
-        &self,
-        ell: f64,
-        e_n: f64,
-        et: f64,
-        eps: f64,
-        e_n_max: f64,
-        e_t_max: f64,
-    ) -> f64 {
-        let (s0, inv_s0) = self.strength(ell, e_n, et * et, eps, 1.0 / eps);
-        let eps0 = s0 * self.inv_e0;
-        let emax = (e_n_max * e_n_max + self.p.alpha * e_t_max * e_t_max).sqrt();
-        if emax > eps0 {
-            s0 * self.soften(ell, inv_s0, eps0, emax, e_n, et)
+    /// Tensile boundary σ_bt (MPa, before the k_t rule) for strains `e_n` ≥ 0, `et` = e_T with a
+    /// nonzero effective strain and history maxima `(e_n_max, e_t_max)`: the strength and
+    /// softening stages of [`Self::tension`].
+    fn tensile_boundary(&self, ell: f64, e_n: f64, et: f64, e_n_max: f64, e_t_max: f64) -> f64 {
+        let (st, ht, faq2) = self.tensile_constants(ell);
+        let x = TensionIn {
+            e: [e_n, et, 0.0],
+            e_n_max,
+            e_t_max,
+            st,
+            faq2,
+            ..TensionIn::default()
+        };
+        let s = self.tension_strength(&x);
+        if s.soft {
+            s.s0 * self.tension_softening(e_n, ht, 1.0 / (2.0 * st), &s).0
         } else {
-            s0
+            s.s0
         }
     }
 
@@ -808,7 +771,7 @@ impl Ldpm2011 {
             if eps == 0.0 {
                 return 0.0;
             }
-            self.tensile_boundary(ell, en, et, eps, mn.max(en), mt.max(et))
+            self.tensile_boundary(ell, en, et, mn.max(en), mt.max(et))
         };
         let eps = (e[0] * e[0] + a * (e[1] * e[1] + e[2] * e[2])).sqrt();
         let h = 1e-7 * eps;
