@@ -99,12 +99,12 @@ fn check(law: &Ldpm2011, facets: &[TestFacet]) -> Result<(), TestCaseError> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(128))]
+    #![proptest_config(ProptestConfig::with_cases(96))]
 
     /// Random blocks (crossing the internal block size) under random parameters and variants.
     #[test]
     fn update_many_is_bit_identical(
-        facets in prop::collection::vec(facet(), 0..80),
+        facets in prop::collection::vec(facet(), 0..420),
         k_t in prop_oneof![Just(0.0), 0.0..1.0f64],
         r_s in prop_oneof![Just(0.0), 0.0..0.5f64],
         n_t in prop_oneof![Just(0.0), Just(1.0), 0.0..1.0f64],
@@ -190,5 +190,66 @@ fn legacy_variants_and_short_slices() {
     }
     for o in &out[n - 3..] {
         assert_eq!(o.damage, 7.0);
+    }
+}
+
+/// The batched update keeps its scratch space between calls on a thread: a call after calls on
+/// other facets gives the same bits as the same call on a fresh thread.
+#[test]
+fn scratch_space_leaves_no_trace() {
+    let law = Ldpm2011::new(Ldpm2011Params::cusatis2011_sec3()).unwrap();
+    let make = |n: usize, scale: f64| {
+        let infos: Vec<FacetInfo> = (0..n)
+            .map(|i| FacetInfo {
+                length: 5.0 + (i % 17) as f64,
+                area: 1.0,
+            })
+            .collect();
+        let strains: Vec<FacetStrain> = (0..n)
+            .map(|i| {
+                let x = ((i * 7919) % 101) as f64 / 101.0 - 0.4;
+                FacetStrain {
+                    e: [scale * x, scale * 0.3 * (1.0 - x), -scale * 0.2 * x],
+                    e_v: 0.5 * scale * x,
+                }
+            })
+            .collect();
+        let committed: Vec<Ldpm2011State> = (0..n)
+            .map(|i| {
+                let s = strains[i];
+                law.update(
+                    &infos[i],
+                    &Ldpm2011State::default(),
+                    &FacetStrain {
+                        e: [0.9 * s.e[0], 0.9 * s.e[1], 0.9 * s.e[2]],
+                        e_v: 0.9 * s.e_v,
+                    },
+                )
+            })
+            .collect();
+        (infos, committed, strains)
+    };
+    // Something else first: large strains (softening, cap, slip) on 500 facets.
+    let (i1, c1, s1) = make(500, 5e-3);
+    let mut o1 = vec![Ldpm2011State::default(); 500];
+    law.update_many(&i1, &c1, &s1, &mut o1);
+    // Then small strains on 300 facets, here and on a fresh thread.
+    let (i2, c2, s2) = make(300, 2e-4);
+    let mut here = vec![Ldpm2011State::default(); 300];
+    law.update_many(&i2, &c2, &s2, &mut here);
+    let fresh = std::thread::scope(|sc| {
+        sc.spawn(|| {
+            let mut o = vec![Ldpm2011State::default(); 300];
+            law.update_many(&i2, &c2, &s2, &mut o);
+            o
+        })
+        .join()
+        .unwrap()
+    });
+    for i in 0..300 {
+        assert_eq!(bits(&here[i]), bits(&fresh[i]), "facet {i}");
+        assert_eq!(here[i].regime, fresh[i].regime, "facet {i}");
+        let s = law.update(&i2[i], &c2[i], &s2[i]);
+        assert_eq!(bits(&s), bits(&here[i]), "facet {i}");
     }
 }

@@ -15,7 +15,7 @@ use super::{CompressionIn, CompressionTrial, Ldpm2011, Ldpm2011State, Regime, Te
 use crate::law::{FacetInfo, FacetLaw, FacetStrain};
 
 /// Facets per block of the batched update.
-pub(super) const BATCH: usize = 64;
+pub(super) const BATCH: usize = 192;
 
 /// A lane array of one block.
 type Lane = [f64; BATCH];
@@ -100,42 +100,11 @@ impl Scratch {
     }
 }
 
-/// [`FacetLaw::update_many`] of [`Ldpm2011`]: blocks of [`BATCH`] facets. On x86-64 CPUs with
-/// AVX2 the same code is compiled a second time for AVX2 (four lanes per instruction instead of
-/// two) and chosen at run time; both use the same IEEE operations (no fused multiply–add), so
-/// their results are the same bits.
+/// [`FacetLaw::update_many`] of [`Ldpm2011`]: blocks of [`BATCH`] facets in this thread's
+/// scratch space. On x86-64 CPUs with AVX2 the same code is compiled a second time for AVX2
+/// (four lanes per instruction instead of two) and chosen at run time; both use the same IEEE
+/// operations (no fused multiply–add), so their results are the same bits.
 pub(super) fn update_many(
-    law: &Ldpm2011,
-    infos: &[FacetInfo],
-    committed: &[Ldpm2011State],
-    strains: &[FacetStrain],
-    out: &mut [Ldpm2011State],
-) {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2, checked just above.
-        unsafe { update_many_avx2(law, infos, committed, strains, out) };
-        return;
-    }
-    update_many_blocks(law, infos, committed, strains, out);
-}
-
-/// [`update_many_blocks`] compiled with AVX2 enabled.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn update_many_avx2(
-    law: &Ldpm2011,
-    infos: &[FacetInfo],
-    committed: &[Ldpm2011State],
-    strains: &[FacetStrain],
-    out: &mut [Ldpm2011State],
-) {
-    update_many_blocks(law, infos, committed, strains, out);
-}
-
-/// The blocks of one batched call, sharing one scratch space.
-#[inline(always)]
-fn update_many_blocks(
     law: &Ldpm2011,
     infos: &[FacetInfo],
     committed: &[Ldpm2011State],
@@ -147,12 +116,63 @@ fn update_many_blocks(
         .min(committed.len())
         .min(strains.len())
         .min(out.len());
-    let mut sc = Scratch::new();
+    let mut run = |sc: &mut Scratch| {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            unsafe { run_blocks_avx2(law, sc, n, infos, committed, strains, out) };
+            return;
+        }
+        run_blocks(law, sc, n, infos, committed, strains, out);
+    };
+    SCRATCH.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut sc) => run(&mut sc),
+        // Only if a law's `update` called `update_many` on this thread (Ldpm2011's does not):
+        // a fresh scratch space.
+        Err(_) => run(&mut Box::new(Scratch::new())),
+    });
+}
+
+thread_local! {
+    /// The scratch space of the batched update on this thread, allocated on first use and
+    /// reused by every call (so a call on a few hundred facets does not pay for setting up
+    /// ≈ 10⁵ bytes of lanes): every lane a block reads has been written by that block first, so
+    /// what earlier calls left in it never reaches a result.
+    static SCRATCH: std::cell::RefCell<Box<Scratch>> =
+        std::cell::RefCell::new(Box::new(Scratch::new()));
+}
+
+/// [`run_blocks`] compiled with AVX2 enabled.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn run_blocks_avx2(
+    law: &Ldpm2011,
+    sc: &mut Scratch,
+    n: usize,
+    infos: &[FacetInfo],
+    committed: &[Ldpm2011State],
+    strains: &[FacetStrain],
+    out: &mut [Ldpm2011State],
+) {
+    run_blocks(law, sc, n, infos, committed, strains, out);
+}
+
+/// The blocks `0..n` of one batched call in the scratch space `sc`.
+#[inline(always)]
+fn run_blocks(
+    law: &Ldpm2011,
+    sc: &mut Scratch,
+    n: usize,
+    infos: &[FacetInfo],
+    committed: &[Ldpm2011State],
+    strains: &[FacetStrain],
+    out: &mut [Ldpm2011State],
+) {
     let mut start = 0;
     while start < n {
         let end = n.min(start + BATCH);
         law.update_block(
-            &mut sc,
+            sc,
             &infos[start..end],
             &committed[start..end],
             &strains[start..end],
