@@ -46,55 +46,57 @@ macro_rules! lanes {
 }
 
 lanes!(
-    /// Structure-of-arrays lanes of the tension stages.
-    TensionLanes {
+    /// Structure-of-arrays lanes of one block. Tension facets fill positions `0..nt` from the
+    /// front, compression facets `BATCH − nc..BATCH` from the back, so the inputs both
+    /// branches read (`ell` … `e_t_max`) are written once per facet, and the results both
+    /// produce share lanes too. The compacted lanes of the optional stages: `b_` (tensile
+    /// softening), `k_` (compressive cap), `f_` (frictional boundary).
+    Lanes {
         ell: Lane = 0.0, en: Lane = 0.0, em: Lane = 0.0, el: Lane = 0.0,
-        e_n_max: Lane = 0.0, e_t_max: Lane = 0.0, damage: Lane = 0.0,
-        eps_old: Lane = 0.0, sig_old: Lane = 0.0,
-        et: Lane = 0.0, n_max: Lane = 0.0, t_max: Lane = 0.0, eps: Lane = 0.0,
-        inv_eps: Lane = 0.0, d: Lane = 0.0, s0: Lane = 0.0, eps0: Lane = 0.0, emax2: Lane = 0.0,
-        soft: Mask = false, ratio: Lane = 1.0, emax: Lane = 0.0,
+        e_n_max: Lane = 0.0, e_t_max: Lane = 0.0,
+        // Tension inputs.
+        damage: Lane = 0.0, eps_old: Lane = 0.0, sig_old: Lane = 0.0,
+        // Compression inputs.
+        e_v: Lane = 0.0, eno: Lane = 0.0, emo: Lane = 0.0, elo: Lane = 0.0,
+        sno: Lane = 0.0, smo: Lane = 0.0, slo: Lane = 0.0,
+        // Results of both branches.
+        n_max: Lane = 0.0, t_max: Lane = 0.0, sn: Lane = 0.0, sm: Lane = 0.0, sl: Lane = 0.0,
+        crack: Lane = 0.0,
+        // Tension stages.
+        et: Lane = 0.0, eps: Lane = 0.0, inv_eps: Lane = 0.0, d: Lane = 0.0, s0: Lane = 0.0,
+        eps0: Lane = 0.0, emax2: Lane = 0.0, soft: Mask = false, ratio: Lane = 1.0,
+        emax: Lane = 0.0, new_damage: Lane = 0.0, sg: Lane = 0.0, trial: Lane = 0.0,
+        sbt: Lane = 0.0,
         b_en: Lane = 0.0, b_ell: Lane = 0.0, b_et: Lane = 0.0, b_d: Lane = 0.0,
         b_inv_eps: Lane = 0.0, b_eps0: Lane = 0.0, b_emax2: Lane = 0.0,
         b_ratio: Lane = 0.0, b_emax: Lane = 0.0,
-        sn: Lane = 0.0, sm: Lane = 0.0, sl: Lane = 0.0, new_damage: Lane = 0.0,
-        sg: Lane = 0.0, trial: Lane = 0.0, sbt: Lane = 0.0, crack: Lane = 0.0,
-    }
-);
-
-lanes!(
-    /// Structure-of-arrays lanes of the compression/friction stages.
-    CompressionLanes {
-        ell: Lane = 0.0, en: Lane = 0.0, em: Lane = 0.0, el: Lane = 0.0, e_v: Lane = 0.0,
-        eno: Lane = 0.0, emo: Lane = 0.0, elo: Lane = 0.0,
-        sno: Lane = 0.0, smo: Lane = 0.0, slo: Lane = 0.0,
-        e_n_max: Lane = 0.0, e_t_max: Lane = 0.0,
-        n_max: Lane = 0.0, t_max: Lane = 0.0, inv_enc: Lane = 0.0, trial_n: Lane = 0.0,
-        tm: Lane = 0.0, tl: Lane = 0.0, tt: Lane = 0.0, s_n: Lane = 0.0,
-        beyond: Mask = false, cap: Mask = false,
-        b_en: Lane = 0.0, b_ev: Lane = 0.0, b_tr: Lane = 0.0, b_sn: Lane = 0.0, b_cap: Mask = false,
+        // Compression stages.
+        inv_enc: Lane = 0.0, trial_n: Lane = 0.0, tm: Lane = 0.0, tl: Lane = 0.0,
+        tt: Lane = 0.0, beyond: Mask = false, cap: Mask = false,
+        k_en: Lane = 0.0, k_ev: Lane = 0.0, k_tr: Lane = 0.0, k_sn: Lane = 0.0,
+        k_cap: Mask = false,
         s_nf: Lane = 0.0, need: Mask = false,
         f_snf: Lane = 0.0, f_nmax: Lane = 0.0, f_tmax: Lane = 0.0, f_sbs: Lane = 0.0,
-        sbs: Lane = 0.0, sm: Lane = 0.0, sl: Lane = 0.0, slip: Mask = false, crack: Lane = 0.0,
+        sbs: Lane = 0.0, slip: Mask = false,
     }
 );
 
-/// The scratch space of one batched call.
+/// The scratch space of the batched update.
 struct Scratch {
-    t: TensionLanes,
-    c: CompressionLanes,
-    t_idx: [u8; BATCH],
-    c_idx: [u8; BATCH],
+    l: Lanes,
+    /// The facet (index in the block) of each lane position.
+    idx: [u8; BATCH],
+    /// The facets that take the scalar update.
+    o_idx: [u8; BATCH],
     list: [u8; BATCH],
 }
 
 impl Scratch {
     fn new() -> Self {
         Scratch {
-            t: TensionLanes::new(),
-            c: CompressionLanes::new(),
-            t_idx: [0; BATCH],
-            c_idx: [0; BATCH],
+            l: Lanes::new(),
+            idx: [0; BATCH],
+            o_idx: [0; BATCH],
             list: [0; BATCH],
         }
     }
@@ -193,7 +195,12 @@ impl Ldpm2011 {
         strains: &[FacetStrain],
         out: &mut [Ldpm2011State],
     ) {
-        let n = out.len();
+        let n = out
+            .len()
+            .min(infos.len())
+            .min(committed.len())
+            .min(strains.len())
+            .min(BATCH);
         if self.p.elastic_only {
             for i in 0..n {
                 out[i] = self.update(&infos[i], &committed[i], &strains[i]);
@@ -209,9 +216,11 @@ impl Ldpm2011 {
             f64::INFINITY
         };
         // Classification (the conditions of `update`'s branches) and gathering in one pass:
-        // every facet is written into the next free tension lane and the next free compression
-        // lane, and the counter of its class advances (no branches on the class).
-        let (mut nt, mut nc) = (0, 0);
+        // a facet's inputs go to the next tension position (from the front) or the next
+        // compression position (from the back); a facet of neither class writes into the
+        // next tension position without taking it.
+        let (mut nt, mut nc, mut no) = (0, 0, 0);
+        let Scratch { l, idx, o_idx, .. } = sc;
         for i in 0..n {
             let c = &committed[i];
             let s = &strains[i];
@@ -226,43 +235,42 @@ impl Ldpm2011 {
             let split = self.v.split_at_crossing & (c.e[0] > 0.0) & !blend;
             let zero = !self.v.no_zero_strain_shortcut & (e[0] == 0.0) & (t2 == 0.0);
             let is_c = (e[0] <= 0.0) & !split & !zero;
-            let (t, j) = (&mut sc.t, nt);
-            sc.t_idx[j] = i as u8;
-            t.ell[j] = ell;
-            [t.en[j], t.em[j], t.el[j]] = e;
-            t.e_n_max[j] = c.e_n_max;
-            t.e_t_max[j] = c.e_t_max;
-            t.damage[j] = c.damage;
-            if is_t {
-                [t.eps_old[j], t.sig_old[j]] = self.eff_old(c);
-            }
-            let (l, j) = (&mut sc.c, nc);
-            sc.c_idx[j] = i as u8;
+            // nt + nc ≤ i < BATCH, so the two ends never meet.
+            let j = if is_c { BATCH - 1 - nc } else { nt };
+            idx[j] = i as u8;
+            o_idx[no] = i as u8;
             l.ell[j] = ell;
             [l.en[j], l.em[j], l.el[j]] = e;
-            l.e_v[j] = s.e_v;
-            [l.eno[j], l.emo[j], l.elo[j]] = c.e;
-            [l.sno[j], l.smo[j], l.slo[j]] = c.sigma;
             l.e_n_max[j] = c.e_n_max;
             l.e_t_max[j] = c.e_t_max;
+            if is_t {
+                l.damage[j] = c.damage;
+                [l.eps_old[j], l.sig_old[j]] = self.eff_old(c);
+            } else {
+                l.e_v[j] = s.e_v;
+                [l.eno[j], l.emo[j], l.elo[j]] = c.e;
+                [l.sno[j], l.smo[j], l.slo[j]] = c.sigma;
+            }
             nt += is_t as usize;
             nc += is_c as usize;
-            if !(is_t | is_c) {
-                out[i] = self.update(&infos[i], c, s);
-            }
+            no += !(is_t | is_c) as usize;
+        }
+        for &i in &o_idx[..no] {
+            let i = i as usize;
+            out[i] = self.update(&infos[i], &committed[i], &strains[i]);
         }
         if nt > 0 {
-            self.tension_block(sc, nt, committed, strains, out);
+            self.tension_lanes(sc, nt.min(BATCH), committed, strains, out);
         }
         if nc > 0 {
-            self.compression_block(sc, nc, committed, strains, out);
+            self.compression_lanes(sc, BATCH - nc.min(BATCH), committed, strains, out);
         }
     }
 
-    /// The tension lanes `sc.t_idx[..nt]` of a block: gather, strength, softening (compacted),
-    /// finish, scatter.
+    /// The tension positions `0..nt` of a block: strength, softening (compacted), finish,
+    /// scatter.
     #[inline(always)]
-    fn tension_block(
+    fn tension_lanes(
         &self,
         sc: &mut Scratch,
         nt: usize,
@@ -270,9 +278,7 @@ impl Ldpm2011 {
         strains: &[FacetStrain],
         out: &mut [Ldpm2011State],
     ) {
-        let Scratch {
-            t: l, t_idx, list, ..
-        } = sc;
+        let Scratch { l, idx, list, .. } = sc;
         // Strength stage, every lane.
         for j in 0..nt {
             let r = self.tension_strength(&TensionIn {
@@ -300,7 +306,7 @@ impl Ldpm2011 {
         }
         // Softening stage, the softening lanes only (H_t in `tensile_constants`' short form:
         // every edge here is shorter than the guard length).
-        let ns = compact(&l.soft[..nt], list);
+        let ns = compact(&l.soft[..nt], list).min(BATCH);
         for (k, &j) in list[..ns].iter().enumerate() {
             let j = j as usize;
             l.b_en[k] = l.en[j];
@@ -352,7 +358,7 @@ impl Ldpm2011 {
             l.sbt[j] = o.sbt;
             l.crack[j] = self.crack_opening(l.ell[j], e, o.sigma);
         }
-        for (j, &i) in t_idx[..nt].iter().enumerate() {
+        for (j, &i) in idx[..nt].iter().enumerate() {
             let i = i as usize;
             let mut st = committed[i];
             st.e_n_max = l.n_max[j];
@@ -368,22 +374,20 @@ impl Ldpm2011 {
         }
     }
 
-    /// The compression/friction lanes `sc.c_idx[..nc]` of a block: gather, trial, cap
-    /// (compacted), frictional boundary (compacted), return, scatter.
+    /// The compression/friction positions `cs..BATCH` of a block: trial, cap (compacted),
+    /// frictional boundary (compacted), return, scatter.
     #[inline(always)]
-    fn compression_block(
+    fn compression_lanes(
         &self,
         sc: &mut Scratch,
-        nc: usize,
+        cs: usize,
         committed: &[Ldpm2011State],
         strains: &[FacetStrain],
         out: &mut [Ldpm2011State],
     ) {
-        let Scratch {
-            c: l, c_idx, list, ..
-        } = sc;
+        let Scratch { l, idx, list, .. } = sc;
         // Trial stage, every lane.
-        for j in 0..nc {
+        for j in cs..BATCH {
             let r = self.compression_trial(&CompressionIn {
                 e: [l.en[j], l.em[j], l.el[j]],
                 e_old: [l.eno[j], l.emo[j], l.elo[j]],
@@ -399,33 +403,34 @@ impl Ldpm2011 {
             l.tm[j] = r.tm;
             l.tl[j] = r.tl;
             l.tt[j] = r.tt;
-            l.s_n[j] = r.trial_n.min(0.0);
+            l.sn[j] = r.trial_n.min(0.0);
             l.cap[j] = false;
             l.sbs[j] = self.sigma_s;
         }
-        // Cap stage, the lanes below −σ_c0 only.
-        let nb = compact(&l.beyond[..nc], list);
+        // Cap stage, the lanes below −σ_c0 only (`list` holds offsets from `cs`).
+        let nb = compact(&l.beyond[cs..BATCH], list).min(BATCH);
         for (k, &j) in list[..nb].iter().enumerate() {
-            let j = j as usize;
-            l.b_en[k] = l.en[j];
-            l.b_ev[k] = l.e_v[j];
-            l.b_tr[k] = l.trial_n[j];
+            let j = cs + j as usize;
+            l.k_en[k] = l.en[j];
+            l.k_ev[k] = l.e_v[j];
+            l.k_tr[k] = l.trial_n[j];
         }
         for k in 0..nb {
-            (l.b_sn[k], l.b_cap[k]) = self.compression_cap(l.b_en[k], l.b_ev[k], l.b_tr[k]);
+            (l.k_sn[k], l.k_cap[k]) = self.compression_cap(l.k_en[k], l.k_ev[k], l.k_tr[k]);
         }
         for (k, &j) in list[..nb].iter().enumerate() {
-            l.s_n[j as usize] = l.b_sn[k];
-            l.cap[j as usize] = l.b_cap[k];
+            let j = cs + j as usize;
+            l.sn[j] = l.k_sn[k];
+            l.cap[j] = l.k_cap[k];
         }
         // Frictional boundary stage, the lanes that need it only.
-        for j in 0..nc {
-            l.s_nf[j] = self.friction_sigma_n(l.s_n[j], l.sno[j]);
+        for j in cs..BATCH {
+            l.s_nf[j] = self.friction_sigma_n(l.sn[j], l.sno[j]);
             l.need[j] = self.needs_friction_boundary(l.tt[j], l.s_nf[j]);
         }
-        let nf = compact(&l.need[..nc], list);
+        let nf = compact(&l.need[cs..BATCH], list).min(BATCH);
         for (k, &j) in list[..nf].iter().enumerate() {
-            let j = j as usize;
+            let j = cs + j as usize;
             l.f_snf[k] = l.s_nf[j];
             l.f_nmax[k] = l.n_max[j];
             l.f_tmax[k] = l.t_max[j];
@@ -436,10 +441,10 @@ impl Ldpm2011 {
                 .0;
         }
         for (k, &j) in list[..nf].iter().enumerate() {
-            l.sbs[j as usize] = l.f_sbs[k];
+            l.sbs[cs + j as usize] = l.f_sbs[k];
         }
         // Return stage, every lane.
-        for j in 0..nc {
+        for j in cs..BATCH {
             let trial = CompressionTrial {
                 tm: l.tm[j],
                 tl: l.tl[j],
@@ -450,11 +455,10 @@ impl Ldpm2011 {
             l.sm[j] = m;
             l.sl[j] = t;
             l.slip[j] = s;
-            l.crack[j] =
-                self.crack_opening(l.ell[j], [l.en[j], l.em[j], l.el[j]], [l.s_n[j], m, t]);
+            l.crack[j] = self.crack_opening(l.ell[j], [l.en[j], l.em[j], l.el[j]], [l.sn[j], m, t]);
         }
-        for (j, &i) in c_idx[..nc].iter().enumerate() {
-            let i = i as usize;
+        for j in cs..BATCH {
+            let i = idx[j] as usize;
             let mut st = committed[i];
             st.e_n_max = l.n_max[j];
             st.e_t_max = l.t_max[j];
@@ -462,7 +466,7 @@ impl Ldpm2011 {
                 cap: l.cap[j],
                 slip: l.slip[j],
             };
-            let sig = [l.s_n[j], l.sm[j], l.sl[j]];
+            let sig = [l.sn[j], l.sm[j], l.sl[j]];
             self.commit(l.ell[j], &mut st, strains[i].e, sig, l.inv_enc[j]);
             st.e_v = strains[i].e_v;
             st.crack_opening = l.crack[j];
