@@ -457,8 +457,8 @@ impl Ldpm2011 {
             l.slip[j] = s;
             l.crack[j] = self.crack_opening(l.ell[j], [l.en[j], l.em[j], l.el[j]], [l.sn[j], m, t]);
         }
-        for j in cs..BATCH {
-            let i = idx[j] as usize;
+        for (j, &i) in idx.iter().enumerate().skip(cs) {
+            let i = i as usize;
             let mut st = committed[i];
             st.e_n_max = l.n_max[j];
             st.e_t_max = l.t_max[j];
