@@ -360,17 +360,29 @@ impl Ldpm2011 {
         }
         for (j, &i) in idx[..nt].iter().enumerate() {
             let i = i as usize;
-            let mut st = committed[i];
-            st.e_n_max = l.n_max[j];
-            st.e_t_max = l.t_max[j];
-            st.damage = l.new_damage[j];
-            st.regime = super::tension_regime(l.sg[j], l.trial[j], l.sbt[j]);
-            st.eff = [l.eps[j], l.sg[j]];
-            let sig = [l.sn[j], l.sm[j], l.sl[j]];
-            self.commit(l.ell[j], &mut st, strains[i].e, sig, self.inv_e0);
-            st.e_v = strains[i].e_v;
-            st.crack_opening = l.crack[j];
-            out[i] = st;
+            let c = &committed[i];
+            let s = &strains[i];
+            let sigma = [l.sn[j], l.sm[j], l.sl[j]];
+            out[i] = Ldpm2011State {
+                e: s.e,
+                e_v: s.e_v,
+                sigma,
+                e_n_max: l.n_max[j],
+                e_t_max: l.t_max[j],
+                dissipated: self.dissipation(
+                    l.ell[j],
+                    c.dissipated,
+                    c.e,
+                    c.sigma,
+                    s.e,
+                    sigma,
+                    self.inv_e0,
+                ),
+                crack_opening: l.crack[j],
+                damage: l.new_damage[j],
+                regime: super::tension_regime(l.sg[j], l.trial[j], l.sbt[j]),
+                eff: [l.eps[j], l.sg[j]],
+            };
         }
     }
 
