@@ -471,18 +471,32 @@ impl Ldpm2011 {
         }
         for (j, &i) in idx.iter().enumerate().skip(cs) {
             let i = i as usize;
-            let mut st = committed[i];
-            st.e_n_max = l.n_max[j];
-            st.e_t_max = l.t_max[j];
-            st.regime = Regime::Compression {
-                cap: l.cap[j],
-                slip: l.slip[j],
+            let c = &committed[i];
+            let s = &strains[i];
+            let sigma = [l.sn[j], l.sm[j], l.sl[j]];
+            out[i] = Ldpm2011State {
+                e: s.e,
+                e_v: s.e_v,
+                sigma,
+                e_n_max: l.n_max[j],
+                e_t_max: l.t_max[j],
+                dissipated: self.dissipation(
+                    l.ell[j],
+                    c.dissipated,
+                    c.e,
+                    c.sigma,
+                    s.e,
+                    sigma,
+                    l.inv_enc[j],
+                ),
+                crack_opening: l.crack[j],
+                damage: c.damage,
+                regime: Regime::Compression {
+                    cap: l.cap[j],
+                    slip: l.slip[j],
+                },
+                eff: c.eff,
             };
-            let sig = [l.sn[j], l.sm[j], l.sl[j]];
-            self.commit(l.ell[j], &mut st, strains[i].e, sig, l.inv_enc[j]);
-            st.e_v = strains[i].e_v;
-            st.crack_opening = l.crack[j];
-            out[i] = st;
         }
     }
 }
