@@ -14,9 +14,10 @@ use rayon::prelude::*;
 /// Facets per work unit of the parallel loops (fixed, so results never depend on the thread
 /// count).
 pub(crate) const CHUNK: usize = 2048;
-/// Facets per batched law update inside a chunk of the internal-force loop (large enough that
-/// a law's per-call set-up, e.g. `Ldpm2011`'s scratch lanes, is amortised).
-const LAW_BLOCK: usize = 512;
+/// Facets per batched law update inside a chunk of the internal-force loop: one block of
+/// `Ldpm2011`'s batched update, whose scratch lanes are kept per thread (so small calls cost
+/// no set-up), while the sub-block's strains stay in L1 (192 measured 3–7 % faster than 512).
+const LAW_BLOCK: usize = 192;
 
 /// Options of a [`Model`]; `Default` gives the reference choices of the formulation.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
