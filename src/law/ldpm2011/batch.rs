@@ -1,14 +1,16 @@
 //! The batched update of [`Ldpm2011`] ([`FacetLaw::update_many`]).
 //!
 //! A block of facets is classified once: facets in the plain tension branch and in the plain
-//! compression/friction branch are gathered into structure-of-arrays lanes and run through the
+//! compression/friction branch are gathered into structure-of-arrays lanes (one set per block:
+//! tension facets fill it from the front, compression facets from the back) and run through the
 //! stages of the branch (the very functions the scalar [`FacetLaw::update`] calls, so the batch
 //! is bit-identical to it) in loops without calls or branches — the elementary functions are
 //! [`crate::math::elementary`]'s — which the compiler vectorises. The expensive optional stages
 //! (tensile softening; the compressive cap; the frictional boundary) run only over the lanes that
 //! need them, compacted. Every other facet (elastic-only law, a §6.5 split step, the crossing
 //! band, the zero-strain shortcut, the long-facet guard, ε = 0, NaN input) takes the scalar
-//! [`FacetLaw::update`]. The lane arrays live in one scratch value per call, reused by its blocks.
+//! [`FacetLaw::update`]. The lanes live in a scratch space per thread, kept between calls; the
+//! new states are written whole.
 
 use super::TensionStrength;
 use super::{CompressionIn, CompressionTrial, Ldpm2011, Ldpm2011State, Regime, TensionIn};

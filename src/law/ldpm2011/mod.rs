@@ -838,7 +838,7 @@ impl FacetLaw for Ldpm2011 {
         st
     }
 
-    /// Batched update, bit-identical to [`FacetLaw::update`] per facet: blocks of 64 facets
+    /// Batched update, bit-identical to [`FacetLaw::update`] per facet: blocks of 192 facets
     /// whose plain tension and plain compression facets run through the branch-free lane
     /// functions in vectorisable loops (see the `batch` module); the rest (crossings, the
     /// zero-strain shortcut, long facets, the elastic-only law, ε = 0, NaN) through `update`.
