@@ -152,7 +152,7 @@ impl FacetLaw for ScalarDamage {
         &["damage", "kappa"]
     }
 
-    fn field_values(state: &DamageState, out: &mut [f64]) {
+    fn field_values(&self, _info: &FacetInfo, state: &DamageState, out: &mut [f64]) {
         out[0] = state.omega;
         out[1] = state.kappa;
     }

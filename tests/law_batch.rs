@@ -14,14 +14,7 @@ fn bits(s: &Ldpm2011State) -> Vec<u64> {
             .chain(&s.eff)
             .map(|x| x.to_bits())
             .collect();
-    for x in [
-        s.e_v,
-        s.e_n_max,
-        s.e_t_max,
-        s.dissipated,
-        s.crack_opening,
-        s.damage,
-    ] {
+    for x in [s.e_v, s.e_n_max, s.e_t_max, s.dissipated, s.damage] {
         v.push(x.to_bits());
     }
     v

@@ -284,7 +284,11 @@ fn fields_and_crack_opening() {
     let names = Ldpm2011::fields();
     assert_eq!(names, &["crack_opening", "damage", "dissipated_energy"]);
     let mut v = [0.0; 3];
-    Ldpm2011::field_values(&st, &mut v);
+    let info = FacetInfo {
+        length: 10.0,
+        area: 1.0,
+    };
+    law.field_values(&info, &st, &mut v);
     assert!((v[0] - 10.0 * (4e-4 - st.sigma[0] / p.e0)).abs() < 1e-15);
     assert!((v[1] - (1.0 - st.sigma[0] / p.sigma_t)).abs() < 1e-12);
     assert!(v[2] > 0.0 && v[2] < p.g_t());

@@ -109,8 +109,11 @@ pub trait FacetLaw: Send + Sync {
         &[]
     }
 
-    /// Writes the values of [`FacetLaw::fields`] for `state` into `out` (same length).
-    fn field_values(_state: &Self::State, _out: &mut [f64]) {}
+    /// Writes the values of [`FacetLaw::fields`] for `state`, the state of the facet `info`,
+    /// into `out` (same length). Called only when output is written, so derived quantities
+    /// (e.g. a crack opening from the strain and the traction) belong here rather than in the
+    /// state.
+    fn field_values(&self, _info: &FacetInfo, _state: &Self::State, _out: &mut [f64]) {}
 
     /// Energy dissipated per unit facet area so far, N/mm (0 for laws that do not track it).
     fn dissipated_energy(_state: &Self::State) -> f64 {

@@ -63,7 +63,6 @@ lanes!(
         sno: Lane = 0.0, smo: Lane = 0.0, slo: Lane = 0.0,
         // Results of both branches.
         n_max: Lane = 0.0, t_max: Lane = 0.0, sn: Lane = 0.0, sm: Lane = 0.0, sl: Lane = 0.0,
-        crack: Lane = 0.0,
         // Tension stages.
         et: Lane = 0.0, eps: Lane = 0.0, inv_eps: Lane = 0.0, d: Lane = 0.0, s0: Lane = 0.0,
         eps0: Lane = 0.0, emax2: Lane = 0.0, soft: Mask = false, ratio: Lane = 1.0,
@@ -358,7 +357,6 @@ impl Ldpm2011 {
             l.sg[j] = o.sg;
             l.trial[j] = o.trial;
             l.sbt[j] = o.sbt;
-            l.crack[j] = self.crack_opening(l.ell[j], e, o.sigma);
         }
         for (j, &i) in idx[..nt].iter().enumerate() {
             let i = i as usize;
@@ -380,7 +378,6 @@ impl Ldpm2011 {
                     sigma,
                     self.inv_e0,
                 ),
-                crack_opening: l.crack[j],
                 damage: l.new_damage[j],
                 regime: super::tension_regime(l.sg[j], l.trial[j], l.sbt[j]),
                 eff: [l.eps[j], l.sg[j]],
@@ -469,7 +466,6 @@ impl Ldpm2011 {
             l.sm[j] = m;
             l.sl[j] = t;
             l.slip[j] = s;
-            l.crack[j] = self.crack_opening(l.ell[j], [l.en[j], l.em[j], l.el[j]], [l.sn[j], m, t]);
         }
         for (j, &i) in idx.iter().enumerate().skip(cs) {
             let i = i as usize;
@@ -491,7 +487,6 @@ impl Ldpm2011 {
                     sigma,
                     l.inv_enc[j],
                 ),
-                crack_opening: l.crack[j],
                 damage: c.damage,
                 regime: Regime::Compression {
                     cap: l.cap[j],

@@ -20,8 +20,9 @@
 //!
 //! Energy (§5.3): the state accumulates the dissipated energy per unit facet area
 //! `ℓ Σ ½(σ_old + σ_new)·Δe_inel` (N/mm) with Δe_inel,N = Δe_N − Δσ_N/E_Nc and
-//! Δe_inel,M/L = Δe_M/L − Δσ_M/L/E_T, and the crack opening `w = ℓ |e − σ/E|` (mm,
-//! E = (E0, αE0, αE0)).
+//! Δe_inel,M/L = Δe_M/L − Δσ_M/L/E_T; the crack opening `w = ℓ |e − σ/E|` (mm,
+//! E = (E0, αE0, αE0)) is computed from the state when output is written
+//! ([`FacetLaw::field_values`]).
 
 use super::params::{FrictionSigmaN, HcVariant, LawVariants, Ldpm2011Params, RdvVariant};
 use super::{FacetInfo, FacetLaw, FacetStrain};
@@ -162,8 +163,6 @@ pub struct Ldpm2011State {
     pub e_t_max: f64,
     /// Energy dissipated per unit facet area, N/mm (§5.3).
     pub dissipated: f64,
-    /// Crack opening magnitude w = ℓ |e − σ/E|, mm (§5.3).
-    pub crack_opening: f64,
     /// Tensile damage index in [0, 1]: the largest value so far of 1 − σ_bt/σ0(ω) evaluated in the
     /// tension branch (before the k_t rule), i.e. the loss of tensile strength in the current
     /// loading direction.
@@ -683,11 +682,10 @@ impl Ldpm2011 {
         }
     }
 
-    /// Common end of every update: volumetric strain and crack opening (§5.3).
+    /// Common end of every update: the volumetric strain.
     #[inline(always)]
-    fn finish_update(&self, ell: f64, st: &mut Ldpm2011State, s: &FacetStrain) {
+    fn finish_update(&self, st: &mut Ldpm2011State, s: &FacetStrain) {
         st.e_v = s.e_v;
-        st.crack_opening = self.crack_opening(ell, s.e, st.sigma);
     }
 
     /// The continuous crossing of [`LawVariants::crossing_band`]: from a committed state `c` in
@@ -749,10 +747,6 @@ impl Ldpm2011 {
         self.commit(ell, &mut st, e, sig, self.inv_e0);
         st.regime = c.regime;
         st.e_v = s.e_v;
-        let wn = e[0] - sig[0] * self.inv_e0;
-        let wm = e[1] - sig[1] * self.inv_et;
-        let wl = e[2] - sig[2] * self.inv_et;
-        st.crack_opening = ell * (wn * wn + wm * wm + wl * wl).sqrt();
         st
     }
 
@@ -834,7 +828,7 @@ impl FacetLaw for Ldpm2011 {
         } else {
             self.compression(ell, &mut st, e, s.e_v);
         }
-        self.finish_update(ell, &mut st, s);
+        self.finish_update(&mut st, s);
         st
     }
 
@@ -939,8 +933,14 @@ impl FacetLaw for Ldpm2011 {
         &["crack_opening", "damage", "dissipated_energy"]
     }
 
-    fn field_values(state: &Ldpm2011State, out: &mut [f64]) {
-        let v = [state.crack_opening, state.damage, state.dissipated];
+    /// `crack_opening` (mm, w = ℓ |e − σ/E| of §5.3 with E = (E0, αE0, αE0), from the state's
+    /// strain and traction), `damage`, `dissipated_energy` (N/mm).
+    fn field_values(&self, info: &FacetInfo, state: &Ldpm2011State, out: &mut [f64]) {
+        let v = [
+            self.crack_opening(info.length, state.e, state.sigma),
+            state.damage,
+            state.dissipated,
+        ];
         for (o, x) in out.iter_mut().zip(v) {
             *o = x;
         }

@@ -19,7 +19,7 @@ pub fn law_fields<L: FacetLaw>(model: &Model<L>) -> Vec<(String, Vec<f64>)> {
     let mut values = vec![vec![0.0; states.len()]; names.len()];
     let mut buf = vec![0.0; names.len()];
     for (k, s) in states.iter().enumerate() {
-        L::field_values(s, &mut buf);
+        model.law().field_values(model.facet_info(k), s, &mut buf);
         for (v, b) in values.iter_mut().zip(&buf) {
             v[k] = *b;
         }
