@@ -268,6 +268,31 @@ impl Ldpm2011 {
         }
     }
 
+    /// The new state of the facet at lane position `j` (committed state `c`, new strain `s`,
+    /// 1/E_Nc of the step `inv_enc`): strain, traction, history maxima and dissipated energy
+    /// from the lanes; damage, regime and the (ε, σ̂) cache as committed (the tension lanes
+    /// replace them).
+    #[inline(always)]
+    fn lane_state(
+        &self,
+        l: &Lanes,
+        j: usize,
+        c: &Ldpm2011State,
+        s: &FacetStrain,
+        inv_enc: f64,
+    ) -> Ldpm2011State {
+        let sigma = [l.sn[j], l.sm[j], l.sl[j]];
+        Ldpm2011State {
+            e: s.e,
+            e_v: s.e_v,
+            sigma,
+            e_n_max: l.n_max[j],
+            e_t_max: l.t_max[j],
+            dissipated: self.dissipation(l.ell[j], c.dissipated, c.e, c.sigma, s.e, sigma, inv_enc),
+            ..*c
+        }
+    }
+
     /// The tension positions `0..nt` of a block: strength, softening (compacted), finish,
     /// scatter.
     #[inline(always)]
@@ -360,28 +385,11 @@ impl Ldpm2011 {
         }
         for (j, &i) in idx[..nt].iter().enumerate() {
             let i = i as usize;
-            let c = &committed[i];
-            let s = &strains[i];
-            let sigma = [l.sn[j], l.sm[j], l.sl[j]];
-            out[i] = Ldpm2011State {
-                e: s.e,
-                e_v: s.e_v,
-                sigma,
-                e_n_max: l.n_max[j],
-                e_t_max: l.t_max[j],
-                dissipated: self.dissipation(
-                    l.ell[j],
-                    c.dissipated,
-                    c.e,
-                    c.sigma,
-                    s.e,
-                    sigma,
-                    self.inv_e0,
-                ),
-                damage: l.new_damage[j],
-                regime: super::tension_regime(l.sg[j], l.trial[j], l.sbt[j]),
-                eff: [l.eps[j], l.sg[j]],
-            };
+            let mut st = self.lane_state(l, j, &committed[i], &strains[i], self.inv_e0);
+            st.damage = l.new_damage[j];
+            st.regime = super::tension_regime(l.sg[j], l.trial[j], l.sbt[j]);
+            st.eff = [l.eps[j], l.sg[j]];
+            out[i] = st;
         }
     }
 
@@ -469,31 +477,12 @@ impl Ldpm2011 {
         }
         for (j, &i) in idx.iter().enumerate().skip(cs) {
             let i = i as usize;
-            let c = &committed[i];
-            let s = &strains[i];
-            let sigma = [l.sn[j], l.sm[j], l.sl[j]];
-            out[i] = Ldpm2011State {
-                e: s.e,
-                e_v: s.e_v,
-                sigma,
-                e_n_max: l.n_max[j],
-                e_t_max: l.t_max[j],
-                dissipated: self.dissipation(
-                    l.ell[j],
-                    c.dissipated,
-                    c.e,
-                    c.sigma,
-                    s.e,
-                    sigma,
-                    l.inv_enc[j],
-                ),
-                damage: c.damage,
-                regime: Regime::Compression {
-                    cap: l.cap[j],
-                    slip: l.slip[j],
-                },
-                eff: c.eff,
+            let mut st = self.lane_state(l, j, &committed[i], &strains[i], l.inv_enc[j]);
+            st.regime = Regime::Compression {
+                cap: l.cap[j],
+                slip: l.slip[j],
             };
+            out[i] = st;
         }
     }
 }
