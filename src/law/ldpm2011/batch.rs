@@ -128,12 +128,18 @@ pub(super) fn update_many(
         }
         run_blocks(law, sc, n, infos, committed, strains, out);
     };
-    SCRATCH.with(|cell| match cell.try_borrow_mut() {
-        Ok(mut sc) => run(&mut sc),
-        // Only if a law's `update` called `update_many` on this thread (Ldpm2011's does not):
-        // a fresh scratch space.
-        Err(_) => run(&mut Box::new(Scratch::new())),
+    let done = SCRATCH.try_with(|cell| match cell.try_borrow_mut() {
+        Ok(mut sc) => {
+            run(&mut sc);
+            true
+        }
+        Err(_) => false,
     });
+    if done != Ok(true) {
+        // Only if a law's `update` called `update_many` on this thread (Ldpm2011's does not),
+        // or during the thread's teardown: a fresh scratch space.
+        run(&mut Box::new(Scratch::new()));
+    }
 }
 
 thread_local! {
