@@ -682,12 +682,6 @@ impl Ldpm2011 {
         }
     }
 
-    /// Common end of every update: the volumetric strain.
-    #[inline(always)]
-    fn finish_update(&self, st: &mut Ldpm2011State, s: &FacetStrain) {
-        st.e_v = s.e_v;
-    }
-
     /// The continuous crossing of [`LawVariants::crossing_band`]: from a committed state `c` in
     /// the compression/friction regime to `s.e` with 0 < e_N < δ (δ = band·σ_t/E0), s = e_N/δ.
     /// With C the compression/friction branch from `c` at `(0, e_M, e_L)` (§6.3–6.4), T the
@@ -828,7 +822,7 @@ impl FacetLaw for Ldpm2011 {
         } else {
             self.compression(ell, &mut st, e, s.e_v);
         }
-        self.finish_update(&mut st, s);
+        st.e_v = s.e_v;
         st
     }
 
