@@ -102,10 +102,30 @@ fn hydrostatic_elastic_cube_has_the_affine_bulk_modulus() {
 
 #[test]
 fn triaxial_confinement_raises_the_peak_deviator() {
-    use ldpm::lab::triaxial::{run_triaxial, TriaxialTest};
+    use ldpm::lab::triaxial::{run_triaxial, run_triaxial_observed, TriaxialTest};
     use ldpm::law::Ldpm2011;
+    use ldpm::solver::{Observer, StepContext};
+    /// What an observer of both phases sees: starts, finishes, (step, time) of every step.
+    #[derive(Default)]
+    struct Seen {
+        starts: usize,
+        finishes: usize,
+        steps: Vec<(usize, f64)>,
+    }
+    impl Observer<Ldpm2011> for Seen {
+        fn on_start(&mut self, _: &StepContext<'_, Ldpm2011>) {
+            self.starts += 1;
+        }
+        fn on_step(&mut self, ctx: &StepContext<'_, Ldpm2011>) {
+            self.steps.push((ctx.step, ctx.time));
+        }
+        fn on_finish(&mut self, _: &StepContext<'_, Ldpm2011>) {
+            self.finishes += 1;
+        }
+    }
     let meso = generate("cylinder", &[40.0, 50.0], 4);
-    let run = |sc: f64| {
+    let mut seen = Seen::default();
+    let mut run = |sc: f64| {
         let test = TriaxialTest {
             confinement: sc,
             confinement_time: 0.005,
@@ -121,10 +141,28 @@ fn triaxial_confinement_raises_the_peak_deviator() {
             ..ExplicitOptions::default()
         };
         let law = Ldpm2011::new(Ldpm2011Params::benchmark_2026()).unwrap();
-        run_triaxial(&meso, law, &test, opts).unwrap()
+        if sc > 0.0 {
+            let r = run_triaxial_observed(&meso, law, &test, opts, &mut seen).unwrap();
+            (r, test.total_time())
+        } else {
+            (
+                run_triaxial(&meso, law, &test, opts).unwrap(),
+                test.total_time(),
+            )
+        }
     };
-    let free = run(0.0);
-    let conf = run(10.0);
+    let (free, _) = run(0.0);
+    let (conf, total) = run(10.0);
+    // The observer saw both phases on one clock: started and finished once, every step once,
+    // in order, times increasing to the end of phase 2.
+    assert_eq!((seen.starts, seen.finishes), (1, 1));
+    assert_eq!(seen.steps.len(), conf.steps[0] + conf.steps[1]);
+    for w in seen.steps.windows(2) {
+        assert_eq!(w[1].0, w[0].0 + 1, "{w:?}");
+        assert!(w[1].1 > w[0].1, "{w:?}");
+    }
+    let (_, t_end) = *seen.steps.last().unwrap();
+    assert!((t_end - total).abs() < 3.0 * conf.dt, "{t_end} vs {total}");
     eprintln!(
         "peak deviator: σc = 0 → {:.1} MPa at ε {:.2e} (end/peak {:.2}), σc = 10 → {:.1} MPa at ε {:.2e} (end/peak {:.2}); steps {:?}",
         free.summary.peak_stress,

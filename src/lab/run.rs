@@ -1073,9 +1073,9 @@ pub fn run_hydrostatic_kind(
 /// then the platen at `velocity` (mm/s, default 20) after `ramp_time` to `end_time` (s).
 pub fn run_triaxial_kind(
     setup: &RunSetup<'_>,
-    _progress: Option<ProgressSink<'_>>,
+    progress: Option<ProgressSink<'_>>,
 ) -> Result<RunOutput> {
-    use super::triaxial::{run_triaxial, TriaxialTest};
+    use super::triaxial::{run_triaxial_observed, TriaxialTest};
     let t = &setup.case.test;
     let test = TriaxialTest {
         confinement: t.confinement.unwrap_or(0.0),
@@ -1086,8 +1086,16 @@ pub fn run_triaxial_kind(
         end_time: t.end_time.unwrap_or(0.1),
         rows: 1000,
     };
-    let r = run_triaxial(&setup.meso, setup.law()?, &test, setup.explicit_options())
-        .map_err(|e| setup.locate("test", e))?;
+    let mut progress = progress_for(progress, test.total_time())?;
+    let r = run_triaxial_observed(
+        &setup.meso,
+        setup.law()?,
+        &test,
+        setup.explicit_options(),
+        &mut progress,
+    )
+    .map_err(|e| setup.locate("test", e))?;
+    drop(progress);
     let result = TestResult {
         curve: r.curve,
         summary: r.summary,

@@ -82,6 +82,22 @@ impl TriaxialTest {
         Ok(())
     }
 
+    /// Duration of phase 1 (the pressure rise and hold), s: `confinement_time + hold_time`, or 0
+    /// when σ_c = 0 (no phase 1).
+    pub fn confinement_phase_time(&self) -> f64 {
+        if self.confinement > 0.0 {
+            self.confinement_time + self.hold_time
+        } else {
+            0.0
+        }
+    }
+
+    /// Duration of both phases, s: the clock an observer of [`run_triaxial_observed`] runs to
+    /// (phase 1 rounded up to whole time steps).
+    pub fn total_time(&self) -> f64 {
+        self.confinement_phase_time() + self.end_time
+    }
+
     /// The confining-pressure history: a smooth (quadratic over the first 10 %) rise to σ_c at
     /// `confinement_time`, then constant, MPa.
     pub fn pressure_history(&self) -> History {
@@ -224,6 +240,52 @@ impl<L: FacetLaw> Observer<L> for Phase2<'_> {
     }
 }
 
+/// An observer of both phases on one clock: phase 2's steps and times continue phase 1's, the
+/// observer is started once (by the first phase run) and finished once (by phase 2).
+struct Phased<'o, O> {
+    inner: &'o mut O,
+    /// Steps and time (s) of the phases before this one.
+    step0: usize,
+    t0: f64,
+    /// Whether this phase starts, and whether it finishes, the observer's run.
+    first: bool,
+    last: bool,
+}
+
+impl<O> Phased<'_, O> {
+    fn shift<'a, L: FacetLaw>(&self, ctx: &StepContext<'a, L>) -> StepContext<'a, L> {
+        StepContext {
+            step: ctx.step + self.step0,
+            time: ctx.time + self.t0,
+            ..*ctx
+        }
+    }
+}
+
+impl<L: FacetLaw, O: Observer<L>> Observer<L> for Phased<'_, O> {
+    fn on_start(&mut self, ctx: &StepContext<'_, L>) {
+        if self.first {
+            let c = self.shift(ctx);
+            self.inner.on_start(&c);
+        }
+    }
+    fn on_step(&mut self, ctx: &StepContext<'_, L>) {
+        let c = self.shift(ctx);
+        self.inner.on_step(&c);
+    }
+    fn should_stop(&mut self, ctx: &StepContext<'_, L>) -> bool {
+        // Phase 1 always reaches σ_c; the observer may end phase 2.
+        let c = self.shift(ctx);
+        self.last && self.inner.should_stop(&c)
+    }
+    fn on_finish(&mut self, ctx: &StepContext<'_, L>) {
+        if self.last {
+            let c = self.shift(ctx);
+            self.inner.on_finish(&c);
+        }
+    }
+}
+
 /// Runs a triaxial compression test on a cylindrical mesostructure (axis z through
 /// x = y = 0) with the explicit solver; see the module docs.
 pub fn run_triaxial<L: FacetLaw>(
@@ -231,6 +293,21 @@ pub fn run_triaxial<L: FacetLaw>(
     law: L,
     test: &TriaxialTest,
     solver: ExplicitOptions,
+) -> Result<TriaxialResult> {
+    run_triaxial_observed(meso, law, test, solver, &mut ())
+}
+
+/// [`run_triaxial`] with an extra observer (e.g. a [`crate::solver::Progress`] to
+/// [`TriaxialTest::total_time`]) called after the test's recorders at every step of both
+/// phases, on one clock: phase 2's step indices and times (s) continue phase 1's. The observer
+/// is started once and finished once; [`Observer::should_stop`] is asked in phase 2 only (phase
+/// 1 always reaches σ_c).
+pub fn run_triaxial_observed<L: FacetLaw, O: Observer<L>>(
+    meso: &Mesostructure,
+    law: L,
+    test: &TriaxialTest,
+    solver: ExplicitOptions,
+    observer: &mut O,
 ) -> Result<TriaxialResult> {
     test.validate()?;
     let t_start = Instant::now();
@@ -312,8 +389,16 @@ pub fn run_triaxial<L: FacetLaw>(
         rows: Vec::new(),
     };
     if n1 > 0 {
-        run1.run(&mut model, n1, &mut rec1)?;
+        let mut obs1 = Phased {
+            inner: &mut *observer,
+            step0: 0,
+            t0: 0.0,
+            first: true,
+            last: false,
+        };
+        run1.run(&mut model, n1, &mut (&mut rec1, &mut obs1))?;
     }
+    let steps1 = run1.steps();
     let t_offset = run1.time();
 
     // Phase 2: axial loading with the pressure held.
@@ -375,7 +460,14 @@ pub fn run_triaxial<L: FacetLaw>(
         rows: Vec::with_capacity(test.rows + 2),
         lateral_strain: Vec::with_capacity(test.rows + 2),
     };
-    let s2 = run2.run(&mut model, n2 + 1, &mut rec2)?;
+    let mut obs2 = Phased {
+        inner: observer,
+        step0: steps1,
+        t0: t_offset,
+        first: n1 == 0,
+        last: true,
+    };
+    let s2 = run2.run(&mut model, n2 + 1, &mut (&mut rec2, &mut obs2))?;
     let summary = curve::summarize(&rec2.rows);
     let residual_ratio = match rec2.rows.last() {
         Some(r) if summary.peak_stress > 0.0 => r.stress / summary.peak_stress,
