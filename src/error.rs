@@ -30,7 +30,9 @@ pub enum Error {
     #[error(
         "placement failed: placed {placed} of {requested} particles \
          (aggregate volume fraction {placed_fraction:.4} of the specimen, target {target_fraction:.4}) \
-         after {attempts} attempts for particle {failed_index} (d = {failed_diameter} mm)"
+         after {attempts} attempts for particle {failed_index} (d = {failed_diameter} mm); \
+         a smaller da or gap may fit, or accept the deficit with skip_on_failure \
+         (`ldpm generate --skip-unplaced`, case files: [mix] skip_unplaced = true)"
     )]
     Placement {
         /// Particles placed before the failure.

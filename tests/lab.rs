@@ -465,3 +465,68 @@ fn run_errors_name_the_key_and_the_line() {
     );
     assert!(e.contains("hydrostatic"), "{e}");
 }
+
+#[test]
+fn placement_options_of_the_mix_section() {
+    let dir = tmp("placement");
+    // A notched prism whose last particle does not fit (20 mm thick, notch 30 of 40 mm).
+    let base = case_text(
+        "unconfined-compression",
+        "notched-prism",
+        "[80.0, 40.0, 20.0, 3.0, 30.0]",
+        10.0,
+        2e-5,
+        &dir,
+    )
+    .replace("seed = 3", "seed = 1");
+    let line_of =
+        |text: &str, needle: &str| text.lines().position(|l| l.starts_with(needle)).unwrap() + 1;
+    // Invalid values are rejected at parse time, naming the key's line.
+    for (key, bad) in [
+        ("gap", "gap = -1.0"),
+        ("surface_spacing", "surface_spacing = 0.0"),
+    ] {
+        let text = base.replace("seed = 1", &format!("seed = 1\n{bad}"));
+        let e = Case::from_toml(&text, Path::new("p.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with(&format!("p.toml:{}:", line_of(&text, key))),
+            "{e}"
+        );
+        assert!(e.contains(&format!("mix.{key}")), "{e}");
+    }
+    // Without skipping, the placement fails and says how to accept the deficit.
+    let case = Case::from_toml(&base, Path::new("p.toml")).unwrap();
+    let e = run_case(&case, &base, Path::new("p.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("placement failed") && e.contains("skip_unplaced"),
+        "{e}"
+    );
+    // With skip_unplaced the run goes on and reports what was skipped.
+    let text = base.replace("seed = 1", "seed = 1\nskip_unplaced = true");
+    let case = Case::from_toml(&text, Path::new("p.toml")).unwrap();
+    let out = run_case(&case, &text, Path::new("p.toml")).unwrap();
+    let s = &out.summary;
+    let n = s.skipped_particles.expect("skipped particles reported");
+    let (v, target) = (
+        s.skipped_volume.unwrap(),
+        s.target_aggregate_volume.unwrap(),
+    );
+    assert!(n >= 1 && v > 0.0 && v < 0.1 * target, "{n} {v} {target}");
+    assert!(
+        out.warnings.iter().any(|w| w.contains("skipped")),
+        "{:?}",
+        out.warnings
+    );
+    let json = std::fs::read_to_string(&out.summary_json).unwrap();
+    assert!(json.contains("\"skipped_particles\""), "{json}");
+    // The gap is honoured: with gap = 0 the same mix places every particle.
+    let text = base.replace("seed = 1", "seed = 1\ngap = 0.0");
+    let case = Case::from_toml(&text, Path::new("p.toml")).unwrap();
+    let out = run_case(&case, &text, Path::new("p.toml")).unwrap();
+    assert_eq!(out.summary.skipped_particles, None);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -53,8 +53,21 @@ pub struct MixSection {
     /// Random seed of the mesostructure.
     #[serde(default = "default_seed")]
     pub seed: u64,
+    /// Minimum surface-to-surface gap between particles in units of d0 (≥ 0; default 0.2).
+    #[serde(default = "default_gap")]
+    pub gap: f64,
+    /// Surface-node spacing h, mm (> 0; default 1.5·d0).
+    #[serde(default)]
+    pub surface_spacing: Option<f64>,
+    /// Skip the particles that cannot be placed (and report the deficit in the summary)
+    /// instead of failing (default false).
+    #[serde(default)]
+    pub skip_unplaced: bool,
 }
 
+fn default_gap() -> f64 {
+    0.2
+}
 fn default_fuller() -> f64 {
     0.5
 }
@@ -431,6 +444,22 @@ impl Case {
                             "air",
                             format!("mix.air = {}: must be in [0, 1)", m.air),
                         );
+                    }
+                    if !(m.gap.is_finite() && m.gap >= 0.0) {
+                        return bad(
+                            "mix",
+                            "gap",
+                            format!("mix.gap = {}: must be finite and >= 0 (units of d0)", m.gap),
+                        );
+                    }
+                    if let Some(h) = m.surface_spacing {
+                        if !(h.is_finite() && h > 0.0) {
+                            return bad(
+                                "mix",
+                                "surface_spacing",
+                                format!("mix.surface_spacing = {h}: must be > 0 (mm)"),
+                            );
+                        }
                     }
                 }
             }

@@ -25,7 +25,7 @@ use crate::geometry::FacetNormal;
 use crate::law::{Elastic, FacetLaw, Ldpm2011, Ldpm2011Params};
 use crate::math::Vec6;
 use crate::mesostructure::Mesostructure;
-use crate::placement::PlacementOptions;
+use crate::placement::{GenerationReport, PlacementOptions};
 use crate::psd::MixDesign;
 use crate::solver::quasi_static::{
     Control, Loading, NewtonTangent, Prescribed, QuasiStatic, QuasiStaticOptions,
@@ -143,6 +143,16 @@ pub struct RunSummary {
     pub facets: usize,
     /// Particles of the mesostructure.
     pub particles: usize,
+    /// Particles the placement skipped (`[mix] skip_unplaced = true`); absent when none were.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub skipped_particles: Option<usize>,
+    /// Volume of the skipped particles, mm³ (with `skipped_particles`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub skipped_volume: Option<f64>,
+    /// Aggregate volume the mix called for (V_a0 of formulation §1.2), mm³ (with
+    /// `skipped_particles`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target_aggregate_volume: Option<f64>,
     /// Seed of the mesostructure.
     pub seed: u64,
     /// Wall time of the whole run (generation, solve, files), s.
@@ -220,6 +230,8 @@ pub struct RunSetup<'a> {
     pub seed: u64,
     /// The generated mesostructure.
     pub meso: Mesostructure,
+    /// What the placement produced (particles, volumes, skipped particles).
+    pub generation: GenerationReport,
     /// Output directory (created).
     pub dir: PathBuf,
     /// Start of the run (for `wall_seconds`).
@@ -294,6 +306,10 @@ impl RunSetup<'_> {
             nodes,
             facets,
             particles: self.meso.nodes.n_particles(),
+            skipped_particles: (self.generation.skipped > 0).then_some(self.generation.skipped),
+            skipped_volume: (self.generation.skipped > 0).then_some(self.generation.skipped_volume),
+            target_aggregate_volume: (self.generation.skipped > 0)
+                .then_some(self.generation.target_aggregate_volume),
             seed: self.seed,
             wall_seconds: 0.0,
             quasi_static: None,
@@ -327,7 +343,12 @@ fn spec_of(case: &Case, source: &str, path: &Path) -> Result<(SpecimenSpec, u64)
             }
             _ => e,
         })?,
-        placement: PlacementOptions::default(),
+        placement: PlacementOptions {
+            gap_coefficient: mix.gap,
+            surface_spacing: mix.surface_spacing,
+            skip_on_failure: mix.skip_unplaced,
+            ..PlacementOptions::default()
+        },
         density: 2.338e-9,
         normal: FacetNormal::Projected,
     };
@@ -426,7 +447,7 @@ pub fn run_case_with(
     }
     let (mut spec, seed) = spec_of(case, source, case_path)?;
     spec.density = params.rho;
-    let (meso, _) = Mesostructure::generate(&spec, seed)?;
+    let (meso, gen) = Mesostructure::generate(&spec, seed)?;
     let dir = case.output.dir.clone();
     std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
     let setup = RunSetup {
@@ -437,10 +458,22 @@ pub fn run_case_with(
         spec,
         seed,
         meso,
+        generation: gen.generation,
         dir,
         started,
     };
     let mut out = run_kind(&setup, progress)?;
+    let g = &setup.generation;
+    if g.skipped > 0 {
+        out.warnings.push(format!(
+            "the placement skipped {} particles ({:.0} mm³, {:.2} % of the {:.0} mm³ of \
+             aggregate the mix calls for; [mix] skip_unplaced = true)",
+            g.skipped,
+            g.skipped_volume,
+            100.0 * g.skipped_volume / g.target_aggregate_volume,
+            g.target_aggregate_volume
+        ));
+    }
     out.summary.wall_seconds = setup.started.elapsed().as_secs_f64();
     write_summary(&out.summary_json, &out.summary)?;
     Ok(out)
