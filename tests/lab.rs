@@ -530,3 +530,88 @@ fn placement_options_of_the_mix_section() {
     assert_eq!(out.summary.skipped_particles, None);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn an_imported_workbench_mesostructure_runs_like_the_generated_one() {
+    use ldpm::law::Ldpm2011Params;
+    use ldpm::mesostructure::Mesostructure;
+    use ldpm::psd::MixDesign;
+    use ldpm::specimen::SpecimenSpec;
+    let dir = tmp("workbench");
+    let generated = case_text(
+        "unconfined-compression",
+        "prism",
+        "[40.0, 40.0, 40.0]",
+        10.0,
+        0.004,
+        &dir.join("gen"),
+    );
+    // The same mesostructure (same mix, seed and density as the case), as Workbench files.
+    let spec = SpecimenSpec {
+        density: Ldpm2011Params::benchmark_2026().rho,
+        mix: MixDesign::new(375.0, 0.4, 0.03).unwrap(),
+        ..SpecimenSpec::benchmark_prism(40.0, 40.0, 40.0).unwrap()
+    };
+    let (meso, _) = Mesostructure::generate(&spec, 3).unwrap();
+    let files = dir.join("files");
+    meso.write_workbench(&files, "wb").unwrap();
+    let mix = "[mix]\nd0 = 6.0\nda = 12.0\ncement = 375.0\nwater_cement = 0.4\nseed = 3\n";
+    assert!(generated.contains(mix));
+    let imported = generated
+        .replace(mix, "")
+        .replace(
+            "size = [40.0, 40.0, 40.0]",
+            &format!(
+                "size = [40.0, 40.0, 40.0]\nworkbench = \"{}\"\nd0 = 6.0",
+                files.join("wb").display()
+            ),
+        )
+        .replace(
+            &dir.join("gen").display().to_string(),
+            &dir.join("imp").display().to_string(),
+        );
+    let run = |text: &str| {
+        let case = Case::from_toml(text, Path::new("w.toml")).unwrap();
+        run_case(&case, text, Path::new("w.toml"))
+    };
+    let a = run(&generated).unwrap();
+    let b = run(&imported).unwrap();
+    // The Workbench files round-trip exactly, so the runs agree bit for bit.
+    let (ca, cb) = (a.result.curve(), b.result.curve());
+    assert!(ca.len() > 10);
+    assert_eq!(ca.len(), cb.len());
+    for (x, y) in ca.iter().zip(cb) {
+        assert_eq!(x.force.to_bits(), y.force.to_bits(), "{x:?} vs {y:?}");
+        assert_eq!(x.displacement.to_bits(), y.displacement.to_bits());
+    }
+    assert_eq!(
+        (a.summary.nodes, a.summary.facets),
+        (b.summary.nodes, b.summary.facets)
+    );
+    assert_eq!(b.summary.seed, 0);
+    // A size that does not match the nodes' extent: an error at the size line.
+    let wrong = imported.replace("size = [40.0, 40.0, 40.0]", "size = [40.0, 40.0, 50.0]");
+    let e = run(&wrong).unwrap_err().to_string();
+    let line = wrong.lines().position(|l| l.starts_with("size")).unwrap() + 1;
+    assert!(e.starts_with(&format!("w.toml:{line}:")), "{e}");
+    assert!(e.contains("extent"), "{e}");
+    // No d0 anywhere: rejected when the case is read, at the workbench line.
+    let no_d0 = imported.replace("\nd0 = 6.0", "");
+    let e = Case::from_toml(&no_d0, Path::new("w.toml"))
+        .unwrap_err()
+        .to_string();
+    let line = no_d0
+        .lines()
+        .position(|l| l.starts_with("workbench"))
+        .unwrap()
+        + 1;
+    assert!(
+        e.starts_with(&format!("w.toml:{line}:")) && e.contains("d0"),
+        "{e}"
+    );
+    // Missing files: an I/O error naming the file.
+    let missing = imported.replace("wb\"", "nope\"");
+    let e = run(&missing).unwrap_err().to_string();
+    assert!(e.contains("nope-data-particles.dat"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -23,9 +23,16 @@ pub struct SpecimenSection {
     /// Closed triangle mesh (STL or OBJ) for `shape = "mesh"`.
     #[serde(default)]
     pub mesh: Option<PathBuf>,
-    /// `dir/prefix` of an existing Chrono Workbench mesostructure to run instead.
+    /// `dir/prefix` of an existing Chrono Workbench mesostructure to run instead of generating
+    /// one: `<dir>/<prefix>-data-particles.dat` and `<dir>/<prefix>-data-tets.dat` are read and
+    /// re-tessellated. `shape` and `size` then describe it (its nominal section and, for a
+    /// notched prism, its geometry; `size` is checked against the nodes' extent).
     #[serde(default)]
     pub workbench: Option<PathBuf>,
+    /// Nominal minimum particle size d0 of the `workbench` mesostructure, mm (its files do not
+    /// store it; surface nodes act with 1.1·d0). Default: `[mix] d0`.
+    #[serde(default)]
+    pub d0: Option<f64>,
 }
 
 fn default_shape() -> String {
@@ -356,7 +363,53 @@ impl Case {
             Err(Error::parse(path, line_in(text, section, key), msg))
         };
         const SHAPES: [&str; 5] = ["prism", "cylinder", "dogbone", "notched-prism", "mesh"];
-        if self.specimen.workbench.is_none() {
+        if let Some(wb) = &self.specimen.workbench {
+            if self.specimen.shape == "mesh" {
+                return bad(
+                    "specimen",
+                    "shape",
+                    "specimen.shape = \"mesh\" cannot describe an imported Workbench \
+                     mesostructure (use prism, cylinder, dogbone or notched-prism)"
+                        .into(),
+                );
+            }
+            if wb.file_name().is_none() {
+                return bad(
+                    "specimen",
+                    "workbench",
+                    format!(
+                        "specimen.workbench = \"{}\": expected dir/prefix (e.g. \"out/ldpm\" \
+                         for out/ldpm-data-particles.dat)",
+                        wb.display()
+                    ),
+                );
+            }
+            match self.specimen.d0.or(self.mix.as_ref().map(|m| m.d0)) {
+                None => {
+                    return bad(
+                        "specimen",
+                        "workbench",
+                        "specimen.workbench needs the mesostructure's d0: set specimen.d0 (mm) \
+                         or give a [mix] with d0"
+                            .into(),
+                    )
+                }
+                Some(d0) if !(d0.is_finite() && d0 > 0.0) => {
+                    let key = if self.specimen.d0.is_some() {
+                        "d0"
+                    } else {
+                        "workbench"
+                    };
+                    return bad(
+                        "specimen",
+                        key,
+                        format!("specimen.d0 = {d0}: must be > 0 (mm)"),
+                    );
+                }
+                Some(_) => {}
+            }
+        }
+        {
             let shape = self.specimen.shape.as_str();
             if !SHAPES.contains(&shape) {
                 return bad(
@@ -401,6 +454,7 @@ impl Case {
                 );
             }
             match &self.mix {
+                None if self.specimen.workbench.is_some() => {}
                 None => {
                     return bad(
                         "specimen",

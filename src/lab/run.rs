@@ -224,14 +224,17 @@ pub struct RunSetup<'a> {
     pub path: &'a Path,
     /// Material parameters: the preset with the overrides applied.
     pub params: Ldpm2011Params,
-    /// The generation spec of the specimen.
+    /// The generation spec of the specimen. For an imported mesostructure (`specimen.workbench`)
+    /// only `shape`, `size`, `d0`, `density` and `normal` describe it; the mix fields are the
+    /// `[mix]` given or the benchmark mix, unused.
     pub spec: SpecimenSpec,
-    /// Seed of the mesostructure.
+    /// Seed of the mesostructure (`[mix] seed`; 0 for an imported one without `[mix]`).
     pub seed: u64,
-    /// The generated mesostructure.
+    /// The generated (or imported, `specimen.workbench`) mesostructure.
     pub meso: Mesostructure,
-    /// What the placement produced (particles, volumes, skipped particles).
-    pub generation: GenerationReport,
+    /// What the placement produced (particles, volumes, skipped particles); `None` for an
+    /// imported mesostructure.
+    pub generation: Option<GenerationReport>,
     /// Output directory (created).
     pub dir: PathBuf,
     /// Start of the run (for `wall_seconds`).
@@ -291,6 +294,11 @@ impl RunSetup<'_> {
         self.case.solver.kind == "quasi-static"
     }
 
+    /// The placement report when the placement skipped particles.
+    fn skipped(&self) -> Option<&GenerationReport> {
+        self.generation.as_ref().filter(|g| g.skipped > 0)
+    }
+
     /// Common summary fields of a run with `steps`.
     fn summary(&self, steps: usize, nodes: usize, facets: usize) -> RunSummary {
         RunSummary {
@@ -306,10 +314,9 @@ impl RunSetup<'_> {
             nodes,
             facets,
             particles: self.meso.nodes.n_particles(),
-            skipped_particles: (self.generation.skipped > 0).then_some(self.generation.skipped),
-            skipped_volume: (self.generation.skipped > 0).then_some(self.generation.skipped_volume),
-            target_aggregate_volume: (self.generation.skipped > 0)
-                .then_some(self.generation.target_aggregate_volume),
+            skipped_particles: self.skipped().map(|g| g.skipped),
+            skipped_volume: self.skipped().map(|g| g.skipped_volume),
+            target_aggregate_volume: self.skipped().map(|g| g.target_aggregate_volume),
             seed: self.seed,
             wall_seconds: 0.0,
             quasi_static: None,
@@ -355,6 +362,84 @@ fn spec_of(case: &Case, source: &str, path: &Path) -> Result<(SpecimenSpec, u64)
     Ok((spec, mix.seed))
 }
 
+/// Reads the Workbench mesostructure `wb` (`dir/prefix`) of `specimen.workbench` with the d0 of
+/// `specimen.d0` or `[mix] d0` and density `rho` (t/mm³), and checks that `specimen.size`
+/// matches its nodes' extent (prism, notched prism: LX, LY, LZ; cylinder: D, D, H).
+fn import_workbench(
+    case: &Case,
+    source: &str,
+    path: &Path,
+    wb: &Path,
+    rho: f64,
+) -> Result<(Mesostructure, SpecimenSpec)> {
+    let at =
+        |key: &str, msg: String| Error::parse(path, Case::line_in(source, "specimen", key), msg);
+    let d0 = case
+        .specimen
+        .d0
+        .or(case.mix.as_ref().map(|m| m.d0))
+        .ok_or_else(|| {
+            at(
+                "workbench",
+                "specimen.workbench needs specimen.d0 or [mix] d0".into(),
+            )
+        })?;
+    let dir = match wb.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let prefix = wb.file_name().and_then(|p| p.to_str()).ok_or_else(|| {
+        at(
+            "workbench",
+            format!("specimen.workbench = {}: no prefix", wb.display()),
+        )
+    })?;
+    let meso = Mesostructure::read_workbench(&dir, prefix, d0, FacetNormal::Projected, rho)?;
+    let mut spec = match &case.mix {
+        Some(_) => spec_of(case, source, path)?.0,
+        None => SpecimenSpec::benchmark_prism(1.0, 1.0, 1.0)?,
+    };
+    spec.shape = case.specimen.shape.clone();
+    spec.size = case.specimen.size.clone();
+    spec.mesh = None;
+    spec.d0 = d0;
+    spec.density = rho;
+    let x = &meso.nodes.positions;
+    let (lo, hi) = x.iter().fold(
+        (
+            crate::math::Vec3::repeat(f64::INFINITY),
+            crate::math::Vec3::repeat(f64::NEG_INFINITY),
+        ),
+        |(lo, hi), p| (lo.inf(p), hi.sup(p)),
+    );
+    let ext = hi - lo;
+    let s = &spec.size;
+    let expected = match spec.shape.as_str() {
+        "prism" | "notched-prism" => Some([s[0], s[1], s[2]]),
+        "cylinder" => Some([s[0], s[0], s[1]]),
+        _ => None,
+    };
+    if let Some(e) = expected {
+        let off = (0..3).any(|k| (ext[k] - e[k]).abs() > 1e-3 * e[k]);
+        if off {
+            return Err(at(
+                "size",
+                format!(
+                    "specimen.size = {:?} ({}) does not match the extent of the imported \
+                     mesostructure {}: [{}, {}, {}] mm",
+                    spec.size,
+                    spec.shape,
+                    wb.display(),
+                    ext[0],
+                    ext[1],
+                    ext[2]
+                ),
+            ));
+        }
+    }
+    Ok((meso, spec))
+}
+
 /// Nominal cross-section normal to z, mm², of a generated specimen.
 fn cross_section(spec: &SpecimenSpec) -> Result<f64> {
     let s = &spec.size;
@@ -384,13 +469,6 @@ pub fn run_case_with(
     progress: Option<ProgressSink<'_>>,
 ) -> Result<RunOutput> {
     let started = Instant::now();
-    if case.specimen.workbench.is_some() {
-        return Err(Error::parse(
-            case_path,
-            Case::line_in(source, "specimen", "workbench"),
-            "specimen.workbench: running an imported Workbench mesostructure is not supported by `ldpm run` yet",
-        ));
-    }
     let line = |k: &str| Case::line_in(source, "material", k);
     let mut params = Ldpm2011Params::preset(&case.material.preset)
         .map_err(|e| Error::parse(case_path, line("preset"), e.to_string()))?;
@@ -445,9 +523,18 @@ pub fn run_case_with(
             ),
         ));
     }
-    let (mut spec, seed) = spec_of(case, source, case_path)?;
-    spec.density = params.rho;
-    let (meso, gen) = Mesostructure::generate(&spec, seed)?;
+    let (meso, spec, seed, generation) = match &case.specimen.workbench {
+        None => {
+            let (mut spec, seed) = spec_of(case, source, case_path)?;
+            spec.density = params.rho;
+            let (meso, gen) = Mesostructure::generate(&spec, seed)?;
+            (meso, spec, seed, Some(gen.generation))
+        }
+        Some(wb) => {
+            let (meso, spec) = import_workbench(case, source, case_path, wb, params.rho)?;
+            (meso, spec, case.mix.as_ref().map_or(0, |m| m.seed), None)
+        }
+    };
     let dir = case.output.dir.clone();
     std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
     let setup = RunSetup {
@@ -458,13 +545,12 @@ pub fn run_case_with(
         spec,
         seed,
         meso,
-        generation: gen.generation,
+        generation,
         dir,
         started,
     };
     let mut out = run_kind(&setup, progress)?;
-    let g = &setup.generation;
-    if g.skipped > 0 {
+    if let Some(g) = setup.generation.as_ref().filter(|g| g.skipped > 0) {
         out.warnings.push(format!(
             "the placement skipped {} particles ({:.0} mm³, {:.2} % of the {:.0} mm³ of \
              aggregate the mix calls for; [mix] skip_unplaced = true)",
