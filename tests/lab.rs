@@ -615,3 +615,37 @@ fn an_imported_workbench_mesostructure_runs_like_the_generated_one() {
     assert!(e.contains("nope-data-particles.dat"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn selective_mass_scaling_is_reported_by_every_explicit_kind() {
+    let dir = tmp("selective");
+    let solver = "kind = \"explicit\"\nmass_scaling = 1.0\ntarget_time_step = 2e-6";
+    for (kind, shape, size, test) in [
+        (
+            "hydrostatic",
+            "prism",
+            "[30.0, 30.0, 30.0]",
+            "confinement = 5.0\nend_time = 1e-4",
+        ),
+        (
+            "triaxial",
+            "cylinder",
+            "[40.0, 40.0]",
+            "confinement = 2.0\nconfinement_time = 5e-5\nhold_time = 1e-5\nend_time = 5e-5",
+        ),
+        ("triaxial", "cylinder", "[40.0, 40.0]", "end_time = 5e-5"),
+    ] {
+        let text = case_with(kind, shape, size, test, solver, &dir);
+        let case = Case::from_toml(&text, Path::new("s.toml")).unwrap();
+        let out = run_case(&case, &text, Path::new("s.toml")).unwrap();
+        let s = &out.summary;
+        assert_eq!(s.target_time_step, Some(2e-6), "{kind}");
+        let (f, n) = (s.added_mass_fraction.unwrap(), s.scaled_nodes.unwrap());
+        // The physical step of these meshes is well below 2e-6 s: some nodes get mass.
+        assert!(n > 0 && f > 0.0 && f.is_finite(), "{kind}: {n} nodes, {f}");
+        assert!(s.time_step.unwrap() <= 2e-6 * (1.0 + 1e-12), "{kind}");
+        let json = std::fs::read_to_string(&out.summary_json).unwrap();
+        assert!(json.contains("\"added_mass_fraction\""), "{kind}: {json}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -120,6 +120,13 @@ pub struct HydrostaticResult {
     pub dt: f64,
     /// Mass-scaling factor used.
     pub mass_scaling: f64,
+    /// Selective mass scaling (`ExplicitOptions::target_time_step`): the added translational
+    /// mass over the model's total; `None` without it.
+    #[serde(default)]
+    pub added_mass_fraction: Option<f64>,
+    /// Selective mass scaling: nodes whose mass was raised; `None` without it.
+    #[serde(default)]
+    pub scaled_nodes: Option<usize>,
     /// Nodes of the model.
     pub nodes: usize,
     /// Facets of the model.
@@ -285,6 +292,8 @@ pub fn run_hydrostatic_observed<L: FacetLaw, O: Observer<L>>(
         steps: s.steps,
         dt: s.dt,
         mass_scaling: s.mass_scaling,
+        added_mass_fraction: s.target_time_step.map(|_| s.added_mass_fraction),
+        scaled_nodes: s.target_time_step.map(|_| s.scaled_nodes),
         nodes: model.n_nodes(),
         facets: model.n_facets(),
         wall_seconds: t_start.elapsed().as_secs_f64(),

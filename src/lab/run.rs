@@ -851,6 +851,9 @@ pub fn run_free_vibration(
     let mut summary = setup.summary(result.steps, result.nodes, result.facets);
     summary.time_step = Some(result.dt);
     summary.mass_scaling = Some(result.mass_scaling);
+    summary.target_time_step = setup.case.solver.target_time_step;
+    summary.added_mass_fraction = result.added_mass_fraction;
+    summary.scaled_nodes = result.scaled_nodes;
     summary.vibration = Some(VibrationNumbers {
         first_frequency_hz: result.first_frequency_hz,
         first_frequency_scaled_hz: result.first_frequency_scaled_hz,
@@ -1175,8 +1178,8 @@ pub fn run_hydrostatic_kind(
         steps: r.steps,
         dt: r.dt,
         mass_scaling: r.mass_scaling,
-        added_mass_fraction: None,
-        scaled_nodes: None,
+        added_mass_fraction: r.added_mass_fraction,
+        scaled_nodes: r.scaled_nodes,
         nodes: r.nodes,
         facets: r.facets,
         wall_seconds: r.wall_seconds,
@@ -1221,8 +1224,8 @@ pub fn run_triaxial_kind(
         steps: r.steps[0] + r.steps[1],
         dt: r.dt,
         mass_scaling: r.mass_scaling,
-        added_mass_fraction: None,
-        scaled_nodes: None,
+        added_mass_fraction: r.added_mass_fraction,
+        scaled_nodes: r.scaled_nodes,
         nodes: r.nodes,
         facets: r.facets,
         wall_seconds: r.wall_seconds,

@@ -143,6 +143,14 @@ pub struct TriaxialResult {
     pub dt: f64,
     /// Mass-scaling factor used.
     pub mass_scaling: f64,
+    /// Selective mass scaling (`ExplicitOptions::target_time_step`): the added translational
+    /// mass over the model's total; `None` without it (the
+    /// masses are scaled once, before phase 1; phase 2 keeps them).
+    #[serde(default)]
+    pub added_mass_fraction: Option<f64>,
+    /// Selective mass scaling: nodes whose mass was raised; `None` without it.
+    #[serde(default)]
+    pub scaled_nodes: Option<usize>,
     /// Nodes of the model.
     pub nodes: usize,
     /// Facets of the model.
@@ -388,6 +396,11 @@ pub fn run_triaxial_observed<L: FacetLaw, O: Observer<L>>(
         pressure: &pressure,
         rows: Vec::new(),
     };
+    // The masses are scaled (uniformly and selectively) once, when phase 1's run is set up
+    // (also when phase 1 has no steps); phase 2 keeps them.
+    let scaling = solver
+        .target_time_step
+        .map(|_| (run1.added_mass_fraction(), run1.scaled_nodes()));
     if n1 > 0 {
         let mut obs1 = Phased {
             inner: &mut *observer,
@@ -483,6 +496,8 @@ pub fn run_triaxial_observed<L: FacetLaw, O: Observer<L>>(
         steps: [n1, s2.steps],
         dt,
         mass_scaling: solver.mass_scaling,
+        added_mass_fraction: scaling.map(|s| s.0),
+        scaled_nodes: scaling.map(|s| s.1),
         nodes: model.n_nodes(),
         facets: model.n_facets(),
         wall_seconds: t_start.elapsed().as_secs_f64(),

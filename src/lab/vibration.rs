@@ -174,6 +174,13 @@ pub struct FreeVibrationResult {
     pub dt: f64,
     /// Mass-scaling factor s.
     pub mass_scaling: f64,
+    /// Selective mass scaling (`ExplicitOptions::target_time_step`): the added translational
+    /// mass over the model's total; `None` without it.
+    #[serde(default)]
+    pub added_mass_fraction: Option<f64>,
+    /// Selective mass scaling: nodes whose mass was raised; `None` without it.
+    #[serde(default)]
+    pub scaled_nodes: Option<usize>,
     /// √s: scaled time = √s × physical time.
     pub time_scale: f64,
     /// Nodes.
@@ -481,6 +488,10 @@ pub fn run_free_vibration_with<L: FacetLaw, O: Observer<L>>(
         steps: summary.steps,
         dt,
         mass_scaling: summary.mass_scaling,
+        added_mass_fraction: summary
+            .target_time_step
+            .map(|_| summary.added_mass_fraction),
+        scaled_nodes: summary.target_time_step.map(|_| summary.scaled_nodes),
         time_scale: ts,
         nodes: model.n_nodes(),
         facets: model.n_facets(),
