@@ -649,3 +649,50 @@ fn selective_mass_scaling_is_reported_by_every_explicit_kind() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn zero_confinement_and_hold_are_valid_for_triaxial_only() {
+    let dir = tmp("zero-confinement");
+    let solver = "kind = \"explicit\"\nmass_scaling = 400.0";
+    let line_of =
+        |text: &str, needle: &str| text.lines().position(|l| l.starts_with(needle)).unwrap() + 1;
+    // An unconfined triaxial test written out (σ_c = 0, no hold): accepted and run.
+    let text = case_with(
+        "triaxial",
+        "cylinder",
+        "[40.0, 40.0]",
+        "confinement = 0.0\nhold_time = 0.0\nend_time = 2e-4",
+        solver,
+        &dir,
+    );
+    let case = Case::from_toml(&text, Path::new("z.toml")).unwrap();
+    let out = run_case(&case, &text, Path::new("z.toml")).unwrap();
+    assert!(out.summary.steps > 0);
+    // Negative values are still rejected at their line.
+    let bad = text.replace("confinement = 0.0", "confinement = -1.0");
+    let e = Case::from_toml(&bad, Path::new("z.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with(&format!("z.toml:{}:", line_of(&bad, "confinement"))),
+        "{e}"
+    );
+    // A hydrostatic test needs a pressure: σ = 0 is an error at its line.
+    let hydro = case_with(
+        "hydrostatic",
+        "prism",
+        "[30.0, 30.0, 30.0]",
+        "confinement = 0.0\nend_time = 1e-4",
+        solver,
+        &dir,
+    );
+    let case = Case::from_toml(&hydro, Path::new("z.toml")).unwrap();
+    let e = run_case(&case, &hydro, Path::new("z.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with(&format!("z.toml:{}:", line_of(&hydro, "confinement"))),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -602,9 +602,7 @@ impl Case {
             ("velocity", t.velocity),
             ("ramp_time", t.ramp_time),
             ("end_time", t.end_time),
-            ("confinement", t.confinement),
             ("confinement_time", t.confinement_time),
-            ("hold_time", t.hold_time),
             ("end_strain", t.end_strain),
             ("release_time", t.release_time),
             ("sample_interval", t.sample_interval),
@@ -614,6 +612,14 @@ impl Case {
             if let Some(v) = v {
                 if !(v.is_finite() && v > 0.0) {
                     return bad("test", key, format!("test.{key} = {v}: must be > 0"));
+                }
+            }
+        }
+        // A triaxial test without confinement (σ_c = 0, its default) or without a hold is valid.
+        for (key, v) in [("confinement", t.confinement), ("hold_time", t.hold_time)] {
+            if let Some(v) = v {
+                if !(v.is_finite() && v >= 0.0) {
+                    return bad("test", key, format!("test.{key} = {v}: must be >= 0"));
                 }
             }
         }

@@ -1156,6 +1156,13 @@ pub fn run_hydrostatic_kind(
 ) -> Result<RunOutput> {
     use super::hydrostatic::{run_hydrostatic_observed, HydrostaticTest};
     let t = &setup.case.test;
+    if let Some(p) = t.confinement.filter(|&p| p <= 0.0) {
+        return Err(setup.error(
+            "test",
+            "confinement",
+            format!("test.confinement = {p}: the hydrostatic pressure must be > 0 (MPa)"),
+        ));
+    }
     let test = HydrostaticTest::linear(
         t.confinement.unwrap_or(300.0),
         t.end_time.unwrap_or(0.1),
