@@ -316,12 +316,7 @@ pub fn min_gap(positions: &[Vec3], diameters: &[f64]) -> Option<f64> {
         return None;
     }
     let d_max = diameters[..n].iter().copied().fold(0.0, f64::max);
-    let mut lo = Vec3::repeat(f64::INFINITY);
-    let mut hi = Vec3::repeat(f64::NEG_INFINITY);
-    for p in &positions[..n] {
-        lo = lo.inf(p);
-        hi = hi.sup(p);
-    }
+    let (lo, hi) = crate::math::bounding_box(&positions[..n]);
     let cell = (1.5 * d_max).max(1e-9);
     let mut grid = Grid::new(lo, hi, cell, n);
     let mut best = f64::INFINITY;

@@ -146,12 +146,7 @@ impl MeshDomain {
                 "{fname}non-finite vertex coordinate {p:?}"
             )));
         }
-        let mut lo = Vec3::repeat(f64::INFINITY);
-        let mut hi = Vec3::repeat(f64::NEG_INFINITY);
-        for p in &vertices {
-            lo = lo.inf(p);
-            hi = hi.sup(p);
-        }
+        let (lo, hi) = crate::math::bounding_box(&vertices);
         let diag2 = (hi - lo).norm_squared();
         for (t, tri) in triangles.iter().enumerate() {
             if tri.iter().any(|&i| i as usize >= vertices.len()) {

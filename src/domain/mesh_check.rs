@@ -114,12 +114,7 @@ pub(crate) fn self_intersection(
         return None;
     }
     let tri = |t: usize| triangles[t].map(|i| vertices[i as usize]);
-    let mut lo = Vec3::repeat(f64::INFINITY);
-    let mut hi = Vec3::repeat(f64::NEG_INFINITY);
-    for p in vertices {
-        lo = lo.inf(p);
-        hi = hi.sup(p);
-    }
+    let (lo, hi) = crate::math::bounding_box(vertices);
     // About one triangle per cell, never finer than the mean edge length.
     let ext = hi - lo;
     let mean_edge = triangles

@@ -240,10 +240,7 @@ pub fn tetrahedralize_region<R: Region + ?Sized>(
     let mut report = RecoveryReport::default();
     let s = options.sample_spacing;
     // Round-off floor: samples computed on a planar face can sit 1 ulp outside it.
-    let (lo, hi) = points.iter().fold(
-        (Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY)),
-        |(lo, hi), p| (lo.inf(p), hi.sup(p)),
-    );
+    let (lo, hi) = crate::math::bounding_box(points);
     let tol = options.tolerance.max(1e-9 * (hi - lo).norm());
     let mut samples = Vec::new();
     let mut scratch = Vec::new();

@@ -255,10 +255,7 @@ fn prescribe_load_strip(
 }
 
 fn bounds(x: &[Vec3]) -> (Vec3, Vec3) {
-    x.iter().fold(
-        (Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY)),
-        |(a, b), p| (a.inf(p), b.sup(p)),
-    )
+    crate::math::bounding_box(x)
 }
 
 /// The bottom surface nodes nearest the notch-mouth corners `(xm ∓ b/2, y_min, zm)`, each on

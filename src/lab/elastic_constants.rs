@@ -54,13 +54,7 @@ pub fn measure_elastic_constants<L: FacetLaw>(
 ) -> Result<ElasticConstants> {
     check_positive("strain", strain)?;
     let x = &meso.nodes.positions;
-    let (lo, hi) = x.iter().fold(
-        (
-            crate::math::Vec3::repeat(f64::INFINITY),
-            crate::math::Vec3::repeat(f64::NEG_INFINITY),
-        ),
-        |(lo, hi), p| (lo.inf(p), hi.sup(p)),
-    );
+    let (lo, hi) = crate::math::bounding_box(x);
     let size = hi - lo;
     let tol = 1e-6 * size.max();
     let bottom = nodes_on_plane(x, 2, lo.z, tol);

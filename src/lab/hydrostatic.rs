@@ -144,10 +144,7 @@ pub(crate) fn three_two_one(meso: &Mesostructure) -> Result<[u32; 3]> {
             "3-2-1 restraint needs surface nodes, got {ns}"
         )));
     }
-    let (lo, hi) = x[..ns].iter().fold(
-        (Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY)),
-        |(a, b), p| (a.inf(p), b.sup(p)),
-    );
+    let (lo, hi) = crate::math::bounding_box(&x[..ns]);
     let c = 0.5 * (lo + hi);
     let nearest = |p: Vec3| -> u32 {
         (0..ns)

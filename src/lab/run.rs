@@ -405,13 +405,7 @@ fn import_workbench(
     spec.d0 = d0;
     spec.density = rho;
     let x = &meso.nodes.positions;
-    let (lo, hi) = x.iter().fold(
-        (
-            crate::math::Vec3::repeat(f64::INFINITY),
-            crate::math::Vec3::repeat(f64::NEG_INFINITY),
-        ),
-        |(lo, hi), p| (lo.inf(p), hi.sup(p)),
-    );
+    let (lo, hi) = crate::math::bounding_box(x);
     let ext = hi - lo;
     let s = &spec.size;
     let expected = match spec.shape.as_str() {

@@ -21,9 +21,28 @@ pub fn skew(r: &Vec3) -> Mat3 {
     Mat3::new(0.0, -r.z, r.y, r.z, 0.0, -r.x, -r.y, r.x, 0.0)
 }
 
+/// Axis-aligned bounding box `(lo, hi)` of `points` (mm): the componentwise minimum and
+/// maximum; `(+∞, −∞)` in every component for no points.
+pub fn bounding_box<'a>(points: impl IntoIterator<Item = &'a Vec3>) -> (Vec3, Vec3) {
+    points.into_iter().fold(
+        (Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY)),
+        |(lo, hi), p| (lo.inf(p), hi.sup(p)),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[test]
+    fn bounding_box_of_points_and_of_none() {
+        let pts = [Vec3::new(1.0, -2.0, 3.0), Vec3::new(-1.0, 5.0, 0.5)];
+        let (lo, hi) = bounding_box(&pts);
+        assert_eq!(lo, Vec3::new(-1.0, -2.0, 0.5));
+        assert_eq!(hi, Vec3::new(1.0, 5.0, 3.0));
+        let (lo, hi) = bounding_box(&[]);
+        assert!(lo.iter().all(|v| *v == f64::INFINITY));
+        assert!(hi.iter().all(|v| *v == f64::NEG_INFINITY));
+    }
     #[test]
     fn skew_is_cross_product() {
         let r = Vec3::new(1.0, -2.0, 3.0);
