@@ -409,111 +409,109 @@ impl Case {
                 Some(_) => {}
             }
         }
-        {
-            let shape = self.specimen.shape.as_str();
-            if !SHAPES.contains(&shape) {
+        let shape = self.specimen.shape.as_str();
+        if !SHAPES.contains(&shape) {
+            return bad(
+                "specimen",
+                "shape",
+                format!(
+                    "specimen.shape = \"{shape}\": unknown shape (expected one of {})",
+                    SHAPES.join(", ")
+                ),
+            );
+        }
+        let n = match shape {
+            "prism" => 3,
+            "cylinder" => 2,
+            "mesh" => 0,
+            _ => 5,
+        };
+        let size = &self.specimen.size;
+        if shape == "mesh" {
+            if self.specimen.mesh.is_none() {
                 return bad(
                     "specimen",
                     "shape",
-                    format!(
-                        "specimen.shape = \"{shape}\": unknown shape (expected one of {})",
-                        SHAPES.join(", ")
-                    ),
+                    "specimen.mesh: a mesh file is required for shape = \"mesh\"".into(),
                 );
             }
-            let n = match shape {
-                "prism" => 3,
-                "cylinder" => 2,
-                "mesh" => 0,
-                _ => 5,
-            };
-            let size = &self.specimen.size;
-            if shape == "mesh" {
-                if self.specimen.mesh.is_none() {
+        } else if size.len() != n {
+            return bad(
+                "specimen",
+                "size",
+                format!(
+                    "specimen.size has {} values; shape \"{shape}\" needs {n} (mm)",
+                    size.len()
+                ),
+            );
+        }
+        if let Some(v) = size.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+            return bad(
+                "specimen",
+                "size",
+                format!("specimen.size: {v} must be > 0 (mm)"),
+            );
+        }
+        match &self.mix {
+            None if self.specimen.workbench.is_some() => {}
+            None => {
+                return bad(
+                    "specimen",
+                    "[mix]",
+                    "[mix] is required unless specimen.workbench is given (add a [mix] \
+                     table with d0, da, cement, water_cement)"
+                        .into(),
+                )
+            }
+            Some(m) => {
+                for (key, v) in [
+                    ("d0", m.d0),
+                    ("da", m.da),
+                    ("cement", m.cement),
+                    ("water_cement", m.water_cement),
+                ] {
+                    if !(v.is_finite() && v > 0.0) {
+                        return bad("mix", key, format!("mix.{key} = {v}: must be > 0"));
+                    }
+                }
+                if m.da <= m.d0 {
                     return bad(
-                        "specimen",
-                        "shape",
-                        "specimen.mesh: a mesh file is required for shape = \"mesh\"".into(),
+                        "mix",
+                        "da",
+                        format!("mix.da = {}: must exceed mix.d0 = {}", m.da, m.d0),
                     );
                 }
-            } else if size.len() != n {
-                return bad(
-                    "specimen",
-                    "size",
-                    format!(
-                        "specimen.size has {} values; shape \"{shape}\" needs {n} (mm)",
-                        size.len()
-                    ),
-                );
-            }
-            if let Some(v) = size.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
-                return bad(
-                    "specimen",
-                    "size",
-                    format!("specimen.size: {v} must be > 0 (mm)"),
-                );
-            }
-            match &self.mix {
-                None if self.specimen.workbench.is_some() => {}
-                None => {
+                if !(m.fuller_exponent > 0.0 && m.fuller_exponent < 3.0) {
                     return bad(
-                        "specimen",
-                        "[mix]",
-                        "[mix] is required unless specimen.workbench is given (add a [mix] \
-                         table with d0, da, cement, water_cement)"
-                            .into(),
-                    )
+                        "mix",
+                        "fuller_exponent",
+                        format!(
+                            "mix.fuller_exponent = {}: must be in (0, 3)",
+                            m.fuller_exponent
+                        ),
+                    );
                 }
-                Some(m) => {
-                    for (key, v) in [
-                        ("d0", m.d0),
-                        ("da", m.da),
-                        ("cement", m.cement),
-                        ("water_cement", m.water_cement),
-                    ] {
-                        if !(v.is_finite() && v > 0.0) {
-                            return bad("mix", key, format!("mix.{key} = {v}: must be > 0"));
-                        }
-                    }
-                    if m.da <= m.d0 {
+                if !(m.air.is_finite() && (0.0..1.0).contains(&m.air)) {
+                    return bad(
+                        "mix",
+                        "air",
+                        format!("mix.air = {}: must be in [0, 1)", m.air),
+                    );
+                }
+                if !(m.gap.is_finite() && m.gap >= 0.0) {
+                    return bad(
+                        "mix",
+                        "gap",
+                        format!("mix.gap = {}: must be finite and >= 0 (units of d0)", m.gap),
+                    );
+                }
+                if let Some(h) = m.surface_spacing {
+                    if !(h.is_finite() && h > 0.0) {
                         return bad(
                             "mix",
-                            "da",
-                            format!("mix.da = {}: must exceed mix.d0 = {}", m.da, m.d0),
+                            "surface_spacing",
+                            format!("mix.surface_spacing = {h}: must be > 0 (mm)"),
                         );
-                    }
-                    if !(m.fuller_exponent > 0.0 && m.fuller_exponent < 3.0) {
-                        return bad(
-                            "mix",
-                            "fuller_exponent",
-                            format!(
-                                "mix.fuller_exponent = {}: must be in (0, 3)",
-                                m.fuller_exponent
-                            ),
-                        );
-                    }
-                    if !(m.air.is_finite() && (0.0..1.0).contains(&m.air)) {
-                        return bad(
-                            "mix",
-                            "air",
-                            format!("mix.air = {}: must be in [0, 1)", m.air),
-                        );
-                    }
-                    if !(m.gap.is_finite() && m.gap >= 0.0) {
-                        return bad(
-                            "mix",
-                            "gap",
-                            format!("mix.gap = {}: must be finite and >= 0 (units of d0)", m.gap),
-                        );
-                    }
-                    if let Some(h) = m.surface_spacing {
-                        if !(h.is_finite() && h > 0.0) {
-                            return bad(
-                                "mix",
-                                "surface_spacing",
-                                format!("mix.surface_spacing = {h}: must be > 0 (mm)"),
-                            );
-                        }
                     }
                 }
             }

@@ -544,7 +544,7 @@ pub fn run_case_with(
         started,
     };
     let mut out = run_kind(&setup, progress)?;
-    if let Some(g) = setup.generation.as_ref().filter(|g| g.skipped > 0) {
+    if let Some(g) = setup.skipped() {
         out.warnings.push(format!(
             "the placement skipped {} particles ({:.0} mm³, {:.2} % of the {:.0} mm³ of \
              aggregate the mix calls for; [mix] skip_unplaced = true)",

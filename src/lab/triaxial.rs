@@ -93,7 +93,8 @@ impl TriaxialTest {
     }
 
     /// Duration of both phases, s: the clock an observer of [`run_triaxial_observed`] runs to
-    /// (phase 1 rounded up to whole time steps).
+    /// (phase 1 ends at the first whole time step past [`Self::confinement_phase_time`], so
+    /// that clock can pass this by less than a step).
     pub fn total_time(&self) -> f64 {
         self.confinement_phase_time() + self.end_time
     }
@@ -144,8 +145,8 @@ pub struct TriaxialResult {
     /// Mass-scaling factor used.
     pub mass_scaling: f64,
     /// Selective mass scaling (`ExplicitOptions::target_time_step`): the added translational
-    /// mass over the model's total; `None` without it (the
-    /// masses are scaled once, before phase 1; phase 2 keeps them).
+    /// mass over the model's total; `None` without it (the masses are scaled once, before
+    /// phase 1; phase 2 keeps them).
     #[serde(default)]
     pub added_mass_fraction: Option<f64>,
     /// Selective mass scaling: nodes whose mass was raised; `None` without it.
@@ -380,11 +381,7 @@ pub fn run_triaxial_observed<L: FacetLaw, O: Observer<L>>(
     }
     let mut run1 = Explicit::new(&mut model, bcs1, solver)?;
     let dt = run1.dt();
-    let t1 = if confined {
-        test.confinement_time + test.hold_time
-    } else {
-        0.0
-    };
+    let t1 = test.confinement_phase_time();
     let n1 = (t1 / dt).ceil() as usize;
     let area_s = surface_area(&faces);
     let mut rec1 = Phase1 {
