@@ -329,3 +329,85 @@ fn state_serde_round_trip() {
         }
     }
 }
+
+/// Walks a facet from the virgin state through the corners of `legs` in straight legs of
+/// `substeps` updates each (e_V = 0.4 e_N); returns the trapezoidal work `ℓ Σ ½(σ_old + σ)·Δe`
+/// (N/mm), the elastic energy `½ℓ (σ_N²/E0 + (σ_M² + σ_L²)/(αE0))` of the final state (N/mm)
+/// and the smallest dissipated energy met on the way (N/mm) with the final one.
+fn energy_walk(law: &Ldpm2011, ell: f64, legs: &[[f64; 3]], substeps: usize) -> [f64; 4] {
+    let p = law.params();
+    let (e0, et) = (p.e0, p.alpha * p.e0);
+    let mut st = Ldpm2011State::default();
+    let (mut w, mut min_d) = (0.0, 0.0f64);
+    let mut from = [0.0; 3];
+    for to in legs {
+        for k in 1..=substeps {
+            let f = k as f64 / substeps as f64;
+            let e = [0, 1, 2].map(|j| from[j] + f * (to[j] - from[j]));
+            let n = law.update(&info(ell), &st, &FacetStrain { e, e_v: 0.4 * e[0] });
+            for j in 0..3 {
+                w += ell * 0.5 * (n.sigma[j] + st.sigma[j]) * (n.e[j] - st.e[j]);
+            }
+            min_d = min_d.min(n.dissipated);
+            st = n;
+        }
+        from = *to;
+    }
+    let s = st.sigma;
+    let e_el = 0.5 * ell * (s[0] * s[0] / e0 + (s[1] * s[1] + s[2] * s[2]) / et);
+    [w, e_el, min_d, st.dissipated]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+
+    /// Energy balance of the law (§5.3): along any tension path (e_N > 0, shear of either sign,
+    /// through softening and unloading) the work done on the facet equals the elastic energy
+    /// left plus the dissipated energy, W = E_el + D (the trapezoidal bookkeeping makes this
+    /// exact per step while the moduli are E0 and αE0), and D never decreases below 0.
+    #[test]
+    fn work_is_elastic_energy_plus_dissipation_in_tension(
+        legs in prop::collection::vec(
+            (1e-7..8e-4f64, -2e-3..2e-3f64, -2e-3..2e-3f64).prop_map(|(n, m, l)| [n, m, l]),
+            1..12,
+        ),
+        ell in 2.0..40.0f64,
+    ) {
+        let [w, e_el, min_d, d] = energy_walk(&law(), ell, &legs, 200);
+        let scale = w.abs().max(e_el).max(d.abs()).max(1e-12);
+        prop_assert!((w - e_el - d).abs() <= 1e-9 * scale, "W {w} E_el {e_el} D {d}");
+        prop_assert!(min_d >= -1e-9 * scale, "D reached {min_d} (scale {scale})");
+    }
+
+    /// The second law along resolved paths of every kind (tension, shear reversal, crossings,
+    /// compression with the cap and friction): the dissipated energy stays ≥ 0. Steps of
+    /// ≤ 1e-5 strain (a sixth of ε0 here); see the next test for coarse steps.
+    #[test]
+    fn dissipation_is_never_negative_on_resolved_paths(
+        legs in prop::collection::vec(
+            (-6e-3..8e-4f64, -2e-3..2e-3f64, -2e-3..2e-3f64).prop_map(|(n, m, l)| [n, m, l]),
+            1..12,
+        ),
+        ell in 2.0..40.0f64,
+    ) {
+        let [w, e_el, min_d, d] = energy_walk(&law(), ell, &legs, 200);
+        let scale = w.abs().max(e_el).max(d.abs()).max(1e-12);
+        prop_assert!(min_d >= -1e-7 * scale, "D reached {min_d} (W {w}, E_el {e_el}, D {d})");
+    }
+}
+
+/// The trapezoidal dissipation is a step-size approximation: one step of 1.5e-3 shear strain
+/// (≈ 20 ε0) from the virgin state and its reversal give a negative D, which the same path in
+/// 200 substeps per leg does not (why the tests above resolve their paths).
+#[test]
+fn coarse_steps_can_make_the_trapezoidal_dissipation_negative() {
+    let legs = [
+        [1e-7, 0.0, 1.4861589536706047e-3],
+        [4.5084494935439956e-4, 0.0, -1.5569239202672578e-3],
+    ];
+    let [_, _, min_coarse, _] = energy_walk(&law(), 2.0, &legs, 1);
+    let [_, _, min_fine, _] = energy_walk(&law(), 2.0, &legs, 200);
+    assert!(min_coarse < -1e-4, "{min_coarse}");
+    // Round-off only (the elastic first substeps dissipate ±1e-19 N/mm).
+    assert!(min_fine > -1e-12, "{min_fine}");
+}
