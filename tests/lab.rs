@@ -167,6 +167,11 @@ vtu_every = 0
     )
 }
 
+/// The 1-based line of `text` that starts with `needle`.
+fn line_of(text: &str, needle: &str) -> usize {
+    text.lines().position(|l| l.starts_with(needle)).unwrap() + 1
+}
+
 fn tmp(name: &str) -> std::path::PathBuf {
     std::env::temp_dir().join(format!("ldpm-lab-{name}-{}", std::process::id()))
 }
@@ -396,8 +401,6 @@ fn run_errors_name_the_key_and_the_line() {
         "kind = \"quasi-static\"",
         &dir,
     );
-    let line_of =
-        |text: &str, needle: &str| text.lines().position(|l| l.starts_with(needle)).unwrap() + 1;
     let run = |text: &str| {
         let case = Case::from_toml(text, Path::new("e.toml")).unwrap();
         run_case(&case, text, Path::new("e.toml"))
@@ -479,8 +482,6 @@ fn placement_options_of_the_mix_section() {
         &dir,
     )
     .replace("seed = 3", "seed = 1");
-    let line_of =
-        |text: &str, needle: &str| text.lines().position(|l| l.starts_with(needle)).unwrap() + 1;
     // Invalid values are rejected at parse time, naming the key's line.
     for (key, bad) in [
         ("gap", "gap = -1.0"),
@@ -592,7 +593,7 @@ fn an_imported_workbench_mesostructure_runs_like_the_generated_one() {
     // A size that does not match the nodes' extent: an error at the size line.
     let wrong = imported.replace("size = [40.0, 40.0, 40.0]", "size = [40.0, 40.0, 50.0]");
     let e = run(&wrong).unwrap_err().to_string();
-    let line = wrong.lines().position(|l| l.starts_with("size")).unwrap() + 1;
+    let line = line_of(&wrong, "size");
     assert!(e.starts_with(&format!("w.toml:{line}:")), "{e}");
     assert!(e.contains("extent"), "{e}");
     // No d0 anywhere: rejected when the case is read, at the workbench line.
@@ -600,11 +601,7 @@ fn an_imported_workbench_mesostructure_runs_like_the_generated_one() {
     let e = Case::from_toml(&no_d0, Path::new("w.toml"))
         .unwrap_err()
         .to_string();
-    let line = no_d0
-        .lines()
-        .position(|l| l.starts_with("workbench"))
-        .unwrap()
-        + 1;
+    let line = line_of(&no_d0, "workbench");
     assert!(
         e.starts_with(&format!("w.toml:{line}:")) && e.contains("d0"),
         "{e}"
@@ -654,8 +651,6 @@ fn selective_mass_scaling_is_reported_by_every_explicit_kind() {
 fn zero_confinement_and_hold_are_valid_for_triaxial_only() {
     let dir = tmp("zero-confinement");
     let solver = "kind = \"explicit\"\nmass_scaling = 400.0";
-    let line_of =
-        |text: &str, needle: &str| text.lines().position(|l| l.starts_with(needle)).unwrap() + 1;
     // An unconfined triaxial test written out (σ_c = 0, no hold): accepted and run.
     let text = case_with(
         "triaxial",
