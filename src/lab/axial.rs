@@ -265,22 +265,8 @@ pub fn axial_supports(x: &[Vec3], platens: Platens) -> Result<AxialSupports> {
         }
     }
     if platens != Platens::Bonded {
-        // Remove the rigid in-plane motions: hold two bottom nodes in x, y and twist.
-        let a = bottom[0];
-        let b = *bottom
-            .iter()
-            .max_by(|&&i, &&j| {
-                let di = (x[i as usize] - x[a as usize]).norm();
-                let dj = (x[j as usize] - x[a as usize]).norm();
-                di.total_cmp(&dj)
-            })
-            .unwrap_or(&a);
-        for n in [a, b] {
-            if platens == Platens::Sliding {
-                fixed.push((n, Dof::Ux));
-                fixed.push((n, Dof::Uy));
-            }
-            fixed.push((n, Dof::Rz));
+        for (n, dofs) in in_plane_pins(x, &bottom, &top, tol, platens) {
+            fixed.extend(dofs.into_iter().map(|d| (n, d)));
         }
     }
     Ok(AxialSupports {
@@ -289,6 +275,51 @@ pub fn axial_supports(x: &[Vec3], platens: Platens) -> Result<AxialSupports> {
         base: bottom,
         length,
     })
+}
+
+/// The in-plane restraint of sliding platens and grips (the benchmark's, UC_free: the nodes at
+/// the centres of the bottom and top faces held in x, y and twist; the platens carry u_z, θ_x,
+/// θ_y only): for each face, the node nearest its centroid (ties: the lower id). When both lie
+/// at their face's centroid (within `tol`, mm) both are pinned as in the benchmark; otherwise
+/// only the bottom one, which is statically determinate (it removes the two in-plane
+/// translations and the twist and restrains nothing else), so that the lateral expansion of
+/// the faces is free. Sliding platens pin u_x, u_y and θ_z; grips (u_x, u_y already held on
+/// every face node) pin θ_z. An empty `top` pins the bottom only.
+fn in_plane_pins(
+    x: &[Vec3],
+    bottom: &[u32],
+    top: &[u32],
+    tol: f64,
+    platens: Platens,
+) -> Vec<(u32, Vec<Dof>)> {
+    let nearest = |face: &[u32]| -> Option<(u32, f64)> {
+        if face.is_empty() {
+            return None;
+        }
+        let c = face.iter().map(|&n| x[n as usize]).sum::<Vec3>() / face.len() as f64;
+        face.iter()
+            .map(|&n| {
+                let p = x[n as usize];
+                (n, (p.x - c.x).hypot(p.y - c.y))
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
+    };
+    let dofs = match platens {
+        Platens::Grips => vec![Dof::Rz],
+        _ => vec![Dof::Ux, Dof::Uy, Dof::Rz],
+    };
+    let mut out = Vec::new();
+    let b = nearest(bottom);
+    let t = nearest(top);
+    if let Some((nb, db)) = b {
+        out.push((nb, dofs.clone()));
+        if let Some((nt, dt)) = t {
+            if db <= tol && dt <= tol {
+                out.push((nt, dofs));
+            }
+        }
+    }
+    out
 }
 
 /// [`run_axial`] with an extra observer (e.g. a [`crate::solver::Progress`]) called after the
@@ -360,23 +391,17 @@ pub fn run_axial_with<L: FacetLaw, O: Observer<L>>(
         }
     }
     if test.platens != Platens::Bonded {
-        // Remove the rigid in-plane motions: hold two bottom nodes in x, y and twist.
-        let a = bottom[0];
-        let b = *bottom
-            .iter()
-            .max_by(|&&i, &&j| {
-                let di = (x[i as usize] - x[a as usize]).norm();
-                let dj = (x[j as usize] - x[a as usize]).norm();
-                di.total_cmp(&dj)
-            })
-            .unwrap_or(&a);
-        for n in [a, b] {
-            for d in [Dof::Ux, Dof::Uy] {
-                if test.platens == Platens::Sliding || tilting {
-                    bcs.fix(n, d);
-                }
+        let tol = 1e-6 * length;
+        let pins = if tilting {
+            // The top face is a rigid tie: pin at the bottom only.
+            in_plane_pins(x, &bottom, &[], tol, Platens::Sliding)
+        } else {
+            in_plane_pins(x, &bottom, &top, tol, test.platens)
+        };
+        for (n, dofs) in pins {
+            for d in dofs {
+                bcs.fix(n, d);
             }
-            bcs.fix(n, Dof::Rz);
         }
     }
     let mut top_mean = None;
