@@ -76,20 +76,40 @@ pub struct GenerateSummary {
     pub recovery_added_nodes: usize,
     /// Flat boundary tets peeled off.
     pub flat_tets_removed: usize,
+    /// Distance of the closest pair of nodes (surface nodes and particle centres), mm.
+    pub min_node_distance: f64,
     /// Wall time, s.
     pub seconds: f64,
 }
 
-/// Adapter: a specimen as a [`Region`] for boundary recovery.
-struct DomainRegion<'a>(&'a dyn Domain);
+/// Adapter: a specimen as a [`Region`] for boundary recovery, with the chordal allowance of a
+/// notch tip where there is one.
+struct DomainRegion<'a> {
+    domain: &'a dyn Domain,
+    notch: Option<(domain::NotchedPrism, f64)>,
+}
 
 impl Region for DomainRegion<'_> {
     fn contains(&self, p: &Vec3) -> bool {
-        self.0.contains(p)
+        self.domain.contains(p)
     }
     fn closest_surface_point(&self, p: &Vec3) -> Vec3 {
-        self.0.closest_surface_point(p)
+        self.domain.closest_surface_point(p)
     }
+    fn allowance(&self, p: &Vec3) -> f64 {
+        self.notch
+            .as_ref()
+            .map_or(0.0, |(n, h)| n.chord_allowance(p, *h))
+    }
+}
+
+/// The narrowest notch (mm) a notched prism of a mix with minimum particle size `d0` (mm) may
+/// have: `d0/6`. Down to it the notch walls' matched rows mesh without boundary recovery and
+/// the stable explicit step stays above half that of the un-notched prism (measured for
+/// d0 = 6 mm, docs/meshing.md); narrower notches shrink the step further (0.42× at b = d0/12)
+/// and are refused.
+pub fn min_notch_width(d0: f64) -> f64 {
+    d0 / 6.0
 }
 
 /// Relative volume below which a tet counts as flat (formulation §3.1: |V| < 1e-12·ℓ³).
@@ -108,11 +128,29 @@ impl Mesostructure {
         check_positive("density", spec.density)?;
         let dom = domain::from_spec(&spec.shape, &spec.size, spec.mesh.as_deref())?;
         let dist = Fuller::new(spec.d0, spec.da, spec.fuller_exponent)?;
+        if spec.shape == "notched-prism" {
+            let b = spec.size[3];
+            let b_min = min_notch_width(spec.d0);
+            if b < b_min {
+                return Err(Error::param(
+                    "b",
+                    b,
+                    &format!(
+                        "notch narrower than this mix resolves: the smallest notch width \
+                         supported for d0 = {} mm is {b_min} mm (d0/6)",
+                        spec.d0
+                    ),
+                ));
+            }
+        }
         let (nodes, generation) =
             placement::generate(dom.as_ref(), &dist, &spec.mix, &spec.placement, seed)?;
         let (nodes, tets, added, flat) = tetrahedralize(dom.as_ref(), spec, nodes, &generation)?;
         let meso = Mesostructure::from_parts(nodes, tets, spec.normal, spec.density)?;
+        let min_node_distance = crate::geometry::quality::min_node_distance(&meso.nodes.positions)
+            .map_or(f64::INFINITY, |(d, _, _)| d);
         let summary = GenerateSummary {
+            min_node_distance,
             generation,
             mesostructure: meso.summary(),
             recovery_added_nodes: added,
@@ -161,17 +199,52 @@ fn tetrahedralize(
     // Samples must resolve the thinnest feature (a notch of width b) and the node spacing.
     let mut spacing = h / 3.0;
     let mut tolerance = 0.05 * spec.d0;
+    let mut thinnest = spec.d0;
+    let mut notch = None;
     match spec.shape.as_str() {
-        "notched-prism" => spacing = spacing.min(spec.size[3] / 3.0),
+        "notched-prism" => {
+            let b = spec.size[3];
+            spacing = spacing.min(b / 3.0);
+            thinnest = thinnest.min(b);
+            // The round tip is meshed by chords (thin rows, domain::profile): tets on them may
+            // leave the arc by the tip deviation, there and only there.
+            let dom = domain::NotchedPrism::new(
+                spec.size[0],
+                spec.size[1],
+                spec.size[2],
+                spec.size[3],
+                spec.size[4],
+            )?;
+            notch = Some((dom, h));
+        }
         "dogbone" => {
             let r = 0.5 * (spec.size[0] - spec.size[4]);
             tolerance = tolerance.max(sagitta(1.5 * h, r));
         }
         _ => {}
     }
-    let opts = RecoveryOptions::new(spacing, tolerance);
+    if let Some(g) = dom.thinnest_gap(h) {
+        thinnest = thinnest.min(g);
+        spacing = spacing.min(g / 3.0);
+    }
+    let mut opts = RecoveryOptions::new(spacing, tolerance);
+    // Recovery never inserts a node closer than half the local feature size to another.
+    opts.min_node_distance = 0.5 * thinnest;
+    let region = DomainRegion { domain: dom, notch };
     let (points, tets, report) =
-        tetrahedralize_region(&nodes.positions, &DomainRegion(dom), &opts)?;
+        tetrahedralize_region(&nodes.positions, &region, &opts).map_err(|e| {
+            match (e, spec.shape.as_str()) {
+                (Error::Geometry(m), "mesh") => Error::Geometry(format!(
+                "{m}. In a mesh specimen, a feature curved on a scale below the surface spacing \
+                 h = {h} mm (a round notch tip of many facets) cannot be meshed without nodes \
+                 closer than {:.3} mm: give it as at most three facets meeting at more than the \
+                 feature angle (a flat or V-shaped tip), or use the built-in notched-prism shape \
+                 (docs/meshing.md)",
+                opts.min_node_distance
+            )),
+                (e, _) => e,
+            }
+        })?;
     let (tets, removed) = peel_flat(&points, &tets)?;
     let added = report.added_nodes;
     debug_assert_eq!(added, points.len() - nodes.len());

@@ -100,16 +100,18 @@ proptest! {
             prop_assert!((dom.closest_surface_point(s) - s).norm() <= 1e-9);
             prop_assert!(dom.clearance(s).abs() <= 1e-9);
         }
-        // No duplicates; nodes closer than h/2 only across a narrow notch or on short edges,
-        // which these shapes avoid when the notch is wider than h/2.
-        let narrow = name == "notched-prism" && size[3] < 0.5 * h;
+        // No duplicates; nodes closer than h/2 only on a notch narrower than h (matched rows,
+        // docs/meshing.md), and there never closer than min(d0, b)/2 with d0 = h/1.5.
+        let floor = if name == "notched-prism" && size[3] < h {
+            0.5 * (h / 1.5).min(size[3])
+        } else {
+            0.5 * h
+        };
         for i in 0..nodes.len() {
             for j in i + 1..nodes.len() {
                 let d = (nodes[i] - nodes[j]).norm();
                 prop_assert!(d > 1e-9, "duplicate surface node {:?}", nodes[i]);
-                if !narrow {
-                    prop_assert!(d >= 0.5 * h, "{name} {size:?}: nodes {d} apart with h = {h}");
-                }
+                prop_assert!(d >= floor * (1.0 - 1e-12), "{name} {size:?}: nodes {d} apart with h = {h}");
             }
         }
     }

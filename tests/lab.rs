@@ -366,6 +366,9 @@ fn the_explicit_summary_keeps_its_keys() {
             "nodes",
             "facets",
             "particles",
+            "min_node_distance",
+            "recovery_added_nodes",
+            "stable_time_step",
             "seed",
             "wall_seconds"
         ]

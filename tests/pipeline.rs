@@ -186,10 +186,11 @@ fn golden_counts_guard_against_regressions() {
             25752,
         ),
         (
+            // Matched rows on the notch walls since issue 13 (was 3257 tets with recovery).
             spec("notched-prism", &[80.0, 40.0, 30.0, 3.0, 15.0], 4.0),
             5,
-            3257,
-            39084,
+            2785,
+            33420,
         ),
         (
             spec("dogbone", &[60.0, 60.0, 15.0, 4.0, 30.0], 3.0),
@@ -242,8 +243,14 @@ fn notched_prism_notch_narrower_than_spacing_stays_open() {
     let s = spec("notched-prism", &[lx, ly, lz, b, a], 4.0);
     // Surface-node spacing h = 1.5 d0 = 6 mm > b.
     assert!(b < 1.5 * s.d0);
-    // The round tip (radius b/2) is cut by chords up to the recovery tolerance 0.05·d0.
-    let (m, _) = generate_valid(&s, 5, 5e-3, 0.05 * s.d0);
+    // The round tip (radius b/2) is meshed by chords (matched rows, docs/meshing.md): tet
+    // edges there may leave the arc by the tip deviation on top of the tolerance 0.05·d0; the
+    // slot itself is checked edge by edge below.
+    let dev = ldpm::domain::NotchedPrism::new(lx, ly, lz, b, a)
+        .unwrap()
+        .tip_deviation(1.5 * s.d0);
+    assert!(dev < 0.5 * b + 1e-12);
+    let (m, _) = generate_valid(&s, 5, 5e-3, 0.05 * s.d0 + 1.01 * dev);
     check_deterministic(&s, 5, &m);
     let (xl, xr) = (0.5 * (lx - b), 0.5 * (lx + b));
     let slot_top = a - 0.5 * b; // the straight walls end here, the round tip above
@@ -273,10 +280,16 @@ fn notched_prism_notch_narrower_than_spacing_stays_open() {
         }
     }
     assert!(crossing > 0, "edges pass above the notch tip");
-    // No facet reaches into the slot by more than the boundary-recovery tolerance 0.05·d0 (the
-    // chords of the round tip, radius b/2, cut into the notch by their sagitta).
+    // No facet reaches into the slot by more than the boundary-recovery tolerance 0.05·d0, plus
+    // near the tip the chords' allowance (the chords from the walls' last rows to the round
+    // tip cut the slot's top corners by up to the tip deviation).
     let delta = 0.05 * s.d0;
-    let inside_slot = |q: &Vec3| q.x > xl + delta && q.x < xr - delta && q.y < slot_top - delta;
+    let notch = ldpm::domain::NotchedPrism::new(lx, ly, lz, b, a).unwrap();
+    let inside_slot = |q: &Vec3| {
+        let depth = (q.x - xl).min(xr - q.x);
+        let allowed = delta + notch.chord_allowance(q, 1.5 * s.d0);
+        depth > allowed && q.y < slot_top - delta
+    };
     for (k, f) in m.facets.iter().enumerate() {
         assert!(
             !f.vertices.iter().any(inside_slot) && !inside_slot(&f.centroid),

@@ -210,6 +210,11 @@ fn generate(a: &GenerateArgs) -> Result<()> {
         "aggregate volume {:.0} of {:.0} mm³ targeted; specimen {:.0} mm³, tets {:.0} mm³",
         s.placed_aggregate_volume, s.target_aggregate_volume, s.specimen_volume, s.tet_volume_sum
     );
+    println!(
+        "nearest nodes {:.3} mm apart; {} surface nodes added by boundary recovery; stable step \
+         {:.3e} s at physical mass (benchmark-2026 material)",
+        s.min_node_distance, s.recovery_added_nodes, s.stable_time_step
+    );
     println!("wrote {} files to {}", out.files.len(), a.out.display());
     Ok(())
 }

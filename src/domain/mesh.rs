@@ -247,7 +247,20 @@ impl MeshDomain {
         self.triangles[t].map(|i| self.vertices[i as usize])
     }
 
-    fn features(&self) -> Features<'_> {
+    /// The image across a thin gap of a point `p` of triangle `t` (see [`surface::Face`]'s
+    /// `mirror`): the ray from `p` along the outward normal leaves the specimen; when it hits a
+    /// triangle within `h` (mm) that faces it (normals within 25° of opposite), the hit point.
+    fn image(&self, p: &Vec3, n: &Vec3, h: f64) -> Option<(Vec3, usize)> {
+        let scale = (self.aabb.1 - self.aabb.0).norm();
+        let eps = 1e-9 * scale;
+        let o = p + n * eps;
+        let (toi, t) = self.parry.ray_hit(&o, n, h)?;
+        let [a, b, c] = self.tri(t);
+        let nh = (b - a).cross(&(c - a)).normalize();
+        (nh.dot(n) < -0.9).then(|| (o + n * toi, t))
+    }
+
+    fn features(&self, h: f64) -> Features<'_> {
         let nt = self.triangles.len();
         let normals: Vec<Vec3> = (0..nt)
             .map(|t| {
@@ -361,6 +374,7 @@ impl MeshDomain {
             f.edges.push(Edge {
                 curve: Curve::polyline(pts),
                 ends,
+                nodes: None,
             });
         };
         for v in 0..nv {
@@ -384,6 +398,18 @@ impl MeshDomain {
         for t in 0..nt {
             tris[region[t]].push(t);
         }
+        // Thin regions: some triangle centroid has an image across a gap narrower than h.
+        let thin: Vec<bool> = tris
+            .iter()
+            .map(|list| {
+                list.iter().any(|&t| {
+                    let [a, b, c] = self.tri(t);
+                    self.image(&((a + b + c) / 3.0), &normals[t], h).is_some()
+                })
+            })
+            .collect();
+        let region = std::rc::Rc::new(region);
+        let normals = std::rc::Rc::new(normals);
         let mut bounds: Vec<Vec<usize>> = vec![Vec::new(); n_regions];
         for (i, (_, ts)) in fedges.iter().enumerate() {
             for &t in ts {
@@ -413,6 +439,15 @@ impl MeshDomain {
                     let r1 = uniform(rng, 0.0, 1.0).sqrt();
                     let r2 = uniform(rng, 0.0, 1.0);
                     Some(a * (1.0 - r1) + bb * (r1 * (1.0 - r2)) + c * (r1 * r2))
+                }),
+                fixed: None,
+                mirror: thin[r].then(|| {
+                    let (region, normals) = (region.clone(), normals.clone());
+                    Box::new(move |p: &Vec3| {
+                        let t = self.parry.nearest_triangle(p)?;
+                        let (q, u) = self.image(p, &normals[t], h)?;
+                        Some((q, region[u]))
+                    }) as surface::Mirror<'_>
                 }),
             });
         }
@@ -448,9 +483,21 @@ impl Domain for MeshDomain {
     fn closest_surface_point(&self, p: &Vec3) -> Vec3 {
         self.parry.project(p).0
     }
+    fn thinnest_gap(&self, spacing: f64) -> Option<f64> {
+        let mut g = f64::INFINITY;
+        for t in 0..self.triangles.len() {
+            let [a, b, c] = self.tri(t);
+            let n = (b - a).cross(&(c - a)).normalize();
+            let p = (a + b + c) / 3.0;
+            if let Some((q, _)) = self.image(&p, &n, spacing) {
+                g = g.min((q - p).norm());
+            }
+        }
+        g.is_finite().then_some(g)
+    }
     fn surface_nodes(&self, spacing: f64, rng: &mut ChaCha8Rng) -> Result<Vec<Vec3>> {
         surface::check_spacing(spacing, self.area)?;
-        Ok(surface::sample(&self.features(), spacing, rng))
+        Ok(surface::sample(&self.features(spacing), spacing, rng))
     }
 }
 

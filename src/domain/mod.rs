@@ -79,6 +79,12 @@ pub trait Domain: Send + Sync {
     /// Surface nodes at spacing `spacing` (mm), deterministic for a given generator state
     /// (see the module docs). Corners first, then edges, then faces.
     fn surface_nodes(&self, spacing: f64, rng: &mut ChaCha8Rng) -> Result<Vec<Vec3>>;
+    /// The narrowest gap outside the specimen between two facing parts of its surface that is
+    /// narrower than `spacing` (a notch), mm; `None` when there is none. Meshing keeps nodes at
+    /// least half of `min(d0, gap)` apart (docs/meshing.md).
+    fn thinnest_gap(&self, _spacing: f64) -> Option<f64> {
+        None
+    }
 }
 
 /// The default surface-node spacing `h = 1.5·d0` (mm), see the module docs.

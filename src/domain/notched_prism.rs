@@ -4,8 +4,11 @@
 //! `|x − LX/2| ≤ b/2, 0 ≤ y ≤ a − b/2` plus the half disc of radius `b/2` centred at
 //! `(LX/2, a − b/2)`.
 
-use super::profile::{extrusion_domain, Axis, Capsule, Extrusion, Piece, Region};
+use super::profile::{
+    extrusion_domain, thin_arc_sagitta, wall_spacing, Axis, Capsule, Extrusion, Piece, Region,
+};
 use crate::error::{check_positive, Error, Result};
+use crate::math::Vec3;
 use std::f64::consts::PI;
 
 /// A prism with a round-tipped notch, see the module docs. Lengths in mm.
@@ -101,6 +104,99 @@ impl NotchedPrism {
             notch_depth: a,
             ext: Extrusion::new(region, pieces, area, Axis::Z, lz),
         })
+    }
+}
+
+impl NotchedPrism {
+    /// Largest distance (mm) of the meshed notch tip from the round tip at surface spacing `h`
+    /// (mm): the tip is sampled at quarter turns, or at half turns when the notch is narrow
+    /// (see the module docs of [`crate::domain`]), and its chords cut the arc by this sagitta.
+    /// The tetrahedralization accepts tets that leave the smooth tip by this much.
+    pub fn tip_deviation(&self, h: f64) -> f64 {
+        let hw = wall_spacing(h, self.notch_width);
+        thin_arc_sagitta(0.5 * self.notch_width, PI, hw)
+    }
+
+    /// The chordal deviation allowed at `p` (mm) at surface spacing `h` (mm):
+    /// [`NotchedPrism::tip_deviation`] in the notch within one wall spacing of the round tip
+    /// (the chords from the walls' last row points to the tip cut the tangent junction too),
+    /// 0 elsewhere, so that a tet edge across the straight part of the notch is never allowed.
+    pub fn chord_allowance(&self, p: &Vec3, h: f64) -> f64 {
+        let rb = 0.5 * self.notch_width;
+        let (xm, yc) = (0.5 * self.size[0], self.notch_depth - rb);
+        let hw = wall_spacing(h, self.notch_width);
+        if p.y > yc - hw && (p.x - xm).abs() < rb {
+            self.tip_deviation(h)
+        } else {
+            0.0
+        }
+    }
+}
+
+impl NotchedPrism {
+    /// The specimen as a closed, outward-oriented triangle mesh (vertices in mm, triangles as
+    /// vertex indices), the round tip replaced by `tip_segments ≥ 1` equal chords: for writing
+    /// it as STL ([`super::write_stl_ascii`]) or meshing it as a [`super::MeshDomain`].
+    pub fn triangle_mesh(&self, tip_segments: usize) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+        let [lx, ly, lz] = self.size;
+        let rb = 0.5 * self.notch_width;
+        let (xm, yc) = (0.5 * lx, self.notch_depth - rb);
+        let (xl, xr) = (xm - rb, xm + rb);
+        let n = tip_segments.max(1);
+        // The profile, counter-clockwise (material on the left), with the points where the cap
+        // triangulation needs them: the top edge is split above the notch walls.
+        let mut prof: Vec<[f64; 2]> = vec![[0.0, 0.0], [xl, 0.0], [xl, yc]];
+        for k in 1..n {
+            let th = PI - PI * k as f64 / n as f64;
+            prof.push([xm + rb * libm::cos(th), yc + rb * libm::sin(th)]);
+        }
+        let i_tip_end = prof.len(); // (xr, yc)
+        prof.extend([
+            [xr, yc],
+            [xr, 0.0],
+            [lx, 0.0],
+            [lx, ly],
+            [xr, ly],
+            [xl, ly],
+            [0.0, ly],
+        ]);
+        let np = prof.len();
+        let mut v: Vec<Vec3> = Vec::with_capacity(2 * np);
+        for &z in &[0.0, lz] {
+            v.extend(prof.iter().map(|q| Vec3::new(q[0], q[1], z)));
+        }
+        let (bot, top) = (0u32, np as u32);
+        let mut t: Vec<[u32; 3]> = Vec::new();
+        // Sides.
+        for i in 0..np {
+            let j = (i + 1) % np;
+            let (a, b) = (i as u32, j as u32);
+            t.push([bot + a, bot + b, top + b]);
+            t.push([bot + a, top + b, top + a]);
+        }
+        // Cap polygons (convex fans, counter-clockwise): left block, middle, right block.
+        let (i_xr0, i_lx0, i_lxly, i_xrly, i_xlly, i_0ly) = (
+            i_tip_end + 1,
+            i_tip_end + 2,
+            i_tip_end + 3,
+            i_tip_end + 4,
+            i_tip_end + 5,
+            i_tip_end + 6,
+        );
+        let left = vec![0, 1, 2, i_xlly, i_0ly];
+        let mut middle: Vec<usize> = (2..=i_tip_end).collect();
+        middle.extend([i_xrly, i_xlly]);
+        let right = vec![i_xr0, i_lx0, i_lxly, i_xrly, i_tip_end];
+        for poly in [left, middle, right] {
+            // Fan from the last vertex (a top corner, which sees the whole polygon).
+            let apex = poly[poly.len() - 1] as u32;
+            for w in poly[..poly.len() - 1].windows(2) {
+                let (a, b) = (w[0] as u32, w[1] as u32);
+                t.push([top + apex, top + a, top + b]);
+                t.push([bot + apex, bot + b, bot + a]);
+            }
+        }
+        (v, t)
     }
 }
 

@@ -4,8 +4,8 @@
 use crate::error::{Error, Result};
 use crate::math::Vec3;
 use parry3d_f64::math::Vector as PVec;
-use parry3d_f64::query::PointQuery;
-use parry3d_f64::shape::{TriMesh, TriMeshFlags};
+use parry3d_f64::query::{PointQuery, Ray};
+use parry3d_f64::shape::{CompositeShapeRef, TriMesh, TriMeshFlags};
 
 /// A closed, outward-oriented triangle mesh with pseudo-normal inside tests.
 pub(crate) struct ParryMesh {
@@ -24,6 +24,22 @@ impl ParryMesh {
         let mesh = TriMesh::with_flags(v, triangles.to_vec(), TriMeshFlags::ORIENTED)
             .map_err(|e| Error::Geometry(format!("parry rejected the mesh: {e}")))?;
         Ok(Self { mesh })
+    }
+
+    /// The triangle (index into the triangles given to [`ParryMesh::new`]) nearest to `p`.
+    pub(crate) fn nearest_triangle(&self, p: &Vec3) -> Option<usize> {
+        CompositeShapeRef(&self.mesh)
+            .project_local_point_and_get_feature(PVec::from(*p), f64::MAX)
+            .map(|(id, _, _)| id as usize)
+    }
+
+    /// The first triangle hit by the ray from `origin` along the unit vector `dir` within
+    /// `max` (mm): `(distance, triangle)`.
+    pub(crate) fn ray_hit(&self, origin: &Vec3, dir: &Vec3, max: f64) -> Option<(f64, usize)> {
+        let ray = Ray::new(PVec::from(*origin), PVec::from(*dir));
+        CompositeShapeRef(&self.mesh)
+            .cast_local_ray_and_get_normal(&ray, max, false)
+            .map(|(id, hit)| (hit.time_of_impact, id as usize))
     }
 
     /// Closest boundary point and whether `p` is inside.

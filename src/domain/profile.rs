@@ -275,9 +275,112 @@ impl Extrusion {
         best
     }
 
-    /// Corners, edges and faces of the swept surface.
+    /// Which chains are thin, and the rows of their structured sampling at spacing `h` (mm);
+    /// `None` when no chain is thin (or the profile has no vertex to anchor rows at).
+    ///
+    /// A chain is thin when one of its pieces comes closer than `h` to a piece that is not its
+    /// neighbour in the loop across a gap outside the profile (the two walls of a notch
+    /// narrower than `h`; a thin plate is not a notch). Dart throwing cannot sample such walls
+    /// so that the Delaunay of the nodes respects them; matched rows can: the sweep `[0, L]` is
+    /// cut into `m = ⌈L / (s·√3/2)⌉` rows (s the longest wall interval), and every row carries
+    /// the same profile points
+    /// (even rows at fractions `k/n` of each piece, odd rows at `(k + ½)/n`), so a chain
+    /// symmetric about its middle (a notch) has mirror-image nodes on its two walls. The wall
+    /// spacing `h_w ≤ h` is [`wall_spacing`] of the narrowest gap.
+    fn thin_rows(&self, chains: &[Vec<usize>], anchored: bool, h: f64) -> Option<ThinRows> {
+        let n = self.pieces.len();
+        if !anchored || n < 3 {
+            return None;
+        }
+        let adjacent = |i: usize, j: usize| i == j || (i + 1) % n == j || (j + 1) % n == i;
+        let gap: Vec<f64> = chains
+            .iter()
+            .map(|chain| {
+                let mut g = f64::INFINITY;
+                for &i in chain {
+                    for j in (0..n).filter(|&j| !adjacent(i, j)) {
+                        let (d, mid) = self.piece_distance(i, j);
+                        // The gap must be outside the profile, not a boundary the two
+                        // pieces meet at (a shallow notch's wall and the face beside it).
+                        if d < h && self.region.clearance(mid) < -0.25 * d {
+                            g = g.min(d);
+                        }
+                    }
+                }
+                g
+            })
+            .collect();
+        let narrowest = gap.iter().copied().fold(f64::INFINITY, f64::min);
+        if !narrowest.is_finite() {
+            return None;
+        }
+        let hw = wall_spacing(h, narrowest);
+        let thin: Vec<bool> = gap.iter().map(|g| g.is_finite()).collect();
+        // Rows no farther apart than the height of the equilateral triangle on the longest
+        // wall interval s: the wall triangles (base s, height H ∈ [0.43 s, 0.87 s]) then have
+        // circumradii between 0.505 s and s/√3.
+        let mut s_max: f64 = 0.0;
+        for (c, chain) in chains.iter().enumerate() {
+            if thin[c] {
+                for &i in chain {
+                    if let Piece::Seg { .. } = self.pieces[i] {
+                        let len = self.pieces[i].length();
+                        s_max = s_max.max(len / ThinRows::intervals(&self.pieces[i], hw) as f64);
+                    }
+                }
+            }
+        }
+        if s_max <= 0.0 {
+            s_max = hw;
+        }
+        let rows = ((self.length / (0.75f64.sqrt() * s_max) - 1e-9).ceil() as usize).max(1);
+        Some(ThinRows {
+            thin,
+            rows,
+            spacing: hw,
+        })
+    }
+
+    /// The narrowest gap (mm) of a thin chain at spacing `h` (see [`Extrusion::thin_rows`]).
+    pub(crate) fn thinnest_gap(&self, h: f64) -> Option<f64> {
+        let n = self.pieces.len();
+        if n < 3 {
+            return None;
+        }
+        let adjacent = |i: usize, j: usize| i == j || (i + 1) % n == j || (j + 1) % n == i;
+        let mut g = f64::INFINITY;
+        for i in 0..n {
+            for j in (0..n).filter(|&j| !adjacent(i, j)) {
+                let (d, mid) = self.piece_distance(i, j);
+                if d < h && self.region.clearance(mid) < -0.25 * d {
+                    g = g.min(d);
+                }
+            }
+        }
+        g.is_finite().then_some(g)
+    }
+
+    /// Smallest distance (mm) between pieces `i` and `j`, from 65 points on each, and the
+    /// midpoint of the closest pair (outside the profile for the walls of a notch).
+    fn piece_distance(&self, i: usize, j: usize) -> (f64, P2) {
+        let (a, b) = (&self.pieces[i], &self.pieces[j]);
+        let mut best = (f64::INFINITY, [0.0, 0.0]);
+        for k in 0..=64 {
+            let f = k as f64 / 64.0;
+            let (p, q) = (a.point(f), b.point(f));
+            for (x, y) in [(p, b.closest(p)), (q, a.closest(q))] {
+                let d = d2(x, y);
+                if d < best.0 {
+                    best = (d, [0.5 * (x[0] + y[0]), 0.5 * (x[1] + y[1])]);
+                }
+            }
+        }
+        (best.0.sqrt(), best.1)
+    }
+
+    /// Corners, edges and faces of the swept surface at node spacing `h` (mm).
     #[allow(clippy::needless_range_loop)] // several arrays share the piece index
-    pub(crate) fn features(&self) -> Features<'_> {
+    pub(crate) fn features(&self, h: f64) -> Features<'_> {
         let n = self.pieces.len();
         let l = self.length;
         let mut f = Features::default();
@@ -306,6 +409,7 @@ impl Extrusion {
                         b: f.corners[b],
                     },
                     ends: Some((a, b)),
+                    nodes: None,
                 });
             }
         }
@@ -350,7 +454,49 @@ impl Extrusion {
                 for &i in chain {
                     cap_edge[i][k] = f.edges.len();
                 }
-                f.edges.push(Edge { curve, ends });
+                f.edges.push(Edge {
+                    curve,
+                    ends,
+                    nodes: None,
+                });
+            }
+        }
+        // Thin chains (a notch): matched rows instead of darts, see `thin_rows`.
+        let rows = self.thin_rows(&chains, first.is_some(), h);
+        let mut fixed: Vec<Option<Vec<Vec3>>> = vec![None; n];
+        if let Some(rows) = &rows {
+            let m = rows.rows;
+            for (c, chain) in chains.iter().enumerate() {
+                if !rows.thin[c] {
+                    continue;
+                }
+                let (even, odd) = rows.profile_points(self, chain);
+                for (k, &e) in [0.0, l].iter().enumerate() {
+                    // Row 0 is even; row m (the far cap) has the parity of m.
+                    let row = if k == 1 && m % 2 == 1 { &odd } else { &even };
+                    let pts: Vec<Vec3> = row.iter().flatten().map(|&q| self.to3(q, e)).collect();
+                    f.edges[cap_edge[chain[0]][k]].nodes = Some(pts);
+                }
+                let last = chain[chain.len() - 1];
+                for v in [chain[0], (last + 1) % n] {
+                    let se = sweep_edge[v];
+                    if se != usize::MAX && f.edges[se].nodes.is_none() {
+                        let q = self.pieces[v].start();
+                        let pts = (1..m)
+                            .map(|j| self.to3(q, l * j as f64 / m as f64))
+                            .collect();
+                        f.edges[se].nodes = Some(pts);
+                    }
+                }
+                for (p, &i) in chain.iter().enumerate() {
+                    let mut pts = Vec::new();
+                    for j in 1..m {
+                        let e = l * j as f64 / m as f64;
+                        let row = if j % 2 == 0 { &even[p] } else { &odd[p] };
+                        pts.extend(row.iter().map(|&q| self.to3(q, e)));
+                    }
+                    fixed[i] = Some(pts);
+                }
             }
         }
         // Side faces, one per piece; faces meeting at a tangent junction are neighbours.
@@ -375,6 +521,8 @@ impl Extrusion {
                     let e = uniform(rng, 0.0, l);
                     Some(self.to3(piece.point(fr), e))
                 }),
+                fixed: fixed[i].take(),
+                mirror: None,
             });
         }
         // Caps.
@@ -391,10 +539,100 @@ impl Extrusion {
                     let q = [uniform(rng, lo[0], hi[0]), uniform(rng, lo[1], hi[1])];
                     (self.region.clearance(q) > 0.0).then(|| self.to3(q, e))
                 }),
+                fixed: None,
+                mirror: None,
             });
         }
         f
     }
+}
+
+/// Wall spacing (mm) of thin walls a gap `g` apart, for surface spacing `h` (both mm).
+///
+/// Particles keep their centres at least `d0/2 + 0.55·d0 = 0.7·h` (default `h = 1.5·d0`) from
+/// every surface node (placement, §2.5). A wall triangle of circumradius `R` is a Delaunay
+/// face when some sphere through it is empty; with mirror-image walls the sphere through the
+/// triangle and its mirror image is centred in the gap, radius `√(R² + g²/4)`, and reaches
+/// `p = √(R² + g²/4) − g/2` into the material. Its deepest point is `√(R² + p²)` from the
+/// triangle's vertices; keeping that below `0.7·h` keeps particle centres out of the sphere
+/// in the equilateral case. With `R = h_w/√3` (the rows are near-equilateral) this gives the
+/// largest `h_w ≤ h`, found by bisection; it lies in `[0.85·h, h]` for every gap.
+pub(crate) fn wall_spacing(h: f64, g: f64) -> f64 {
+    h.min(3f64.sqrt() * super::surface::thin_wall_radius(h, g))
+}
+
+/// The structured rows of the thin chains of an extrusion ([`Extrusion::thin_rows`]).
+struct ThinRows {
+    /// Per chain: is it thin?
+    thin: Vec<bool>,
+    /// Number of row intervals along the sweep.
+    rows: usize,
+    /// Spacing along the thin walls, mm ([`wall_spacing`]).
+    spacing: f64,
+}
+
+impl ThinRows {
+    /// Number of intervals of piece `p` at spacing `h`: `round(len/h)`; an arc gets at least
+    /// one per quarter turn when a quarter-turn chord `r√2` is at least `h/3` (a round notch
+    /// tip of diameter b: nodes at 0°, 90°, 180° in even rows and 45°, 135° in odd rows), and
+    /// one per half turn otherwise (a narrow tip: its two junctions in even rows, the apex in
+    /// odd rows), so that no two tip nodes come closer than `h/3` where the notch allows it.
+    fn intervals(p: &Piece, h: f64) -> usize {
+        // ceil(len/h) (intervals no longer than h), but never an interval shorter than 0.78·h:
+        // the first odd-row point of a chain lies half an interval from the chain's vertex,
+        // and half an interval must stay ≥ d0/2 = h_s/3 for the surface spacing
+        // h_s ≤ h/0.857 (wall_spacing). Only a wall shorter than 1.56·h gets a longer one.
+        let len = p.length();
+        let mut n = ((len / h - 1e-9).ceil() as usize).max(1);
+        while n > 1 && len / (n as f64) < 0.78 * h {
+            n -= 1;
+        }
+        match *p {
+            Piece::Seg { .. } => n,
+            Piece::Arc { r, sweep, .. } => {
+                let turn = if r * 2f64.sqrt() >= h / 3.0 {
+                    0.5 * PI
+                } else {
+                    PI
+                };
+                n.max((sweep.abs() / turn - 1e-9).ceil() as usize)
+            }
+        }
+    }
+
+    /// The even-row and odd-row profile points of each piece of `chain` (the chain's start
+    /// vertex excluded: it lies on a sweep edge).
+    #[allow(clippy::type_complexity)]
+    fn profile_points(&self, ext: &Extrusion, chain: &[usize]) -> (Vec<Vec<P2>>, Vec<Vec<P2>>) {
+        let mut even = Vec::with_capacity(chain.len());
+        let mut odd = Vec::with_capacity(chain.len());
+        for (p, &i) in chain.iter().enumerate() {
+            let piece = &ext.pieces[i];
+            let n = Self::intervals(piece, self.spacing);
+            let k0 = usize::from(p == 0);
+            even.push((k0..n).map(|k| piece.point(k as f64 / n as f64)).collect());
+            odd.push(
+                (0..n)
+                    .map(|k| piece.point((k as f64 + 0.5) / n as f64))
+                    .collect(),
+            );
+        }
+        (even, odd)
+    }
+}
+
+/// Largest distance (mm) of the chords of a thin chain's arcs from the arc (the sagitta
+/// `r(1 − cos(θ/2))` of an interval of θ = sweep/n), for spacing `h`; 0 without arcs. Tets built
+/// on the structured rows leave the arc by at most this much.
+pub(crate) fn thin_arc_sagitta(r: f64, sweep: f64, h_wall: f64) -> f64 {
+    let p = Piece::Arc {
+        c: [0.0, 0.0],
+        r,
+        t0: 0.0,
+        sweep,
+    };
+    let n = ThinRows::intervals(&p, h_wall) as f64;
+    r * (1.0 - cos(0.5 * sweep.abs() / n))
 }
 
 /// Implements [`super::Domain`] for a shape holding an `ext: Extrusion` field.
@@ -422,6 +660,9 @@ macro_rules! extrusion_domain {
             fn closest_surface_point(&self, p: &$crate::math::Vec3) -> $crate::math::Vec3 {
                 self.ext.closest_surface_point(p)
             }
+            fn thinnest_gap(&self, spacing: f64) -> Option<f64> {
+                self.ext.thinnest_gap(spacing)
+            }
             fn surface_nodes(
                 &self,
                 spacing: f64,
@@ -429,7 +670,7 @@ macro_rules! extrusion_domain {
             ) -> $crate::error::Result<Vec<$crate::math::Vec3>> {
                 $crate::domain::surface::check_spacing(spacing, self.ext.surface_area())?;
                 Ok($crate::domain::surface::sample(
-                    &self.ext.features(),
+                    &self.ext.features(spacing),
                     spacing,
                     rng,
                 ))

@@ -108,6 +108,9 @@ pub(crate) struct Edge {
     pub curve: Curve,
     /// Corner indices at the start and end; `None` when the curve is closed.
     pub ends: Option<(usize, usize)>,
+    /// The edge's interior nodes when a structured face next to it prescribes them (the rows
+    /// of a thin feature, see [`Face::fixed`]); `None` gives the equal arc-length spacing.
+    pub nodes: Option<Vec<Vec3>>,
 }
 
 /// A face: its area (mm²), the edges bounding it, the faces it meets smoothly (no edge between
@@ -117,7 +120,18 @@ pub(crate) struct Face<'a> {
     pub edges: Vec<usize>,
     pub neighbours: Vec<usize>,
     pub sample: Sampler<'a>,
+    /// Nodes of a structured (feature-aware) sampling, e.g. the matched rows of the two walls
+    /// of a thin notch. A face with fixed nodes gets no darts, and is sampled before every
+    /// dart-thrown face, so its neighbours keep their distance from it.
+    pub fixed: Option<Vec<Vec3>>,
+    /// For a face with a thin gap outside the specimen in front of it (a notch wall of a mesh
+    /// specimen): the image of a face point on the facing surface and that surface's face,
+    /// when there is one within `h`. Every dart accepted on such a face comes with its image.
+    pub mirror: Option<Mirror<'a>>,
 }
+
+/// The image of a face point across a thin gap (see [`Face::mirror`]).
+pub(crate) type Mirror<'a> = Box<dyn Fn(&Vec3) -> Option<(Vec3, usize)> + 'a>;
 
 /// A uniform point sampler of a face; `None` when the draw is rejected.
 pub(crate) type Sampler<'a> = Box<dyn Fn(&mut ChaCha8Rng) -> Option<Vec3> + 'a>;
@@ -242,8 +256,20 @@ pub(crate) fn sample(features: &Features<'_>, h: f64, rng: &mut ChaCha8Rng) -> V
     for e in &features.edges {
         let len = e.curve.length();
         let mut ids = Vec::new();
-        match e.ends {
-            Some((a, b)) => {
+        match (&e.nodes, e.ends) {
+            (Some(given), ends) => {
+                if let Some((a, _)) = ends {
+                    ids.push(a);
+                }
+                for p in given {
+                    nodes.push(*p);
+                    ids.push(nodes.len() - 1);
+                }
+                if let Some((_, b)) = ends {
+                    ids.push(b);
+                }
+            }
+            (None, Some((a, b))) => {
                 let n = ((len / h).round() as usize).max(1);
                 ids.push(a);
                 for i in 1..n {
@@ -252,7 +278,7 @@ pub(crate) fn sample(features: &Features<'_>, h: f64, rng: &mut ChaCha8Rng) -> V
                 }
                 ids.push(b);
             }
-            None => {
+            (None, None) => {
                 let n = ((len / h).round() as usize).max(3);
                 for i in 0..n {
                     nodes.push(e.curve.point(i as f64 / n as f64));
@@ -269,40 +295,128 @@ pub(crate) fn sample(features: &Features<'_>, h: f64, rng: &mut ChaCha8Rng) -> V
             edge_faces[e].push(fi);
         }
     }
-    // Nodes of each face already sampled (index range into `nodes`).
-    let mut face_nodes: Vec<std::ops::Range<usize>> = Vec::with_capacity(features.faces.len());
+    // Which faces' nodes each face's darts keep away from: its smooth neighbours and the faces
+    // sharing one of its edges (a symmetric relation, itself included).
+    let nf = features.faces.len();
+    let mut sees: Vec<Vec<usize>> = vec![Vec::new(); nf];
     for (fi, f) in features.faces.iter().enumerate() {
-        let mut grid = PointGrid::new(r);
+        sees[fi].push(fi);
+        for &nb in &f.neighbours {
+            sees[fi].push(nb);
+            sees[nb].push(fi);
+        }
         for &e in &f.edges {
-            for &i in &edge_nodes[e] {
-                grid.insert(nodes[i]);
+            sees[fi].extend(edge_faces[e].iter().copied());
+        }
+    }
+    for s in &mut sees {
+        s.sort_unstable();
+        s.dedup();
+    }
+    // Face nodes by face (darts, fixed nodes and mirror images), and each face's dart grid
+    // (its edges' nodes and the face nodes of the faces it sees), built when first needed and
+    // kept up to date.
+    let mut members: Vec<Vec<usize>> = vec![Vec::new(); nf];
+    let mut grids: Vec<Option<PointGrid>> = (0..nf).map(|_| None).collect();
+    let ensure =
+        |g: usize, grids: &mut Vec<Option<PointGrid>>, nodes: &[Vec3], members: &[Vec<usize>]| {
+            if grids[g].is_none() {
+                let mut grid = PointGrid::new(r);
+                for &e in &features.faces[g].edges {
+                    for &i in &edge_nodes[e] {
+                        grid.insert(nodes[i]);
+                    }
+                }
+                for &nb in &sees[g] {
+                    for &i in &members[nb] {
+                        grid.insert(nodes[i]);
+                    }
+                }
+                grids[g] = Some(grid);
+            }
+        };
+    let add = |x: usize,
+               p: Vec3,
+               grids: &mut Vec<Option<PointGrid>>,
+               nodes: &mut Vec<Vec3>,
+               members: &mut Vec<Vec<usize>>| {
+        nodes.push(p);
+        members[x].push(nodes.len() - 1);
+        for &y in &sees[x] {
+            if let Some(g) = grids[y].as_mut() {
+                g.insert(p);
             }
         }
-        // Faces sampled before that touch this one (sharing an edge or meeting smoothly).
-        let mut seen: Vec<usize> = f.neighbours.iter().copied().filter(|&nb| nb < fi).collect();
-        for &e in &f.edges {
-            seen.extend(edge_faces[e].iter().copied().filter(|&nb| nb < fi));
-        }
-        seen.sort_unstable();
-        seen.dedup();
-        for nb in seen {
-            for i in face_nodes[nb].clone() {
-                grid.insert(nodes[i]);
+    };
+    // Structured faces first, then the dart-thrown ones, each group in face order.
+    let order: Vec<usize> = (0..nf)
+        .filter(|&fi| features.faces[fi].fixed.is_some())
+        .chain((0..nf).filter(|&fi| features.faces[fi].fixed.is_none()))
+        .collect();
+    for fi in order {
+        let f = &features.faces[fi];
+        if let Some(fixed) = &f.fixed {
+            for &p in fixed {
+                add(fi, p, &mut grids, &mut nodes, &mut members);
             }
+            continue;
         }
-        let start = nodes.len();
-        let budget = (DARTS_PER_AREA * f.area / (r * r)).ceil() as usize;
+        ensure(fi, &mut grids, &nodes, &members);
+        // Thin faces (with a mirror) throw darts as dense as their smallest radius needs.
+        let rb = if f.mirror.is_some() { 0.5 * h } else { r };
+        let budget = (DARTS_PER_AREA * f.area / (rb * rb)).ceil() as usize;
         for _ in 0..budget {
-            if let Some(p) = (f.sample)(rng) {
-                if !grid.any_within(&p, r) {
-                    grid.insert(p);
-                    nodes.push(p);
+            let Some(p) = (f.sample)(rng) else {
+                continue;
+            };
+            let image = f.mirror.as_ref().and_then(|m| m(&p));
+            match image {
+                None => {
+                    let free = grids[fi].as_ref().is_some_and(|g| !g.any_within(&p, r));
+                    if free {
+                        add(fi, p, &mut grids, &mut nodes, &mut members);
+                    }
+                }
+                Some((q, g)) => {
+                    // A dart on a thin wall and its mirror image on the facing wall, both or
+                    // neither, at the radius that keeps the walls' Delaunay faces empty.
+                    let rt = r.min(thin_wall_radius(h, (q - p).norm()));
+                    ensure(g, &mut grids, &nodes, &members);
+                    let free = grids[fi].as_ref().is_some_and(|gr| !gr.any_within(&p, rt))
+                        && grids[g].as_ref().is_some_and(|gr| !gr.any_within(&q, rt));
+                    if free {
+                        add(fi, p, &mut grids, &mut nodes, &mut members);
+                        add(g, q, &mut grids, &mut nodes, &mut members);
+                    }
                 }
             }
         }
-        face_nodes.push(start..nodes.len());
     }
     nodes
+}
+
+/// Largest circumradius (mm) of a wall triangle on thin walls a gap `g` apart (mm) at surface
+/// spacing `h` (mm), such that the sphere through the triangle and its mirror image keeps
+/// particle centres out (docs/meshing.md, "Wall spacing"): particles keep `0.7·h` from surface
+/// nodes, the sphere reaches `p = √(R² + g²/4) − g/2` into the material, and its deepest point
+/// lies `√(R² + p²)` from the triangle's vertices, which must not exceed `0.7·h`. By bisection;
+/// `≥ 0.495·h` for every gap.
+pub(crate) fn thin_wall_radius(h: f64, g: f64) -> f64 {
+    let reach = |r: f64| {
+        let p = (r * r + 0.25 * g * g).sqrt() - 0.5 * g;
+        (r * r + p * p).sqrt()
+    };
+    let limit = 0.7 * h;
+    let (mut lo, mut hi) = (0.0, h);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if reach(mid) <= limit {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
 }
 
 /// Uniform number in `[lo, hi)`.

@@ -6,6 +6,7 @@ pub mod delaunay;
 pub mod facet;
 pub mod hilbert;
 pub mod predicates;
+pub mod quality;
 pub mod region;
 pub mod tessellation;
 pub mod validate;

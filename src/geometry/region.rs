@@ -25,6 +25,12 @@ pub trait Region {
     fn contains(&self, p: &Vec3) -> bool;
     /// The point of the region's surface closest to `p` (for `p` inside or outside), mm.
     fn closest_surface_point(&self, p: &Vec3) -> Vec3;
+    /// Excursion outside the region allowed at `p` on top of [`RecoveryOptions::tolerance`],
+    /// mm (default 0): where a curved part of the surface is meshed by chords on purpose (a
+    /// notch tip sampled at quarter turns), the chords' sagitta there.
+    fn allowance(&self, _p: &Vec3) -> f64 {
+        0.0
+    }
 }
 
 /// Chord sagitta `h² / (8 R)` (mm): how far the midpoint of a straight chord of length `h` lies
@@ -47,6 +53,11 @@ pub struct RecoveryOptions {
     /// New nodes of one round closer than this to one another are merged (only the deepest
     /// violation's node is kept), mm (≥ 0).
     pub merge_distance: f64,
+    /// No node is inserted closer than this to an existing node, mm (≥ 0): recovery must not
+    /// create the short edges that set the stable explicit step (issue 13). A violation that
+    /// could only be fixed closer is an error that names the place. New nodes of one round
+    /// closer than this to one another are merged as with `merge_distance`.
+    pub min_node_distance: f64,
     /// Maximum number of insert-and-check rounds.
     pub max_rounds: usize,
     /// Maximum number of surface nodes added in total.
@@ -65,6 +76,7 @@ impl RecoveryOptions {
             tolerance,
             sample_spacing,
             merge_distance: 0.5 * sample_spacing,
+            min_node_distance: 0.0,
             max_rounds: 50,
             max_added: 1_000_000,
             flat_tolerance: 1e-12,
@@ -75,6 +87,7 @@ impl RecoveryOptions {
         check_non_negative("tolerance", self.tolerance)?;
         check_positive("sample_spacing", self.sample_spacing)?;
         check_non_negative("merge_distance", self.merge_distance)?;
+        check_non_negative("min_node_distance", self.min_node_distance)?;
         check_non_negative("flat_tolerance", self.flat_tolerance)?;
         if self.max_rounds == 0 {
             return Err(Error::param("max_rounds", 0, "must be >= 1"));
@@ -147,7 +160,7 @@ fn worst<R: Region + ?Sized>(
 ) -> Option<(f64, Vec3)> {
     scratch.clear();
     let mut iw = usize::MAX;
-    let mut dw = tol;
+    let mut ew = tol;
     for q in samples {
         if region.contains(q) {
             continue;
@@ -155,8 +168,10 @@ fn worst<R: Region + ?Sized>(
         let c = region.closest_surface_point(q);
         let d = (q - c).norm();
         if d > 0.0 {
-            if d > dw {
-                dw = d;
+            // The excursion beyond what the surface's meshing allows here.
+            let e = d - region.allowance(q);
+            if e > ew {
+                ew = e;
                 iw = scratch.len();
             }
             scratch.push((d, *q, c));
@@ -165,7 +180,7 @@ fn worst<R: Region + ?Sized>(
     if iw == usize::MAX {
         return None;
     }
-    let (_, qw, cw) = scratch[iw];
+    let (dw, qw, cw) = scratch[iw];
     if crossing {
         // The element survived a round: split it where it leaves the region. A node inside an
         // edge (or triangle) lies inside every sphere through its end points, so the element
@@ -369,7 +384,10 @@ pub fn tetrahedralize_region<R: Region + ?Sized>(
         }
         // Deepest violations first; merge close candidates; skip existing points.
         cands.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
-        let cell = options.merge_distance.max(1e-300);
+        let cell = options
+            .merge_distance
+            .max(options.min_node_distance)
+            .max(1e-300);
         let key = |p: &Vec3| {
             (
                 (p.x / cell).floor() as i64,
@@ -389,6 +407,40 @@ pub fn tetrahedralize_region<R: Region + ?Sized>(
                 ]
             })
             .collect();
+        // Existing nodes, for the minimum distance of new ones.
+        let dmin = options.min_node_distance;
+        let mut near_existing: HashMap<(i64, i64, i64), Vec<usize>> = HashMap::new();
+        let dkey = |p: &Vec3| {
+            (
+                (p.x / dmin).floor() as i64,
+                (p.y / dmin).floor() as i64,
+                (p.z / dmin).floor() as i64,
+            )
+        };
+        if dmin > 0.0 {
+            for (i, p) in pts.iter().enumerate() {
+                near_existing.entry(dkey(p)).or_default().push(i);
+            }
+        }
+        let too_close = |c: &Vec3| -> bool {
+            if dmin <= 0.0 {
+                return false;
+            }
+            let (i, j, k) = dkey(c);
+            for di in -1..=1 {
+                for dj in -1..=1 {
+                    for dk in -1..=1 {
+                        if let Some(v) = near_existing.get(&(i + di, j + dj, k + dk)) {
+                            if v.iter().any(|&a| (pts[a] - c).norm() < dmin) {
+                                return true;
+                            }
+                        }
+                    }
+                }
+            }
+            false
+        };
+        let mut refused: Option<Vec3> = None;
         for (_, _, c) in &cands {
             if !(c.x.is_finite() && c.y.is_finite() && c.z.is_finite()) {
                 return Err(Error::Geometry(format!(
@@ -402,6 +454,10 @@ pub fn tetrahedralize_region<R: Region + ?Sized>(
             ]) {
                 continue;
             }
+            if too_close(c) {
+                refused.get_or_insert(*c);
+                continue;
+            }
             let (i, j, k) = key(c);
             let mut near = false;
             'look: for di in -1..=1 {
@@ -410,7 +466,7 @@ pub fn tetrahedralize_region<R: Region + ?Sized>(
                         if let Some(v) = grid.get(&(i + di, j + dj, k + dk)) {
                             if v.iter().any(|&a| {
                                 let d = (accepted[a] - c).norm();
-                                d <= options.merge_distance || d == 0.0
+                                d <= options.merge_distance.max(dmin) || d == 0.0
                             }) {
                                 near = true;
                                 break 'look;
@@ -426,6 +482,19 @@ pub fn tetrahedralize_region<R: Region + ?Sized>(
             accepted.push(*c);
         }
         if accepted.is_empty() {
+            if let Some(c) = refused {
+                return Err(Error::Geometry(format!(
+                    "boundary recovery: {} tet edges/faces leave the region, and fixing them \
+                     needs surface nodes closer than min_node_distance = {dmin} mm to existing \
+                     nodes (first at ({:.4}, {:.4}, {:.4}) mm, round {}): the surface sampling \
+                     cannot resolve the specimen's features there",
+                    cands.len(),
+                    c.x,
+                    c.y,
+                    c.z,
+                    report.rounds
+                )));
+            }
             return Err(Error::Geometry(format!(
                 "boundary recovery: {} violations but every new surface node coincides with an \
                  existing node (round {})",
@@ -447,12 +516,12 @@ pub fn tetrahedralize_region<R: Region + ?Sized>(
     }
 }
 
-/// Largest distance outside the region among `samples` (0 if all inside).
+/// Largest distance outside the region beyond the allowance among `samples` (0 if all inside).
 fn excursion<R: Region + ?Sized>(region: &R, samples: &[Vec3]) -> f64 {
     samples
         .iter()
         .filter(|q| !region.contains(q))
-        .map(|q| (q - region.closest_surface_point(q)).norm())
+        .map(|q| (q - region.closest_surface_point(q)).norm() - region.allowance(q))
         .fold(0.0, f64::max)
 }
 

@@ -38,6 +38,14 @@ pub struct GenerationSummaryFile {
     pub cell_volume_sum: f64,
     /// Surface nodes added by boundary recovery.
     pub recovery_added_nodes: usize,
+    /// Distance of the closest pair of nodes, mm.
+    pub min_node_distance: f64,
+    /// Stable explicit time step at physical mass, s: 0.85 × the Gershgorin bound 2/ω_max
+    /// (formulation §7.1, [`crate::solver::timestep::stable_time_step`]) of the elastic
+    /// lattice with the `benchmark-2026` parameters (E0 = 60 273 MPa, α = 0.25, normal
+    /// modulus bound `max(E_N, E_max)`), unconstrained. Other materials scale it by
+    /// `√(E_ref/E)`.
+    pub stable_time_step: f64,
     /// Wall time of the generation (without writing files), s.
     pub seconds: f64,
 }
@@ -61,9 +69,19 @@ impl GenerationSummaryFile {
             tet_volume_sum: m.tet_volume_sum,
             cell_volume_sum: m.cell_volume_sum,
             recovery_added_nodes: summary.recovery_added_nodes,
+            min_node_distance: summary.min_node_distance,
+            stable_time_step: f64::NAN,
             seconds: summary.seconds,
         }
     }
+}
+
+/// The stable explicit step (s) of `meso` at physical mass with the `benchmark-2026` law:
+/// 0.85 × the Gershgorin bound (see [`GenerationSummaryFile::stable_time_step`]).
+pub fn benchmark_stable_time_step(meso: &Mesostructure) -> Result<f64> {
+    let law = crate::law::Ldpm2011::new(crate::law::Ldpm2011Params::benchmark_2026())?;
+    let model = crate::lab::axial::model_from_mesostructure(meso, law)?;
+    crate::solver::timestep::stable_time_step(&model, 0.85)
 }
 
 /// What [`run_generate`] produced.
@@ -87,10 +105,12 @@ pub fn run_generate(
     prefix: &str,
 ) -> Result<GenerateOutput> {
     let (meso, summary) = Mesostructure::generate(spec, seed)?;
+    let mut summary_file = GenerationSummaryFile::new(&summary, seed);
+    summary_file.stable_time_step = benchmark_stable_time_step(&meso)?;
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     let mut files = meso.write_workbench(out, prefix)?;
     files.extend(meso.write_vtu(out, prefix)?);
-    let summary = GenerationSummaryFile::new(&summary, seed);
+    let summary = summary_file;
     let path = out.join("summary.json");
     let text = serde_json::to_string_pretty(&summary)
         .map_err(|e| Error::Invalid(format!("cannot serialise the summary: {e}")))?;

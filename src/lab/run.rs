@@ -143,6 +143,17 @@ pub struct RunSummary {
     pub facets: usize,
     /// Particles of the mesostructure.
     pub particles: usize,
+    /// Distance of the closest pair of nodes of the mesostructure, mm (docs/meshing.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_node_distance: Option<f64>,
+    /// Surface nodes added by boundary recovery (absent for an imported mesostructure).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub recovery_added_nodes: Option<usize>,
+    /// Stable explicit step of the mesostructure at physical mass with the case's material,
+    /// s: 0.85 × the Gershgorin bound 2/ω_max (formulation §7.1), unconstrained, no mass
+    /// scaling — what `time_step = "auto"` gives with `mass_scaling = 1`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stable_time_step: Option<f64>,
     /// Particles the placement skipped (`[mix] skip_unplaced = true`); absent when none were.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub skipped_particles: Option<usize>,
@@ -235,6 +246,9 @@ pub struct RunSetup<'a> {
     /// What the placement produced (particles, volumes, skipped particles); `None` for an
     /// imported mesostructure.
     pub generation: Option<GenerationReport>,
+    /// Surface nodes added by boundary recovery (docs/meshing.md); `None` for an imported
+    /// mesostructure.
+    pub recovery_added_nodes: Option<usize>,
     /// Output directory (created).
     pub dir: PathBuf,
     /// Start of the run (for `wall_seconds`).
@@ -299,6 +313,14 @@ impl RunSetup<'_> {
         self.generation.as_ref().filter(|g| g.skipped > 0)
     }
 
+    /// The stable step at physical mass with the case's law (see
+    /// [`RunSummary::stable_time_step`]); `None` if the law or the model cannot be built.
+    fn physical_stable_time_step(&self) -> Option<f64> {
+        let law = self.law().ok()?;
+        let model = crate::lab::axial::model_from_mesostructure(&self.meso, law).ok()?;
+        crate::solver::timestep::stable_time_step(&model, 0.85).ok()
+    }
+
     /// Common summary fields of a run with `steps`.
     fn summary(&self, steps: usize, nodes: usize, facets: usize) -> RunSummary {
         RunSummary {
@@ -314,6 +336,12 @@ impl RunSetup<'_> {
             nodes,
             facets,
             particles: self.meso.nodes.n_particles(),
+            min_node_distance: crate::geometry::quality::min_node_distance(
+                &self.meso.nodes.positions,
+            )
+            .map(|(d, _, _)| d),
+            recovery_added_nodes: self.recovery_added_nodes,
+            stable_time_step: self.physical_stable_time_step(),
             skipped_particles: self.skipped().map(|g| g.skipped),
             skipped_volume: self.skipped().map(|g| g.skipped_volume),
             target_aggregate_volume: self.skipped().map(|g| g.target_aggregate_volume),
@@ -522,12 +550,17 @@ pub fn run_case_with(
             let (mut spec, seed) = spec_of(case, source, case_path)?;
             spec.density = params.rho;
             let (meso, gen) = Mesostructure::generate(&spec, seed)?;
-            (meso, spec, seed, Some(gen.generation))
+            let added = gen.recovery_added_nodes;
+            (meso, spec, seed, Some((gen.generation, added)))
         }
         Some(wb) => {
             let (meso, spec) = import_workbench(case, source, case_path, wb, params.rho)?;
             (meso, spec, case.mix.as_ref().map_or(0, |m| m.seed), None)
         }
+    };
+    let (generation, recovery_added_nodes) = match generation {
+        Some((g, a)) => (Some(g), Some(a)),
+        None => (None, None),
     };
     let dir = case.output.dir.clone();
     std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
@@ -540,6 +573,7 @@ pub fn run_case_with(
         seed,
         meso,
         generation,
+        recovery_added_nodes,
         dir,
         started,
     };

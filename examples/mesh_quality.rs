@@ -1,0 +1,115 @@
+//! Mesh-quality figures of generated specimens (issue 13): nodes, surface nodes, nodes added by
+//! boundary recovery, the closest pair of nodes, Σ tet volumes against the specimen volume, the
+//! stable explicit step at physical mass (benchmark-2026 law, 0.85 × Gershgorin) and the
+//! generation time, for the benchmark mix (d0 = 6, da = 12 mm) unless `--d0`/`--da` are given.
+//!
+//! ```text
+//! cargo run --release --example mesh_quality -- SHAPE SIZES [--mesh FILE] [--seeds 1,2,3]
+//!     [--d0 D0] [--da DA] [--spacing H] [--dump-added FILE]
+//! cargo run --release --example mesh_quality -- notched-prism 100,200,100,5,100 --seeds 1,2,3
+//! ```
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use ldpm::geometry::quality::min_node_distance;
+use ldpm::lab::generate::benchmark_stable_time_step;
+use ldpm::mesostructure::Mesostructure;
+use ldpm::specimen::SpecimenSpec;
+
+fn main() -> ldpm::Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let usage = "usage: mesh_quality SHAPE SIZES [--mesh FILE] [--seeds 1,2,3] [--d0 D0] [--da DA] [--spacing H] [--dump-added FILE]";
+    if args.len() < 2 {
+        return Err(ldpm::Error::Invalid(usage.into()));
+    }
+    let mut spec = SpecimenSpec::benchmark_prism(1.0, 1.0, 1.0)?;
+    spec.shape = args[0].clone();
+    spec.size = if args[1] == "-" {
+        Vec::new()
+    } else {
+        args[1]
+            .split(',')
+            .map(|v| {
+                v.parse::<f64>()
+                    .map_err(|e| ldpm::Error::Invalid(format!("{v}: {e}")))
+            })
+            .collect::<ldpm::Result<_>>()?
+    };
+    let mut seeds = vec![1u64];
+    let mut dump: Option<PathBuf> = None;
+    let mut k = 2;
+    let num = |s: &str| -> ldpm::Result<f64> {
+        s.parse::<f64>()
+            .map_err(|e| ldpm::Error::Invalid(format!("{s}: {e}")))
+    };
+    while k + 1 < args.len() + 1 && k < args.len() {
+        let v = args.get(k + 1).cloned().unwrap_or_default();
+        match args[k].as_str() {
+            "--mesh" => spec.mesh = Some(PathBuf::from(v)),
+            "--seeds" => {
+                seeds = v
+                    .split(',')
+                    .map(|s| {
+                        s.parse::<u64>()
+                            .map_err(|e| ldpm::Error::Invalid(format!("{s}: {e}")))
+                    })
+                    .collect::<ldpm::Result<_>>()?
+            }
+            "--d0" => spec.d0 = num(&v)?,
+            "--da" => spec.da = num(&v)?,
+            "--spacing" => spec.placement.surface_spacing = Some(num(&v)?),
+            "--dump-added" => dump = Some(PathBuf::from(v)),
+            other => {
+                return Err(ldpm::Error::Invalid(format!(
+                    "unknown option {other}; {usage}"
+                )))
+            }
+        }
+        k += 2;
+    }
+    // `notched-stl LX,LY,LZ,b,a,N`: the notched prism written as an STL with N tip chords and
+    // meshed as `shape = "mesh"`.
+    if spec.shape == "notched-stl" {
+        if spec.size.len() != 6 {
+            return Err(ldpm::Error::Invalid(
+                "notched-stl needs LX,LY,LZ,b,a,N".into(),
+            ));
+        }
+        let z = &spec.size;
+        let beam = ldpm::domain::NotchedPrism::new(z[0], z[1], z[2], z[3], z[4])?;
+        let (v, t) = beam.triangle_mesh(z[5] as usize);
+        let path = std::env::temp_dir().join(format!("ldpm-notched-{}.stl", std::process::id()));
+        ldpm::domain::write_stl_ascii(&path, &v, &t)?;
+        spec.shape = "mesh".into();
+        spec.size.clear();
+        spec.mesh = Some(path);
+    }
+    println!("| seed | particles | surface nodes | added by recovery | min node distance (mm) | Σ V_tet / V − 1 | stable Δt (s) | generation (s) |");
+    println!("|---|---|---|---|---|---|---|---|");
+    for seed in seeds {
+        let t0 = Instant::now();
+        let (meso, s) = Mesostructure::generate(&spec, seed)?;
+        let secs = t0.elapsed().as_secs_f64();
+        let dt = benchmark_stable_time_step(&meso)?;
+        let (dmin, i, j) = min_node_distance(&meso.nodes.positions).unwrap_or((f64::NAN, 0, 0));
+        let v = s.generation.specimen_volume;
+        println!(
+            "| {seed} | {} | {} | {} | {dmin:.3} (nodes {i}, {j}) | {:+.2e} | {dt:.3e} | {secs:.2} |",
+            s.generation.particles,
+            s.mesostructure.surface_nodes,
+            s.recovery_added_nodes,
+            s.mesostructure.tet_volume_sum / v - 1.0,
+        );
+        if let Some(path) = &dump {
+            let ns = meso.nodes.n_surface;
+            let first = ns - s.recovery_added_nodes;
+            let text: String = meso.nodes.positions[first..ns]
+                .iter()
+                .map(|p| format!("{} {} {}\n", p.x, p.y, p.z))
+                .collect();
+            std::fs::write(path, text).map_err(|e| ldpm::Error::io(path, e))?;
+        }
+    }
+    Ok(())
+}

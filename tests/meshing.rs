@@ -1,0 +1,191 @@
+//! Meshing of non-convex specimens (issue 13, docs/meshing.md): the notch walls' matched rows
+//! mesh without boundary recovery, the notch stays open, no two nodes come closer than half the
+//! smallest feature, the tets fill the specimen, and the stable explicit step stays within a
+//! factor 2 of the un-notched prism's. Small specimens here; the study's bending core is the
+//! `#[ignore]`d test at the end (command in docs/meshing.md).
+
+use ldpm::domain::{write_stl_ascii, Domain, MeshDomain, NotchedPrism};
+use ldpm::geometry::quality::min_node_distance;
+use ldpm::lab::generate::benchmark_stable_time_step;
+use ldpm::math::Vec3;
+use ldpm::mesostructure::Mesostructure;
+use ldpm::specimen::{min_notch_width, SpecimenSpec};
+use ldpm::Error;
+
+fn spec(shape: &str, size: &[f64], d0: f64) -> SpecimenSpec {
+    SpecimenSpec {
+        shape: shape.into(),
+        size: size.to_vec(),
+        d0,
+        da: 2.0 * d0,
+        ..SpecimenSpec::benchmark_prism(1.0, 1.0, 1.0).unwrap()
+    }
+}
+
+/// Every tet edge that crosses the notch's mid-plane x = LX/2 must cross it above the notch
+/// (y ≥ `tip`, the lowest point of the meshed tip on that plane): otherwise a tet bridges the
+/// notch.
+fn assert_notch_open(meso: &Mesostructure, size: &[f64], tip: f64) {
+    let (xm, a) = (0.5 * size[0], size[4]);
+    let p = &meso.nodes.positions;
+    let mut crossings = 0;
+    for t in &meso.tets {
+        for i in 0..4 {
+            for j in i + 1..4 {
+                let (u, v) = (p[t[i] as usize], p[t[j] as usize]);
+                if (u.x - xm) * (v.x - xm) >= 0.0 {
+                    continue;
+                }
+                let f = (xm - u.x) / (v.x - u.x);
+                let y = u.y + f * (v.y - u.y);
+                assert!(
+                    y >= tip - 1e-9,
+                    "tet edge {u:?}-{v:?} crosses the notch at y = {y} (notch depth {a})"
+                );
+                crossings += 1;
+            }
+        }
+    }
+    assert!(
+        crossings > 0,
+        "no edge crosses the ligament above the notch"
+    );
+}
+
+fn check_notched(size: [f64; 5], d0: f64, seeds: &[u64]) {
+    let dom = NotchedPrism::new(size[0], size[1], size[2], size[3], size[4]).unwrap();
+    let tip = size[4] - 1.01 * dom.tip_deviation(1.5 * d0);
+    check_notched_spec(&spec("notched-prism", &size, d0), size, d0, tip, seeds);
+}
+
+/// The notched beam of `size` given as an STL with `tip` chords across the notch tip.
+fn notched_stl(size: [f64; 5], d0: f64, tip: usize, name: &str) -> SpecimenSpec {
+    let beam = NotchedPrism::new(size[0], size[1], size[2], size[3], size[4]).unwrap();
+    let (v, t) = beam.triangle_mesh(tip);
+    let dir = std::env::temp_dir().join(format!("ldpm-meshing-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    write_stl_ascii(&path, &v, &t).unwrap();
+    let mut s = spec("mesh", &[], d0);
+    s.mesh = Some(path);
+    s
+}
+
+fn check_notched_spec(s: &SpecimenSpec, size: [f64; 5], d0: f64, tip: f64, seeds: &[u64]) {
+    let hull = spec("prism", &size[..3], d0);
+    let dom = NotchedPrism::new(size[0], size[1], size[2], size[3], size[4]).unwrap();
+    for &seed in seeds {
+        let (meso, sum) = Mesostructure::generate(s, seed).unwrap();
+        assert_eq!(
+            sum.recovery_added_nodes, 0,
+            "seed {seed}: recovery added nodes"
+        );
+        let limit = 0.5 * d0.min(size[3]);
+        assert!(
+            sum.min_node_distance >= limit,
+            "seed {seed}: nodes {} mm apart (limit {limit})",
+            sum.min_node_distance
+        );
+        let (d, _, _) = min_node_distance(&meso.nodes.positions).unwrap();
+        assert_eq!(d, sum.min_node_distance);
+        // The tip chords of an STL change the volume by far less than 0.1 %.
+        let v = if s.shape == "mesh" {
+            let m = MeshDomain::from_file(s.mesh.as_ref().unwrap()).unwrap();
+            m.volume()
+        } else {
+            dom.volume()
+        };
+        let rel = sum.mesostructure.tet_volume_sum / v - 1.0;
+        assert!(rel.abs() < 1e-3, "seed {seed}: Σ V_tet / V − 1 = {rel}");
+        assert_notch_open(&meso, &size, tip);
+        let dt = benchmark_stable_time_step(&meso).unwrap();
+        let (hm, _) = Mesostructure::generate(&hull, seed).unwrap();
+        let dt_hull = benchmark_stable_time_step(&hm).unwrap();
+        assert!(
+            dt >= 0.5 * dt_hull,
+            "seed {seed}: stable step {dt:e} s < 0.5 × {dt_hull:e} s of the un-notched prism"
+        );
+    }
+}
+
+#[test]
+fn notched_beam_meshes_without_recovery() {
+    // A 120 × 40 × 30 mm beam, notch 4 × 15 mm, d0 = 4 mm (h = 6 mm > b: matched rows).
+    check_notched([120.0, 40.0, 30.0, 4.0, 15.0], 4.0, &[1, 2]);
+}
+
+#[test]
+fn narrow_notch_down_to_the_supported_width() {
+    // b = d0/6 (the narrowest supported: a half-turn tip) and b = 0.6·d0 (quarter turns).
+    check_notched([90.0, 40.0, 24.0, min_notch_width(4.0), 12.0], 4.0, &[3]);
+    check_notched([90.0, 40.0, 24.0, 2.4, 12.0], 4.0, &[4]);
+}
+
+#[test]
+fn notched_beam_as_stl_meshes_like_the_built_in() {
+    // The same beam as an STL: a flat tip (one chord) and a V tip (two chords). The walls are
+    // sampled by mirrored darts (domain::mesh), the tip edges are sharp features.
+    // The flat tip lies at y = a − b/2; the V tip's apex at y = a on the mid-plane.
+    let size = [120.0, 40.0, 30.0, 4.0, 15.0];
+    let flat = notched_stl(size, 4.0, 1, "flat.stl");
+    check_notched_spec(&flat, size, 4.0, size[4] - 0.5 * size[3], &[1]);
+    check_notched_spec(
+        &notched_stl(size, 4.0, 2, "v.stl"),
+        size,
+        4.0,
+        size[4],
+        &[2],
+    );
+}
+
+#[test]
+fn a_finely_faceted_stl_notch_tip_is_refused_with_advice() {
+    // Eight chords meet at 22.5°: the tip is one smooth face curved below the node spacing.
+    let size = [120.0, 40.0, 30.0, 4.0, 15.0];
+    let e = Mesostructure::generate(&notched_stl(size, 4.0, 8, "round.stl"), 1).unwrap_err();
+    let msg = e.to_string();
+    assert!(matches!(e, Error::Geometry(_)), "{msg}");
+    assert!(
+        msg.contains("notched-prism") && msg.contains("facets"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn notch_walls_carry_mirror_image_nodes() {
+    let dom = NotchedPrism::new(120.0, 40.0, 30.0, 4.0, 15.0).unwrap();
+    let mut rng = <rand::rngs::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(5);
+    let nodes = dom.surface_nodes(6.0, &mut rng).unwrap();
+    let (xl, xr) = (58.0, 62.0);
+    let left: Vec<Vec3> = nodes.iter().filter(|p| p.x == xl).copied().collect();
+    let right: Vec<Vec3> = nodes.iter().filter(|p| p.x == xr).copied().collect();
+    assert!(left.len() > 10, "{} nodes on the left wall", left.len());
+    assert_eq!(left.len(), right.len());
+    for p in &left {
+        let mirrored = right
+            .iter()
+            .any(|q| (q.y - p.y).abs() < 1e-9 && (q.z - p.z).abs() < 1e-12);
+        assert!(mirrored, "left-wall node {p:?} has no mirror image");
+    }
+}
+
+#[test]
+fn a_notch_too_narrow_for_the_mix_is_refused() {
+    let s = spec("notched-prism", &[90.0, 40.0, 24.0, 0.5, 12.0], 4.0);
+    match Mesostructure::generate(&s, 1) {
+        Err(Error::InvalidParameter { name, reason, .. }) => {
+            assert_eq!(name, "b");
+            let want = format!("{}", min_notch_width(4.0));
+            assert!(reason.contains(&want), "{reason}");
+        }
+        other => panic!("expected a refusal, got {other:?}"),
+    }
+}
+
+/// The study's bending core, seeds 1–3 (docs/meshing.md):
+/// `cargo test --release --test meshing -- --ignored`.
+#[test]
+#[ignore]
+fn study_bending_core_quality() {
+    check_notched([100.0, 200.0, 100.0, 5.0, 100.0], 6.0, &[1, 2, 3]);
+}
