@@ -5,7 +5,7 @@
 //!
 //! ```text
 //! cargo run --release --example mesh_quality -- SHAPE SIZES [--mesh FILE] [--seeds 1,2,3]
-//!     [--d0 D0] [--da DA] [--spacing H] [--dump-added FILE]
+//!     [--d0 D0] [--da DA] [--spacing H] [--dump-added FILE] [--tets-only]
 //! cargo run --release --example mesh_quality -- notched-prism 100,200,100,5,100 --seeds 1,2,3
 //! ```
 
@@ -38,12 +38,18 @@ fn main() -> ldpm::Result<()> {
     };
     let mut seeds = vec![1u64];
     let mut dump: Option<PathBuf> = None;
+    let mut tets_only = false;
     let mut k = 2;
     let num = |s: &str| -> ldpm::Result<f64> {
         s.parse::<f64>()
             .map_err(|e| ldpm::Error::Invalid(format!("{s}: {e}")))
     };
-    while k + 1 < args.len() + 1 && k < args.len() {
+    while k < args.len() {
+        if args[k] == "--tets-only" {
+            tets_only = true;
+            k += 1;
+            continue;
+        }
         let v = args.get(k + 1).cloned().unwrap_or_default();
         match args[k].as_str() {
             "--mesh" => spec.mesh = Some(PathBuf::from(v)),
@@ -84,6 +90,35 @@ fn main() -> ldpm::Result<()> {
         spec.shape = "mesh".into();
         spec.size.clear();
         spec.mesh = Some(path);
+    }
+    if tets_only {
+        // Generation and tetrahedralization only (no tessellation): the large-specimen timing.
+        println!("| seed | particles | nodes | tets | added by recovery | min node distance (mm) | Σ V_tet / V − 1 | seconds |");
+        println!("|---|---|---|---|---|---|---|---|");
+        for &seed in &seeds {
+            let t0 = Instant::now();
+            let tm = ldpm::specimen::generate_tets(&spec, seed)?;
+            let secs = t0.elapsed().as_secs_f64();
+            let p = &tm.nodes.positions;
+            let vol: f64 = tm
+                .tets
+                .iter()
+                .map(|t| {
+                    let [a, b, c, d] = t.map(|i| p[i as usize]);
+                    (b - a).dot(&(c - a).cross(&(d - a))).abs() / 6.0
+                })
+                .sum();
+            println!(
+                "| {seed} | {} | {} | {} | {} | {:.3} | {:+.2e} | {secs:.1} |",
+                tm.generation.particles,
+                p.len(),
+                tm.tets.len(),
+                tm.recovery_added_nodes,
+                tm.min_node_distance,
+                vol / tm.generation.specimen_volume - 1.0
+            );
+        }
+        return Ok(());
     }
     println!("| seed | particles | surface nodes | added by recovery | min node distance (mm) | Σ V_tet / V − 1 | stable Δt (s) | generation (s) |");
     println!("|---|---|---|---|---|---|---|---|");

@@ -125,40 +125,72 @@ impl Mesostructure {
     /// nodes join the surface-node block (surface nodes stay listed before the particles).
     pub fn generate(spec: &SpecimenSpec, seed: u64) -> Result<(Mesostructure, GenerateSummary)> {
         let t0 = Instant::now();
-        check_positive("density", spec.density)?;
-        let dom = domain::from_spec(&spec.shape, &spec.size, spec.mesh.as_deref())?;
-        let dist = Fuller::new(spec.d0, spec.da, spec.fuller_exponent)?;
-        if spec.shape == "notched-prism" {
-            let b = spec.size[3];
-            let b_min = min_notch_width(spec.d0);
-            if b < b_min {
-                return Err(Error::param(
-                    "b",
-                    b,
-                    &format!(
-                        "notch narrower than this mix resolves: the smallest notch width \
-                         supported for d0 = {} mm is {b_min} mm (d0/6)",
-                        spec.d0
-                    ),
-                ));
-            }
-        }
-        let (nodes, generation) =
-            placement::generate(dom.as_ref(), &dist, &spec.mix, &spec.placement, seed)?;
-        let (nodes, tets, added, flat) = tetrahedralize(dom.as_ref(), spec, nodes, &generation)?;
-        let meso = Mesostructure::from_parts(nodes, tets, spec.normal, spec.density)?;
-        let min_node_distance = crate::geometry::quality::min_node_distance(&meso.nodes.positions)
-            .map_or(f64::INFINITY, |(d, _, _)| d);
+        let tm = generate_tets(spec, seed)?;
+        let meso = Mesostructure::from_parts(tm.nodes, tm.tets, spec.normal, spec.density)?;
         let summary = GenerateSummary {
-            min_node_distance,
-            generation,
+            min_node_distance: tm.min_node_distance,
+            generation: tm.generation,
             mesostructure: meso.summary(),
-            recovery_added_nodes: added,
-            flat_tets_removed: flat,
+            recovery_added_nodes: tm.recovery_added_nodes,
+            flat_tets_removed: tm.flat_tets_removed,
             seconds: t0.elapsed().as_secs_f64(),
         };
         Ok((meso, summary))
     }
+}
+
+/// The nodes and tets of a specimen, before the tessellation ([`generate_tets`]).
+#[derive(Clone, Debug)]
+pub struct TetMesh {
+    /// Surface nodes (those added by recovery included) first, then the particles.
+    pub nodes: NodeSet,
+    /// Tetrahedra (node ids), positively oriented, inside the specimen.
+    pub tets: Vec<[u32; 4]>,
+    /// Particle generation and placement.
+    pub generation: GenerationReport,
+    /// Surface nodes added by boundary recovery.
+    pub recovery_added_nodes: usize,
+    /// Flat boundary tets peeled off.
+    pub flat_tets_removed: usize,
+    /// Distance of the closest pair of nodes, mm.
+    pub min_node_distance: f64,
+}
+
+/// The first half of [`Mesostructure::generate`]: diameters, surface nodes, placement and the
+/// tetrahedralization (docs/meshing.md), without the tessellation and cells (which hold
+/// 12 facets per tet and dominate the memory of large specimens).
+pub fn generate_tets(spec: &SpecimenSpec, seed: u64) -> Result<TetMesh> {
+    check_positive("density", spec.density)?;
+    let dom = domain::from_spec(&spec.shape, &spec.size, spec.mesh.as_deref())?;
+    let dist = Fuller::new(spec.d0, spec.da, spec.fuller_exponent)?;
+    if spec.shape == "notched-prism" {
+        let b = spec.size[3];
+        let b_min = min_notch_width(spec.d0);
+        if b < b_min {
+            return Err(Error::param(
+                "b",
+                b,
+                &format!(
+                    "notch narrower than this mix resolves: the smallest notch width \
+                     supported for d0 = {} mm is {b_min} mm (d0/6)",
+                    spec.d0
+                ),
+            ));
+        }
+    }
+    let (nodes, generation) =
+        placement::generate(dom.as_ref(), &dist, &spec.mix, &spec.placement, seed)?;
+    let (nodes, tets, added, flat) = tetrahedralize(dom.as_ref(), spec, nodes, &generation)?;
+    let min_node_distance = crate::geometry::quality::min_node_distance(&nodes.positions)
+        .map_or(f64::INFINITY, |(d, _, _)| d);
+    Ok(TetMesh {
+        nodes,
+        tets,
+        generation,
+        recovery_added_nodes: added,
+        flat_tets_removed: flat,
+        min_node_distance,
+    })
 }
 
 /// Peels flat boundary tets, keeping the boundary a ball where possible (then allowing pinches);
