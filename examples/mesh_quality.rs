@@ -5,7 +5,10 @@
 //!
 //! ```text
 //! cargo run --release --example mesh_quality -- SHAPE SIZES [--mesh FILE] [--seeds 1,2,3]
-//!     [--d0 D0] [--da DA] [--spacing H] [--dump-added FILE] [--tets-only]
+//!     [--d0 D0] [--da DA] [--spacing H] [--dump-added FILE] [--tets-only] [--chords N]
+//! SHAPE = prism | cylinder | dogbone | notched-prism | mesh (--mesh FILE)
+//!       | stl:notched-prism | stl:dogbone | stl:cylinder (the built-in shape written as an STL
+//!         with N chords per half turn of every arc, default 8, and meshed as a mesh)
 //! cargo run --release --example mesh_quality -- notched-prism 100,200,100,5,100 --seeds 1,2,3
 //! ```
 
@@ -19,7 +22,7 @@ use ldpm::specimen::SpecimenSpec;
 
 fn main() -> ldpm::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let usage = "usage: mesh_quality SHAPE SIZES [--mesh FILE] [--seeds 1,2,3] [--d0 D0] [--da DA] [--spacing H] [--dump-added FILE]";
+    let usage = "usage: mesh_quality SHAPE SIZES [--mesh FILE] [--seeds 1,2,3] [--d0 D0] [--da DA] [--spacing H] [--dump-added FILE] [--tets-only] [--chords N]";
     if args.len() < 2 {
         return Err(ldpm::Error::Invalid(usage.into()));
     }
@@ -39,6 +42,7 @@ fn main() -> ldpm::Result<()> {
     let mut seeds = vec![1u64];
     let mut dump: Option<PathBuf> = None;
     let mut tets_only = false;
+    let mut chords = 8usize;
     let mut k = 2;
     let num = |s: &str| -> ldpm::Result<f64> {
         s.parse::<f64>()
@@ -66,6 +70,7 @@ fn main() -> ldpm::Result<()> {
             "--da" => spec.da = num(&v)?,
             "--spacing" => spec.placement.surface_spacing = Some(num(&v)?),
             "--dump-added" => dump = Some(PathBuf::from(v)),
+            "--chords" => chords = num(&v)? as usize,
             other => {
                 return Err(ldpm::Error::Invalid(format!(
                     "unknown option {other}; {usage}"
@@ -74,18 +79,27 @@ fn main() -> ldpm::Result<()> {
         }
         k += 2;
     }
-    // `notched-stl LX,LY,LZ,b,a,N`: the notched prism written as an STL with N tip chords and
-    // meshed as `shape = "mesh"`.
-    if spec.shape == "notched-stl" {
-        if spec.size.len() != 6 {
-            return Err(ldpm::Error::Invalid(
-                "notched-stl needs LX,LY,LZ,b,a,N".into(),
-            ));
-        }
+    // `stl:SHAPE SIZES --chords N`: the built-in shape written as an STL with N chords per
+    // half turn of every arc, and meshed as `shape = "mesh"`.
+    if let Some(base) = spec.shape.strip_prefix("stl:").map(str::to_string) {
         let z = &spec.size;
-        let beam = ldpm::domain::NotchedPrism::new(z[0], z[1], z[2], z[3], z[4])?;
-        let (v, t) = beam.triangle_mesh(z[5] as usize);
-        let path = std::env::temp_dir().join(format!("ldpm-notched-{}.stl", std::process::id()));
+        let (v, t) = match base.as_str() {
+            "notched-prism" if z.len() == 5 => {
+                ldpm::domain::NotchedPrism::new(z[0], z[1], z[2], z[3], z[4])?.triangle_mesh(chords)
+            }
+            "dogbone" if z.len() == 5 => {
+                ldpm::domain::Dogbone::new(z[0], z[1], z[2], z[3], z[4])?.triangle_mesh(chords)
+            }
+            "cylinder" if z.len() == 2 => {
+                ldpm::domain::Cylinder::new(z[0], z[1])?.triangle_mesh(chords)
+            }
+            _ => {
+                return Err(ldpm::Error::Invalid(format!(
+                    "stl:{base} {z:?}: unsupported"
+                )))
+            }
+        };
+        let path = std::env::temp_dir().join(format!("ldpm-{base}-{}.stl", std::process::id()));
         ldpm::domain::write_stl_ascii(&path, &v, &t)?;
         spec.shape = "mesh".into();
         spec.size.clear();

@@ -32,6 +32,16 @@
 //! neck, the round notch tip) has no edge there. Two nodes come closer than `h/2` only across
 //! such a narrow gap or along edges shorter than `h/2`.
 //!
+//! **Thin notches** (docs/meshing.md). The walls of a notch narrower than `h` are not sampled
+//! independently, because the Delaunay of two independent samples bridges the notch. On
+//! extruded shapes (the notched prism) the notch's chain of profile pieces gets *matched rows*:
+//! staggered rows along the sweep carrying the same profile points, so that the two walls hold
+//! mirror images, at a wall spacing `h_w ≤ h` that keeps particle centres out of the walls'
+//! Delaunay spheres, and a round tip sampled at quarter or half turns
+//! ([`NotchedPrism::tip_deviation`]). On meshes, every dart on a face with a facing wall closer
+//! than `h` (found by a ray along the outward normal) comes with its mirror image on that wall.
+//! No two nodes of a thin notch come closer than `min(d0, b)/2` (with `d0 = h/1.5`).
+//!
 //! The default spacing is [`default_surface_spacing`]`(d0) = 1.5·d0`, the middle of the
 //! Workbench's range `[d0, 2·d0]`: at `h = d0` neighbouring surface nodes (tessellation diameter
 //! `1.1·d0`) would overlap, and at `2·d0` the surface would be sampled more coarsely than the

@@ -378,6 +378,57 @@ impl Extrusion {
         (best.0.sqrt(), best.1)
     }
 
+    /// The swept solid as a closed triangle mesh (vertices in mm, triangles outward oriented):
+    /// every arc replaced by `ceil(n·|sweep|/π)` equal chords (`n ≥ 1` chords per half turn),
+    /// the sides split into two triangles per profile edge, the caps triangulated by ear
+    /// clipping of the profile polygon.
+    pub(crate) fn triangle_mesh(&self, n: usize) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+        let n = n.max(1) as f64;
+        let mut prof: Vec<P2> = Vec::new();
+        for p in &self.pieces {
+            match *p {
+                Piece::Seg { .. } => prof.push(p.start()),
+                Piece::Arc { sweep, .. } => {
+                    let k = ((n * sweep.abs() / PI - 1e-9).ceil() as usize).max(1);
+                    prof.extend((0..k).map(|i| p.point(i as f64 / k as f64)));
+                }
+            }
+        }
+        // Counter-clockwise in (s, t).
+        let area2: f64 = (0..prof.len())
+            .map(|i| {
+                let (a, b) = (prof[i], prof[(i + 1) % prof.len()]);
+                a[0] * b[1] - a[1] * b[0]
+            })
+            .sum();
+        if area2 < 0.0 {
+            prof.reverse();
+        }
+        let np = prof.len();
+        let mut v: Vec<Vec3> = Vec::with_capacity(2 * np);
+        for &e in &[0.0, self.length] {
+            v.extend(prof.iter().map(|&q| self.to3(q, e)));
+        }
+        let top = np as u32;
+        let mut t: Vec<[u32; 3]> = Vec::with_capacity(4 * np);
+        for i in 0..np {
+            let (a, b) = (i as u32, ((i + 1) % np) as u32);
+            t.push([a, b, top + b]);
+            t.push([a, top + b, top + a]);
+        }
+        for [a, b, c] in ear_clip(&prof) {
+            t.push([top + a, top + b, top + c]);
+            t.push([a, c, b]);
+        }
+        // The sweep along y mirrors the (s, t, e) frame: flip to keep the normals outward.
+        if self.axis == Axis::Y {
+            for tri in &mut t {
+                tri.swap(1, 2);
+            }
+        }
+        (v, t)
+    }
+
     /// Corners, edges and faces of the swept surface at node spacing `h` (mm).
     #[allow(clippy::needless_range_loop)] // several arrays share the piece index
     pub(crate) fn features(&self, h: f64) -> Features<'_> {
@@ -547,6 +598,58 @@ impl Extrusion {
     }
 }
 
+/// Ear clipping of a simple counter-clockwise polygon: `n − 2` counter-clockwise triangles
+/// (indices into `poly`). Collinear vertices are clipped last.
+fn ear_clip(poly: &[P2]) -> Vec<[u32; 3]> {
+    let cross = |a: P2, b: P2, c: P2| (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+    let mut idx: Vec<usize> = (0..poly.len()).collect();
+    let mut out = Vec::with_capacity(poly.len().saturating_sub(2));
+    while idx.len() > 3 {
+        let m = idx.len();
+        let mut clipped = false;
+        for strict in [true, false] {
+            for k in 0..m {
+                let (ia, ib, ic) = (idx[(k + m - 1) % m], idx[k], idx[(k + 1) % m]);
+                let (a, b, c) = (poly[ia], poly[ib], poly[ic]);
+                let turn = cross(a, b, c);
+                if turn < 0.0 || (strict && turn == 0.0) {
+                    continue;
+                }
+                // No other vertex inside or on the ear.
+                let blocked = idx.iter().any(|&j| {
+                    if j == ia || j == ib || j == ic {
+                        return false;
+                    }
+                    let p = poly[j];
+                    cross(a, b, p) >= 0.0 && cross(b, c, p) >= 0.0 && cross(c, a, p) >= 0.0
+                });
+                if blocked {
+                    continue;
+                }
+                if turn > 0.0 {
+                    out.push([ia as u32, ib as u32, ic as u32]);
+                }
+                idx.remove(k);
+                clipped = true;
+                break;
+            }
+            if clipped {
+                break;
+            }
+        }
+        if !clipped {
+            break; // not a simple polygon; the profiles of the built-in shapes always are
+        }
+    }
+    if idx.len() == 3 {
+        let (a, b, c) = (poly[idx[0]], poly[idx[1]], poly[idx[2]]);
+        if cross(a, b, c) > 0.0 {
+            out.push([idx[0] as u32, idx[1] as u32, idx[2] as u32]);
+        }
+    }
+    out
+}
+
 /// Wall spacing (mm) of thin walls a gap `g` apart, for surface spacing `h` (both mm).
 ///
 /// Particles keep their centres at least `d0/2 + 0.55·d0 = 0.7·h` (default `h = 1.5·d0`) from
@@ -638,6 +741,17 @@ pub(crate) fn thin_arc_sagitta(r: f64, sweep: f64, h_wall: f64) -> f64 {
 /// Implements [`super::Domain`] for a shape holding an `ext: Extrusion` field.
 macro_rules! extrusion_domain {
     ($t:ty, $name:expr) => {
+        impl $t {
+            /// The specimen as a closed, outward-oriented triangle mesh (vertices in mm,
+            /// triangles as vertex indices), every arc replaced by `ceil(n·sweep/π)` equal
+            /// chords (`n ≥ 1` per half turn): for writing it as STL
+            /// ([`crate::domain::write_stl_ascii`]) or meshing it as a
+            /// [`crate::domain::MeshDomain`].
+            pub fn triangle_mesh(&self, n: usize) -> (Vec<$crate::math::Vec3>, Vec<[u32; 3]>) {
+                self.ext.triangle_mesh(n)
+            }
+        }
+
         impl $crate::domain::Domain for $t {
             fn name(&self) -> &str {
                 $name
