@@ -338,6 +338,7 @@ impl Extrusion {
             thin,
             rows,
             spacing: hw,
+            surface_spacing: h,
         })
     }
 
@@ -672,6 +673,8 @@ struct ThinRows {
     rows: usize,
     /// Spacing along the thin walls, mm ([`wall_spacing`]).
     spacing: f64,
+    /// The surface spacing h, mm.
+    surface_spacing: f64,
 }
 
 impl ThinRows {
@@ -709,13 +712,20 @@ impl ThinRows {
     fn profile_points(&self, ext: &Extrusion, chain: &[usize]) -> (Vec<Vec<P2>>, Vec<Vec<P2>>) {
         let mut even = Vec::with_capacity(chain.len());
         let mut odd = Vec::with_capacity(chain.len());
+        let last = chain.len() - 1;
         for (p, &i) in chain.iter().enumerate() {
             let piece = &ext.pieces[i];
             let n = Self::intervals(piece, self.spacing);
             let k0 = usize::from(p == 0);
             even.push((k0..n).map(|k| piece.point(k as f64 / n as f64)).collect());
+            // An odd-row point half an interval from the chain's end vertex (on its sweep
+            // edge, which carries every row) is dropped when that is closer than d0/2 = h/3:
+            // a wall shorter than 1.56·h_w.
+            let half = 0.5 * piece.length() / n as f64;
+            let near_end = half < self.surface_spacing / 3.0;
             odd.push(
                 (0..n)
+                    .filter(|&k| !(near_end && ((p == 0 && k == 0) || (p == last && k == n - 1))))
                     .map(|k| piece.point((k as f64 + 0.5) / n as f64))
                     .collect(),
             );
