@@ -4,6 +4,8 @@
 //! factor 2 of the un-notched prism's. Small specimens here; the study's bending core is the
 //! `#[ignore]`d test at the end (command in docs/meshing.md).
 
+mod common;
+
 use ldpm::domain::{write_stl_ascii, Domain, MeshDomain, NotchedPrism};
 use ldpm::geometry::quality::min_node_distance;
 use ldpm::lab::generate::benchmark_stable_time_step;
@@ -12,15 +14,7 @@ use ldpm::mesostructure::Mesostructure;
 use ldpm::specimen::{min_notch_width, SpecimenSpec};
 use ldpm::Error;
 
-fn spec(shape: &str, size: &[f64], d0: f64) -> SpecimenSpec {
-    SpecimenSpec {
-        shape: shape.into(),
-        size: size.to_vec(),
-        d0,
-        da: 2.0 * d0,
-        ..SpecimenSpec::benchmark_prism(1.0, 1.0, 1.0).unwrap()
-    }
-}
+use common::small_spec as spec;
 
 /// Every tet edge that crosses the notch's mid-plane x = LX/2 must cross it above the notch
 /// (y ≥ `tip`, the lowest point of the meshed tip on that plane): otherwise a tet bridges the

@@ -3,6 +3,8 @@
 //!
 //! Small specimens so that the whole file runs in a few seconds in the test profile.
 
+mod common;
+
 use std::path::PathBuf;
 
 use ldpm::domain::{self, Domain};
@@ -15,15 +17,7 @@ use ldpm::specimen::SpecimenSpec;
 /// Issue 3: no flat tets, `|V| < 1e-12·ℓ³`.
 const FLAT: f64 = 1e-12;
 
-fn spec(shape: &str, size: &[f64], d0: f64) -> SpecimenSpec {
-    SpecimenSpec {
-        shape: shape.into(),
-        size: size.to_vec(),
-        d0,
-        da: 2.0 * d0,
-        ..SpecimenSpec::benchmark_prism(1.0, 1.0, 1.0).unwrap()
-    }
-}
+use common::small_spec as spec;
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("ldpm-pipeline-{}", std::process::id()));

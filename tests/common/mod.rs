@@ -97,3 +97,15 @@ pub fn nodes_at<L: FacetLaw>(model: &Model<L>, axis: usize, value: f64) -> Vec<u
         .map(|(i, _)| i)
         .collect()
 }
+
+/// A specimen of the benchmark mix with `d0` (mm) and `da = 2·d0`: shape and sizes (mm) as in
+/// `ldpm::domain::from_spec`.
+pub fn small_spec(shape: &str, size: &[f64], d0: f64) -> ldpm::specimen::SpecimenSpec {
+    ldpm::specimen::SpecimenSpec {
+        shape: shape.into(),
+        size: size.to_vec(),
+        d0,
+        da: 2.0 * d0,
+        ..ldpm::specimen::SpecimenSpec::benchmark_prism(1.0, 1.0, 1.0).unwrap()
+    }
+}
