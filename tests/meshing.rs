@@ -177,7 +177,7 @@ fn a_notch_too_narrow_for_the_mix_is_refused() {
 }
 
 /// The study's bending core, seeds 1–3 (docs/meshing.md):
-/// `cargo test --release --test meshing -- --ignored`.
+/// `cargo test --test meshing -- --ignored`.
 #[test]
 #[ignore]
 fn study_bending_core_quality() {
