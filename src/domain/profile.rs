@@ -292,22 +292,13 @@ impl Extrusion {
         if !anchored || n < 3 {
             return None;
         }
-        let adjacent = |i: usize, j: usize| i == j || (i + 1) % n == j || (j + 1) % n == i;
         let gap: Vec<f64> = chains
             .iter()
             .map(|chain| {
-                let mut g = f64::INFINITY;
-                for &i in chain {
-                    for j in (0..n).filter(|&j| !adjacent(i, j)) {
-                        let (d, mid) = self.piece_distance(i, j);
-                        // The gap must be outside the profile, not a boundary the two
-                        // pieces meet at (a shallow notch's wall and the face beside it).
-                        if d < h && self.region.clearance(mid) < -0.25 * d {
-                            g = g.min(d);
-                        }
-                    }
-                }
-                g
+                chain
+                    .iter()
+                    .map(|&i| self.piece_gap(i, h))
+                    .fold(f64::INFINITY, f64::min)
             })
             .collect();
         let narrowest = gap.iter().copied().fold(f64::INFINITY, f64::min);
@@ -344,21 +335,30 @@ impl Extrusion {
 
     /// The narrowest gap (mm) of a thin chain at spacing `h` (see [`Extrusion::thin_rows`]).
     pub(crate) fn thinnest_gap(&self, h: f64) -> Option<f64> {
-        let n = self.pieces.len();
-        if n < 3 {
+        if self.pieces.len() < 3 {
             return None;
         }
-        let adjacent = |i: usize, j: usize| i == j || (i + 1) % n == j || (j + 1) % n == i;
+        let g = (0..self.pieces.len())
+            .map(|i| self.piece_gap(i, h))
+            .fold(f64::INFINITY, f64::min);
+        g.is_finite().then_some(g)
+    }
+
+    /// The narrowest gap (mm) narrower than `h` between piece `i` and a piece that is not its
+    /// neighbour, across a gap outside the profile; infinite when there is none. The gap must
+    /// be outside the profile, not a boundary the two pieces meet at (a shallow notch's wall
+    /// and the face beside it).
+    fn piece_gap(&self, i: usize, h: f64) -> f64 {
+        let n = self.pieces.len();
+        let adjacent = |j: usize| i == j || (i + 1) % n == j || (j + 1) % n == i;
         let mut g = f64::INFINITY;
-        for i in 0..n {
-            for j in (0..n).filter(|&j| !adjacent(i, j)) {
-                let (d, mid) = self.piece_distance(i, j);
-                if d < h && self.region.clearance(mid) < -0.25 * d {
-                    g = g.min(d);
-                }
+        for j in (0..n).filter(|&j| !adjacent(j)) {
+            let (d, mid) = self.piece_distance(i, j);
+            if d < h && self.region.clearance(mid) < -0.25 * d {
+                g = g.min(d);
             }
         }
-        g.is_finite().then_some(g)
+        g
     }
 
     /// Smallest distance (mm) between pieces `i` and `j`, from 65 points on each, and the
