@@ -70,7 +70,7 @@ pub enum Error {
         source: std::io::Error,
     },
     /// A solver met a non-finite value or an instability.
-    #[error("solver diverged at step {step} (t = {time:e} s), facet {facet}: {message}")]
+    #[error("solver diverged at step {step} (t = {time:e} s){}: {message}", facet_note(*.facet))]
     Diverged {
         /// Step index.
         step: usize,
@@ -94,6 +94,19 @@ pub enum Error {
     /// Anything else the user supplied that is inconsistent (case files, options).
     #[error("{0}")]
     Invalid(String),
+    /// A run stopped on request (SIGINT, SIGTERM or [`crate::lab::run::RunControl::stop`])
+    /// before its end; its files hold it up to there.
+    #[error("{0}")]
+    Interrupted(String),
+}
+
+/// `", facet k"` of [`Error::Diverged`], or nothing when no facet is named.
+fn facet_note(facet: usize) -> String {
+    if facet == usize::MAX {
+        String::new()
+    } else {
+        format!(", facet {facet}")
+    }
 }
 
 impl Error {

@@ -297,6 +297,7 @@ fn run_reports_progress_only_when_asked() {
         .arg("run")
         .arg(&case)
         .arg("--progress")
+        .arg("--overwrite")
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -365,7 +366,12 @@ fn run_with_target_time_step_reports_the_added_mass() {
             "velocity = 2.0\nramp_time = 0.0002\nend_time = 0.0005",
             solver,
         );
-        let o = ldpm().arg("run").arg(&case).output().unwrap();
+        let o = ldpm()
+            .arg("run")
+            .arg(&case)
+            .arg("--overwrite")
+            .output()
+            .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         serde_json::from_str(&std::fs::read_to_string(dir.join("out/summary.json")).unwrap())
             .unwrap()

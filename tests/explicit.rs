@@ -6,7 +6,8 @@ use lattice::*;
 use ldpm::math::Vec6;
 use ldpm::mechanics::{BoundaryConditions, Dof, History, Model, ModelOptions};
 use ldpm::solver::{
-    gershgorin_omega_max, power_omega_max, Explicit, ExplicitOptions, Observer, StepContext,
+    gershgorin_omega_max, power_omega_max, Explicit, ExplicitOptions, Observer, StepCheck,
+    StepContext,
 };
 
 fn prism() -> Model<TestElastic> {
@@ -108,17 +109,113 @@ fn stable_at_estimate_and_diverges_at_1_5_critical() {
     run.run(&mut m1, 3000, &mut obs).unwrap();
     assert!(obs.worst < 1e-3);
 
-    // At 1.5 × the true critical step: diverges and says so.
+    // At 1.5 × the true critical step: refused at construction by default (StepCheck::Critical)
+    // and by StepCheck::Estimate, naming the step and the limits.
+    for check in [StepCheck::Critical, StepCheck::Estimate] {
+        let opts = ExplicitOptions {
+            dt: Some(1.5 * dt_crit),
+            step_check: check,
+            ..Default::default()
+        };
+        match Explicit::new(&mut model.clone(), BoundaryConditions::new(), opts) {
+            Err(ldpm::Error::InvalidParameter { name, reason, .. }) => {
+                assert_eq!(name, "dt");
+                let what = match check {
+                    StepCheck::Critical => "critical step",
+                    _ => "stable estimate",
+                };
+                assert!(reason.contains(what), "{reason}");
+            }
+            other => panic!("expected a refusal, got {:?}", other.map(|_| ())),
+        }
+    }
+    // Between the Gershgorin estimate and the critical step: accepted by StepCheck::Critical
+    // (the estimate is an upper bound on ω_max, the step is stable), refused by Estimate.
+    let between = 0.5 * (2.0 / w_g + dt_crit);
+    assert!(between > 2.0 / w_g && between < dt_crit);
+    let opts = |check| ExplicitOptions {
+        dt: Some(between),
+        step_check: check,
+        ..Default::default()
+    };
+    let mut m2 = model.clone();
+    let mut run = Explicit::new(
+        &mut m2,
+        BoundaryConditions::new(),
+        opts(StepCheck::Critical),
+    )
+    .unwrap();
+    run.set_initial(vec![Vec6::zeros(); nn], v0.clone())
+        .unwrap();
+    run.run(&mut m2, 3000, &mut ()).unwrap();
+    assert!(Explicit::new(
+        &mut model.clone(),
+        BoundaryConditions::new(),
+        opts(StepCheck::Estimate)
+    )
+    .is_err());
+
+    // Forced (StepCheck::Off): the blow-up guard stops it, long before the values overflow.
     let opts = ExplicitOptions {
         dt: Some(1.5 * dt_crit),
+        step_check: StepCheck::Off,
         ..Default::default()
     };
     let mut run = Explicit::new(&mut model, BoundaryConditions::new(), opts).unwrap();
     run.set_initial(vec![Vec6::zeros(); nn], v0).unwrap();
     match run.run(&mut model, 5000, &mut ()) {
-        Err(ldpm::Error::Diverged { step, .. }) => assert!(step < 5000),
+        Err(ldpm::Error::Diverged { step, message, .. }) => {
+            assert!(step < 5000);
+            assert!(
+                message.contains("kinetic energy") || message.contains("moved by"),
+                "{message}"
+            );
+        }
         other => panic!("expected divergence, got {other:?}"),
     }
+    let q_max = run
+        .q()
+        .iter()
+        .map(|q| q.fixed_rows::<3>(0).amax())
+        .fold(0.0, f64::max);
+    let size = 2.0
+        * model
+            .positions()
+            .iter()
+            .map(|p| p.amax())
+            .fold(0.0, f64::max);
+    assert!(q_max < 2.0 * size, "stopped only at |q| = {q_max:e} mm");
+}
+
+#[test]
+fn energy_error_sees_an_unstable_run_that_the_identity_does_not() {
+    // Without the guard, at 1.2 × the critical step: the leapfrog identity (balance_error)
+    // still holds to rounding while the admissible balance (energy_error) is off by O(1).
+    let mut model = prism();
+    let w_p = power_omega_max(&model, 50_000, 1e-13).unwrap();
+    let opts = ExplicitOptions {
+        dt: Some(1.2 * 2.0 / w_p),
+        step_check: StepCheck::Off,
+        blowup_guard: false,
+        ..Default::default()
+    };
+    let nn = model.n_nodes();
+    let v0 = initial_velocity(&model, 2);
+    let mut run = Explicit::new(&mut model, BoundaryConditions::new(), opts).unwrap();
+    run.set_initial(vec![Vec6::zeros(); nn], v0).unwrap();
+    let mut worst: (f64, f64) = (0.0, 0.0);
+    for _ in 0..400 {
+        if run.step(&mut model, &mut ()).is_err() {
+            break;
+        }
+        let e = run.energy();
+        worst = (
+            worst.0.max(e.balance_error().abs()),
+            worst.1.max(e.energy_error().abs()),
+        );
+    }
+    assert!(worst.0 < 1e-6, "identity {}", worst.0);
+    assert!(worst.1 > 0.1, "admissible balance {}", worst.1);
 }
 
 #[test]

@@ -335,7 +335,7 @@ fn quasi_static_compression_and_tension_smoke() {
 #[test]
 fn the_explicit_summary_keeps_its_keys() {
     // The default job's summary.json: the same keys in the same order as before the
-    // per-kind summaries.
+    // per-kind summaries, then how the run ended (issue 14).
     let dir = tmp("keys");
     let text = case_text(
         "unconfined-compression",
@@ -370,9 +370,11 @@ fn the_explicit_summary_keeps_its_keys() {
             "recovery_added_nodes",
             "stable_time_step",
             "seed",
-            "wall_seconds"
+            "wall_seconds",
+            "status"
         ]
     );
+    assert!(json.contains("\"status\": \"completed\""), "{json}");
 }
 
 #[test]

@@ -171,11 +171,23 @@ fn stable_at_the_target_with_scaling_diverges_without() {
     let mut drift = Drift::default();
     run.run(&mut model, 5000, &mut drift).unwrap();
     assert!(drift.worst < 1e-2, "E_kin + E_el drift {}", drift.worst);
-    // The same step on the physical masses: the solver reports the instability.
+    // The same step on the physical masses: refused at construction (above the critical
+    // step) and, forced, stopped by the blow-up guard.
     let mut model = graded();
     let opts = ExplicitOptions {
         dt: Some(target),
         ..Default::default()
+    };
+    match Explicit::new(&mut model.clone(), BoundaryConditions::new(), opts) {
+        Err(ldpm::Error::InvalidParameter { name, reason, .. }) => {
+            assert_eq!(name, "dt");
+            assert!(reason.contains("critical step"), "{reason}");
+        }
+        other => panic!("expected a refusal, got {:?}", other.map(|_| ())),
+    }
+    let opts = ExplicitOptions {
+        step_check: ldpm::solver::StepCheck::Off,
+        ..opts
     };
     let mut run = Explicit::new(&mut model, BoundaryConditions::new(), opts).unwrap();
     run.set_initial(vec![Vec6::zeros(); nn], v0(&model))

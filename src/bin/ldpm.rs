@@ -5,6 +5,8 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 use clap::{Parser, Subcommand};
 
@@ -41,6 +43,10 @@ enum Command {
         /// on a terminal a progress bar with an ETA is always shown.
         #[arg(long)]
         progress: bool,
+        /// Replace the files of an earlier run in the output directory (as `[output]
+        /// overwrite = true`); without it such a directory is refused.
+        #[arg(long)]
+        overwrite: bool,
     },
     /// Drive the 12 facets of one tetrahedron through a load case (all 24 DOFs prescribed).
     SingleTet(SingleTetArgs),
@@ -278,8 +284,28 @@ fn print_run(out: &ldpm::lab::run::RunOutput) {
 
 /// Runs a case file with a progress bar (stderr is a terminal) or progress lines (`--progress`
 /// without a terminal), or silently.
-fn run_with_progress(case: &Path, lines: bool) -> Result<ldpm::lab::run::RunOutput> {
-    with_progress(lines, |sink| ldpm::lab::run::run_case_file_with(case, sink))
+fn run_with_progress(
+    case: &Path,
+    lines: bool,
+    control: &ldpm::lab::run::RunControl,
+) -> Result<ldpm::lab::run::RunOutput> {
+    with_progress(lines, |sink| {
+        ldpm::lab::run::run_case_file_controlled(case, sink, control)
+    })
+}
+
+/// The stop request that SIGINT and SIGTERM set (a second signal exits at once with 130).
+fn stop_on_signals() -> Arc<AtomicBool> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    // Without a handler (e.g. one is already installed) the signals keep their default action.
+    let _ = ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!("\nldpm: stopping after this step (again to quit at once)");
+    });
+    stop
 }
 
 /// Calls `run` with a progress sink: a bar when stderr is a terminal, lines with `lines`,
@@ -328,11 +354,18 @@ fn with_progress(
 
 fn default_job() -> Result<()> {
     use ldpm::lab::case::Case;
-    use ldpm::lab::run::{run_case_with, DEFAULT_CASE};
+    use ldpm::lab::run::{run_case_controlled, RunControl, DEFAULT_CASE};
     println!("ldpm default job: unconfined compression of a 50 mm cube (2026 benchmark concrete)");
     let path = Path::new("<default case>");
     let case = Case::from_toml(DEFAULT_CASE, path)?;
-    let out = with_progress(false, |sink| run_case_with(&case, DEFAULT_CASE, path, sink))?;
+    // The demo replaces its own earlier output.
+    let control = RunControl {
+        overwrite: true,
+        stop: Some(stop_on_signals()),
+    };
+    let out = with_progress(false, |sink| {
+        run_case_controlled(&case, DEFAULT_CASE, path, sink, &control)
+    })?;
     print_run(&out);
     Ok(())
 }
@@ -342,9 +375,25 @@ fn run(cli: Cli) -> Result<()> {
         None => default_job(),
         Some(Command::Generate(a)) => generate(&a),
         Some(Command::SingleTet(a)) => single_tet(&a),
-        Some(Command::Run { case, progress }) => {
-            let out = run_with_progress(&case, progress)?;
+        Some(Command::Run {
+            case,
+            progress,
+            overwrite,
+        }) => {
+            let control = ldpm::lab::run::RunControl {
+                overwrite,
+                stop: Some(stop_on_signals()),
+            };
+            let out = run_with_progress(&case, progress, &control)?;
             print_run(&out);
+            if out.summary.status == "interrupted" {
+                return Err(Error::Interrupted(format!(
+                    "the run was interrupted at step {}; {} and {} hold it up to there",
+                    out.summary.steps,
+                    out.curve_csv.display(),
+                    out.summary_json.display()
+                )));
+            }
             Ok(())
         }
         Some(Command::Workbench(WorkbenchCommand::Tessellate {
@@ -376,7 +425,11 @@ fn main() -> ExitCode {
         Err(e) => {
             let e: Error = e;
             eprintln!("error: {e}");
-            ExitCode::FAILURE
+            if matches!(e, Error::Interrupted(_)) {
+                ExitCode::from(130)
+            } else {
+                ExitCode::FAILURE
+            }
         }
     }
 }

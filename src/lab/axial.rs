@@ -180,7 +180,7 @@ impl<L: FacetLaw> Observer<L> for Recorder {
         };
         let row = CurveRow::new(ctx.time, disp, force, self.length, self.area, ctx.energy);
         self.peak = self.peak.max(row.stress);
-        self.rows.push(row);
+        curve::record(&mut self.rows, row);
     }
 
     fn should_stop(&mut self, _ctx: &StepContext<'_, L>) -> bool {

@@ -226,9 +226,10 @@ impl<L: FacetLaw> Observer<L> for Rec {
         }
         let force = -resultant(ctx.reactions, &self.load);
         let disp = -ctx.q[self.load_node][1];
-        self.rows.push(CurveRow::new(
-            ctx.time, disp, force, self.span, self.area, ctx.energy,
-        ));
+        curve::record(
+            &mut self.rows,
+            CurveRow::new(ctx.time, disp, force, self.span, self.area, ctx.energy),
+        );
         let [a, b] = self.cmod_nodes;
         self.cmod.push(ctx.q[b][0] - ctx.q[a][0]);
     }
@@ -517,14 +518,10 @@ pub fn run_bending_cmod_quasi_static<L: FacetLaw>(
     let energy = crate::solver::Energy::default();
     qs.run_to_with(cmod_end, increment, |st| {
         let p: f64 = -st.reactions[first_load..].iter().sum::<f64>();
-        rows.push(CurveRow::new(
-            st.step as f64,
-            st.lambda,
-            p,
-            test.span,
-            area,
-            &energy,
-        ));
+        curve::record(
+            &mut rows,
+            CurveRow::new(st.step as f64, st.lambda, p, test.span, area, &energy),
+        );
         cmods.push(st.control);
         true
     })?;

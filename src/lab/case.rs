@@ -200,6 +200,11 @@ pub struct SolverSection {
     /// Quasi-static: Newton tangent, `consistent | secant | elastic` (default consistent).
     #[serde(default)]
     pub tangent: Option<String>,
+    /// Explicit: run a fixed `time_step` even when it is above the stable estimate (default
+    /// false: such a step is refused, naming both numbers). The run is still watched by the
+    /// blow-up guard ([`crate::solver::ExplicitOptions::blowup_guard`]).
+    #[serde(default)]
+    pub force_time_step: bool,
 }
 
 fn default_solver() -> String {
@@ -222,6 +227,7 @@ impl Default for SolverSection {
             increment: None,
             tolerance: None,
             tangent: None,
+            force_time_step: false,
         }
     }
 }
@@ -236,6 +242,10 @@ pub struct OutputSection {
     /// Write a VTU frame every this many curve rows (0 = none).
     #[serde(default)]
     pub vtu_every: usize,
+    /// Replace the files of an earlier run in `dir` (default false: a directory that holds
+    /// a run's files is refused; `ldpm run --overwrite` sets it too).
+    #[serde(default)]
+    pub overwrite: bool,
 }
 
 fn default_dir() -> PathBuf {
@@ -247,6 +257,7 @@ impl Default for OutputSection {
         OutputSection {
             dir: default_dir(),
             vtu_every: 0,
+            overwrite: false,
         }
     }
 }

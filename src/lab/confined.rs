@@ -102,14 +102,10 @@ impl<L: FacetLaw> Observer<L> for Rec {
         }
         let force = -resultant(ctx.reactions, &self.top);
         let disp = -ctx.q[self.top_node][2];
-        self.rows.push(CurveRow::new(
-            ctx.time,
-            disp,
-            force,
-            self.length,
-            self.area,
-            ctx.energy,
-        ));
+        curve::record(
+            &mut self.rows,
+            CurveRow::new(ctx.time, disp, force, self.length, self.area, ctx.energy),
+        );
     }
 }
 

@@ -72,7 +72,7 @@ impl CurveRow {
             external_work: energy.external_work,
             internal_work: energy.internal_work,
             dissipated_energy: energy.dissipated,
-            energy_error: energy.balance_error(),
+            energy_error: energy.energy_error(),
         }
     }
 }
@@ -99,12 +99,100 @@ pub fn write_csv(path: &Path, rows: &[CurveRow]) -> Result<()> {
     s.push_str(CURVE_HEADER);
     s.push('\n');
     for r in rows {
-        let line: Vec<String> = r.values().iter().map(|x| format!("{x:e}")).collect();
-        s.push_str(&line.join(","));
-        s.push('\n');
+        s.push_str(&csv_line(r));
     }
     let mut f = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
     f.write_all(s.as_bytes()).map_err(|e| Error::io(path, e))
+}
+
+/// One CSV line of `r` (with its newline), as [`write_csv`] writes it.
+fn csv_line(r: &CurveRow) -> String {
+    let line: Vec<String> = r.values().iter().map(|x| format!("{x:e}")).collect();
+    line.join(",") + "\n"
+}
+
+/// Wall time between two flushes of a live curve, s.
+const LIVE_FLUSH_SECONDS: f64 = 2.0;
+
+/// A `curve.csv` written as a test records its rows (see [`stream_rows_to`]).
+struct LiveCurve {
+    file: std::io::BufWriter<std::fs::File>,
+    path: std::path::PathBuf,
+    flushed: std::time::Instant,
+    error: Option<Error>,
+}
+
+thread_local! {
+    static LIVE: std::cell::RefCell<Option<LiveCurve>> = const { std::cell::RefCell::new(None) };
+}
+
+/// Runs `f` with every curve row that a lab test records on this thread (the `run_*` functions
+/// of [`crate::lab`]) also appended to the CSV file `path` (header first, the format of
+/// [`write_csv`]), flushed at least every 2 s of wall time and at the end: the rows of a run
+/// that is killed or diverges survive it. The file is created (truncated) first; a write error
+/// is returned after `f` has run. Nested calls stream to the innermost file only.
+pub fn stream_rows_to<T>(path: &Path, f: impl FnOnce() -> T) -> Result<T> {
+    let file = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
+    let mut file = std::io::BufWriter::new(file);
+    writeln!(file, "{CURVE_HEADER}").map_err(|e| Error::io(path, e))?;
+    file.flush().map_err(|e| Error::io(path, e))?;
+    let live = LiveCurve {
+        file,
+        path: path.to_path_buf(),
+        flushed: std::time::Instant::now(),
+        error: None,
+    };
+    let outer = LIVE.with(|l| l.borrow_mut().replace(live));
+    // Puts the outer stream back (and flushes this one if `f` unwinds).
+    struct Restore(Option<LiveCurve>);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            let outer = self.0.take();
+            if let Some(mut live) = LIVE.with(|l| std::mem::replace(&mut *l.borrow_mut(), outer)) {
+                let _ = live.file.flush();
+            }
+        }
+    }
+    let restore = Restore(outer);
+    let out = f();
+    let mine = LIVE.with(|l| l.borrow_mut().take());
+    drop(restore);
+    match mine {
+        Some(mut live) => {
+            if let Some(e) = live.error.take() {
+                return Err(e);
+            }
+            live.file.flush().map_err(|e| Error::io(&live.path, e))?;
+            Ok(out)
+        }
+        None => Ok(out),
+    }
+}
+
+/// Records `row` in `rows` and in the live curve of this thread, if any ([`stream_rows_to`]).
+pub(crate) fn record(rows: &mut Vec<CurveRow>, row: CurveRow) {
+    rows.push(row);
+    LIVE.with(|l| {
+        if let Some(live) = l.borrow_mut().as_mut() {
+            if live.error.is_some() {
+                return;
+            }
+            let r = live
+                .file
+                .write_all(csv_line(&row).as_bytes())
+                .and_then(|_| {
+                    if live.flushed.elapsed().as_secs_f64() >= LIVE_FLUSH_SECONDS {
+                        live.flushed = std::time::Instant::now();
+                        live.file.flush()
+                    } else {
+                        Ok(())
+                    }
+                });
+            if let Err(e) = r {
+                live.error = Some(Error::io(&live.path, e));
+            }
+        }
+    });
 }
 
 /// Writes `curve.svg`: stress against strain.

@@ -201,14 +201,17 @@ impl<L: FacetLaw> Observer<L> for Rec<'_> {
         });
         let p = self.pressure.value(ctx.time);
         let length = self.v0 / self.area;
-        self.rows.push(CurveRow::new(
-            ctx.time,
-            (self.v0 - v) / self.area,
-            p * self.area,
-            length,
-            self.area,
-            ctx.energy,
-        ));
+        curve::record(
+            &mut self.rows,
+            CurveRow::new(
+                ctx.time,
+                (self.v0 - v) / self.area,
+                p * self.area,
+                length,
+                self.area,
+                ctx.energy,
+            ),
+        );
     }
 }
 

@@ -8,6 +8,8 @@
 //! returns a [`RunOutput`]. A new experiment is one function and one arm.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
@@ -30,7 +32,9 @@ use crate::psd::MixDesign;
 use crate::solver::quasi_static::{
     Control, Loading, NewtonTangent, Prescribed, QuasiStatic, QuasiStaticOptions,
 };
-use crate::solver::{Energy, ExplicitOptions, Progress, ProgressReport, StepContext, VtuSeries};
+use crate::solver::{
+    Energy, ExplicitOptions, Progress, ProgressReport, StepCheck, StepContext, VtuSeries,
+};
 use crate::specimen::SpecimenSpec;
 
 /// The default job of `cargo run --release`: unconfined compression of a 50 mm cube of the
@@ -171,6 +175,22 @@ pub struct RunSummary {
     /// Newton statistics (quasi-static runs).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub quasi_static: Option<QuasiStaticNumbers>,
+    /// How the run ended: `"completed"`, `"interrupted"` (stopped on request, e.g. SIGINT or
+    /// SIGTERM: the files hold the run up to `steps`), `"diverged"` (the solver's blow-up
+    /// guard stopped it, see `error`), `"failed"` (another error, see `error`), or
+    /// `"running"` (written when the solve starts: a run killed outright leaves it).
+    #[serde(default = "completed")]
+    pub status: String,
+    /// The error that ended the run (`status` diverged or failed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+    /// Warnings of the run (as printed).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
+}
+
+fn completed() -> String {
+    "completed".into()
 }
 
 /// What a run computed.
@@ -253,12 +273,82 @@ pub struct RunSetup<'a> {
     pub dir: PathBuf,
     /// Start of the run (for `wall_seconds`).
     pub started: Instant,
+    /// Stop request ([`RunControl::stop`]).
+    pub stop: Option<Arc<AtomicBool>>,
+}
+
+/// How a case is driven beyond its file (what `ldpm run`'s flags set).
+#[derive(Clone, Debug, Default)]
+pub struct RunControl {
+    /// Replace the files of an earlier run in the output directory (as `[output] overwrite =
+    /// true`); without it a directory holding a run's files is refused.
+    pub overwrite: bool,
+    /// Stop request: set it (e.g. from a SIGINT/SIGTERM handler) and the run stops after the
+    /// current step, writes its files so far and reports `status = "interrupted"`.
+    pub stop: Option<Arc<AtomicBool>>,
+}
+
+/// The files a run writes into its output directory (`vtu` is a directory); what
+/// [`RunControl::overwrite`] removes.
+pub const RUN_FILES: [&str; 6] = [
+    "summary.json",
+    "curve.csv",
+    "curve.svg",
+    "cracks.svg",
+    "spectrum.csv",
+    "vtu",
+];
+
+/// The observer a `run_<kind>` function gives its solver: progress reports and the stop
+/// request of [`RunControl::stop`].
+pub struct RunObserver<'p> {
+    progress: Option<Progress<ProgressSink<'p>>>,
+    stop: Option<Arc<AtomicBool>>,
+}
+
+impl<L: crate::law::FacetLaw> crate::solver::Observer<L> for RunObserver<'_> {
+    fn on_start(&mut self, ctx: &StepContext<'_, L>) {
+        self.progress.on_start(ctx)
+    }
+    fn on_step(&mut self, ctx: &StepContext<'_, L>) {
+        self.progress.on_step(ctx)
+    }
+    fn should_stop(&mut self, ctx: &StepContext<'_, L>) -> bool {
+        let stop = self
+            .stop
+            .as_ref()
+            .is_some_and(|s| s.load(Ordering::Relaxed));
+        self.progress.should_stop(ctx) || stop
+    }
+    fn on_finish(&mut self, ctx: &StepContext<'_, L>) {
+        self.progress.on_finish(ctx)
+    }
 }
 
 /// Progress reports at most this often, ms.
 const PROGRESS_MS: u64 = 200;
 
 impl RunSetup<'_> {
+    /// The observer of a solve to `end` on the solver's clock (s): progress reports to `sink`
+    /// and the stop request.
+    pub fn observer<'p>(
+        &self,
+        sink: Option<ProgressSink<'p>>,
+        end: f64,
+    ) -> Result<RunObserver<'p>> {
+        Ok(RunObserver {
+            progress: progress_for(sink, end)?,
+            stop: self.stop.clone(),
+        })
+    }
+
+    /// Whether a stop was requested ([`RunControl::stop`]).
+    pub fn stop_requested(&self) -> bool {
+        self.stop
+            .as_ref()
+            .is_some_and(|s| s.load(Ordering::Relaxed))
+    }
+
     /// A parse error at `section.key` of the case file.
     pub fn error(&self, section: &str, key: &str, msg: impl Into<String>) -> Error {
         Error::parse(self.path, Case::line_in(self.source, section, key), msg)
@@ -273,6 +363,19 @@ impl RunSetup<'_> {
             reason,
         } = &e
         {
+            // The solver's fixed step is `[solver] time_step` in a case.
+            if name == "dt" {
+                if let Some(line) = Case::key_line(self.source, "solver", "time_step") {
+                    return Error::parse(
+                        self.path,
+                        line,
+                        format!(
+                            "solver.time_step = {value}: {reason}; use time_step = \"auto\", \
+                             or set solver.force_time_step = true to run it anyway"
+                        ),
+                    );
+                }
+            }
             if let Some(line) = Case::key_line(self.source, section, name) {
                 return Error::parse(
                     self.path,
@@ -299,6 +402,11 @@ impl RunSetup<'_> {
             mass_scaling: self.case.solver.mass_scaling,
             target_time_step: self.case.solver.target_time_step,
             energy_every: 10,
+            step_check: if self.case.solver.force_time_step {
+                StepCheck::Off
+            } else {
+                StepCheck::Estimate
+            },
             ..ExplicitOptions::default()
         }
     }
@@ -348,6 +456,9 @@ impl RunSetup<'_> {
             seed: self.seed,
             wall_seconds: 0.0,
             quasi_static: None,
+            status: completed(),
+            error: None,
+            warnings: Vec::new(),
         }
     }
 }
@@ -477,18 +588,39 @@ fn cross_section(spec: &SpecimenSpec) -> Result<f64> {
     })
 }
 
-/// Runs a parsed case; `source` (the case text) lets errors name their line.
+/// Runs a parsed case; `source` (the case text) lets errors name their line. The files of an
+/// earlier run in the output directory are replaced (see [`run_case_controlled`]).
 pub fn run_case(case: &Case, source: &str, case_path: &Path) -> Result<RunOutput> {
     run_case_with(case, source, case_path, None)
 }
 
 /// [`run_case`] with a progress sink (e.g. a terminal bar): it receives a report at most every
-/// 200 ms and one at the end of the solve.
+/// 200 ms and one at the end of the solve. The files of an earlier run in the output directory
+/// are replaced (`ldpm run` refuses them unless `--overwrite`: [`run_case_controlled`]).
 pub fn run_case_with(
     case: &Case,
     source: &str,
     case_path: &Path,
     progress: Option<ProgressSink<'_>>,
+) -> Result<RunOutput> {
+    let control = RunControl {
+        overwrite: true,
+        stop: None,
+    };
+    run_case_controlled(case, source, case_path, progress, &control)
+}
+
+/// [`run_case_with`] with the controls of `ldpm run` ([`RunControl`]: overwrite, stop
+/// request). The curve rows are streamed to `curve.csv` as they are recorded; `summary.json`
+/// is written when the solve starts (`status = "running"`) and again at its end, also when
+/// it stops on an error (`"diverged"`, `"failed"`, with the error) or on request
+/// (`"interrupted"`).
+pub fn run_case_controlled(
+    case: &Case,
+    source: &str,
+    case_path: &Path,
+    progress: Option<ProgressSink<'_>>,
+    control: &RunControl,
 ) -> Result<RunOutput> {
     let started = Instant::now();
     let line = |k: &str| Case::line_in(source, "material", k);
@@ -563,7 +695,12 @@ pub fn run_case_with(
         None => (None, None),
     };
     let dir = case.output.dir.clone();
-    std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
+    prepare_output_dir(
+        &dir,
+        case.output.overwrite || control.overwrite,
+        case_path,
+        Case::line_in(source, "output", "dir"),
+    )?;
     let setup = RunSetup {
         case,
         source,
@@ -576,8 +713,35 @@ pub fn run_case_with(
         recovery_added_nodes,
         dir,
         started,
+        stop: control.stop.clone(),
     };
-    let mut out = run_kind(&setup, progress)?;
+    let summary_json = setup.dir.join("summary.json");
+    let mut running = setup.summary(0, setup.meso.nodes.len(), setup.meso.facets.len());
+    running.status = "running".into();
+    write_summary(&summary_json, &running)?;
+    // Free vibration writes its own curve format at the end.
+    let solved = if kind == "free-vibration" {
+        run_kind(&setup, progress)
+    } else {
+        curve::stream_rows_to(&setup.dir.join("curve.csv"), || run_kind(&setup, progress))?
+    };
+    let mut out = match solved {
+        Ok(out) => out,
+        Err(e) => {
+            let mut s = running;
+            s.status = match e {
+                Error::Diverged { step, .. } => {
+                    s.steps = step;
+                    "diverged".into()
+                }
+                _ => "failed".into(),
+            };
+            s.error = Some(e.to_string());
+            s.wall_seconds = setup.started.elapsed().as_secs_f64();
+            write_summary(&summary_json, &s)?;
+            return Err(e);
+        }
+    };
     if let Some(g) = setup.skipped() {
         out.warnings.push(format!(
             "the placement skipped {} particles ({:.0} mm³, {:.2} % of the {:.0} mm³ of \
@@ -589,8 +753,63 @@ pub fn run_case_with(
         ));
     }
     out.summary.wall_seconds = setup.started.elapsed().as_secs_f64();
+    if setup.stop_requested() {
+        out.summary.status = "interrupted".into();
+        out.warnings.push(format!(
+            "interrupted: the files hold the run up to step {}",
+            out.summary.steps
+        ));
+    }
+    out.summary.warnings = out.warnings.clone();
     write_summary(&out.summary_json, &out.summary)?;
     Ok(out)
+}
+
+/// Creates the output directory `dir`, or checks it: a file there is refused, and so is a
+/// directory holding the files of a run ([`RUN_FILES`]) unless `overwrite`, in which case
+/// those files (and the `vtu` directory) are removed. `line` is the line of `[output] dir`
+/// in `case_path`, if given there.
+fn prepare_output_dir(dir: &Path, overwrite: bool, case_path: &Path, line: usize) -> Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(Error::parse(
+            case_path,
+            line,
+            format!(
+                "output.dir = \"{}\" is a file: the output must be a directory",
+                dir.display()
+            ),
+        ));
+    }
+    let present: Vec<&str> = RUN_FILES
+        .iter()
+        .copied()
+        .filter(|f| dir.join(f).exists())
+        .collect();
+    if !present.is_empty() {
+        if !overwrite {
+            return Err(Error::parse(
+                case_path,
+                line,
+                format!(
+                    "output.dir = \"{}\" holds the files of another run ({}): give \
+                     `ldpm run --overwrite` or [output] overwrite = true to replace them, or \
+                     another directory",
+                    dir.display(),
+                    present.join(", ")
+                ),
+            ));
+        }
+        for f in present {
+            let p = dir.join(f);
+            let r = if p.is_dir() {
+                std::fs::remove_dir_all(&p)
+            } else {
+                std::fs::remove_file(&p)
+            };
+            r.map_err(|e| Error::io(&p, e))?;
+        }
+    }
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))
 }
 
 /// A `run_<kind>` function.
@@ -671,7 +890,7 @@ fn run_axial_kind(
     let law = setup.law()?;
     let solver = setup.explicit_options();
     let vtu_dir = setup.dir.join("vtu");
-    let mut progress = progress_for(progress, test.end_time)?;
+    let mut progress = setup.observer(progress, test.end_time)?;
     let result = run_axial_with(
         &setup.meso,
         law,
@@ -783,7 +1002,7 @@ pub fn run_uniaxial_strain(
     };
     let law = setup.law()?;
     let solver = setup.explicit_options();
-    let progress = progress_for(progress, test.end_time)?;
+    let progress = setup.observer(progress, test.end_time)?;
     let series = vtu_by_time(setup, test.end_time, 1.0)?;
     let mut obs = (series, progress);
     let mut result = run_uniaxial_strain_observed(
@@ -844,7 +1063,7 @@ pub fn run_free_vibration(
     let solver = setup.explicit_options();
     // The run's clock is scaled by √s (see the vibration module).
     let ts = solver.mass_scaling.sqrt();
-    let progress = progress_for(progress, test.end_time * ts)?;
+    let progress = setup.observer(progress, test.end_time * ts)?;
     let series = vtu_by_time(setup, test.end_time * ts, ts)?;
     let mut obs = (series, progress);
     let result = run_free_vibration_with(&setup.meso, law, &test, solver, &mut obs)
@@ -1041,6 +1260,10 @@ pub fn run_axial_quasi_static(
     let (mut f_prev, mut u_prev) = (0.0, 0.0);
     let tol = 1e-12 * end;
     while end - qs.lambda() > tol {
+        if setup.stop_requested() {
+            stopped = Some(format!("interrupted after load step {}", qs.steps()));
+            break;
+        }
         let take = inc.min(end - qs.lambda());
         let res = match qs.advance(take) {
             Ok(r) => r,
@@ -1069,14 +1292,10 @@ pub fn run_axial_quasi_static(
             .enumerate()
             .map(|(k, st)| m.facet_info(k).area * Ldpm2011::dissipated_energy(st))
             .sum();
-        rows.push(CurveRow::new(
-            res.step as f64,
-            u,
-            force,
-            len,
-            ax.area,
-            &energy,
-        ));
+        curve::record(
+            &mut rows,
+            CurveRow::new(res.step as f64, u, force, len, ax.area, &energy),
+        );
         if vtu_every > 0 && res.step.is_multiple_of(vtu_every) {
             frame(&mut series, &qs, res.step, &energy)?;
         }
@@ -1197,7 +1416,7 @@ pub fn run_hydrostatic_kind(
         1000,
     )
     .map_err(|e| setup.locate("test", e))?;
-    let mut progress = progress_for(progress, test.end_time)?;
+    let mut progress = setup.observer(progress, test.end_time)?;
     let r = run_hydrostatic_observed(
         &setup.meso,
         setup.law()?,
@@ -1243,7 +1462,7 @@ pub fn run_triaxial_kind(
         end_time: t.end_time.unwrap_or(0.1),
         rows: 1000,
     };
-    let mut progress = progress_for(progress, test.total_time())?;
+    let mut progress = setup.observer(progress, test.total_time())?;
     let r = run_triaxial_observed(
         &setup.meso,
         setup.law()?,
@@ -1304,7 +1523,7 @@ pub fn run_three_point_bending(
         end_time: t.end_time.unwrap_or(0.1),
         ..BendingTest::benchmark_2026(1126.0)
     };
-    let mut progress = progress_for(progress, test.end_time)?;
+    let mut progress = setup.observer(progress, test.end_time)?;
     let r = run_bending_with_arms_observed(
         &setup.meso,
         setup.law()?,
@@ -1333,14 +1552,28 @@ pub fn run_three_point_bending(
     pressure_or_bending_output(setup, result, Some(&r))
 }
 
-/// Reads and runs a case file.
+/// Reads and runs a case file (replacing the files of an earlier run in its output directory).
 pub fn run_case_file(path: &Path) -> Result<RunOutput> {
     run_case_file_with(path, None)
 }
 
 /// Reads and runs a case file with a progress sink.
 pub fn run_case_file_with(path: &Path, progress: Option<ProgressSink<'_>>) -> Result<RunOutput> {
+    let control = RunControl {
+        overwrite: true,
+        stop: None,
+    };
+    run_case_file_controlled(path, progress, &control)
+}
+
+/// Reads and runs a case file with a progress sink and the controls of `ldpm run`
+/// ([`run_case_controlled`]).
+pub fn run_case_file_controlled(
+    path: &Path,
+    progress: Option<ProgressSink<'_>>,
+    control: &RunControl,
+) -> Result<RunOutput> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     let case = Case::from_toml(&text, path)?;
-    run_case_with(&case, &text, path, progress)
+    run_case_controlled(&case, &text, path, progress, control)
 }

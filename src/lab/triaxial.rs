@@ -183,14 +183,17 @@ impl<L: FacetLaw> Observer<L> for Phase1<'_> {
             x0[i] + Vec3::new(q[i][0], q[i][1], q[i][2])
         });
         let p = self.pressure.value(ctx.time);
-        self.rows.push(CurveRow::new(
-            ctx.time,
-            (self.v0 - v) / self.area,
-            p * self.area,
-            self.v0 / self.area,
-            self.area,
-            ctx.energy,
-        ));
+        curve::record(
+            &mut self.rows,
+            CurveRow::new(
+                ctx.time,
+                (self.v0 - v) / self.area,
+                p * self.area,
+                self.v0 / self.area,
+                self.area,
+                ctx.energy,
+            ),
+        );
     }
 }
 
@@ -236,14 +239,17 @@ impl<L: FacetLaw> Observer<L> for Phase2<'_> {
         }
         let force = -resultant(ctx.reactions, &self.top);
         let disp = self.uz0 - ctx.q[self.top_node][2];
-        self.rows.push(CurveRow::new(
-            self.t_offset + ctx.time,
-            disp,
-            force,
-            self.length,
-            self.area,
-            ctx.energy,
-        ));
+        curve::record(
+            &mut self.rows,
+            CurveRow::new(
+                self.t_offset + ctx.time,
+                disp,
+                force,
+                self.length,
+                self.area,
+                ctx.energy,
+            ),
+        );
         let ur = mean_radial(self.lateral, self.x0, ctx.q);
         self.lateral_strain.push((ur - self.ur0) / self.radius);
     }

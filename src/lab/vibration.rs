@@ -344,7 +344,7 @@ impl<L: FacetLaw> Observer<L> for Rec {
             kinetic_energy: e.kinetic,
             elastic_energy: e.elastic,
             external_work: e.external_work,
-            energy_error: e.balance_error(),
+            energy_error: e.energy_error(),
         });
     }
 }

@@ -123,6 +123,43 @@ pub struct ExplicitOptions {
     /// ([`MassKind::Block`] is refused). See docs/solver.md, "Selective mass scaling".
     #[serde(default)]
     pub target_time_step: Option<f64>,
+    /// What a fixed [`Self::dt`] above the stable estimate gets (default
+    /// [`StepCheck::Critical`]: refused only when it is above the model's critical step).
+    #[serde(default)]
+    pub step_check: StepCheck,
+    /// The blow-up guard checked at every step (default on; see [`Explicit::step`]): a
+    /// non-finite velocity, a translation larger than the diagonal of the model's bounding box,
+    /// or a leapfrog kinetic energy `½ V^{n−½}·M V^{n+½}` below −10 × the energy put in
+    /// (`max(|W_ext|, E_kin,0)`) stops the run with [`Error::Diverged`]. Off, only non-finite
+    /// velocities stop it.
+    #[serde(default = "guard_default")]
+    pub blowup_guard: bool,
+}
+
+fn guard_default() -> bool {
+    true
+}
+
+/// What [`Explicit::new`] does with a fixed time step above the stable estimate
+/// `2/ω_max` (Gershgorin, formulation §7.1) — the estimate is an upper bound on ω_max, so a
+/// step above it may still be stable.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum StepCheck {
+    /// Refuse it when it is also above the critical step `2/ω_max` with ω_max from power
+    /// iteration on the unconstrained lumped-mass model
+    /// ([`super::timestep::power_omega_max`]): the run would be unstable. Prescribed DOFs
+    /// only lower ω_max, so the check holds with them; rigid ties and normal supports can
+    /// lower it much more (a tie of every node leaves only its spring), so with them nothing
+    /// is refused and the run is left to the blow-up guard. With [`MassKind::Block`] the
+    /// Gershgorin estimate is the limit.
+    #[default]
+    Critical,
+    /// Refuse any fixed step above the stable estimate (what `ldpm run` does unless
+    /// `[solver] force_time_step = true`).
+    Estimate,
+    /// No check at construction (the run is still watched by
+    /// [`ExplicitOptions::blowup_guard`]).
+    Off,
 }
 
 impl Default for ExplicitOptions {
@@ -136,6 +173,8 @@ impl Default for ExplicitOptions {
             mass: MassKind::Lumped,
             energy_every: 1,
             target_time_step: None,
+            step_check: StepCheck::Critical,
+            blowup_guard: true,
         }
     }
 }
@@ -249,6 +288,14 @@ pub struct Explicit {
     step: usize,
     time: f64,
     started: bool,
+    /// Translations larger than this stop the run (blow-up guard), mm: the diagonal of the
+    /// model's bounding box (infinite when the guard is off).
+    #[serde(default = "infinite")]
+    guard_length: f64,
+}
+
+fn infinite() -> f64 {
+    f64::INFINITY
 }
 
 impl Explicit {
@@ -374,6 +421,15 @@ impl Explicit {
         } else {
             (stable_dt, dt)
         };
+        if let Some(dt) = opts.dt.filter(|&dt| dt > stable_dt) {
+            let constrained = !(bcs.ties.is_empty() && bcs.supports.is_empty());
+            check_fixed_step(model, &opts, dt, stable_dt, w_spring2, constrained)?;
+        }
+        let guard_length = if opts.blowup_guard {
+            bounding_diagonal(model.positions())
+        } else {
+            f64::INFINITY
+        };
         let damp: Vec<f64> = (0..6 * nn)
             .map(|i| {
                 if constraint_of[i] != usize::MAX {
@@ -440,6 +496,7 @@ impl Explicit {
             step: 0,
             time: 0.0,
             started: false,
+            guard_length,
         })
     }
 
@@ -826,7 +883,9 @@ impl Explicit {
 
     /// One leapfrog step from `Q^n` to `Q^{n+1}`; the observer's `on_step` is called with the
     /// state at step n. A non-finite force, velocity or traction stops with
-    /// [`Error::Diverged`].
+    /// [`Error::Diverged`], and so does the blow-up guard
+    /// ([`ExplicitOptions::blowup_guard`]: a node moved farther than the model's size, or a
+    /// kinetic energy far below zero), naming the step, the time, the node and the quantity.
     pub fn step<L: FacetLaw, O: Observer<L>>(
         &mut self,
         model: &mut Model<L>,
@@ -971,6 +1030,9 @@ impl Explicit {
             self.energy.initial_kinetic = ekin;
         }
         self.energy.kinetic = ekin;
+        if self.opts.blowup_guard {
+            self.check_kinetic(n, t)?;
+        }
         let every = self.opts.energy_every.max(1);
         if n % every == 0 {
             (self.energy.elastic, self.energy.dissipated) = model.facet_energies();
@@ -991,8 +1053,27 @@ impl Explicit {
             };
             observer.on_step(&ctx);
         }
-        for (qa, va) in self.q.iter_mut().zip(&self.v_new) {
+        let lim = self.guard_length;
+        let mut far = None;
+        for (nd, (qa, va)) in self.q.iter_mut().zip(&self.v_new).enumerate() {
             *qa += va * dt;
+            if far.is_none() && (qa[0].abs() > lim || qa[1].abs() > lim || qa[2].abs() > lim) {
+                far = Some(nd);
+            }
+        }
+        if let Some(nd) = far {
+            let u = self.q[nd];
+            return Err(Error::Diverged {
+                step: n,
+                time: t,
+                facet: usize::MAX,
+                message: format!(
+                    "node {nd} moved by ({:.3e}, {:.3e}, {:.3e}) mm, more than the specimen's \
+                     size {lim:.4} mm (bounding-box diagonal): the run is unstable (time step \
+                     {dt:.4e} s, stable estimate {:.4e} s)",
+                    u[0], u[1], u[2], self.stable_dt
+                ),
+            });
         }
         std::mem::swap(&mut self.v_half, &mut self.v_new);
         std::mem::swap(&mut self.f_int_prev, &mut self.f_int);
@@ -1007,6 +1088,45 @@ impl Explicit {
         self.step += 1;
         self.time = self.step as f64 * dt;
         Ok(())
+    }
+
+    /// Blow-up guard on the kinetic energy `K = ½ V^{n−½}·M V^{n+½}` of step `n` (time `t`,
+    /// s). The leapfrog conserves `K + U` exactly (U the elastic energy) and, below the
+    /// critical step, `K + U ≥ 0` with `K ≥ −(θ²/4)/(1 − θ²/4) · (W_ext + E_kin,0)` for a mode
+    /// at `θ = ωΔt` (≥ −2.6 × the energy put in at θ = 1.7, the automatic step with a tight
+    /// estimate). A growing (unstable) mode has `K = −U` with U growing without bound, while
+    /// the energy put in stays bounded. The run stops when `−K > 10 · max(|W_ext|, E_kin,0) >
+    /// 0`, naming the node whose share of K is the most negative.
+    fn check_kinetic(&self, n: usize, t: f64) -> Result<()> {
+        let e = &self.energy;
+        let k = e.kinetic;
+        let scale = e.external_work.abs().max(e.initial_kinetic.abs());
+        if !(scale > 0.0 && -k > 10.0 * scale) {
+            return Ok(());
+        }
+        let mut worst = (0usize, f64::INFINITY);
+        for nd in 0..self.q.len() {
+            let mut kn = 0.0;
+            for c in 0..6 {
+                let i = 6 * nd + c;
+                kn += 0.5 * self.mass[i] * self.v_half[nd][c] * self.v_new[nd][c];
+            }
+            if kn < worst.1 {
+                worst = (nd, kn);
+            }
+        }
+        Err(Error::Diverged {
+            step: n,
+            time: t,
+            facet: usize::MAX,
+            message: format!(
+                "kinetic energy ½V^(n-½)·M·V^(n+½) = {k:.4e} N·mm, below −10 × the energy put \
+                 in ({scale:.4e} N·mm; internal work {:.4e} N·mm; most negative at node {}, \
+                 {:.3e} N·mm): a growing mode, the time step {:.4e} s is above the stable limit \
+                 (stable estimate {:.4e} s)",
+                e.internal_work, worst.0, worst.1, self.dt, self.stable_dt
+            ),
+        })
     }
 
     /// Runs `n_steps` steps (or until the observer asks to stop), calling `on_start` and
@@ -1082,6 +1202,67 @@ impl Explicit {
         };
         f(observer, &ctx);
     }
+}
+
+/// The diagonal of the bounding box of `x`, mm (0 for fewer than two points).
+fn bounding_diagonal(x: &[crate::math::Vec3]) -> f64 {
+    let Some(first) = x.first() else { return 0.0 };
+    let (lo, hi) = x
+        .iter()
+        .fold((*first, *first), |(lo, hi), p| (lo.inf(p), hi.sup(p)));
+    (hi - lo).norm()
+}
+
+/// [`StepCheck`] of a fixed step `dt` above the stable estimate `stable_dt` (s), with the
+/// rigid ties' highest spring `ω²` `w_spring2` (rad²/s²); `constrained` when rigid ties or
+/// normal supports restrict the motion (then the unconstrained critical step is only a lower
+/// bound of the true one and [`StepCheck::Critical`] refuses nothing).
+fn check_fixed_step<L: FacetLaw>(
+    model: &Model<L>,
+    opts: &ExplicitOptions,
+    dt: f64,
+    stable_dt: f64,
+    w_spring2: f64,
+    constrained: bool,
+) -> Result<()> {
+    let auto = opts.safety * stable_dt;
+    let limit = match (opts.step_check, opts.mass) {
+        (StepCheck::Off, _) => return Ok(()),
+        (StepCheck::Critical, MassKind::Lumped) if constrained => return Ok(()),
+        (StepCheck::Estimate, _) | (StepCheck::Critical, MassKind::Block) => {
+            return Err(Error::param(
+                "dt",
+                dt,
+                &format!(
+                    "is above the stable estimate {stable_dt:.4e} s of this model (2/ω_max, \
+                     Gershgorin bound with the scaled masses, formulation §7.1); the automatic \
+                     step would be {auto:.4e} s ({} × the estimate)",
+                    opts.safety
+                ),
+            ))
+        }
+        (StepCheck::Critical, MassKind::Lumped) => {
+            let w = super::timestep::power_omega_max(model, 1000, 1e-7)?;
+            let w2 = w * w + w_spring2;
+            if w2 > 0.0 {
+                2.0 / w2.sqrt()
+            } else {
+                f64::INFINITY
+            }
+        }
+    };
+    if dt > limit {
+        return Err(Error::param(
+            "dt",
+            dt,
+            &format!(
+                "is above the critical step {limit:.4e} s of this model (2/ω_max, ω_max by power \
+                 iteration): the run would be unstable; the stable estimate is {stable_dt:.4e} s \
+                 and the automatic step {auto:.4e} s"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Highest `ω²` (rad²/s²) of the rigid ties' springs on their bodies' masses

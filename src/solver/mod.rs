@@ -11,7 +11,9 @@ pub mod quasi_static;
 pub mod timestep;
 
 pub use energy::Energy;
-pub use explicit::{Explicit, ExplicitCheckpoint, ExplicitOptions, ExplicitSummary, MassKind};
+pub use explicit::{
+    Explicit, ExplicitCheckpoint, ExplicitOptions, ExplicitSummary, MassKind, StepCheck,
+};
 pub use observer::{EnergyRecorder, Observer, StepContext};
 pub use observers::{
     progress_lines, Column, CsvHistory, EnergyColumn, Progress, ProgressReport, VtuSeries,

@@ -1,0 +1,259 @@
+//! Runs that cannot lie (issue 14 §1–§2): a fixed step above the stable estimate is refused,
+//! a forced unstable run is stopped by the blow-up guard with its files written, curves are
+//! streamed while the run goes, SIGINT/SIGTERM stop a run cleanly, and an output directory of
+//! another run is not mixed with a new one.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use ldpm::lab::case::Case;
+use ldpm::lab::run::{run_case_controlled, RunControl};
+
+fn ldpm() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_ldpm"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ldpm-run-guard-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A direct-tension case on a 30×30×60 mm prism (d0 = 6 mm) in `dir/case.toml`, output in
+/// `dir/out`, with the given `[test]` and `[solver]` lines.
+fn case_file(dir: &Path, test: &str, solver: &str, output: &str) -> PathBuf {
+    let text = format!(
+        r#"[specimen]
+shape = "prism"
+size = [30.0, 30.0, 60.0]
+
+[mix]
+d0 = 6.0
+da = 12.0
+cement = 375.0
+water_cement = 0.4
+seed = 2
+
+[material]
+preset = "benchmark-2026"
+
+[test]
+kind = "direct-tension"
+{test}
+
+[solver]
+{solver}
+
+[output]
+dir = "{}"
+{output}
+"#,
+        dir.join("out").display()
+    );
+    let p = dir.join("case.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join("out/summary.json")).unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+/// Data lines of `out/curve.csv` (after the header), each checked to have the 10 columns.
+fn curve_rows(dir: &Path) -> usize {
+    let text = std::fs::read_to_string(dir.join("out/curve.csv")).unwrap_or_default();
+    let mut lines = text.lines();
+    match lines.next() {
+        Some(h) => assert!(h.starts_with("time,displacement,force"), "{h}"),
+        None => return 0,
+    }
+    lines
+        .inspect(|l| assert_eq!(l.split(',').count(), 10, "incomplete row {l:?}"))
+        .count()
+}
+
+const SHORT: &str = "velocity = 2.0\nramp_time = 0.001\nend_time = 0.002";
+
+#[test]
+fn fixed_time_step_above_the_estimate_is_refused_naming_both_steps() {
+    let dir = tmp("refuse");
+    let case = case_file(&dir, SHORT, "time_step = 1e-4\nmass_scaling = 400.0", "");
+    let o = ldpm().arg("run").arg(&case).output().unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    for want in [
+        "case.toml:",
+        "solver.time_step = 0.0001",
+        "stable estimate",
+        "automatic step",
+        "force_time_step = true",
+    ] {
+        assert!(err.contains(want), "missing {want:?} in {err}");
+    }
+    // Refused before any solve: no curve.
+    assert_eq!(curve_rows(&dir), 0);
+}
+
+#[test]
+fn forced_unstable_time_step_is_stopped_by_the_guard_with_a_diverged_summary() {
+    let dir = tmp("diverge");
+    let case = case_file(
+        &dir,
+        SHORT,
+        "time_step = 1e-4\nmass_scaling = 400.0\nforce_time_step = true",
+        "",
+    );
+    let o = ldpm().arg("run").arg(&case).output().unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("solver diverged at step"), "{err}");
+    assert!(
+        err.contains("kinetic energy") || err.contains("moved by"),
+        "{err}"
+    );
+    let s = summary(&dir);
+    assert_eq!(s["status"], "diverged", "{s}");
+    assert!(s["error"].as_str().unwrap().contains("diverged"), "{s}");
+    // The rows recorded before the guard fired are in curve.csv, all finite.
+    let text = std::fs::read_to_string(dir.join("out/curve.csv")).unwrap();
+    for l in text.lines().skip(1) {
+        for v in l.split(',') {
+            let x: f64 = v.parse().unwrap();
+            assert!(x.is_finite() && x.abs() < 1e30, "{l}");
+        }
+    }
+}
+
+#[test]
+fn rerun_into_a_run_directory_needs_overwrite_which_removes_stale_frames() {
+    let dir = tmp("overwrite");
+    let case = case_file(&dir, SHORT, "mass_scaling = 400.0", "vtu_every = 500");
+    let o = ldpm().arg("run").arg(&case).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = dir.join("out");
+    let stale = out.join("vtu").join("stale_9999.vtu");
+    std::fs::write(&stale, "old").unwrap();
+    let mine = out.join("notes.txt");
+    std::fs::write(&mine, "the user's").unwrap();
+    // Again without --overwrite: refused, naming the files and the way out; nothing touched.
+    let o = ldpm().arg("run").arg(&case).output().unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    for want in [
+        "holds the files of another run",
+        "summary.json",
+        "--overwrite",
+    ] {
+        assert!(err.contains(want), "missing {want:?} in {err}");
+    }
+    assert!(stale.exists());
+    // With --overwrite: the old run's files go (stale frame included), the user's file stays.
+    let o = ldpm()
+        .arg("run")
+        .arg(&case)
+        .arg("--overwrite")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!stale.exists());
+    assert!(mine.exists());
+    assert_eq!(summary(&dir)["status"], "completed");
+    // An output path that is a file.
+    let file_dir = dir.join("file");
+    std::fs::write(&file_dir, "x").unwrap();
+    let text = std::fs::read_to_string(&case)
+        .unwrap()
+        .replace(&out.display().to_string(), &file_dir.display().to_string());
+    std::fs::write(&case, text).unwrap();
+    let o = ldpm().arg("run").arg(&case).output().unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("must be a directory"), "{err}");
+}
+
+#[test]
+fn stop_request_ends_the_run_as_interrupted_with_its_files() {
+    let dir = tmp("stop");
+    let case = case_file(&dir, SHORT, "mass_scaling = 400.0", "");
+    let text = std::fs::read_to_string(&case).unwrap();
+    let parsed = Case::from_toml(&text, &case).unwrap();
+    let control = RunControl {
+        overwrite: false,
+        stop: Some(Arc::new(AtomicBool::new(true))),
+    };
+    let out = run_case_controlled(&parsed, &text, &case, None, &control).unwrap();
+    assert_eq!(out.summary.status, "interrupted");
+    assert!(out.summary.steps <= 2, "{}", out.summary.steps);
+    assert_eq!(summary(&dir)["status"], "interrupted");
+    assert!(summary(&dir)["warnings"][0]
+        .as_str()
+        .unwrap()
+        .contains("interrupted"));
+    assert!(dir.join("out/curve.csv").exists());
+}
+
+/// Starts a long run in the background and waits until its streamed curve has rows.
+#[cfg(unix)]
+fn start_long_run(dir: &Path) -> std::process::Child {
+    let case = case_file(
+        dir,
+        "velocity = 0.5\nramp_time = 0.001\nend_time = 10.0",
+        "mass_scaling = 400.0",
+        "",
+    );
+    let child = ldpm().arg("run").arg(&case).spawn().unwrap();
+    let t0 = Instant::now();
+    while curve_rows(dir) < 2 {
+        assert!(t0.elapsed() < Duration::from_secs(120), "no rows streamed");
+        std::thread::sleep(Duration::from_millis(200));
+    }
+    child
+}
+
+#[cfg(unix)]
+fn signal(child: &std::process::Child, sig: &str) {
+    let ok = Command::new("kill")
+        .arg(sig)
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
+    assert!(ok.success());
+}
+
+#[cfg(unix)]
+#[test]
+fn sigint_and_sigterm_stop_the_run_with_status_interrupted() {
+    for sig in ["-INT", "-TERM"] {
+        let dir = tmp(&format!("sig{sig}"));
+        let mut child = start_long_run(&dir);
+        signal(&child, sig);
+        let status = child.wait().unwrap();
+        assert_eq!(status.code(), Some(130), "{sig}");
+        let s = summary(&dir);
+        assert_eq!(s["status"], "interrupted", "{sig}: {s}");
+        let rows = curve_rows(&dir);
+        assert!(rows >= 2, "{sig}: {rows} rows");
+        // The run stopped early: far from the 10 s end.
+        let text = std::fs::read_to_string(dir.join("out/curve.csv")).unwrap();
+        let last = text.lines().last().unwrap();
+        let t: f64 = last.split(',').next().unwrap().parse().unwrap();
+        assert!(t < 5.0, "{sig}: last row at t = {t}");
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn sigkill_leaves_the_streamed_curve_and_a_running_summary() {
+    let dir = tmp("kill");
+    let mut child = start_long_run(&dir);
+    signal(&child, "-KILL");
+    let _ = child.wait();
+    assert_eq!(summary(&dir)["status"], "running");
+    assert!(curve_rows(&dir) >= 2);
+}
