@@ -729,7 +729,14 @@ pub fn run_case_controlled(
         Ok(out) => out,
         Err(e) => {
             let mut s = running;
+            // A stop request can leave a record too short for its result (e.g. no spectrum).
+            let e = if setup.stop_requested() {
+                Error::Interrupted(format!("interrupted: {e}"))
+            } else {
+                e
+            };
             s.status = match e {
+                Error::Interrupted(_) => "interrupted".into(),
                 Error::Diverged { step, .. } => {
                     s.steps = step;
                     "diverged".into()
