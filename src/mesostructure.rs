@@ -148,6 +148,11 @@ impl Mesostructure {
     /// Reads a Workbench particle file (`n x y z d`, d = 0 for surface nodes) and tet file from
     /// `dir` (`<prefix>-data-particles.dat`, `<prefix>-data-tets.dat`) and re-tessellates with
     /// the nominal minimum size `d0` (mm), the normal definition and density `rho` (t/mm³).
+    ///
+    /// The mesh is validated like a generated one ([`workbench::validate_mesh`]: no empty,
+    /// duplicated, flat or overlapping tets, no holes inside, d0 no larger than the smallest
+    /// particle) and every cell must have a positive volume
+    /// ([`workbench::check_cell_volumes`]).
     pub fn read_workbench(
         dir: impl AsRef<Path>,
         prefix: &str,
@@ -158,8 +163,12 @@ impl Mesostructure {
         let dir = dir.as_ref();
         let nodes = workbench::read_particles(workbench::file_path(dir, prefix, "particles"))?
             .into_node_set(d0)?;
-        let tets = workbench::read_tets(workbench::file_path(dir, prefix, "tets"))?;
-        Mesostructure::from_parts(nodes, tets, normal, rho)
+        let tets_path = workbench::file_path(dir, prefix, "tets");
+        let tets = workbench::read_tets(&tets_path)?;
+        workbench::validate_mesh(&tets_path, &nodes, &tets)?;
+        let meso = Mesostructure::from_parts(nodes, tets, normal, rho)?;
+        workbench::check_cell_volumes(&meso.nodes, &meso.cells.volume)?;
+        Ok(meso)
     }
 
     /// Writes the five Workbench files `<prefix>-data-{nodes,particles,tets,facets,

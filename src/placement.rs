@@ -115,6 +115,54 @@ pub struct GenerationReport {
     pub gap: f64,
     /// Candidate positions tried in total.
     pub attempts: u64,
+    /// Non-fatal notes on the specimen, for the user (e.g. [`resolution_warning`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
+}
+
+/// Fewer particles of size d0 than this across the smallest dimension of a specimen draw a
+/// [`resolution_warning`].
+pub const MIN_PARTICLES_ACROSS: f64 = 5.0;
+
+/// `"LX × LY × LZ"` of a bounding box, mm.
+fn extent_text(lo: &Vec3, hi: &Vec3) -> String {
+    let e = hi - lo;
+    format!("{} × {} × {}", e.x, e.y, e.z)
+}
+
+/// A warning when a specimen of bounding box `lo..hi` (mm) holds fewer than
+/// [`MIN_PARTICLES_ACROSS`] particles of the minimum size `d0` (mm) across its smallest
+/// dimension: the lattice is then too coarse for the specimen's response to mean much.
+pub fn resolution_warning(lo: &Vec3, hi: &Vec3, d0: f64) -> Option<String> {
+    let e = hi - lo;
+    let smallest = e.x.min(e.y).min(e.z);
+    let across = smallest / d0;
+    (across < MIN_PARTICLES_ACROSS).then(|| {
+        format!(
+            "the specimen ({} mm) holds only {across:.1} particles of d0 = {d0} mm across its \
+             smallest dimension ({smallest} mm; fewer than {MIN_PARTICLES_ACROSS}): its response \
+             is that of a few particles, not of the concrete (sizes are in mm; use a larger \
+             specimen or a smaller d0)",
+            extent_text(lo, hi)
+        )
+    })
+}
+
+/// The error for a specimen that holds no particle: names its bounding box, d0 and da (mm).
+fn no_particle(domain: &dyn Domain, d0: f64, da: f64, why: &str) -> Error {
+    let (lo, hi) = domain.aabb();
+    Error::param(
+        "d0",
+        d0,
+        &format!(
+            "the {} specimen ({} mm) holds no particle of this mix (d0 = {d0} mm, \
+             da = {da} mm): {why}; sizes are in mm (a 0.1 m edge is 100 mm), and a specimen \
+             should be at least {MIN_PARTICLES_ACROSS}·d0 = {} mm across",
+            domain.name(),
+            extent_text(&lo, &hi),
+            MIN_PARTICLES_ACROSS * d0
+        ),
+    )
 }
 
 /// Particles placed by [`place`].
@@ -363,15 +411,45 @@ pub fn generate(
     options.validate()?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let d0 = dist.d_min();
+    let (lo, hi) = domain.aabb();
+    let e = hi - lo;
+    let smallest = e.x.min(e.y).min(e.z);
+    if !(smallest > d0) {
+        return Err(no_particle(
+            domain,
+            d0,
+            dist.d_max(),
+            &format!("its smallest dimension, {smallest} mm, is not larger than d0"),
+        ));
+    }
     let v_a = mix.aggregate_volume_fraction()?;
     let volume = domain.volume();
     let v_a0 = simulated_aggregate_volume(dist, v_a, volume);
     let diameters = sample(dist, v_a0, &mut rng)?;
+    if diameters.is_empty() {
+        return Err(no_particle(
+            domain,
+            d0,
+            dist.d_max(),
+            &format!("its simulated aggregate volume, {v_a0:.4} mm³, is less than one particle"),
+        ));
+    }
     let h = options
         .surface_spacing
         .unwrap_or_else(|| default_surface_spacing(d0));
     let surface = domain.surface_nodes(h, &mut rng)?;
     let placed = place(domain, &diameters, &surface, d0, options, &mut rng)?;
+    if placed.positions.is_empty() {
+        return Err(no_particle(
+            domain,
+            d0,
+            dist.d_max(),
+            &format!(
+                "none of its {} particles fits between the surface nodes",
+                diameters.len()
+            ),
+        ));
+    }
     let sphere = |d: f64| std::f64::consts::PI * d * d * d / 6.0;
     let placed_volume: f64 = placed.diameters.iter().map(|&d| sphere(d)).sum();
     let report = GenerationReport {
@@ -387,6 +465,7 @@ pub fn generate(
         surface_spacing: h,
         gap: options.gap_coefficient * d0,
         attempts: placed.attempts,
+        warnings: resolution_warning(&lo, &hi, d0).into_iter().collect(),
     };
     let n_surface = surface.len();
     let mut positions = surface;

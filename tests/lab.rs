@@ -404,11 +404,12 @@ fn run_errors_name_the_key_and_the_line() {
         "kind = \"quasi-static\"",
         &dir,
     );
-    let run = |text: &str| {
-        let case = Case::from_toml(text, Path::new("e.toml")).unwrap();
-        run_case(&case, text, Path::new("e.toml"))
+    // Refused when the case is read (material parameters since issue 14) or when it runs.
+    let run = |text: &str| match Case::from_toml(text, Path::new("e.toml")) {
+        Err(e) => e.to_string(),
+        Ok(case) => run_case(&case, text, Path::new("e.toml"))
             .unwrap_err()
-            .to_string()
+            .to_string(),
     };
     // Quasi-static free vibration: the solver's kind line, not the test's.
     let e = run(&base);

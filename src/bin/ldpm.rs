@@ -87,6 +87,14 @@ fn single_tet(a: &SingleTetArgs) -> Result<()> {
         volumetric,
         ..SingleTetOptions::default()
     };
+    let mut inputs = vec![
+        ("--particles", a.particles.clone()),
+        ("--params", a.params.clone()),
+    ];
+    if a.case.parse::<usize>().is_err() {
+        inputs.push(("--case", PathBuf::from(&a.case)));
+    }
+    refuse_input_as_output("--out", &a.out, &inputs)?;
     let h = match a.case.parse::<usize>() {
         Ok(k) => run_builtin(&a.particles, k, &a.params, &opts)?,
         Err(_) => run_files(&a.particles, &a.case, &a.params, &opts)?,
@@ -104,13 +112,63 @@ fn single_tet(a: &SingleTetArgs) -> Result<()> {
     Ok(())
 }
 
+/// `path` made absolute and free of `.`, `..` and links as far as it exists (the rest appended
+/// as written), so that two spellings of one file compare equal even before it is created.
+fn resolved(path: &Path) -> PathBuf {
+    if let Ok(p) = path.canonicalize() {
+        return p;
+    }
+    match (path.parent(), path.file_name()) {
+        (Some(dir), Some(name)) => {
+            let dir = if dir.as_os_str().is_empty() {
+                Path::new(".")
+            } else {
+                dir
+            };
+            resolved(dir).join(name)
+        }
+        _ => path.to_path_buf(),
+    }
+}
+
+/// Refuses an output file (`flag` = `out`) that is one of the `inputs` (flag, path): writing it
+/// would replace that input.
+fn refuse_input_as_output(flag: &str, out: &Path, inputs: &[(&str, PathBuf)]) -> Result<()> {
+    let o = resolved(out);
+    for (name, p) in inputs {
+        if resolved(p) == o {
+            return Err(Error::param(
+                flag,
+                out.display(),
+                &format!(
+                    "is the input file of {name}; writing the output there would replace it \
+                     (choose another output path)"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Refuses an output directory (`flag`) that exists as something other than a directory.
+fn require_directory(flag: &str, dir: &Path) -> Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(Error::param(
+            flag,
+            dir.display(),
+            "must be a directory (it is an existing file); the outputs are written into it",
+        ));
+    }
+    Ok(())
+}
+
 #[derive(clap::Args)]
 struct GenerateArgs {
     /// prism | cylinder | dogbone | notched-prism | mesh
     #[arg(long, default_value = "prism")]
     shape: String,
     /// Sizes in mm: prism LX,LY,LZ; cylinder D,H; dogbone W,H,T,G,w; notched-prism LX,LY,LZ,b,a.
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     size: Vec<f64>,
     /// Closed triangle mesh (STL or OBJ) for --shape mesh.
     #[arg(long)]
@@ -200,6 +258,7 @@ fn spec_from(a: &GenerateArgs) -> Result<SpecimenSpec> {
 
 fn generate(a: &GenerateArgs) -> Result<()> {
     let spec = spec_from(a)?;
+    require_directory("--out", &a.out)?;
     let out = run_generate(&spec, a.seed, &a.out, &a.prefix)?;
     let s = &out.summary;
     println!(
@@ -216,6 +275,10 @@ fn generate(a: &GenerateArgs) -> Result<()> {
         s.min_node_distance, s.recovery_added_nodes, s.stable_time_step
     );
     println!("wrote {} files to {}", out.files.len(), a.out.display());
+    let (lo, hi) = ldpm::math::bounding_box(&out.mesostructure.nodes.positions);
+    if let Some(w) = ldpm::placement::resolution_warning(&lo, &hi, spec.d0) {
+        eprintln!("warning: {w}");
+    }
     Ok(())
 }
 
@@ -354,6 +417,7 @@ fn run(cli: Cli) -> Result<()> {
             out,
             prefix,
         })) => {
+            require_directory("--out", &out)?;
             let r = ldpm::io::workbench::retessellate(&particles, &tets, d0, &out, &prefix)?;
             println!(
                 "{} nodes, {} tets, {} facets; Σ|V_tet| = {:.6e} mm³, Σ signed sub-volumes = {:.6e} mm³",

@@ -102,9 +102,17 @@ pub fn default_surface_spacing(d0: f64) -> f64 {
     1.5 * d0
 }
 
+/// Smallest size (mm) [`from_spec`] accepts for a specimen dimension: 1 µm. Smaller sizes are
+/// unit mistakes (no concrete particle fits) and reach floating-point underflow.
+pub const MIN_SIZE: f64 = 1e-3;
+
+/// Largest size (mm) [`from_spec`] accepts for a specimen dimension: 1 km.
+pub const MAX_SIZE: f64 = 1e6;
+
 /// Builds a domain from a shape name and its sizes (mm), as on the command line:
 /// `prism` LX,LY,LZ; `cylinder` D,H; `dogbone` W,H,T,G,w; `notched-prism` LX,LY,LZ,b,a;
 /// `mesh` (no sizes, `mesh` = the STL or OBJ file).
+/// Every size must lie in [[`MIN_SIZE`], [`MAX_SIZE`]].
 pub fn from_spec(shape: &str, size: &[f64], mesh: Option<&Path>) -> Result<Box<dyn Domain>> {
     let want = |n: usize, names: &str| -> Result<()> {
         if size.len() != n {
@@ -113,9 +121,18 @@ pub fn from_spec(shape: &str, size: &[f64], mesh: Option<&Path>) -> Result<Box<d
                 size.len()
             )));
         }
-        for (k, (v, name)) in size.iter().zip(names.split(',')).enumerate() {
-            let _ = k;
+        for (v, name) in size.iter().zip(names.split(',')) {
             check_positive(name, *v)?;
+            if !(MIN_SIZE..=MAX_SIZE).contains(v) {
+                return Err(Error::param(
+                    name,
+                    format!("{v:e}"),
+                    &format!(
+                        "sizes are in mm and a specimen's must lie in [{MIN_SIZE}, {MAX_SIZE:e}] \
+                         mm (a 0.1 m edge is 100 mm)"
+                    ),
+                ));
+            }
         }
         Ok(())
     };

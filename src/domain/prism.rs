@@ -37,3 +37,27 @@ impl Prism {
 }
 
 extrusion_domain!(Prism, "prism");
+
+#[cfg(test)]
+mod tiny_tests {
+    use super::*;
+    use crate::domain::Domain;
+    use rand::SeedableRng;
+
+    #[test]
+    fn a_1e_200_mm_prism_is_an_error_not_a_panic() {
+        // Its squared edge lengths underflow: the profile used to lose every piece and index an
+        // empty chain (profile.rs, `Extrusion::features`).
+        let p = Prism::new(1e-200, 1e-200, 1e-200).unwrap();
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(1);
+        assert_eq!(p.thinnest_gap(9.0), None);
+        let e = p.surface_nodes(9.0, &mut rng).unwrap_err().to_string();
+        assert!(e.contains("degenerate") && e.contains("prism"), "{e}");
+        // And through the specimen layer: the size check names the size and the unit.
+        let e = crate::domain::from_spec("prism", &[1e-200, 1e-200, 1e-200], None)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("LX = 1e-200") && e.contains("mm"), "{e}");
+    }
+}

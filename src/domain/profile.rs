@@ -23,7 +23,8 @@ pub(crate) enum Piece {
 impl Piece {
     pub(crate) fn length(&self) -> f64 {
         match *self {
-            Piece::Seg { a, b } => d2(a, b).sqrt(),
+            // hypot: no underflow of the squares for tiny profiles (a 1e-200 mm prism).
+            Piece::Seg { a, b } => (b[0] - a[0]).hypot(b[1] - a[1]),
             Piece::Arc { r, sweep, .. } => r * sweep.abs(),
         }
     }
@@ -209,6 +210,27 @@ impl Extrusion {
             area,
             axis,
             length,
+        }
+    }
+
+    /// Refuses a degenerate extrusion (no piece of non-zero length, or a
+    /// zero or non-finite area or length) before its surface is sampled.
+    pub(crate) fn check_profile(&self, name: &str) -> crate::error::Result<()> {
+        let ok = !self.pieces.is_empty()
+            && self.area.is_finite()
+            && self.area > 0.0
+            && self.length.is_finite()
+            && self.length > 0.0;
+        if ok {
+            Ok(())
+        } else {
+            Err(crate::error::Error::Geometry(format!(
+                "the {name} is degenerate: its profile has {} pieces of non-zero length, area \
+                 {:e} mm² and length {:e} mm (sizes are in mm)",
+                self.pieces.len(),
+                self.area,
+                self.length
+            )))
         }
     }
 
@@ -436,6 +458,11 @@ impl Extrusion {
         let n = self.pieces.len();
         let l = self.length;
         let mut f = Features::default();
+        if n == 0 {
+            // A degenerate profile (every piece of zero length) has no features; the domains
+            // refuse it before sampling ([`Extrusion::check_profile`]).
+            return f;
+        }
         // Corners: profile vertices at both ends; corner index of vertex i at end k = 2·vi + k.
         let mut vid = vec![usize::MAX; n];
         for i in 0..n {
@@ -792,6 +819,7 @@ macro_rules! extrusion_domain {
                 spacing: f64,
                 rng: &mut rand::rngs::ChaCha8Rng,
             ) -> $crate::error::Result<Vec<$crate::math::Vec3>> {
+                self.ext.check_profile($name)?;
                 $crate::domain::surface::check_spacing(spacing, self.ext.surface_area())?;
                 Ok($crate::domain::surface::sample(
                     &self.ext.features(spacing),

@@ -430,6 +430,164 @@ pub fn write_tets(path: impl AsRef<Path>, tets: &[[u32; 4]]) -> Result<()> {
     finish(path, w)
 }
 
+// ------------------------------------------------------------------------------ validation
+
+/// Checks an imported mesh (`tets` over `nodes`, read from `tets_path`) the way generated ones
+/// are built: at least one tet; ids in range and distinct within a tet; no tet listed twice;
+/// no flat tet; every face shared by at most two tets, consistently (no overlapping or
+/// tangled tets, checked on the tets oriented positively, see
+/// [`crate::geometry::validate::topology_report`]); every node in some tet; no cavity or
+/// separate piece (Euler characteristic `V − E + F − T` ≤ 1, missing interior tets raise it);
+/// and a `d0` (mm) no larger than the smallest particle of the file. Errors name the tets
+/// (zero-based, as in the file) or nodes.
+///
+/// Missing tets at the surface and a wrong overall volume are only seen against the declared
+/// shape (`ldpm run` compares Σ|V_tet| with it).
+pub fn validate_mesh(tets_path: &Path, nodes: &NodeSet, tets: &[[u32; 4]]) -> Result<()> {
+    use crate::geometry::validate::topology_report;
+    let file = tets_path.display();
+    if tets.is_empty() {
+        return Err(Error::Geometry(format!(
+            "{file} holds no tets (no rows of four node ids): a mesostructure needs its \
+             tetrahedra"
+        )));
+    }
+    let n = nodes.len();
+    for (t, tet) in tets.iter().enumerate() {
+        if let Some(&id) = tet.iter().find(|&&id| id as usize >= n) {
+            return Err(Error::Geometry(format!(
+                "{file}: tet {t} {tet:?} refers to node {id}, but the particle file has {n} \
+                 nodes (ids are zero-based)"
+            )));
+        }
+        if (0..4).any(|i| (i + 1..4).any(|j| tet[i] == tet[j])) {
+            return Err(Error::Geometry(format!(
+                "{file}: tet {t} {tet:?} repeats a node"
+            )));
+        }
+    }
+    let mut sorted: Vec<([u32; 4], usize)> = tets
+        .iter()
+        .enumerate()
+        .map(|(t, v)| {
+            let mut k = *v;
+            k.sort_unstable();
+            (k, t)
+        })
+        .collect();
+    sorted.sort_unstable();
+    if let Some(w) = sorted.windows(2).find(|w| w[0].0 == w[1].0) {
+        return Err(Error::Geometry(format!(
+            "{file}: tets {} and {} are the same tet (nodes {:?}): duplicated tets overlap",
+            w[0].1, w[1].1, w[0].0
+        )));
+    }
+    drop(sorted);
+    // Positively oriented copies (Workbench files may list either orientation) for topology.
+    let mut oriented = Vec::with_capacity(tets.len());
+    for (t, tet) in tets.iter().enumerate() {
+        let x = checked_tet(&nodes.positions, t, tet)
+            .map_err(|e| Error::Geometry(format!("{file}: {e}")))?;
+        let mut v = *tet;
+        if tet_signed_volume(&x) < 0.0 {
+            v.swap(2, 3);
+        }
+        oriented.push(v);
+    }
+    let topo = topology_report(n, &oriented, None);
+    let tets_with = |f: &[u32; 3]| -> Vec<usize> {
+        tets.iter()
+            .enumerate()
+            .filter(|(_, v)| f.iter().all(|i| v.contains(i)))
+            .map(|(t, _)| t)
+            .collect()
+    };
+    if let Some(f) = topo.nonmanifold_faces.first() {
+        return Err(Error::Geometry(format!(
+            "{file}: tets {:?} share the face {f:?} (more than two tets on one face): the \
+             mesh is tangled, its tets overlap",
+            tets_with(f)
+        )));
+    }
+    if let Some(f) = topo.inconsistent_faces.first() {
+        return Err(Error::Geometry(format!(
+            "{file}: tets {:?} lie on the same side of their shared face {f:?}: the mesh is \
+             tangled, its tets overlap",
+            tets_with(f)
+        )));
+    }
+    let mut used = vec![false; n];
+    for v in tets {
+        for &i in v {
+            used[i as usize] = true;
+        }
+    }
+    if let Some(i) = used.iter().position(|u| !u) {
+        let unused = used.iter().filter(|u| !**u).count();
+        return Err(Error::Geometry(format!(
+            "{file}: node {i} (and {} more) is in no tet: missing tets, or nodes the mesh \
+             does not use",
+            unused - 1
+        )));
+    }
+    if topo.euler > 1 {
+        return Err(Error::Geometry(format!(
+            "{file}: the {} tets do not fill one solid (Euler characteristic V − E + F − T = \
+             {}, 1 for a solid without cavities): missing tets leave {} hole(s) inside, or the \
+             mesh has several pieces",
+            tets.len(),
+            topo.euler,
+            topo.euler - 1
+        )));
+    }
+    if nodes.n_particles() > 0 {
+        let d_min = nodes.diameters[nodes.n_surface..]
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        if nodes.d0 > d_min * (1.0 + 1e-6) {
+            return Err(Error::param(
+                "d0",
+                nodes.d0,
+                &format!(
+                    "larger than the smallest particle of the mesostructure ({d_min} mm): d0 \
+                     is the minimum particle size of the mix that generated it (surface nodes \
+                     act as spheres of 1.1·d0)"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Checks the cell volumes (mm³, one per node) of an imported mesostructure: a node whose cell
+/// is empty or negative means the nominal `d0` (mm) does not fit the mesh (surface nodes act as
+/// spheres of 1.1·d0 and swallow their neighbours' cells).
+pub fn check_cell_volumes(nodes: &NodeSet, volumes: &[f64]) -> Result<()> {
+    if let Some((i, v)) = volumes
+        .iter()
+        .enumerate()
+        .find(|(_, v)| !(v.is_finite() && **v > 0.0))
+    {
+        let bad = volumes
+            .iter()
+            .filter(|v| !(v.is_finite() && **v > 0.0))
+            .count();
+        return Err(Error::param(
+            "d0",
+            nodes.d0,
+            &format!(
+                "the cell of node {i} (and {} more) has volume {v:e} mm³ (must be > 0): with \
+                 this d0 the surface nodes act as spheres of 1.1·d0 = {} mm that overlap their \
+                 neighbours; give the d0 of the mix that generated the mesostructure",
+                bad - 1,
+                1.1 * nodes.d0
+            ),
+        ));
+    }
+    Ok(())
+}
+
 // ------------------------------------------------------------------------------ facets
 
 /// One row of a `-data-facets.dat` file (19 columns).
@@ -758,9 +916,18 @@ pub fn retessellate(
     out_dir: impl AsRef<Path>,
     prefix: &str,
 ) -> Result<RetessellateReport> {
+    let tets_path = tets_path.as_ref();
     let nodes = read_particles(particles_path)?.into_node_set(d0)?;
     let tets = read_tets(tets_path)?;
+    validate_mesh(tets_path, &nodes, &tets)?;
     let facets = tessellate(&nodes, &tets, FacetNormal::Projected)?;
+    let mut cell = vec![0.0; nodes.len()];
+    for f in &facets {
+        for side in 0..2 {
+            cell[f.nodes[side] as usize] += f.sub_volumes[side];
+        }
+    }
+    check_cell_volumes(&nodes, &cell)?;
     let facets_path = file_path(&out_dir, prefix, "facets");
     let vertices_path = file_path(&out_dir, prefix, "facetsVertices");
     write_facet_files(&facets_path, &vertices_path, &facets, &nodes.positions)?;

@@ -320,6 +320,142 @@ fn line_of_key(text: &str, key: &str) -> usize {
     line_in(text, "", key)
 }
 
+/// Levenshtein distance of two short ASCII-ish strings (for "did you mean" hints).
+fn edit_distance(a: &str, b: &str) -> usize {
+    let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.iter().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            let sub = prev + usize::from(!ca.eq_ignore_ascii_case(cb));
+            row[j + 1] = sub.min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
+}
+
+/// The candidate closest to `key` (at most 2 edits, or a third of its length), if any.
+fn closest<'a>(key: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    let limit = 2.max(key.chars().count() / 3);
+    candidates
+        .into_iter()
+        .map(|c| (edit_distance(key, c), c))
+        .filter(|&(d, _)| d <= limit)
+        .min_by_key(|&(d, _)| d)
+        .map(|(_, c)| c)
+}
+
+/// A serde message about an unknown field (``unknown field `x`, expected one of `a`, `b` ``)
+/// with a "did you mean" hint when one of the expected keys is close; other messages as they
+/// are.
+fn with_suggestion(message: &str) -> String {
+    let Some(rest) = message.strip_prefix("unknown field `") else {
+        return message.to_string();
+    };
+    let Some((key, expected)) = rest.split_once('`') else {
+        return message.to_string();
+    };
+    let names: Vec<&str> = expected
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .filter(|n| !n.is_empty())
+        .collect();
+    let mut out = format!("unknown key `{key}`{expected}");
+    if let Some(c) = closest(key, names.iter().copied()) {
+        out.push_str(&format!("; did you mean `{c}`?"));
+    }
+    out
+}
+
+/// Checks the `[material]` table before it is deserialised: `preset` must name a preset, and
+/// every other key must be a parameter of [`Ldpm2011Params::NAMES`] (any letter case, so the
+/// documented `E0` is `e0`) with a numeric value that the preset accepts. Returns the keys
+/// written in another case than their canonical name, as `(written, canonical)`.
+///
+/// A file that is not valid TOML is left to the deserialiser's message.
+fn check_material_table(text: &str, path: &Path) -> Result<Vec<(String, String)>> {
+    use crate::law::Ldpm2011Params;
+    let Ok(table) = text.parse::<toml::Table>() else {
+        return Ok(Vec::new());
+    };
+    let Some(toml::Value::Table(material)) = table.get("material") else {
+        return Ok(Vec::new());
+    };
+    let at = |key: &str, msg: String| Error::parse(path, line_in(text, "material", key), msg);
+    let preset = match material.get("preset") {
+        None => default_preset(),
+        Some(toml::Value::String(p)) => p.clone(),
+        Some(v) => {
+            return Err(at(
+                "preset",
+                format!("material.preset = {v}: expected a preset name in quotes"),
+            ))
+        }
+    };
+    let mut params = Ldpm2011Params::preset(&preset).map_err(|_| {
+        at(
+            "preset",
+            format!(
+                "material.preset = \"{preset}\": unknown preset (expected one of {})",
+                Ldpm2011Params::PRESETS.join(", ")
+            ),
+        )
+    })?;
+    let mut renames = Vec::new();
+    let mut seen: BTreeMap<&str, &str> = BTreeMap::new();
+    for (key, value) in material {
+        if key == "preset" {
+            continue;
+        }
+        let Some(name) = Ldpm2011Params::NAMES
+            .iter()
+            .find(|n| n.eq_ignore_ascii_case(key))
+            .copied()
+        else {
+            let hint = closest(
+                key,
+                std::iter::once("preset").chain(Ldpm2011Params::NAMES.iter().copied()),
+            )
+            .map_or(String::new(), |c| format!("did you mean `{c}`? "));
+            return Err(at(
+                key,
+                format!(
+                    "unknown key `{key}` in [material]: {hint}[material] takes `preset` and \
+                     the parameter names {} (docs/law.md)",
+                    Ldpm2011Params::NAMES.join(", ")
+                ),
+            ));
+        };
+        if let Some(first) = seen.insert(name, key) {
+            return Err(at(
+                key,
+                format!("material.{key} sets parameter {name} again (already set as {first})"),
+            ));
+        }
+        let v = match value {
+            toml::Value::Float(v) => *v,
+            toml::Value::Integer(v) => *v as f64,
+            other => {
+                return Err(at(
+                    key,
+                    format!("material.{key} = {other}: expected a number"),
+                ))
+            }
+        };
+        params
+            .set(name, v)
+            .map_err(|e| at(key, format!("material.{key}: {e}")))?;
+        if key != name {
+            renames.push((key.clone(), name.to_string()));
+        }
+    }
+    Ok(renames)
+}
+
 /// Every `test.kind` of a case file (not all run in `ldpm run` yet, see [`super::run`]).
 pub const KINDS: [&str; 7] = [
     "unconfined-compression",
@@ -334,7 +470,8 @@ pub const KINDS: [&str; 7] = [
 impl Case {
     /// Parses a case from TOML text; `path` is used in error messages.
     pub fn from_toml(text: &str, path: &Path) -> Result<Case> {
-        let case: Case = toml::from_str(text).map_err(|e| {
+        let renames = check_material_table(text, path)?;
+        let mut case: Case = toml::from_str(text).map_err(|e| {
             let line = e
                 .span()
                 .map(|s| {
@@ -346,8 +483,13 @@ impl Case {
                         + 1
                 })
                 .unwrap_or(0);
-            Error::parse(path, line, e.message().to_string())
+            Error::parse(path, line, with_suggestion(e.message()))
         })?;
+        for (written, name) in renames {
+            if let Some(v) = case.material.overrides.remove(&written) {
+                case.material.overrides.insert(name, v);
+            }
+        }
         case.check(text, path)?;
         Ok(case)
     }
@@ -547,6 +689,16 @@ impl Case {
                 ),
             );
         }
+        if self.test.platens == "sliding-tilting" && self.solver.kind == "quasi-static" {
+            return bad(
+                "test",
+                "platens",
+                "test.platens = \"sliding-tilting\" is not available with solver.kind = \
+                 \"quasi-static\" (the spherical seat is a rigid tie of the explicit solver): \
+                 use platens = \"sliding\" or \"bonded\", or solver.kind = \"explicit\""
+                    .into(),
+            );
+        }
         if let TimeStep::Auto(s) = &self.solver.time_step {
             if s != "auto" {
                 return bad(
@@ -688,7 +840,7 @@ end_time = 0.2
         let c = Case::from_toml(GOOD, Path::new("c.toml")).unwrap();
         assert_eq!(c.specimen.size, vec![100.0, 100.0, 200.0]);
         assert_eq!(c.mix.as_ref().unwrap().fuller_exponent, 0.5);
-        assert_eq!(c.material.overrides.get("E0"), Some(&60273.0));
+        assert_eq!(c.material.overrides.get("e0"), Some(&60273.0));
         assert_eq!(c.test.platens, "sliding");
         assert_eq!(c.solver.kind, "explicit");
         assert_eq!(c.output.dir, PathBuf::from("ldpm-out"));
@@ -730,6 +882,82 @@ end_time = 0.2
 
     fn line(text: &str, needle: &str) -> usize {
         text.lines().position(|l| l.starts_with(needle)).unwrap() + 1
+    }
+
+    #[test]
+    fn material_keys_are_parameter_names_in_any_case() {
+        // The user guide writes `E0`; the parameter is `e0`.
+        let c = Case::from_toml(GOOD, Path::new("c.toml")).unwrap();
+        assert_eq!(c.material.overrides.get("e0"), Some(&60273.0));
+        assert_eq!(c.material.overrides.get("E0"), None);
+        // Integers are numbers too.
+        let text = GOOD.replace("E0 = 60273.0", "sigma_t = 4");
+        let c = Case::from_toml(&text, Path::new("c.toml")).unwrap();
+        assert_eq!(c.material.overrides.get("sigma_t"), Some(&4.0));
+    }
+
+    #[test]
+    fn unknown_keys_say_so_and_suggest_the_valid_ones() {
+        // A misspelled `preset` (a string value) used to read "expected f64".
+        let text = GOOD.replace("preset = ", "presett = ");
+        let e = err(&text);
+        let l = line(&text, "presett");
+        assert!(e.starts_with(&format!("c.toml:{l}:")), "{e}");
+        assert!(e.contains("unknown key `presett` in [material]"), "{e}");
+        assert!(e.contains("did you mean `preset`?"), "{e}");
+        assert!(e.contains("sigma_t"), "lists the parameters: {e}");
+        let text = GOOD.replace("E0 = 60273.0", "sigma_tt = 4.0");
+        let e = err(&text);
+        assert!(e.contains("did you mean `sigma_t`?"), "{e}");
+        // Out-of-range and non-numeric overrides are refused at their line, before the run.
+        let text = GOOD.replace("E0 = 60273.0", "E0 = -1.0");
+        let e = err(&text);
+        assert!(
+            e.starts_with(&format!("c.toml:{}:", line(&text, "E0"))),
+            "{e}"
+        );
+        assert!(e.contains("e0") && e.contains("-1"), "{e}");
+        let text = GOOD.replace("E0 = 60273.0", "E0 = \"stiff\"");
+        assert!(err(&text).contains("expected a number"));
+        let text = GOOD.replace("E0 = 60273.0", "E0 = 1.0\ne0 = 2.0");
+        assert!(err(&text).contains("again"));
+        let text = GOOD.replace("\"benchmark-2026\"", "\"benchmark-2062\"");
+        let e = err(&text);
+        assert!(
+            e.contains("unknown preset") && e.contains("benchmark-2026"),
+            "{e}"
+        );
+        // Other tables: serde's list of keys, with a hint.
+        let text = GOOD.replace("velocity = 5.0", "velocty = 5.0");
+        let e = err(&text);
+        assert!(
+            e.starts_with(&format!("c.toml:{}:", line(&text, "velocty"))),
+            "{e}"
+        );
+        assert!(e.contains("unknown key `velocty`"), "{e}");
+        assert!(e.contains("did you mean `velocity`?"), "{e}");
+        assert!(e.contains("`end_time`"), "lists the keys: {e}");
+    }
+
+    #[test]
+    fn sliding_tilting_platens_are_refused_with_the_quasi_static_solver() {
+        let text = GOOD.replace(
+            "velocity = 5.0",
+            "velocity = 5.0\nplatens = \"sliding-tilting\"",
+        ) + "\n[solver]\nkind = \"quasi-static\"\n";
+        let e = err(&text);
+        assert!(
+            e.starts_with(&format!("c.toml:{}:", line(&text, "platens"))),
+            "{e}"
+        );
+        assert!(
+            e.contains("test.platens = \"sliding-tilting\" is not available with solver.kind = \"quasi-static\""),
+            "{e}"
+        );
+        assert!(!e.contains("axial_supports"), "{e}");
+        // Explicit: accepted.
+        let text = text.replace("\"quasi-static\"", "\"explicit\"");
+        Case::from_toml(&text, Path::new("c.toml")).unwrap();
     }
 
     #[test]

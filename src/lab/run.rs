@@ -391,8 +391,9 @@ fn spec_of(case: &Case, source: &str, path: &Path) -> Result<(SpecimenSpec, u64)
 }
 
 /// Reads the Workbench mesostructure `wb` (`dir/prefix`) of `specimen.workbench` with the d0 of
-/// `specimen.d0` or `[mix] d0` and density `rho` (t/mm³), and checks that `specimen.size`
-/// matches its nodes' extent (prism, notched prism: LX, LY, LZ; cylinder: D, D, H).
+/// `specimen.d0` or `[mix] d0` and density `rho` (t/mm³), validates the mesh
+/// ([`crate::io::workbench::validate_mesh`]) and checks that it is the declared
+/// `specimen.shape` and `specimen.size` (extent and volume, [`check_imported_shape`]).
 fn import_workbench(
     case: &Case,
     source: &str,
@@ -422,7 +423,30 @@ fn import_workbench(
             format!("specimen.workbench = {}: no prefix", wb.display()),
         )
     })?;
-    let meso = Mesostructure::read_workbench(&dir, prefix, d0, FacetNormal::Projected, rho)?;
+    let meso = Mesostructure::read_workbench(&dir, prefix, d0, FacetNormal::Projected, rho)
+        .map_err(|e| match e {
+            Error::InvalidParameter {
+                name,
+                value,
+                reason,
+            } if name == "d0" => {
+                let (section, key) = if case.specimen.d0.is_some() {
+                    ("specimen", "d0")
+                } else {
+                    ("mix", "d0")
+                };
+                Error::parse(
+                    path,
+                    Case::line_in(source, section, key),
+                    format!(
+                        "{section}.d0 = {value} mm does not fit the imported mesostructure {}: \
+                         {reason}",
+                        wb.display()
+                    ),
+                )
+            }
+            e => e,
+        })?;
     let mut spec = match &case.mix {
         Some(_) => spec_of(case, source, path)?.0,
         None => SpecimenSpec::benchmark_prism(1.0, 1.0, 1.0)?,
@@ -432,43 +456,143 @@ fn import_workbench(
     spec.mesh = None;
     spec.d0 = d0;
     spec.density = rho;
-    let x = &meso.nodes.positions;
-    let (lo, hi) = crate::math::bounding_box(x);
-    let ext = hi - lo;
-    let s = &spec.size;
-    let expected = match spec.shape.as_str() {
-        "prism" | "notched-prism" => Some([s[0], s[1], s[2]]),
-        "cylinder" => Some([s[0], s[0], s[1]]),
-        _ => None,
-    };
-    if let Some(e) = expected {
-        let off = (0..3).any(|k| (ext[k] - e[k]).abs() > 1e-3 * e[k]);
-        if off {
-            return Err(at(
-                "size",
-                format!(
-                    "specimen.size = {:?} ({}) does not match the extent of the imported \
-                     mesostructure {}: [{}, {}, {}] mm",
-                    spec.size,
-                    spec.shape,
-                    wb.display(),
-                    ext[0],
-                    ext[1],
-                    ext[2]
-                ),
-            ));
-        }
-    }
+    check_imported_shape(&meso, &spec, case, wb).map_err(|m| at("size", m))?;
     Ok((meso, spec))
 }
 
-/// Nominal cross-section normal to z, mm², of a generated specimen.
+/// Checks that an imported mesostructure is the specimen `spec` declares (shape and size):
+/// the nodes' extent against the shape's bounding box and the mesh volume Σ|V_tet| against the
+/// shape's volume. Both allow for the faceting of curved surfaces: nodes spaced `h` (mm;
+/// `[mix] surface_spacing`, else 2·d0, the top of the Workbench range) on an arc of radius `r`
+/// miss its extreme by up to `h²/(8r)` per side (so `h²/r` allows gaps of up to 2h), and the
+/// chords cut off `g²/(12r)` of area per unit length for gaps `g` (so `A·h²/(3r)` of volume
+/// for a curved area `A`, gaps up to 2h). Planar faces are matched to 1e-3. The message is
+/// the reason, for the `specimen.size` line.
+fn check_imported_shape(
+    meso: &Mesostructure,
+    spec: &SpecimenSpec,
+    case: &Case,
+    wb: &Path,
+) -> std::result::Result<(), String> {
+    let dom = match crate::domain::from_spec(&spec.shape, &spec.size, None) {
+        Ok(d) => d,
+        Err(e) => return Err(format!("specimen.size = {:?}: {e}", spec.size)),
+    };
+    let s = &spec.size;
+    let h = case
+        .mix
+        .as_ref()
+        .and_then(|m| m.surface_spacing)
+        .unwrap_or(2.0 * spec.d0);
+    let (lo, hi) = dom.aabb();
+    let expected = hi - lo;
+    let (nlo, nhi) = crate::math::bounding_box(&meso.nodes.positions);
+    let ext = nhi - nlo;
+    let v = dom.volume();
+    let rel = 1e-3;
+    // (allowance below, above) of each extent, and of the volume.
+    let (ext_below, vol_below, vol_above) = match spec.shape.as_str() {
+        "cylinder" => {
+            let r = 0.5 * s[0];
+            let lateral = std::f64::consts::PI * s[0] * s[1];
+            (
+                [h * h / r, h * h / r, 0.0],
+                lateral * h * h / (3.0 * r),
+                0.0,
+            )
+        }
+        "notched-prism" => {
+            // The chorded round tip misses at most its half disc.
+            let tip = std::f64::consts::PI * s[3] * s[3] * s[2] / 8.0;
+            ([0.0; 3], tip, tip)
+        }
+        "dogbone" => {
+            let r = 0.5 * (s[0] - s[4]);
+            let a = dom.surface_area() * h * h / (3.0 * r);
+            ([0.0; 3], a, a)
+        }
+        _ => ([0.0; 3], 0.0, 0.0),
+    };
+    let size_text = format!("specimen.size = {:?} ({})", spec.size, spec.shape);
+    for k in 0..3 {
+        let (e, x) = (expected[k], ext[k]);
+        if x > e * (1.0 + rel) || x < e * (1.0 - rel) - ext_below[k] {
+            return Err(format!(
+                "{size_text} does not match the extent of the imported mesostructure {}: \
+                 [{}, {}, {}] mm, expected [{}, {}, {}] mm (allowing {:.3} mm for the \
+                 faceting of curved faces and {rel:e} relative)",
+                wb.display(),
+                ext[0],
+                ext[1],
+                ext[2],
+                expected[0],
+                expected[1],
+                expected[2],
+                ext_below[k]
+            ));
+        }
+    }
+    let vm = meso.tet_volume_sum();
+    if vm > v * (1.0 + rel) + vol_above || vm < v * (1.0 - rel) - vol_below {
+        return Err(format!(
+            "{size_text} does not match the imported mesostructure {}: its tets fill \
+             Σ|V_tet| = {vm:.1} mm³, a {} of this size is {v:.1} mm³ (allowed {:.1} to {:.1} \
+             mm³ for the faceting of its surface); check specimen.shape and specimen.size \
+             (the stress is the force over the declared shape's cross-section), or the mesh \
+             has missing or overlapping tets",
+            wb.display(),
+            spec.shape,
+            v * (1.0 - rel) - vol_below,
+            v * (1.0 + rel) + vol_above
+        ));
+    }
+    Ok(())
+}
+
+/// The nominal cross-section (mm²) of a triangle mesh: the area of its flat faces at the
+/// platens, z = z_min and z = z_max, which must both exist and agree to 1 %.
+fn mesh_platen_area(v: &[crate::math::Vec3], triangles: &[[u32; 3]], file: &Path) -> Result<f64> {
+    let (lo, hi) = crate::math::bounding_box(v);
+    let tol = 1e-6 * (hi.z - lo.z).max(f64::MIN_POSITIVE);
+    let area_at = |z: f64| -> f64 {
+        triangles
+            .iter()
+            .filter(|t| t.iter().all(|&i| (v[i as usize].z - z).abs() <= tol))
+            .map(|t| {
+                let [a, b, c] = t.map(|i| v[i as usize]);
+                0.5 * (b - a).cross(&(c - a)).norm()
+            })
+            .sum()
+    };
+    let (bottom, top) = (area_at(lo.z), area_at(hi.z));
+    if !(bottom > 0.0 && top > 0.0) || (bottom - top).abs() > 0.01 * bottom.max(top) {
+        return Err(Error::Geometry(format!(
+            "{}: an axial test of a mesh specimen takes its nominal cross-section from the \
+             flat faces at the platens z = {} and z = {} mm, but they are {bottom:.3} and \
+             {top:.3} mm² (both must exist and agree to 1 %)",
+            file.display(),
+            lo.z,
+            hi.z
+        )));
+    }
+    Ok(bottom.min(top))
+}
+
+/// Nominal cross-section normal to z, mm², of a generated specimen (a mesh: the area of its
+/// platen faces, [`mesh_platen_area`]).
 fn cross_section(spec: &SpecimenSpec) -> Result<f64> {
     let s = &spec.size;
     Ok(match spec.shape.as_str() {
         "prism" | "notched-prism" => s[0] * s[1],
         "cylinder" => std::f64::consts::PI * s[0] * s[0] / 4.0,
         "dogbone" => s[4] * s[2],
+        "mesh" => {
+            let file = spec.mesh.as_deref().ok_or_else(|| {
+                Error::Invalid("specimen.shape = \"mesh\" needs specimen.mesh".into())
+            })?;
+            let m = crate::domain::MeshDomain::from_file(file)?;
+            mesh_platen_area(m.vertices(), m.triangles(), file)?
+        }
         other => {
             return Err(Error::Invalid(format!(
                 "no nominal cross-section for shape {other}"
@@ -587,6 +711,9 @@ pub fn run_case_with(
             100.0 * g.skipped_volume / g.target_aggregate_volume,
             g.target_aggregate_volume
         ));
+    }
+    if let Some(g) = &setup.generation {
+        out.warnings.extend(g.warnings.iter().cloned());
     }
     out.summary.wall_seconds = setup.started.elapsed().as_secs_f64();
     write_summary(&out.summary_json, &out.summary)?;

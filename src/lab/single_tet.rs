@@ -98,9 +98,18 @@ fn numbers(line: &str, path: &Path, lno: usize) -> Result<Vec<f64>> {
     line.split(',')
         .map(str::trim)
         .filter(|s| !s.is_empty())
-        .map(|s| {
-            s.parse::<f64>()
-                .map_err(|_| Error::parse(path, lno, format!("expected a number, found {s:?}")))
+        .map(|s| match s.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            Ok(_) => Err(Error::parse(
+                path,
+                lno,
+                format!("expected a finite number, found {s:?}"),
+            )),
+            Err(_) => Err(Error::parse(
+                path,
+                lno,
+                format!("expected a number, found {s:?}"),
+            )),
         })
         .collect()
 }
@@ -304,9 +313,16 @@ impl SingleTetCase {
                 _ => first,
             };
             let magnitude = match parts.get(3) {
-                Some(s) if !s.is_empty() => s.parse::<f64>().map_err(|_| {
-                    Error::parse(&path, lno, format!("magnitude {s:?} is not a number"))
-                })?,
+                Some(s) if !s.is_empty() => match s.parse::<f64>() {
+                    Ok(v) if v.is_finite() => v,
+                    _ => {
+                        return Err(Error::parse(
+                            &path,
+                            lno,
+                            format!("magnitude {s:?} is not a finite number"),
+                        ))
+                    }
+                },
                 _ => 0.0,
             };
             let drive = match &amp {
@@ -397,6 +413,13 @@ pub fn read_particles(text: &str, path: impl AsRef<Path>) -> Result<([Vec3; 4], 
             .map(|s| s.parse::<f64>())
             .collect::<std::result::Result<_, _>>()
             .map_err(|_| Error::parse(path, i + 1, "expected `n x y z d`"))?;
+        if let Some(bad) = v.iter().find(|x| !x.is_finite()) {
+            return Err(Error::parse(
+                path,
+                i + 1,
+                format!("`n x y z d`: {bad} is not a finite number"),
+            ));
+        }
         if v.len() != 5 || v[0].fract() != 0.0 || !(0.0..=3.0).contains(&v[0]) {
             return Err(Error::parse(
                 path,
@@ -700,6 +723,28 @@ mod tests {
             .iter()
             .enumerate()
             .all(|(n, v)| (0..6).all(|d| (n, d) == (1, 0) || v[d] == 0.0)));
+    }
+
+    #[test]
+    fn non_finite_deck_numbers_name_their_line() {
+        // Line 8 holds the second row of the amplitude table.
+        for (from, to) in [
+            (" 2., -0.5", " 2., nan"),
+            (" 2., -0.5", " inf, -0.5"),
+            ("2, 1, 1, 2.", "2, 1, 1, NaN"),
+        ] {
+            let bad = DECK.replace(from, to);
+            let line = bad.lines().position(|l| l == to).unwrap() + 1;
+            let e = SingleTetCase::parse_inp(&bad, "t.inp")
+                .unwrap_err()
+                .to_string();
+            assert!(e.starts_with(&format!("t.inp:{line}:")), "{to}: {e}");
+            assert!(e.contains("finite"), "{to}: {e}");
+        }
+        let e = read_particles("0 0 0 nan 1\n", "p.dat")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("p.dat:1:") && e.contains("finite"), "{e}");
     }
 
     #[test]
