@@ -414,7 +414,7 @@ pub fn generate(
     let (lo, hi) = domain.aabb();
     let e = hi - lo;
     let smallest = e.x.min(e.y).min(e.z);
-    if !(smallest > d0) {
+    if smallest.is_nan() || smallest <= d0 {
         return Err(no_particle(
             domain,
             d0,

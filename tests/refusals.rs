@@ -147,6 +147,50 @@ fn generate_warns_below_five_particles_across() {
     assert!(o.stderr.is_empty(), "{}", stderr(&o));
 }
 
+#[test]
+fn run_warns_below_five_particles_across() {
+    // A 24 mm cube of d0 = 6 mm holds 4 particles across.
+    let dir = tmp("run-coarse-warning");
+    let text = format!(
+        r#"[specimen]
+shape = "prism"
+size = [24.0, 24.0, 24.0]
+
+[mix]
+d0 = 6.0
+da = 12.0
+cement = 375.0
+water_cement = 0.4
+skip_unplaced = true
+
+[material]
+preset = "benchmark-2026"
+
+[test]
+kind = "unconfined-compression"
+velocity = 2.0
+ramp_time = 0.0001
+end_time = 0.0002
+
+[solver]
+mass_scaling = 400.0
+
+[output]
+dir = "{}"
+"#,
+        dir.join("out").display()
+    );
+    let case = dir.join("case.toml");
+    std::fs::write(&case, text).unwrap();
+    let o = run(&case);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("warning: the specimen (24 × 24 × 24 mm) holds only 4.0 particles"),
+        "{e}"
+    );
+}
+
 // ------------------------------------------------------------------ 2. no panic on tiny sizes
 
 #[test]
