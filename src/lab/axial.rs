@@ -416,7 +416,7 @@ pub fn run_axial_with<L: FacetLaw, O: Observer<L>>(
     }
     let mut model = model_from_mesostructure(meso, law)?;
     let mut solver = Explicit::new(&mut model, bcs, solver)?;
-    let n_steps = (test.end_time / solver.dt()).ceil() as usize;
+    let n_steps = crate::solver::explicit::step_count(test.end_time, solver.dt())?;
     let every = (n_steps / test.rows).max(1);
     let mut series = match vtu_dir {
         Some(d) => Some(VtuSeries::new(

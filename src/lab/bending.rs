@@ -314,7 +314,7 @@ fn finish<L: FacetLaw, O: Observer<L>>(
     let n_load = su.load_idx.len();
     let mut model = model_from_mesostructure(meso, law)?;
     let mut run = Explicit::new(&mut model, su.bcs, solver)?;
-    let n_steps = (test.end_time / run.dt()).ceil() as usize;
+    let n_steps = crate::solver::explicit::step_count(test.end_time, run.dt())?;
     let mut rec = Rec {
         every: (n_steps / test.rows).max(1),
         load: su.load_idx,

@@ -222,7 +222,7 @@ pub fn run_uniaxial_strain_observed<L: FacetLaw, O: Observer<L>>(
     }
     let mut model = model_from_mesostructure(meso, law)?;
     let mut run = Explicit::new(&mut model, bcs, solver)?;
-    let n_steps = (test.end_time / run.dt()).ceil() as usize;
+    let n_steps = crate::solver::explicit::step_count(test.end_time, run.dt())?;
     let mut rec = Rec {
         every: (n_steps / test.rows).max(1),
         top: top_idx,

@@ -258,7 +258,7 @@ pub fn run_hydrostatic_observed<L: FacetLaw, O: Observer<L>>(
     pressure_loads(&faces, &test.pressure, &mut bcs)?;
     let mut model = model_from_mesostructure(meso, law)?;
     let mut run = Explicit::new(&mut model, bcs, solver)?;
-    let n_steps = (test.end_time / run.dt()).ceil() as usize;
+    let n_steps = crate::solver::explicit::step_count(test.end_time, run.dt())?;
     let mut rec = Rec {
         every: (n_steps / test.rows).max(1),
         faces: &faces,

@@ -388,7 +388,7 @@ pub fn run_triaxial_observed<L: FacetLaw, O: Observer<L>>(
     let mut run1 = Explicit::new(&mut model, bcs1, solver)?;
     let dt = run1.dt();
     let t1 = test.confinement_phase_time();
-    let n1 = (t1 / dt).ceil() as usize;
+    let n1 = crate::solver::explicit::step_count(t1, dt)?;
     let area_s = surface_area(&faces);
     let mut rec1 = Phase1 {
         every: (n1 / test.rows).max(1),
@@ -459,7 +459,7 @@ pub fn run_triaxial_observed<L: FacetLaw, O: Observer<L>>(
     };
     let mut run2 = Explicit::new(&mut model, bcs2, opts2)?;
     run2.set_initial(q.clone(), v)?;
-    let n2 = (test.end_time / dt).ceil() as usize;
+    let n2 = crate::solver::explicit::step_count(test.end_time, dt)?;
     let top_node = top[0] as usize;
     let mut rec2 = Phase2 {
         every: (n2 / test.rows).max(1),

@@ -414,7 +414,7 @@ pub fn run_free_vibration_with<L: FacetLaw, O: Observer<L>>(
     // A multiple of the energy interval, so that every row carries a current elastic energy.
     let ee = solver.energy_every.max(1);
     let every = (((test.sample_interval * ts / dt) / ee as f64).round() as usize).max(1) * ee;
-    let n_steps = (test.end_time * ts / dt).ceil() as usize + 1;
+    let n_steps = crate::solver::explicit::step_count(test.end_time * ts, dt)? + 1;
     let mut rec = Rec {
         every,
         ts,

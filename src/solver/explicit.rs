@@ -1204,6 +1204,23 @@ impl Explicit {
     }
 }
 
+/// Most steps a run may be asked for (10¹²: about a year at 30 000 steps/s).
+pub const MAX_STEPS: f64 = 1e12;
+
+/// Steps of `dt` (s) needed to cover `duration` (s), `ceil(duration/dt)`; an error naming
+/// `end_time` when that is not a finite number of at most [`MAX_STEPS`] steps.
+pub fn step_count(duration: f64, dt: f64) -> Result<usize> {
+    let n = (duration / dt).ceil();
+    if !(n.is_finite() && n >= 0.0 && n <= MAX_STEPS) {
+        return Err(Error::param(
+            "end_time",
+            duration,
+            &format!("needs {n:e} steps of {dt:e} s: a run is limited to {MAX_STEPS:e} steps"),
+        ));
+    }
+    Ok(n as usize)
+}
+
 /// The diagonal of the bounding box of `x`, mm (0 for fewer than two points).
 fn bounding_diagonal(x: &[crate::math::Vec3]) -> f64 {
     let Some(first) = x.first() else { return 0.0 };
