@@ -656,6 +656,42 @@ impl Case {
     pub fn line_of(text: &str, key: &str) -> usize {
         line_of_key(text, key)
     }
+
+    /// The keys a case file's text gives, table by table in file order: the serde defaults of
+    /// [`Case`] do not record which keys were written, this re-reads `text` with the `toml`
+    /// parser. Only the keys of the top-level tables (`[specimen]`, `[mix]`, …) are listed;
+    /// each carries its 1-based line (0 if the line scan cannot find it). Text that is not
+    /// valid TOML gives an empty list ([`Case::from_toml`] reports that error).
+    pub fn keys_present(text: &str) -> Vec<GivenKey> {
+        let Ok(table) = toml::from_str::<toml::Table>(text) else {
+            return Vec::new();
+        };
+        let mut keys = Vec::new();
+        for (section, value) in &table {
+            if let toml::Value::Table(t) = value {
+                for key in t.keys() {
+                    keys.push(GivenKey {
+                        section: section.clone(),
+                        key: key.clone(),
+                        line: find_key(text, section, key).0.unwrap_or(0),
+                    });
+                }
+            }
+        }
+        keys.sort_by_key(|k| k.line);
+        keys
+    }
+}
+
+/// A key written in a case file ([`Case::keys_present`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct GivenKey {
+    /// The table it is in (`specimen`, `mix`, `material`, `test`, `solver`, `output`).
+    pub section: String,
+    /// The key.
+    pub key: String,
+    /// Its 1-based line in the file (0 if not found by the line scan).
+    pub line: usize,
 }
 
 #[cfg(test)]
@@ -682,6 +718,33 @@ kind = "unconfined-compression"
 velocity = 5.0
 end_time = 0.2
 "#;
+
+    #[test]
+    fn keys_present_lists_the_written_keys_with_their_lines() {
+        let keys = Case::keys_present(GOOD);
+        let names: Vec<String> = keys
+            .iter()
+            .map(|k| format!("{}.{}@{}", k.section, k.key, k.line))
+            .collect();
+        // GOOD starts with an empty line: `[specimen]` is line 2.
+        assert_eq!(
+            names,
+            [
+                "specimen.shape@3",
+                "specimen.size@4",
+                "mix.d0@7",
+                "mix.da@8",
+                "mix.cement@9",
+                "mix.water_cement@10",
+                "material.preset@13",
+                "material.E0@14",
+                "test.kind@17",
+                "test.velocity@18",
+                "test.end_time@19",
+            ]
+        );
+        assert!(Case::keys_present("[test\nkind = 1").is_empty());
+    }
 
     #[test]
     fn parses_a_case_with_defaults_and_overrides() {

@@ -13,3 +13,4 @@ pub mod run;
 pub mod single_tet;
 pub mod triaxial;
 pub mod vibration;
+pub mod warnings;

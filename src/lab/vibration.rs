@@ -148,6 +148,8 @@ pub struct FreeVibrationResult {
     /// `1/(t_end − t_release)`: `(frequency Hz, amplitude mm)`.
     pub spectrum: Vec<(f64, f64)>,
     /// First frequency (largest spectral peak in the search band, refined on a fine grid), Hz.
+    /// Never within one frequency bin of an end of the band: such a peak is the flank of a
+    /// mode outside it, and the run is refused ([`band_edge`]).
     pub first_frequency_hz: f64,
     /// The same on the scaled clock, `f / √s`, Hz.
     pub first_frequency_scaled_hz: f64,
@@ -266,6 +268,30 @@ pub fn hann(n: usize) -> Vec<f64> {
     (0..n)
         .map(|k| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / (n - 1) as f64).cos())
         .collect()
+}
+
+/// An end of a frequency band ([`band_edge`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BandEdge {
+    /// The lower end, `f_min`.
+    Lower,
+    /// The upper end, `f_max`.
+    Upper,
+}
+
+/// Whether a spectral peak found at `f` (Hz) by [`spectral_peak`] in `[f_min, f_max]` sits at
+/// an end of the band: within one natural frequency bin `resolution` (Hz, `1/(N dt)`) of it
+/// (or beyond it: the refinement may leave the band by up to a quarter bin). Such a peak is the
+/// flank of a mode outside the band, not a mode: free vibration refuses to report it. `None`
+/// for a peak inside the band.
+pub fn band_edge(f: f64, f_min: f64, f_max: f64, resolution: f64) -> Option<BandEdge> {
+    if f >= f_max - resolution {
+        Some(BandEdge::Upper)
+    } else if f <= f_min + resolution {
+        Some(BandEdge::Lower)
+    } else {
+        None
+    }
 }
 
 /// The frequency (Hz) of the largest peak of the Hann-windowed, mean-removed amplitude spectrum
@@ -451,6 +477,32 @@ pub fn run_free_vibration_with<L: FacetLaw, O: Observer<L>>(
         })?;
     let n = ux.len();
     let res = 1.0 / (n as f64 * sample_dt);
+    if let Some(edge) = band_edge(first, test.min_frequency, test.max_frequency, res) {
+        let (name, value, fix) = match edge {
+            BandEdge::Upper => (
+                "max_frequency",
+                test.max_frequency,
+                "the flank of a mode above the band, not the first frequency: raise max_frequency",
+            ),
+            BandEdge::Lower => (
+                "min_frequency",
+                test.min_frequency,
+                "the flank of a mode (or drift) below the band, not the first frequency: lower \
+                 min_frequency",
+            ),
+        };
+        return Err(Error::param(
+            name,
+            value,
+            &format!(
+                "the largest spectral peak in the searched band [{}, {}] Hz lies at its {} \
+                 edge ({first:.1} Hz, within one frequency bin of {res:.1} Hz): it is {fix}",
+                test.min_frequency,
+                test.max_frequency,
+                if edge == BandEdge::Upper { "upper" } else { "lower" },
+            ),
+        ));
+    }
     let mean = ux.iter().sum::<f64>() / n as f64;
     let xc: Vec<f64> = ux.iter().map(|v| v - mean).collect();
     let kmax = (test.max_frequency / res).ceil() as usize;
@@ -529,6 +581,32 @@ mod tests {
         let f = spectral_peak(&x, dt, 200.0, 10_000.0).unwrap();
         assert!((f - 1409.3).abs() < 0.5, "{f}");
         assert_eq!(spectral_peak(&x[..3], dt, 200.0, 1e4), None);
+    }
+
+    #[test]
+    fn a_peak_at_the_band_edge_is_flagged() {
+        // 20 ms at 10 µs: bins of 50 Hz. A 12 kHz sine searched up to 10 kHz: the largest
+        // amplitude in the band is the flank of the 12 kHz line at the band's top.
+        let (dt, n) = (1e-5, 2000);
+        let res = 1.0 / (n as f64 * dt);
+        let sine = |f: f64| -> Vec<f64> {
+            (0..n)
+                .map(|k| (2.0 * std::f64::consts::PI * f * k as f64 * dt).sin())
+                .collect()
+        };
+        let f = spectral_peak(&sine(12_000.0), dt, 200.0, 10_000.0).unwrap();
+        assert!(f > 10_000.0 - res, "{f}");
+        assert_eq!(band_edge(f, 200.0, 10_000.0, res), Some(BandEdge::Upper));
+        // Below the band: a 150 Hz sine searched from 200 Hz.
+        let f = spectral_peak(&sine(150.0), dt, 200.0, 10_000.0).unwrap();
+        assert_eq!(band_edge(f, 200.0, 10_000.0, res), Some(BandEdge::Lower), "{f}");
+        // Inside: 5 kHz is found and not flagged.
+        let f = spectral_peak(&sine(5_000.0), dt, 200.0, 10_000.0).unwrap();
+        assert!((f - 5_000.0).abs() < 1.0, "{f}");
+        assert_eq!(band_edge(f, 200.0, 10_000.0, res), None);
+        // One bin is the margin: 9 949 Hz is inside, 9 951 Hz is at the edge.
+        assert_eq!(band_edge(9_949.0, 200.0, 10_000.0, res), None);
+        assert_eq!(band_edge(9_951.0, 200.0, 10_000.0, res), Some(BandEdge::Upper));
     }
 
     #[test]
