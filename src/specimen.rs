@@ -124,9 +124,30 @@ impl Mesostructure {
     /// tetrahedralized with boundary recovery ([`tetrahedralize_region`]), whose added surface
     /// nodes join the surface-node block (surface nodes stay listed before the particles).
     pub fn generate(spec: &SpecimenSpec, seed: u64) -> Result<(Mesostructure, GenerateSummary)> {
+        Mesostructure::generate_with_progress(spec, seed, &mut |_| {})
+    }
+
+    /// [`Mesostructure::generate`] reporting its phases: `on_phase` is called as each phase
+    /// starts ([`GenerationPhase`]: placement, tetrahedralization, facets) and once at the end,
+    /// with the time since the start. The result is the same, bit for bit.
+    pub fn generate_with_progress(
+        spec: &SpecimenSpec,
+        seed: u64,
+        on_phase: &mut dyn FnMut(&PhaseReport),
+    ) -> Result<(Mesostructure, GenerateSummary)> {
         let t0 = Instant::now();
-        let tm = generate_tets(spec, seed)?;
+        let tm = generate_tets_with_progress(spec, seed, on_phase, t0)?;
+        let report = |phase| PhaseReport {
+            phase,
+            elapsed: t0.elapsed().as_secs_f64(),
+        };
+        on_phase(&report(GenerationPhase::Facets {
+            tets: tm.tets.len(),
+        }));
         let meso = Mesostructure::from_parts(tm.nodes, tm.tets, spec.normal, spec.density)?;
+        on_phase(&report(GenerationPhase::Done {
+            facets: meso.facets.len(),
+        }));
         let summary = GenerateSummary {
             min_node_distance: tm.min_node_distance,
             generation: tm.generation,
@@ -136,6 +157,58 @@ impl Mesostructure {
             seconds: t0.elapsed().as_secs_f64(),
         };
         Ok((meso, summary))
+    }
+}
+
+/// A phase of the generation ([`Mesostructure::generate_with_progress`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GenerationPhase {
+    /// Sampling the diameters, the surface nodes and placing the particles (formulation §1–2).
+    Placement,
+    /// The Delaunay tetrahedralization (with boundary recovery for non-convex shapes) of
+    /// `nodes` nodes (§3.1).
+    Tetrahedralization {
+        /// Surface nodes and particles.
+        nodes: usize,
+    },
+    /// Tessellating `tets` tets into 12 facets each, and the cells (§3.2, §5.2).
+    Facets {
+        /// Tetrahedra.
+        tets: usize,
+    },
+    /// Finished with `facets` facets.
+    Done {
+        /// Facets.
+        facets: usize,
+    },
+}
+
+/// One report of [`Mesostructure::generate_with_progress`]: the phase starting now.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PhaseReport {
+    /// The phase that starts (or [`GenerationPhase::Done`]).
+    pub phase: GenerationPhase,
+    /// Time since the generation started, s.
+    pub elapsed: f64,
+}
+
+impl std::fmt::Display for PhaseReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let t = self.elapsed;
+        match self.phase {
+            GenerationPhase::Placement => {
+                write!(f, "{t:.1} s: placement (diameters, surface nodes, particles)")
+            }
+            GenerationPhase::Tetrahedralization { nodes } => {
+                write!(f, "{t:.1} s: tetrahedralization of {nodes} nodes")
+            }
+            GenerationPhase::Facets { tets } => {
+                write!(f, "{t:.1} s: facets and cells of {tets} tets")
+            }
+            GenerationPhase::Done { facets } => {
+                write!(f, "{t:.1} s: generated, {facets} facets")
+            }
+        }
     }
 }
 
@@ -160,6 +233,23 @@ pub struct TetMesh {
 /// tetrahedralization (docs/meshing.md), without the tessellation and cells (which hold
 /// 12 facets per tet and dominate the memory of large specimens).
 pub fn generate_tets(spec: &SpecimenSpec, seed: u64) -> Result<TetMesh> {
+    generate_tets_with_progress(spec, seed, &mut |_| {}, Instant::now())
+}
+
+/// [`generate_tets`] reporting the placement and tetrahedralization phases to `on_phase`, with
+/// the time since `t0`.
+fn generate_tets_with_progress(
+    spec: &SpecimenSpec,
+    seed: u64,
+    on_phase: &mut dyn FnMut(&PhaseReport),
+    t0: Instant,
+) -> Result<TetMesh> {
+    let mut report = |phase| {
+        on_phase(&PhaseReport {
+            phase,
+            elapsed: t0.elapsed().as_secs_f64(),
+        })
+    };
     check_positive("density", spec.density)?;
     let dom = domain::from_spec(&spec.shape, &spec.size, spec.mesh.as_deref())?;
     let dist = Fuller::new(spec.d0, spec.da, spec.fuller_exponent)?;
@@ -178,8 +268,10 @@ pub fn generate_tets(spec: &SpecimenSpec, seed: u64) -> Result<TetMesh> {
             ));
         }
     }
+    report(GenerationPhase::Placement);
     let (nodes, generation) =
         placement::generate(dom.as_ref(), &dist, &spec.mix, &spec.placement, seed)?;
+    report(GenerationPhase::Tetrahedralization { nodes: nodes.len() });
     let (nodes, tets, added, flat) = tetrahedralize(dom.as_ref(), spec, nodes, &generation)?;
     let min_node_distance = crate::geometry::quality::min_node_distance(&nodes.positions)
         .map_or(f64::INFINITY, |(d, _, _)| d);
@@ -347,6 +439,26 @@ mod tests {
         let (c, _) = Mesostructure::generate(&spec, 12).unwrap();
         assert_eq!(a, b);
         assert_ne!(a.nodes.positions, c.nodes.positions);
+    }
+
+    #[test]
+    fn progress_reports_the_phases_in_order_and_changes_nothing() {
+        let spec = small("prism", vec![30.0, 30.0, 40.0]);
+        let mut phases = Vec::new();
+        let (m, s) =
+            Mesostructure::generate_with_progress(&spec, 3, &mut |r| phases.push(r.phase))
+                .unwrap();
+        let (plain, _) = Mesostructure::generate(&spec, 3).unwrap();
+        assert_eq!(m, plain);
+        assert_eq!(
+            phases,
+            [
+                GenerationPhase::Placement,
+                GenerationPhase::Tetrahedralization { nodes: s.mesostructure.nodes },
+                GenerationPhase::Facets { tets: s.mesostructure.tets },
+                GenerationPhase::Done { facets: s.mesostructure.facets },
+            ]
+        );
     }
 
     #[test]

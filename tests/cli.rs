@@ -284,11 +284,11 @@ fn run_reports_progress_only_when_asked() {
     );
     let o = ldpm().arg("run").arg(&case).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    // stderr is not a terminal here: no bar, no lines.
+    // stderr is not a terminal here: no bar, no lines; only the cost estimate.
+    let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        o.stderr.is_empty(),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
+        err.lines().all(|l| l.starts_with("estimate: ")),
+        "{err}"
     );
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("direct-tension: peak stress"), "{stdout}");
@@ -301,7 +301,10 @@ fn run_reports_progress_only_when_asked() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let err = String::from_utf8_lossy(&o.stderr);
-    let lines: Vec<&str> = err.lines().collect();
+    let lines: Vec<&str> = err
+        .lines()
+        .filter(|l| !l.starts_with("estimate: "))
+        .collect();
     assert!(
         !lines.is_empty() && lines.iter().all(|l| l.starts_with("progress: ")),
         "{err}"

@@ -9,7 +9,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use ldpm::geometry::FacetNormal;
-use ldpm::lab::generate::run_generate;
+use ldpm::lab::generate::{run_generate, run_generate_with_progress};
 use ldpm::placement::PlacementOptions;
 use ldpm::psd::MixDesign;
 use ldpm::specimen::SpecimenSpec;
@@ -41,6 +41,9 @@ enum Command {
         /// on a terminal a progress bar with an ETA is always shown.
         #[arg(long)]
         progress: bool,
+        /// Run even when the estimated memory exceeds the machine's available memory.
+        #[arg(long)]
+        no_memory_check: bool,
     },
     /// Drive the 12 facets of one tetrahedron through a load case (all 24 DOFs prescribed).
     SingleTet(SingleTetArgs),
@@ -154,7 +157,17 @@ struct GenerateArgs {
     /// File-name prefix.
     #[arg(long, default_value = "ldpm")]
     prefix: String,
+    /// Report the generation phases on stderr.
+    #[arg(long)]
+    progress: bool,
+    /// Generate even when the estimated memory exceeds the machine's available memory.
+    #[arg(long)]
+    no_memory_check: bool,
 }
+
+/// How to get past a refused memory check.
+const MEMORY_HINT: &str =
+    "make the specimen smaller or d0 larger, or pass --no-memory-check to try anyway";
 
 #[derive(Subcommand)]
 enum WorkbenchCommand {
@@ -200,7 +213,26 @@ fn spec_from(a: &GenerateArgs) -> Result<SpecimenSpec> {
 
 fn generate(a: &GenerateArgs) -> Result<()> {
     let spec = spec_from(a)?;
-    let out = run_generate(&spec, a.seed, &a.out, &a.prefix)?;
+    let est = ldpm::lab::estimate::estimate_generation(&spec)?;
+    eprintln!(
+        "estimate: {est}, {} of memory",
+        ldpm::lab::estimate::bytes(est.memory_bytes)
+    );
+    if !a.no_memory_check {
+        ldpm::lab::estimate::check_memory(
+            "ldpm generate",
+            est.memory_bytes,
+            ldpm::lab::estimate::available_memory(),
+            MEMORY_HINT,
+        )?;
+    }
+    let out = if a.progress {
+        run_generate_with_progress(&spec, a.seed, &a.out, &a.prefix, &mut |r| {
+            eprintln!("generation: {r}")
+        })?
+    } else {
+        run_generate(&spec, a.seed, &a.out, &a.prefix)?
+    };
     let s = &out.summary;
     println!(
         "{} particles, {} surface nodes, {} tets, {} facets in {:.2} s",
@@ -326,6 +358,28 @@ fn with_progress(
     }
 }
 
+/// Prints the cost estimate of a case file (stderr) and refuses it when its memory exceeds the
+/// available memory (unless `no_memory_check`); warns about a run estimated above an hour.
+fn estimate_run(path: &Path, no_memory_check: bool) -> Result<()> {
+    use ldpm::lab::estimate;
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let case = ldpm::lab::case::Case::from_toml(&text, path)?;
+    let est = estimate::estimate_run(&case, &text, path)?;
+    eprintln!("estimate: {est}");
+    if let (Some(need), false) = (est.memory_bytes, no_memory_check) {
+        estimate::check_memory(
+            "this run",
+            need,
+            estimate::available_memory(),
+            MEMORY_HINT,
+        )?;
+    }
+    if let Some(w) = est.long_run_warning() {
+        eprintln!("warning: {w}");
+    }
+    Ok(())
+}
+
 fn default_job() -> Result<()> {
     use ldpm::lab::case::Case;
     use ldpm::lab::run::{run_case_with, DEFAULT_CASE};
@@ -342,7 +396,12 @@ fn run(cli: Cli) -> Result<()> {
         None => default_job(),
         Some(Command::Generate(a)) => generate(&a),
         Some(Command::SingleTet(a)) => single_tet(&a),
-        Some(Command::Run { case, progress }) => {
+        Some(Command::Run {
+            case,
+            progress,
+            no_memory_check,
+        }) => {
+            estimate_run(&case, no_memory_check)?;
             let out = run_with_progress(&case, progress)?;
             print_run(&out);
             Ok(())

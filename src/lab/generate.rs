@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::mesostructure::Mesostructure;
-use crate::specimen::{GenerateSummary, SpecimenSpec};
+use crate::specimen::{GenerateSummary, PhaseReport, SpecimenSpec};
 
 /// The `summary.json` of a generation run (volumes mm³, lengths mm, time s).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -104,7 +104,19 @@ pub fn run_generate(
     out: &Path,
     prefix: &str,
 ) -> Result<GenerateOutput> {
-    let (meso, summary) = Mesostructure::generate(spec, seed)?;
+    run_generate_with_progress(spec, seed, out, prefix, &mut |_| {})
+}
+
+/// [`run_generate`] reporting the generation phases to `on_phase`
+/// ([`Mesostructure::generate_with_progress`]).
+pub fn run_generate_with_progress(
+    spec: &SpecimenSpec,
+    seed: u64,
+    out: &Path,
+    prefix: &str,
+    on_phase: &mut dyn FnMut(&PhaseReport),
+) -> Result<GenerateOutput> {
+    let (meso, summary) = Mesostructure::generate_with_progress(spec, seed, on_phase)?;
     let mut summary_file = GenerationSummaryFile::new(&summary, seed);
     summary_file.stable_time_step = benchmark_stable_time_step(&meso)?;
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;

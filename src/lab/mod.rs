@@ -6,6 +6,7 @@ pub mod case;
 pub mod confined;
 pub mod curve;
 pub mod elastic_constants;
+pub mod estimate;
 pub mod generate;
 pub mod hydrostatic;
 pub mod pressure;

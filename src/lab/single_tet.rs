@@ -516,6 +516,17 @@ pub fn run_single_tet<L: FacetLaw>(
             "longer than the case's time period",
         ));
     }
+    // The history keeps every step (step, time, 12 × 4 values: 400 bytes), in vectors that
+    // grow by doubling (up to 2× that at the end): refuse what the machine cannot hold.
+    let per_step = (std::mem::size_of::<usize>()
+        + std::mem::size_of::<f64>()
+        + std::mem::size_of::<[[f64; 4]; 12]>()) as f64;
+    crate::lab::estimate::check_memory(
+        &format!("a single-tet history of {n} steps (dt = {} s)", opts.dt),
+        2.0 * per_step * n as f64,
+        crate::lab::estimate::available_memory(),
+        "use a larger dt",
+    )?;
     let v0 = crate::mechanics::kinematics::signed_volume(x);
     if !(v0.is_finite() && v0.abs() > 0.0) {
         return Err(Error::Geometry(format!("single tet has volume {v0}")));

@@ -1,0 +1,170 @@
+//! Cost estimates on the command line (issue 14 §4): `ldpm generate` and `ldpm run` print an
+//! estimate before starting and refuse a job above the available memory; `single-tet` refuses
+//! a history that cannot fit.
+#![cfg(feature = "cli")]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+fn ldpm() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_ldpm"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ldpm-estimate-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// Whether this machine reports its available memory (Linux `/proc/meminfo`).
+fn memory_known() -> bool {
+    ldpm::lab::estimate::available_memory().is_some()
+}
+
+#[test]
+fn a_metre_cube_at_d0_2_is_refused_before_generating() {
+    if !memory_known() {
+        return;
+    }
+    let out = tmp("big");
+    let t0 = Instant::now();
+    let o = ldpm()
+        .args(["generate", "--size", "1000,1000,1000", "--d0", "2", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let took = t0.elapsed();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{err}");
+    // A 1 m cube of d0 = 2, da = 12 mm concrete holds ~10⁸ particles, ~10⁹ facets: about
+    // a terabyte, not the gigabytes of a test machine. The message names the estimate and the available memory.
+    assert!(err.contains("estimate: about"), "{err}");
+    assert!(err.contains("ldpm generate needs an estimated"), "{err}");
+    assert!(err.contains("B of memory, more than the"), "{err}");
+    assert!(err.contains("available (MemAvailable)"), "{err}");
+    assert!(err.contains("--no-memory-check"), "{err}");
+    assert!(took < Duration::from_secs(10), "{took:?}");
+    assert!(!out.exists(), "nothing is written");
+}
+
+#[test]
+fn generate_prints_the_estimate_and_the_phases() {
+    let out = tmp("small");
+    let o = ldpm()
+        .args([
+            "generate", "--size", "40,40,60", "--d0", "4", "--da", "8", "--progress", "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("estimate: about"), "{err}");
+    let phases = [
+        "placement (diameters, surface nodes, particles)",
+        "tetrahedralization of",
+        "facets and cells of",
+        "generated,",
+    ];
+    let mut at = 0;
+    for p in phases {
+        let i = err[at..]
+            .find(p)
+            .unwrap_or_else(|| panic!("{p:?} missing or out of order in {err}"));
+        at += i + p.len();
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn single_tet_with_a_tiny_step_is_refused() {
+    if !memory_known() {
+        return;
+    }
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let out = tmp("st").join("case1.tsv");
+    let t0 = Instant::now();
+    let o = ldpm()
+        .args(["single-tet", "--particles"])
+        .arg(data.join("single_tet/regular/geometry/LDPM_debugRegTet-data-particles.dat"))
+        .args(["--case", "1", "--dt", "1e-9", "--params"])
+        .arg(data.join("params/single_tet.jax.json"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{err}");
+    assert!(err.contains("single-tet history of"), "{err}");
+    assert!(err.contains("more than the"), "{err}");
+    assert!(t0.elapsed() < Duration::from_secs(10));
+    assert!(!out.exists());
+}
+
+const CASE: &str = r#"[specimen]
+shape = "prism"
+size = [SIZE]
+
+[mix]
+d0 = 6.0
+da = 12.0
+cement = 375.0
+water_cement = 0.4
+
+[material]
+preset = "benchmark-2026"
+MATERIAL
+[test]
+kind = "unconfined-compression"
+velocity = 2.5
+end_time = 0.09
+
+[output]
+dir = "OUT"
+"#;
+
+fn case_file(name: &str, size: &str, material: &str) -> (PathBuf, PathBuf) {
+    let dir = tmp(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("out");
+    let text = CASE
+        .replace("SIZE", size)
+        .replace("MATERIAL", material)
+        .replace("OUT", &out.display().to_string().replace('\\', "/"));
+    let path = dir.join("case.toml");
+    std::fs::write(&path, text).unwrap();
+    (path, out)
+}
+
+#[test]
+fn run_refuses_a_specimen_above_the_memory() {
+    if !memory_known() {
+        return;
+    }
+    let (path, out) = case_file("run-big", "3000.0, 3000.0, 3000.0", "");
+    let t0 = Instant::now();
+    let o = ldpm().arg("run").arg(&path).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{err}");
+    assert!(err.contains("this run needs an estimated"), "{err}");
+    assert!(t0.elapsed() < Duration::from_secs(10));
+    assert!(!out.exists());
+}
+
+#[test]
+fn run_warns_about_a_long_run_before_starting() {
+    // e0 = 1e12 MPa: the stable step shrinks by √(1e12/60273) ≈ 4000, and the 50 mm cube's
+    // 0.09 s (~1.9e5 steps of ~1.3e4 facets, ~4 min at 1e7 facet updates/s) become ~8e8
+    // steps, days. The estimate alone is checked (the run is not started).
+    let (path, _out) = case_file("run-long", "50.0, 50.0, 50.0", "e0 = 1e12\n");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let case = ldpm::lab::case::Case::from_toml(&text, &path).unwrap();
+    let est = ldpm::lab::estimate::estimate_run(&case, &text, &path).unwrap();
+    let w = est.long_run_warning().expect("a long-run warning");
+    assert!(w.contains(" h ("), "{w}");
+    let plain = text.replace("e0 = 1e12\n", "");
+    let case = ldpm::lab::case::Case::from_toml(&plain, &path).unwrap();
+    let est = ldpm::lab::estimate::estimate_run(&case, &plain, &path).unwrap();
+    assert!(est.long_run_warning().is_none(), "{est}");
+}

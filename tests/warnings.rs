@@ -1,0 +1,83 @@
+//! Issue 14 §5 end to end: a free-vibration run whose spectral peak sits at the top of the
+//! searched band is refused (the peak is the flank of a mode above the band), naming
+//! `test.max_frequency` and its line; the case warnings of a real case file.
+
+use std::path::Path;
+
+use ldpm::lab::case::Case;
+use ldpm::lab::run::run_case;
+use ldpm::lab::warnings::case_warnings;
+
+fn cantilever(max_frequency: f64, dir: &Path) -> String {
+    format!(
+        r#"[specimen]
+shape = "prism"
+size = [30.0, 30.0, 60.0]
+
+[mix]
+d0 = 6.0
+da = 12.0
+cement = 375.0
+water_cement = 0.4
+seed = 3
+
+[material]
+preset = "benchmark-2026"
+
+[test]
+kind = "free-vibration"
+force = 5.0
+ramp_time = 0.0004
+release_time = 0.00041
+end_time = 0.0024
+sample_interval = 2e-6
+min_frequency = 1000.0
+max_frequency = {max_frequency}
+
+[solver]
+mass_scaling = 4.0
+
+[output]
+dir = "{}"
+"#,
+        dir.display().to_string().replace('\\', "/")
+    )
+}
+
+#[test]
+fn a_peak_at_the_top_of_the_band_is_not_reported_as_the_first_frequency() {
+    // The 30×30×60 mm cantilever's first mode lies near 5 kHz (the Euler–Bernoulli bound with
+    // the affine modulus is 6.5 kHz; tests/lab.rs finds it between half that and the bound).
+    // Searched in [1000, 3000] Hz, with bins of 1/(2 ms) = 500 Hz, the largest amplitude in the
+    // band is the mode's flank at 3000 Hz: refused.
+    let dir = std::env::temp_dir().join(format!("ldpm-warn-fv-{}", std::process::id()));
+    let text = cantilever(3000.0, &dir);
+    let case = Case::from_toml(&text, Path::new("fv.toml")).unwrap();
+    let e = run_case(&case, &text, Path::new("fv.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("fv.toml:23: test.max_frequency = 3000"), "{e}");
+    assert!(e.contains("max_frequency"), "{e}");
+    assert!(e.contains("upper edge"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_benchmark_case_files_have_no_warnings() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/benchmark2026");
+    for f in ["uc-sliding.toml", "uc-bonded.toml", "uniaxial-strain.toml", "vibration.toml"] {
+        let path = dir.join(f);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let case = Case::from_toml(&text, &path).unwrap();
+        let w = case_warnings(&case, &text);
+        assert!(w.is_empty(), "{f}: {w:?}");
+    }
+    // The dogbone is pulled: its `platens` key is not read.
+    let path = dir.join("dogbone.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let line = text.lines().position(|l| l.starts_with("platens")).unwrap() + 1;
+    let case = Case::from_toml(&text, &path).unwrap();
+    let w = case_warnings(&case, &text);
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(w[0].starts_with(&format!("test.platens (line {line})")), "{w:?}");
+}
