@@ -197,7 +197,10 @@ impl std::fmt::Display for PhaseReport {
         let t = self.elapsed;
         match self.phase {
             GenerationPhase::Placement => {
-                write!(f, "{t:.1} s: placement (diameters, surface nodes, particles)")
+                write!(
+                    f,
+                    "{t:.1} s: placement (diameters, surface nodes, particles)"
+                )
             }
             GenerationPhase::Tetrahedralization { nodes } => {
                 write!(f, "{t:.1} s: tetrahedralization of {nodes} nodes")
@@ -446,17 +449,22 @@ mod tests {
         let spec = small("prism", vec![30.0, 30.0, 40.0]);
         let mut phases = Vec::new();
         let (m, s) =
-            Mesostructure::generate_with_progress(&spec, 3, &mut |r| phases.push(r.phase))
-                .unwrap();
+            Mesostructure::generate_with_progress(&spec, 3, &mut |r| phases.push(r.phase)).unwrap();
         let (plain, _) = Mesostructure::generate(&spec, 3).unwrap();
         assert_eq!(m, plain);
         assert_eq!(
             phases,
             [
                 GenerationPhase::Placement,
-                GenerationPhase::Tetrahedralization { nodes: s.mesostructure.nodes },
-                GenerationPhase::Facets { tets: s.mesostructure.tets },
-                GenerationPhase::Done { facets: s.mesostructure.facets },
+                GenerationPhase::Tetrahedralization {
+                    nodes: s.mesostructure.nodes
+                },
+                GenerationPhase::Facets {
+                    tets: s.mesostructure.tets
+                },
+                GenerationPhase::Done {
+                    facets: s.mesostructure.facets
+                },
             ]
         );
     }

@@ -286,10 +286,7 @@ fn run_reports_progress_only_when_asked() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     // stderr is not a terminal here: no bar, no lines; only the cost estimate.
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        err.lines().all(|l| l.starts_with("estimate: ")),
-        "{err}"
-    );
+    assert!(err.lines().all(|l| l.starts_with("estimate: ")), "{err}");
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("direct-tension: peak stress"), "{stdout}");
     assert!(stdout.contains("summary:"), "{stdout}");

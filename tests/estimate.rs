@@ -53,7 +53,15 @@ fn generate_prints_the_estimate_and_the_phases() {
     let out = tmp("small");
     let o = ldpm()
         .args([
-            "generate", "--size", "40,40,60", "--d0", "4", "--da", "8", "--progress", "--out",
+            "generate",
+            "--size",
+            "40,40,60",
+            "--d0",
+            "4",
+            "--da",
+            "8",
+            "--progress",
+            "--out",
         ])
         .arg(&out)
         .output()

@@ -56,7 +56,10 @@ fn a_peak_at_the_top_of_the_band_is_not_reported_as_the_first_frequency() {
     let e = run_case(&case, &text, Path::new("fv.toml"))
         .unwrap_err()
         .to_string();
-    assert!(e.starts_with("fv.toml:23: test.max_frequency = 3000"), "{e}");
+    assert!(
+        e.starts_with("fv.toml:23: test.max_frequency = 3000"),
+        "{e}"
+    );
     assert!(e.contains("max_frequency"), "{e}");
     assert!(e.contains("upper edge"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
@@ -65,7 +68,12 @@ fn a_peak_at_the_top_of_the_band_is_not_reported_as_the_first_frequency() {
 #[test]
 fn the_benchmark_case_files_have_no_warnings() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/benchmark2026");
-    for f in ["uc-sliding.toml", "uc-bonded.toml", "uniaxial-strain.toml", "vibration.toml"] {
+    for f in [
+        "uc-sliding.toml",
+        "uc-bonded.toml",
+        "uniaxial-strain.toml",
+        "vibration.toml",
+    ] {
         let path = dir.join(f);
         let text = std::fs::read_to_string(&path).unwrap();
         let case = Case::from_toml(&text, &path).unwrap();
@@ -79,5 +87,8 @@ fn the_benchmark_case_files_have_no_warnings() {
     let case = Case::from_toml(&text, &path).unwrap();
     let w = case_warnings(&case, &text);
     assert_eq!(w.len(), 1, "{w:?}");
-    assert!(w[0].starts_with(&format!("test.platens (line {line})")), "{w:?}");
+    assert!(
+        w[0].starts_with(&format!("test.platens (line {line})")),
+        "{w:?}"
+    );
 }

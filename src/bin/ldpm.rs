@@ -367,12 +367,7 @@ fn estimate_run(path: &Path, no_memory_check: bool) -> Result<()> {
     let est = estimate::estimate_run(&case, &text, path)?;
     eprintln!("estimate: {est}");
     if let (Some(need), false) = (est.memory_bytes, no_memory_check) {
-        estimate::check_memory(
-            "this run",
-            need,
-            estimate::available_memory(),
-            MEMORY_HINT,
-        )?;
+        estimate::check_memory("this run", need, estimate::available_memory(), MEMORY_HINT)?;
     }
     if let Some(w) = est.long_run_warning() {
         eprintln!("warning: {w}");

@@ -407,14 +407,18 @@ mod tests {
     fn memory_check_refuses_with_both_numbers() {
         assert!(check_memory("x", 1e9, None, "h").is_ok());
         assert!(check_memory("x", 1e9, Some(2e9), "h").is_ok());
-        let e = check_memory("ldpm generate", 3.2e11, Some(2.4e10), "pass --no-memory-check")
-            .unwrap_err()
-            .to_string();
+        let e = check_memory(
+            "ldpm generate",
+            3.2e11,
+            Some(2.4e10),
+            "pass --no-memory-check",
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("320.0 GB") && e.contains("24.0 GB"), "{e}");
         assert!(e.contains("--no-memory-check"), "{e}");
     }
 }
-
 
 #[cfg(test)]
 mod against_generated {
@@ -452,7 +456,10 @@ mod against_generated {
             let what = format!("{shape} {size:?}: {e} against {a:?}");
             // The particle count is a mean of the sampling (§1.3): within 10 %.
             assert!(factor(a.particles as f64, e.particles) < 1.1, "{what}");
-            assert!(factor(a.surface_nodes as f64, e.surface_nodes) < 1.15, "{what}");
+            assert!(
+                factor(a.surface_nodes as f64, e.surface_nodes) < 1.15,
+                "{what}"
+            );
             assert!(factor(a.tets as f64, e.tets) < 1.15, "{what}");
             assert!(factor(a.facets as f64, e.facets) < 1.15, "{what}");
             assert_eq!(e.facets, 12.0 * e.tets);
@@ -460,7 +467,10 @@ mod against_generated {
             let dt = crate::lab::generate::benchmark_stable_time_step(&m).unwrap();
             let p = Ldpm2011Params::benchmark_2026();
             let est = stable_time_step_estimate(d0, p.rho, p.e0);
-            assert!(factor(dt, est) < 1.25, "{what}: dt {dt:e}, estimated {est:e}");
+            assert!(
+                factor(dt, est) < 1.25,
+                "{what}: dt {dt:e}, estimated {est:e}"
+            );
         }
     }
 
@@ -474,7 +484,10 @@ mod against_generated {
         let e = estimate_generation(&s).unwrap();
         assert!((e.particles - 2518.0).abs() < 1.0, "{e:?}");
         let tri = 2.0 * 6.0e4 / (3f64.sqrt() * 36.0);
-        assert!((e.surface_nodes - SURFACE_NODE_FACTOR * tri).abs() < 1e-9, "{e:?}");
+        assert!(
+            (e.surface_nodes - SURFACE_NODE_FACTOR * tri).abs() < 1e-9,
+            "{e:?}"
+        );
         assert_eq!(e.volume, 1.0e6);
     }
 }

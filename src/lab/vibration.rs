@@ -499,7 +499,11 @@ pub fn run_free_vibration_with<L: FacetLaw, O: Observer<L>>(
                  edge ({first:.1} Hz, within one frequency bin of {res:.1} Hz): it is {fix}",
                 test.min_frequency,
                 test.max_frequency,
-                if edge == BandEdge::Upper { "upper" } else { "lower" },
+                if edge == BandEdge::Upper {
+                    "upper"
+                } else {
+                    "lower"
+                },
             ),
         ));
     }
@@ -599,14 +603,21 @@ mod tests {
         assert_eq!(band_edge(f, 200.0, 10_000.0, res), Some(BandEdge::Upper));
         // Below the band: a 150 Hz sine searched from 200 Hz.
         let f = spectral_peak(&sine(150.0), dt, 200.0, 10_000.0).unwrap();
-        assert_eq!(band_edge(f, 200.0, 10_000.0, res), Some(BandEdge::Lower), "{f}");
+        assert_eq!(
+            band_edge(f, 200.0, 10_000.0, res),
+            Some(BandEdge::Lower),
+            "{f}"
+        );
         // Inside: 5 kHz is found and not flagged.
         let f = spectral_peak(&sine(5_000.0), dt, 200.0, 10_000.0).unwrap();
         assert!((f - 5_000.0).abs() < 1.0, "{f}");
         assert_eq!(band_edge(f, 200.0, 10_000.0, res), None);
         // One bin is the margin: 9 949 Hz is inside, 9 951 Hz is at the edge.
         assert_eq!(band_edge(9_949.0, 200.0, 10_000.0, res), None);
-        assert_eq!(band_edge(9_951.0, 200.0, 10_000.0, res), Some(BandEdge::Upper));
+        assert_eq!(
+            band_edge(9_951.0, 200.0, 10_000.0, res),
+            Some(BandEdge::Upper)
+        );
     }
 
     #[test]

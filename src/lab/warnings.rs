@@ -313,7 +313,12 @@ end_time = 0.09
 
     #[test]
     fn densities_outside_the_band_are_warned() {
-        let with = |rho: &str| BASE.replace("preset = \"benchmark-2026\"", &format!("preset = \"benchmark-2026\"\nrho = {rho}"));
+        let with = |rho: &str| {
+            BASE.replace(
+                "preset = \"benchmark-2026\"",
+                &format!("preset = \"benchmark-2026\"\nrho = {rho}"),
+            )
+        };
         assert!(warnings(&with("2.4e-9")).is_empty());
         assert!(warnings(&with("1.8e-9")).is_empty());
         assert!(warnings(&with("2.8e-9")).is_empty());
@@ -327,7 +332,10 @@ end_time = 0.09
 
     #[test]
     fn keys_that_do_not_apply_are_named_with_their_line() {
-        let text = BASE.replace("kind = \"unconfined-compression\"", "kind = \"direct-tension\"\nplatens = \"bonded\"\nmax_frequency = 5000.0");
+        let text = BASE.replace(
+            "kind = \"unconfined-compression\"",
+            "kind = \"direct-tension\"\nplatens = \"bonded\"\nmax_frequency = 5000.0",
+        );
         let w = warnings(&text);
         assert_eq!(w.len(), 2, "{w:?}");
         assert!(w[0].starts_with("test.platens (line 16)"), "{w:?}");
@@ -350,7 +358,10 @@ end_time = 0.09
         let w = warnings(&text);
         assert!(w[0].starts_with("test.end_strain (line 16)"), "{w:?}");
 
-        let text = BASE.replace("size = [50.0, 50.0, 50.0]", "size = [50.0, 50.0, 50.0]\nd0 = 6.0");
+        let text = BASE.replace(
+            "size = [50.0, 50.0, 50.0]",
+            "size = [50.0, 50.0, 50.0]\nd0 = 6.0",
+        );
         let w = warnings(&text);
         assert!(w[0].starts_with("specimen.d0 (line 4)"), "{w:?}");
     }
@@ -395,7 +406,9 @@ end_time = 0.09
         let w = mass_scaling_warning(Some(0.051)).unwrap();
         assert!(w.contains("5.100 %"), "{w}");
         // target_time_step = 1.0 of the issue: 3e12 %.
-        assert!(mass_scaling_warning(Some(3e10)).unwrap().contains("3000000000000.000 %"));
+        assert!(mass_scaling_warning(Some(3e10))
+            .unwrap()
+            .contains("3000000000000.000 %"));
         assert!(mass_scaling_warning(Some(f64::NAN)).is_some());
     }
 }
