@@ -340,7 +340,7 @@ fn the_explicit_summary_keeps_its_keys() {
     let text = case_text(
         "unconfined-compression",
         "prism",
-        "[24.0, 24.0, 24.0]",
+        "[30.0, 30.0, 30.0]",
         10.0,
         0.002,
         &dir,

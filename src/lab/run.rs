@@ -839,6 +839,7 @@ pub fn run_case_controlled(
         started,
         stop: control.stop.clone(),
     };
+    check_travel(&setup)?;
     let summary_json = setup.dir.join("summary.json");
     let mut running = setup.summary(0, setup.meso.nodes.len(), setup.meso.facets.len());
     running.status = "running".into();
@@ -886,6 +887,18 @@ pub fn run_case_controlled(
     if let Some(g) = &setup.generation {
         out.warnings.extend(g.warnings.iter().cloned());
     }
+    // Physics that cannot be meant (issue 14 §5): the case's keys, the curve's kinetic
+    // energy before the peak, the mass added by selective scaling.
+    out.warnings
+        .extend(super::warnings::case_warnings(case, source));
+    if !setup.stop_requested() {
+        // (An interrupted curve's last row is no peak.)
+        out.warnings
+            .extend(super::warnings::curve_warnings(out.result.curve()));
+    }
+    out.warnings.extend(super::warnings::mass_scaling_warning(
+        out.summary.added_mass_fraction,
+    ));
     out.summary.wall_seconds = setup.started.elapsed().as_secs_f64();
     if setup.stop_requested() {
         out.summary.status = "interrupted".into();
@@ -897,6 +910,39 @@ pub fn run_case_controlled(
     out.summary.warnings = out.warnings.clone();
     write_summary(&out.summary_json, &out.summary)?;
     Ok(out)
+}
+
+/// Refuses a platen or load travel `velocity × end_time` (mm) larger than the specimen's size
+/// (the diagonal of its nodes' bounding box, mm): such a run can only crush the specimen to
+/// nothing or end in the blow-up guard; the error names `test.velocity` and its line.
+fn check_travel(setup: &RunSetup<'_>) -> Result<()> {
+    let t = &setup.case.test;
+    let Some(v) = t.velocity else { return Ok(()) };
+    let end = t
+        .end_time
+        .or_else(|| super::warnings::default_end_time(&t.kind))
+        .unwrap_or(0.0);
+    let x = &setup.meso.nodes.positions;
+    let Some(first) = x.first() else {
+        return Ok(());
+    };
+    let (lo, hi) = x
+        .iter()
+        .fold((*first, *first), |(lo, hi), p| (lo.inf(p), hi.sup(p)));
+    let size = (hi - lo).norm();
+    let travel = v.abs() * end;
+    if travel > size {
+        return Err(setup.error(
+            "test",
+            "velocity",
+            format!(
+                "test.velocity = {v} mm/s over end_time = {end} s moves the platen or load by \
+                 {travel:.4e} mm, more than the specimen's size {size:.4} mm (bounding-box \
+                 diagonal)"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Creates the output directory `dir`, or checks it: a file there is refused, and so is a
