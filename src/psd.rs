@@ -78,9 +78,26 @@ impl Fuller {
             ));
         }
         if !(n_f.is_finite() && n_f > 0.0 && n_f < 3.0) {
-            return Err(Error::param("n_F", n_f, "must be in the open range (0, 3)"));
+            return Err(Error::param(
+                "n_F (fuller_exponent)",
+                n_f,
+                "must be in the open range (0, 3)",
+            ));
         }
-        Ok(Self { d0, da, n_f })
+        let f = Self { d0, da, n_f };
+        // A tiny exponent puts all the mass at d → 0 and underflows the moments.
+        let (p, m) = (f.simulated_fraction(), f.mean_cube());
+        if !(p.is_finite() && p > 0.0 && m.is_finite() && m > 0.0) {
+            return Err(Error::param(
+                "n_F (fuller_exponent)",
+                n_f,
+                &format!(
+                    "gives a degenerate size distribution between d0 = {d0} and da = {da} mm \
+                     (simulated fraction {p:e}, mean d³ {m:e} mm³); Fuller curves use 0.3–0.7"
+                ),
+            ));
+        }
+        Ok(f)
     }
 
     /// Minimum simulated size d0, mm.
@@ -437,9 +454,14 @@ pub fn sample<R: Rng + ?Sized>(
     let expected = dist.expected_count(target_volume);
     if expected.is_nan() || expected > MAX_SAMPLED_PARTICLES {
         return Err(Error::param(
-            "target volume",
-            target_volume,
-            &format!("would need about {expected:.3e} particles (limit {MAX_SAMPLED_PARTICLES:e})"),
+            "d0",
+            dist.d_min(),
+            &format!(
+                "the aggregate volume {target_volume:.4e} mm³ of particles from d0 to da = {} mm \
+                 would need about {expected:.3e} particles (limit {MAX_SAMPLED_PARTICLES:e}): \
+                 use a larger d0 or a smaller specimen (sizes in mm)",
+                dist.d_max()
+            ),
         ));
     }
     let sphere = |d: f64| std::f64::consts::PI * d * d * d / 6.0;

@@ -284,9 +284,12 @@ fn run_reports_progress_only_when_asked() {
     );
     let o = ldpm().arg("run").arg(&case).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    // stderr is not a terminal here: no bar, no lines; only the cost estimate.
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.lines().all(|l| l.starts_with("estimate: ")), "{err}");
+    // stderr is not a terminal here: no bar, no lines.
+    assert!(
+        o.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("direct-tension: peak stress"), "{stdout}");
     assert!(stdout.contains("summary:"), "{stdout}");
@@ -299,10 +302,7 @@ fn run_reports_progress_only_when_asked() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let err = String::from_utf8_lossy(&o.stderr);
-    let lines: Vec<&str> = err
-        .lines()
-        .filter(|l| !l.starts_with("estimate: "))
-        .collect();
+    let lines: Vec<&str> = err.lines().collect();
     assert!(
         !lines.is_empty() && lines.iter().all(|l| l.starts_with("progress: ")),
         "{err}"

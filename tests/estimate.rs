@@ -39,7 +39,8 @@ fn a_metre_cube_at_d0_2_is_refused_before_generating() {
     assert!(!o.status.success(), "{err}");
     // A 1 m cube of d0 = 2, da = 12 mm concrete holds ~10⁸ particles, ~10⁹ facets: about
     // a terabyte, not the gigabytes of a test machine. The message names the estimate and the available memory.
-    assert!(err.contains("estimate: about"), "{err}");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("estimate: about"), "{stdout}");
     assert!(err.contains("ldpm generate needs an estimated"), "{err}");
     assert!(err.contains("B of memory, more than the"), "{err}");
     assert!(err.contains("available (MemAvailable)"), "{err}");
@@ -68,7 +69,8 @@ fn generate_prints_the_estimate_and_the_phases() {
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
-    assert!(err.contains("estimate: about"), "{err}");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("estimate: about"), "{stdout}");
     let phases = [
         "placement (diameters, surface nodes, particles)",
         "tetrahedralization of",

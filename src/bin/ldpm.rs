@@ -279,7 +279,7 @@ fn generate(a: &GenerateArgs) -> Result<()> {
     let spec = spec_from(a)?;
     require_directory("--out", &a.out)?;
     let est = ldpm::lab::estimate::estimate_generation(&spec)?;
-    eprintln!(
+    println!(
         "estimate: {est}, {} of memory",
         ldpm::lab::estimate::bytes(est.memory_bytes)
     );
@@ -447,14 +447,14 @@ fn with_progress(
     }
 }
 
-/// Prints the cost estimate of a case file (stderr) and refuses it when its memory exceeds the
+/// Prints the cost estimate of a case file (stdout) and refuses it when its memory exceeds the
 /// available memory (unless `no_memory_check`); warns about a run estimated above an hour.
 fn estimate_run(path: &Path, no_memory_check: bool) -> Result<()> {
     use ldpm::lab::estimate;
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     let case = ldpm::lab::case::Case::from_toml(&text, path)?;
     let est = estimate::estimate_run(&case, &text, path)?;
-    eprintln!("estimate: {est}");
+    println!("estimate: {est}");
     if let (Some(need), false) = (est.memory_bytes, no_memory_check) {
         estimate::check_memory("this run", need, estimate::available_memory(), MEMORY_HINT)?;
     }
