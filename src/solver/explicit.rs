@@ -1211,7 +1211,7 @@ pub const MAX_STEPS: f64 = 1e12;
 /// `end_time` when that is not a finite number of at most [`MAX_STEPS`] steps.
 pub fn step_count(duration: f64, dt: f64) -> Result<usize> {
     let n = (duration / dt).ceil();
-    if !(n.is_finite() && n >= 0.0 && n <= MAX_STEPS) {
+    if !(n.is_finite() && (0.0..=MAX_STEPS).contains(&n)) {
         return Err(Error::param(
             "end_time",
             duration,
