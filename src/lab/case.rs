@@ -479,6 +479,21 @@ pub const KINDS: [&str; 7] = [
 ];
 
 impl Case {
+    /// The material parameters of the case: the `[material] preset` with the overrides
+    /// applied; errors point at the line of the preset or the override in `source` (the case
+    /// text, read from `path`).
+    pub fn material_params(&self, source: &str, path: &Path) -> Result<crate::law::Ldpm2011Params> {
+        let line = |k: &str| Case::line_in(source, "material", k);
+        let mut params = crate::law::Ldpm2011Params::preset(&self.material.preset)
+            .map_err(|e| Error::parse(path, line("preset"), e.to_string()))?;
+        for (k, v) in &self.material.overrides {
+            params
+                .set(k, *v)
+                .map_err(|e| Error::parse(path, line(k), e.to_string()))?;
+        }
+        Ok(params)
+    }
+
     /// Parses a case from TOML text; `path` is used in error messages.
     pub fn from_toml(text: &str, path: &Path) -> Result<Case> {
         let renames = check_material_table(text, path)?;

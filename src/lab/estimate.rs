@@ -30,7 +30,6 @@
 use super::case::{Case, TimeStep};
 use super::warnings::default_end_time;
 use crate::error::{Error, Result};
-use crate::law::Ldpm2011Params;
 use crate::psd::{simulated_aggregate_volume, Fuller, MixDesign, SizeDistribution};
 use crate::specimen::SpecimenSpec;
 
@@ -236,14 +235,7 @@ impl std::fmt::Display for RunEstimate {
 ///
 /// Errors: an unknown material preset or override (with its line), an invalid specimen or mix.
 pub fn estimate_run(case: &Case, source: &str, path: &std::path::Path) -> Result<RunEstimate> {
-    let line = |k: &str| Case::line_in(source, "material", k);
-    let mut params = Ldpm2011Params::preset(&case.material.preset)
-        .map_err(|e| Error::parse(path, line("preset"), e.to_string()))?;
-    for (k, v) in &case.material.overrides {
-        params
-            .set(k, *v)
-            .map_err(|e| Error::parse(path, line(k), e.to_string()))?;
-    }
+    let params = case.material_params(source, path)?;
     let mesh = match (&case.specimen.workbench, &case.mix) {
         (None, Some(mix)) => Some(estimate_generation(&SpecimenSpec {
             shape: case.specimen.shape.clone(),
@@ -465,7 +457,7 @@ mod against_generated {
             assert_eq!(e.facets, 12.0 * e.tets);
             // The step: within 1.25 of the Gershgorin bound of the generated mesostructure.
             let dt = crate::lab::generate::benchmark_stable_time_step(&m).unwrap();
-            let p = Ldpm2011Params::benchmark_2026();
+            let p = crate::law::Ldpm2011Params::benchmark_2026();
             let est = stable_time_step_estimate(d0, p.rho, p.e0);
             assert!(
                 factor(dt, est) < 1.25,

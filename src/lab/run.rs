@@ -747,14 +747,7 @@ pub fn run_case_controlled(
     control: &RunControl,
 ) -> Result<RunOutput> {
     let started = Instant::now();
-    let line = |k: &str| Case::line_in(source, "material", k);
-    let mut params = Ldpm2011Params::preset(&case.material.preset)
-        .map_err(|e| Error::parse(case_path, line("preset"), e.to_string()))?;
-    for (k, v) in &case.material.overrides {
-        params
-            .set(k, *v)
-            .map_err(|e| Error::parse(case_path, line(k), e.to_string()))?;
-    }
+    let params = case.material_params(source, case_path)?;
     // Kinds and solvers are checked before the (long) generation.
     let kind = case.test.kind.as_str();
     let qs = case.solver.kind == "quasi-static";

@@ -16,7 +16,6 @@
 
 use super::case::Case;
 use super::curve::CurveRow;
-use crate::law::Ldpm2011Params;
 
 /// Mass densities of concrete, t/mm³: `[1.8e-9, 2.8e-9]` (normal-weight concrete is about
 /// 2.4e-9; the band leaves room for light- and heavy-weight aggregate). A density outside it is
@@ -195,10 +194,7 @@ pub fn default_end_time(kind: &str) -> Option<f64> {
 /// The density `rho` (t/mm³) of the case's material: the preset with the overrides applied;
 /// `None` when the preset or an override is invalid.
 fn density_of(case: &Case) -> Option<f64> {
-    let mut p = Ldpm2011Params::preset(&case.material.preset).ok()?;
-    for (k, v) in &case.material.overrides {
-        p.set(k, *v).ok()?;
-    }
+    let p = case.material_params("", std::path::Path::new("")).ok()?;
     Some(p.rho)
 }
 

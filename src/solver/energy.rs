@@ -33,10 +33,13 @@ impl Energy {
     /// Relative balance error `(W_ext − W_int − W_damp − ΔE_kin) / max(|W_ext|, |W_int|,
     /// E_kin, E_kin,0)` (0 when all are zero).
     pub fn balance_error(&self) -> f64 {
-        let num = self.external_work
-            - self.internal_work
-            - self.damping_work
-            - (self.kinetic - self.initial_kinetic);
+        self.relative_balance(self.kinetic, self.initial_kinetic)
+    }
+
+    /// `(W_ext − W_int − W_damp − (k − k0)) / max(|W_ext|, |W_int|, |E_kin|, |E_kin,0|)`, 0
+    /// when all are zero.
+    fn relative_balance(&self, k: f64, k0: f64) -> f64 {
+        let num = self.external_work - self.internal_work - self.damping_work - (k - k0);
         let den = self
             .external_work
             .abs()
@@ -56,20 +59,7 @@ impl Energy {
     /// is not carried by modes at the stability limit); an unstable run, where
     /// `½ V^{n−½}·M V^{n+½}` turns negative, shows `|E_kin|/max(…)` here.
     pub fn energy_error(&self) -> f64 {
-        let k = self.kinetic.max(0.0);
-        let k0 = self.initial_kinetic.max(0.0);
-        let num = self.external_work - self.internal_work - self.damping_work - (k - k0);
-        let den = self
-            .external_work
-            .abs()
-            .max(self.internal_work.abs())
-            .max(self.kinetic.abs())
-            .max(self.initial_kinetic.abs());
-        if den > 0.0 {
-            num / den
-        } else {
-            0.0
-        }
+        self.relative_balance(self.kinetic.max(0.0), self.initial_kinetic.max(0.0))
     }
 }
 
