@@ -197,6 +197,7 @@ fn run(text: &str, budget: Duration) -> std::result::Result<serde_json::Value, S
     let control = RunControl {
         overwrite: true,
         stop: Some(stop.clone()),
+        ..RunControl::default()
     };
     let out = run_case_controlled(&case, text, path, None, &control);
     stop.store(true, Ordering::Relaxed);

@@ -302,7 +302,15 @@ fn run_reports_progress_only_when_asked() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let err = String::from_utf8_lossy(&o.stderr);
-    let lines: Vec<&str> = err.lines().collect();
+    // The generation phases first, then the solver's progress.
+    let phases: Vec<&str> = err
+        .lines()
+        .take_while(|l| l.starts_with("generation: "))
+        .collect();
+    assert!(phases.len() >= 4, "{err}");
+    assert!(phases[0].contains("placement"), "{err}");
+    assert!(phases.last().unwrap().contains("generated,"), "{err}");
+    let lines: Vec<&str> = err.lines().skip(phases.len()).collect();
     assert!(
         !lines.is_empty() && lines.iter().all(|l| l.starts_with("progress: ")),
         "{err}"

@@ -186,6 +186,7 @@ fn stop_request_ends_the_run_as_interrupted_with_its_files() {
     let control = RunControl {
         overwrite: false,
         stop: Some(Arc::new(AtomicBool::new(true))),
+        ..RunControl::default()
     };
     let out = run_case_controlled(&parsed, &text, &case, None, &control).unwrap();
     assert_eq!(out.summary.status, "interrupted");

@@ -474,6 +474,7 @@ fn default_job() -> Result<()> {
     let control = RunControl {
         overwrite: true,
         stop: Some(stop_on_signals()),
+        phases: None,
     };
     let out = with_progress(false, |sink| {
         run_case_controlled(&case, DEFAULT_CASE, path, sink, &control)
@@ -494,9 +495,19 @@ fn run(cli: Cli) -> Result<()> {
             no_memory_check,
         }) => {
             estimate_run(&case, no_memory_check)?;
+            use std::io::IsTerminal;
+            let phases: Option<ldpm::lab::run::PhaseSink> =
+                if progress || std::io::stderr().is_terminal() {
+                    Some(std::sync::Arc::new(|r: &ldpm::specimen::PhaseReport| {
+                        eprintln!("generation: {r}")
+                    }))
+                } else {
+                    None
+                };
             let control = ldpm::lab::run::RunControl {
                 overwrite,
                 stop: Some(stop_on_signals()),
+                phases,
             };
             let out = run_with_progress(&case, progress, &control)?;
             print_run(&out);

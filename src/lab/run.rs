@@ -278,7 +278,7 @@ pub struct RunSetup<'a> {
 }
 
 /// How a case is driven beyond its file (what `ldpm run`'s flags set).
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Default)]
 pub struct RunControl {
     /// Replace the files of an earlier run in the output directory (as `[output] overwrite =
     /// true`); without it a directory holding a run's files is refused.
@@ -286,6 +286,22 @@ pub struct RunControl {
     /// Stop request: set it (e.g. from a SIGINT/SIGTERM handler) and the run stops after the
     /// current step, writes its files so far and reports `status = "interrupted"`.
     pub stop: Option<Arc<AtomicBool>>,
+    /// Called as each phase of the specimen's generation starts and once at its end
+    /// ([`Mesostructure::generate_with_progress`]); not called for an imported mesostructure.
+    pub phases: Option<PhaseSink>,
+}
+
+/// A receiver of the generation phases of a run ([`RunControl::phases`]).
+pub type PhaseSink = Arc<dyn Fn(&crate::specimen::PhaseReport) + Send + Sync>;
+
+impl std::fmt::Debug for RunControl {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RunControl")
+            .field("overwrite", &self.overwrite)
+            .field("stop", &self.stop)
+            .field("phases", &self.phases.as_ref().map(|_| "Fn(&PhaseReport)"))
+            .finish()
+    }
 }
 
 /// The files a run writes into its output directory (`vtu` is a directory); what
@@ -729,7 +745,7 @@ pub fn run_case_with(
 ) -> Result<RunOutput> {
     let control = RunControl {
         overwrite: true,
-        stop: None,
+        ..RunControl::default()
     };
     run_case_controlled(case, source, case_path, progress, &control)
 }
@@ -798,7 +814,10 @@ pub fn run_case_controlled(
         None => {
             let (mut spec, seed) = spec_of(case, source, case_path)?;
             spec.density = params.rho;
-            let (meso, gen) = Mesostructure::generate(&spec, seed)?;
+            let (meso, gen) = match &control.phases {
+                Some(sink) => Mesostructure::generate_with_progress(&spec, seed, &mut |r| sink(r))?,
+                None => Mesostructure::generate(&spec, seed)?,
+            };
             let added = gen.recovery_added_nodes;
             (meso, spec, seed, Some((gen.generation, added)))
         }
@@ -1734,7 +1753,7 @@ pub fn run_case_file(path: &Path) -> Result<RunOutput> {
 pub fn run_case_file_with(path: &Path, progress: Option<ProgressSink<'_>>) -> Result<RunOutput> {
     let control = RunControl {
         overwrite: true,
-        stop: None,
+        ..RunControl::default()
     };
     run_case_file_controlled(path, progress, &control)
 }
