@@ -258,3 +258,107 @@ fn sigkill_leaves_the_streamed_curve_and_a_running_summary() {
     assert_eq!(summary(&dir)["status"], "running");
     assert!(curve_rows(&dir) >= 2);
 }
+
+/// Files of `dir/out` (relative paths, sorted) with their bytes; `summary.json` without its
+/// `wall_seconds`.
+#[cfg(unix)]
+fn outputs(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let out = dir.join("out");
+    let mut files = Vec::new();
+    let mut stack = vec![out.clone()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+                continue;
+            }
+            let name = p.strip_prefix(&out).unwrap().display().to_string();
+            let mut bytes = std::fs::read(&p).unwrap();
+            if name == "summary.json" {
+                let mut v: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
+                v.as_object_mut().unwrap().remove("wall_seconds");
+                bytes = v.to_string().into_bytes();
+            }
+            files.push((name, bytes));
+        }
+    }
+    files.sort();
+    files
+}
+
+#[cfg(unix)]
+#[test]
+fn sigkill_then_resume_gives_the_files_of_the_uninterrupted_run() {
+    let test = "velocity = 2.0\nramp_time = 0.001\nend_time = 0.03";
+    let solver = "mass_scaling = 400.0";
+    let reference = tmp("resume-ref");
+    let case = case_file(&reference, test, solver, "");
+    let o = ldpm().arg("run").arg(&case).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+
+    let dir = tmp("resume");
+    let case = case_file(&dir, test, solver, "");
+    let mut child = ldpm()
+        .arg("run")
+        .arg(&case)
+        .args(["--checkpoint-every", "0.2"])
+        .spawn()
+        .unwrap();
+    let ck = dir.join("out/checkpoint.json");
+    let t0 = Instant::now();
+    while !ck.exists() {
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "no checkpoint written"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    signal(&child, "-KILL");
+    let killed = child.wait().unwrap();
+    if killed.success() {
+        // The run finished before the kill: it must still match, but say so.
+        eprintln!("note: the run ended before SIGKILL; nothing was resumed");
+    } else {
+        assert_eq!(summary(&dir)["status"], "running");
+        let o = ldpm()
+            .arg("run")
+            .arg(&case)
+            .arg("--resume")
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    assert!(!ck.exists(), "a completed run leaves no checkpoint");
+    let (a, b) = (outputs(&reference), outputs(&dir));
+    let names = |v: &[(String, Vec<u8>)]| v.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>();
+    assert_eq!(names(&a), names(&b));
+    for ((name, x), (_, y)) in a.iter().zip(&b) {
+        assert!(x == y, "{name} differs after the resume");
+    }
+}
+
+#[test]
+fn resume_is_refused_where_the_run_cannot_continue() {
+    let dir = tmp("resume-refused");
+    let case = case_file(&dir, SHORT, "mass_scaling = 400.0", "");
+    let o = ldpm()
+        .arg("run")
+        .arg(&case)
+        .arg("--resume")
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("no checkpoint to continue from"), "{err}");
+    let case = case_file(&dir, SHORT, "mass_scaling = 400.0", "vtu_every = 5");
+    let o = ldpm()
+        .arg("run")
+        .arg(&case)
+        .args(["--checkpoint-every", "1"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("output.vtu_every = 0"), "{err}");
+}

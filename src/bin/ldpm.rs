@@ -50,6 +50,14 @@ enum Command {
         /// Run even when the estimated memory exceeds the machine's available memory.
         #[arg(long)]
         no_memory_check: bool,
+        /// Write `checkpoint.json` into the output directory at most every SECONDS of wall
+        /// time (explicit compression and tension with `vtu_every = 0`).
+        #[arg(long, value_name = "SECONDS")]
+        checkpoint_every: Option<f64>,
+        /// Continue an interrupted or killed run from the `checkpoint.json` of its output
+        /// directory; the files come out as those of the uninterrupted run.
+        #[arg(long)]
+        resume: bool,
     },
     /// Drive the 12 facets of one tetrahedron through a load case (all 24 DOFs prescribed).
     SingleTet(SingleTetArgs),
@@ -474,7 +482,7 @@ fn default_job() -> Result<()> {
     let control = RunControl {
         overwrite: true,
         stop: Some(stop_on_signals()),
-        phases: None,
+        ..RunControl::default()
     };
     let out = with_progress(false, |sink| {
         run_case_controlled(&case, DEFAULT_CASE, path, sink, &control)
@@ -493,6 +501,8 @@ fn run(cli: Cli) -> Result<()> {
             progress,
             overwrite,
             no_memory_check,
+            checkpoint_every,
+            resume,
         }) => {
             estimate_run(&case, no_memory_check)?;
             use std::io::IsTerminal;
@@ -508,6 +518,8 @@ fn run(cli: Cli) -> Result<()> {
                 overwrite,
                 stop: Some(stop_on_signals()),
                 phases,
+                checkpoint_every,
+                resume,
             };
             let out = run_with_progress(&case, progress, &control)?;
             print_run(&out);

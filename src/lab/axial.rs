@@ -183,6 +183,11 @@ impl<L: FacetLaw> Observer<L> for Recorder {
         curve::record(&mut self.rows, row);
     }
 
+    fn on_resume(&mut self, _ctx: &StepContext<'_, L>) {
+        self.rows = curve::take_restored_rows();
+        self.peak = self.rows.iter().fold(0.0, |p, r| p.max(r.stress));
+    }
+
     fn should_stop(&mut self, _ctx: &StepContext<'_, L>) -> bool {
         match self.rows.last() {
             Some(r) if self.stop_fraction > 0.0 && self.peak > 0.0 => {

@@ -52,6 +52,23 @@ impl CurveRow {
         ]
     }
 
+    /// The row of `values` in the column order of [`CURVE_HEADER`] (the inverse of
+    /// [`Self::values`]).
+    pub fn from_values(v: [f64; 10]) -> Self {
+        CurveRow {
+            time: v[0],
+            displacement: v[1],
+            force: v[2],
+            strain: v[3],
+            stress: v[4],
+            kinetic_energy: v[5],
+            external_work: v[6],
+            internal_work: v[7],
+            dissipated_energy: v[8],
+            energy_error: v[9],
+        }
+    }
+
     /// A row from the platen force (N) and displacement (mm), the specimen length (mm) and
     /// nominal section (mm²), and the solver's energies at `time` (s).
     pub fn new(
@@ -95,6 +112,22 @@ pub struct CurveSummary {
 
 /// Writes `curve.csv`.
 pub fn write_csv(path: &Path, rows: &[CurveRow]) -> Result<()> {
+    // The whole curve replaces the live one of the same file: end that stream first, so that
+    // none of its buffered bytes land after this write.
+    let live = LIVE.with(|l| {
+        let mut b = l.borrow_mut();
+        if b.as_ref().is_some_and(|live| live.path == path) {
+            b.take()
+        } else {
+            None
+        }
+    });
+    if let Some(mut live) = live {
+        if let Some(e) = live.error.take() {
+            return Err(e);
+        }
+        live.file.flush().map_err(|e| Error::io(path, e))?;
+    }
     let mut s = String::with_capacity(120 * (rows.len() + 1));
     s.push_str(CURVE_HEADER);
     s.push('\n');
@@ -167,6 +200,86 @@ pub fn stream_rows_to<T>(path: &Path, f: impl FnOnce() -> T) -> Result<T> {
         }
         None => Ok(out),
     }
+}
+
+thread_local! {
+    static RESTORED: std::cell::RefCell<Vec<CurveRow>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// Reads the rows of a `curve.csv` written by [`write_csv`] or [`stream_rows_to`] (the header
+/// first); the values round-trip exactly (shortest representation).
+pub fn read_csv_rows(text: &str, path: &Path) -> Result<Vec<CurveRow>> {
+    let mut rows = Vec::new();
+    for (i, line) in text.lines().enumerate().skip(1) {
+        let mut v = [0.0; 10];
+        let mut n = 0;
+        for (k, x) in line.split(',').enumerate() {
+            if k < 10 {
+                v[k] = x
+                    .parse()
+                    .map_err(|_| Error::parse(path, i + 1, format!("not a number: {x:?}")))?;
+            }
+            n = k + 1;
+        }
+        if n != 10 {
+            return Err(Error::parse(
+                path,
+                i + 1,
+                format!("{n} columns, expected 10"),
+            ));
+        }
+        rows.push(CurveRow::from_values(v));
+    }
+    Ok(rows)
+}
+
+/// Continues the live curve `path` of an interrupted run: `f` runs with the file opened for
+/// appending (no header) as the live curve of this thread, and `rows` (the rows already in the
+/// file) pending for the test's recorder, which takes them when its run resumes
+/// ([`take_restored_rows`]).
+pub fn continue_rows_to<T>(path: &Path, rows: Vec<CurveRow>, f: impl FnOnce() -> T) -> Result<T> {
+    let file = std::fs::OpenOptions::new()
+        .append(true)
+        .open(path)
+        .map_err(|e| Error::io(path, e))?;
+    let live = LiveCurve {
+        file: std::io::BufWriter::new(file),
+        path: path.to_path_buf(),
+        flushed: std::time::Instant::now(),
+        error: None,
+    };
+    RESTORED.with(|r| *r.borrow_mut() = rows);
+    let outer = LIVE.with(|l| l.borrow_mut().replace(live));
+    let out = f();
+    let mine = LIVE.with(|l| std::mem::replace(&mut *l.borrow_mut(), outer));
+    RESTORED.with(|r| r.borrow_mut().clear());
+    if let Some(mut live) = mine {
+        if let Some(e) = live.error.take() {
+            return Err(e);
+        }
+        live.file.flush().map_err(|e| Error::io(&live.path, e))?;
+    }
+    Ok(out)
+}
+
+/// The rows of the interrupted run pending on this thread ([`continue_rows_to`]), taken.
+pub fn take_restored_rows() -> Vec<CurveRow> {
+    RESTORED.with(|r| std::mem::take(&mut *r.borrow_mut()))
+}
+
+/// Flushes the live curve of this thread and returns its length in bytes (`None` without one
+/// or on a write error, which is also kept for the end of the stream).
+pub fn flush_live() -> Option<u64> {
+    LIVE.with(|l| {
+        let mut b = l.borrow_mut();
+        let live = b.as_mut()?;
+        if let Err(e) = live.file.flush() {
+            live.error = Some(Error::io(&live.path, e));
+            return None;
+        }
+        live.flushed = std::time::Instant::now();
+        live.file.get_ref().metadata().ok().map(|m| m.len())
+    })
 }
 
 /// Records `row` in `rows` and in the live curve of this thread, if any ([`stream_rows_to`]).

@@ -275,6 +275,8 @@ pub struct RunSetup<'a> {
     pub started: Instant,
     /// Stop request ([`RunControl::stop`]).
     pub stop: Option<Arc<AtomicBool>>,
+    /// Checkpoint interval, s of wall time ([`RunControl::checkpoint_every`]).
+    pub checkpoint_every: Option<f64>,
 }
 
 /// How a case is driven beyond its file (what `ldpm run`'s flags set).
@@ -289,6 +291,13 @@ pub struct RunControl {
     /// Called as each phase of the specimen's generation starts and once at its end
     /// ([`Mesostructure::generate_with_progress`]); not called for an imported mesostructure.
     pub phases: Option<PhaseSink>,
+    /// Write `checkpoint.json` into the output directory at most this often, s of wall time
+    /// (explicit unconfined compression and direct tension with `vtu_every = 0`).
+    pub checkpoint_every: Option<f64>,
+    /// Continue the run from the `checkpoint.json` of its output directory: `curve.csv`,
+    /// `summary.json` and the final VTU frame come out as those of the uninterrupted run
+    /// (`summary.json` but for `wall_seconds`).
+    pub resume: bool,
 }
 
 /// A receiver of the generation phases of a run ([`RunControl::phases`]).
@@ -300,14 +309,17 @@ impl std::fmt::Debug for RunControl {
             .field("overwrite", &self.overwrite)
             .field("stop", &self.stop)
             .field("phases", &self.phases.as_ref().map(|_| "Fn(&PhaseReport)"))
+            .field("checkpoint_every", &self.checkpoint_every)
+            .field("resume", &self.resume)
             .finish()
     }
 }
 
 /// The files a run writes into its output directory (`vtu` is a directory); what
 /// [`RunControl::overwrite`] removes.
-pub const RUN_FILES: [&str; 6] = [
+pub const RUN_FILES: [&str; 7] = [
     "summary.json",
+    "checkpoint.json",
     "curve.csv",
     "curve.svg",
     "cracks.svg",
@@ -320,6 +332,26 @@ pub const RUN_FILES: [&str; 6] = [
 pub struct RunObserver<'p> {
     progress: Option<Progress<ProgressSink<'p>>>,
     stop: Option<Arc<AtomicBool>>,
+    /// Checkpoint interval (s), last checkpoint, `checkpoint.json`.
+    checkpoint: Option<(f64, Instant, PathBuf)>,
+}
+
+/// Writes `checkpoint.json` (via a temporary file and a rename, so that a kill leaves the last
+/// complete one): the step the run continues at, the length of the flushed `curve.csv` and
+/// the solver's checkpoint.
+fn write_checkpoint(path: &Path, step: usize, json: &str) -> std::io::Result<()> {
+    let Some(curve_bytes) = curve::flush_live() else {
+        return Ok(());
+    };
+    let text = serde_json::json!({
+        "step": step,
+        "curve_bytes": curve_bytes,
+        "state": json,
+    })
+    .to_string();
+    let tmp = path.with_extension("json.tmp");
+    std::fs::write(&tmp, text)?;
+    std::fs::rename(&tmp, path)
 }
 
 impl<L: crate::law::FacetLaw> crate::solver::Observer<L> for RunObserver<'_> {
@@ -339,6 +371,18 @@ impl<L: crate::law::FacetLaw> crate::solver::Observer<L> for RunObserver<'_> {
     fn on_finish(&mut self, ctx: &StepContext<'_, L>) {
         self.progress.on_finish(ctx)
     }
+    fn wants_checkpoint(&mut self, _ctx: &StepContext<'_, L>) -> bool {
+        self.checkpoint
+            .as_ref()
+            .is_some_and(|(every, last, _)| last.elapsed().as_secs_f64() >= *every)
+    }
+    fn on_checkpoint(&mut self, step: usize, json: &str) {
+        if let Some((_, last, path)) = self.checkpoint.as_mut() {
+            // A failed write leaves the previous checkpoint; the run goes on.
+            let _ = write_checkpoint(path, step, json);
+            *last = Instant::now();
+        }
+    }
 }
 
 /// Progress reports at most this often, ms.
@@ -355,6 +399,9 @@ impl RunSetup<'_> {
         Ok(RunObserver {
             progress: progress_for(sink, end)?,
             stop: self.stop.clone(),
+            checkpoint: self
+                .checkpoint_every
+                .map(|every| (every, Instant::now(), self.dir.join("checkpoint.json"))),
         })
     }
 
@@ -831,12 +878,27 @@ pub fn run_case_controlled(
         None => (None, None),
     };
     let dir = case.output.dir.clone();
-    prepare_output_dir(
-        &dir,
-        case.output.overwrite || control.overwrite,
-        case_path,
-        Case::line_in(source, "output", "dir"),
-    )?;
+    let resume = if control.resume {
+        Some(read_resume(&dir, case, case_path, source)?)
+    } else {
+        prepare_output_dir(
+            &dir,
+            case.output.overwrite || control.overwrite,
+            case_path,
+            Case::line_in(source, "output", "dir"),
+        )?;
+        None
+    };
+    if let Some(every) = control.checkpoint_every {
+        if !(every.is_finite() && every >= 0.0) {
+            return Err(Error::param(
+                "checkpoint_every",
+                every,
+                "must be finite and >= 0 s",
+            ));
+        }
+        resumable(case, case_path, source)?;
+    }
     let setup = RunSetup {
         case,
         source,
@@ -850,6 +912,7 @@ pub fn run_case_controlled(
         dir,
         started,
         stop: control.stop.clone(),
+        checkpoint_every: control.checkpoint_every,
     };
     check_travel(&setup)?;
     let summary_json = setup.dir.join("summary.json");
@@ -857,10 +920,13 @@ pub fn run_case_controlled(
     running.status = "running".into();
     write_summary(&summary_json, &running)?;
     // Free vibration writes its own curve format at the end.
-    let solved = if kind == "free-vibration" {
-        run_kind(&setup, progress)
-    } else {
-        curve::stream_rows_to(&setup.dir.join("curve.csv"), || run_kind(&setup, progress))?
+    let curve_path = setup.dir.join("curve.csv");
+    let solved = match resume {
+        Some((rows, state)) => curve::continue_rows_to(&curve_path, rows, || {
+            crate::solver::explicit::resume_from(state, || run_kind(&setup, progress))
+        })?,
+        None if kind == "free-vibration" => run_kind(&setup, progress),
+        None => curve::stream_rows_to(&curve_path, || run_kind(&setup, progress))?,
     };
     let mut out = match solved {
         Ok(out) => out,
@@ -921,7 +987,73 @@ pub fn run_case_controlled(
     }
     out.summary.warnings = out.warnings.clone();
     write_summary(&out.summary_json, &out.summary)?;
+    let ck = setup.dir.join("checkpoint.json");
+    if out.summary.status == "completed" && ck.exists() {
+        // A finished run leaves what an uninterrupted run without checkpoints leaves.
+        std::fs::remove_file(&ck).map_err(|e| Error::io(&ck, e))?;
+    }
     Ok(out)
+}
+
+/// Refuses checkpoints and resume where the test's recorder cannot continue a run
+/// (explicit unconfined compression and direct tension with `vtu_every = 0` can).
+fn resumable(case: &Case, path: &Path, source: &str) -> Result<()> {
+    let kind = case.test.kind.as_str();
+    let ok_kind = matches!(kind, "unconfined-compression" | "direct-tension")
+        && case.solver.kind == "explicit";
+    if !ok_kind {
+        return Err(Error::parse(
+            path,
+            Case::line_in(source, "test", "kind"),
+            format!(
+                "checkpoints and --resume are available for explicit unconfined-compression \
+                 and direct-tension runs only (test.kind = \"{kind}\", solver.kind = \"{}\")",
+                case.solver.kind
+            ),
+        ));
+    }
+    if case.output.vtu_every != 0 {
+        return Err(Error::parse(
+            path,
+            Case::line_in(source, "output", "vtu_every"),
+            "checkpoints and --resume need output.vtu_every = 0 (the final frame only)",
+        ));
+    }
+    Ok(())
+}
+
+/// Reads `dir/checkpoint.json` for `--resume`, truncates `curve.csv` to the rows it had at
+/// the checkpoint and returns them with the solver's checkpoint (JSON).
+fn read_resume(
+    dir: &Path,
+    case: &Case,
+    path: &Path,
+    source: &str,
+) -> Result<(Vec<CurveRow>, String)> {
+    resumable(case, path, source)?;
+    let ck_path = dir.join("checkpoint.json");
+    let text = std::fs::read_to_string(&ck_path).map_err(|e| {
+        Error::Invalid(format!(
+            "--resume: no checkpoint to continue from ({}: {e}); run with --checkpoint-every \
+             SECONDS first",
+            ck_path.display()
+        ))
+    })?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| Error::parse(&ck_path, e.line(), format!("unreadable checkpoint: {e}")))?;
+    let (Some(bytes), Some(state)) = (v["curve_bytes"].as_u64(), v["state"].as_str()) else {
+        return Err(Error::parse(&ck_path, 1, "not a checkpoint of ldpm run"));
+    };
+    let curve_path = dir.join("curve.csv");
+    let f = std::fs::OpenOptions::new()
+        .write(true)
+        .open(&curve_path)
+        .map_err(|e| Error::io(&curve_path, e))?;
+    f.set_len(bytes).map_err(|e| Error::io(&curve_path, e))?;
+    drop(f);
+    let text = std::fs::read_to_string(&curve_path).map_err(|e| Error::io(&curve_path, e))?;
+    let rows = curve::read_csv_rows(&text, &curve_path)?;
+    Ok((rows, state.to_string()))
 }
 
 /// Refuses a platen or load travel `velocity × end_time` (mm) larger than the specimen's size

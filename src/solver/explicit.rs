@@ -1137,14 +1137,37 @@ impl Explicit {
         n_steps: usize,
         observer: &mut O,
     ) -> Result<ExplicitSummary> {
-        self.notify(model, observer, |o, c| o.on_start(c));
+        // A run continued from a checkpoint ([`resume_from`]) counts its steps from 0 as the
+        // interrupted one did.
+        let mut n_steps = n_steps;
+        match RESUME.with(|r| r.borrow_mut().take()) {
+            Some(json) if self.step == 0 => {
+                let ck: ExplicitCheckpoint<L::State> = serde_json::from_str(&json)
+                    .map_err(|e| Error::Invalid(format!("resume: unreadable checkpoint: {e}")))?;
+                *self = Explicit::restore(model, ck)?;
+                n_steps = n_steps.saturating_sub(self.step);
+                self.notify(model, observer, |o, c| o.on_resume(c));
+            }
+            other => {
+                RESUME.with(|r| *r.borrow_mut() = other);
+                self.notify(model, observer, |o, c| o.on_start(c));
+            }
+        }
         for _ in 0..n_steps {
             let mut probe = StopProbe {
                 inner: &mut *observer,
                 stop: false,
+                checkpoint: false,
             };
             self.step(model, &mut probe)?;
-            if probe.stop {
+            let (stop, checkpoint) = (probe.stop, probe.checkpoint);
+            if checkpoint {
+                let ck = self.checkpoint(model)?;
+                let json = serde_json::to_string(&ck)
+                    .map_err(|e| Error::Invalid(format!("checkpoint: {e}")))?;
+                observer.on_checkpoint(self.step, &json);
+            }
+            if stop {
                 break;
             }
         }
@@ -1613,11 +1636,29 @@ impl Explicit {
 struct StopProbe<'o, O> {
     inner: &'o mut O,
     stop: bool,
+    checkpoint: bool,
 }
 
 impl<L: FacetLaw, O: Observer<L>> Observer<L> for StopProbe<'_, O> {
     fn on_step(&mut self, ctx: &StepContext<'_, L>) {
         self.inner.on_step(ctx);
         self.stop = self.inner.should_stop(ctx);
+        self.checkpoint = self.inner.wants_checkpoint(ctx);
     }
+}
+
+thread_local! {
+    static RESUME: std::cell::RefCell<Option<String>> = const { std::cell::RefCell::new(None) };
+}
+
+/// Runs `f` with the checkpoint `json` (of an [`ExplicitCheckpoint`], as handed to
+/// [`Observer::on_checkpoint`]) pending on this thread: the first [`Explicit::run`] of `f` that
+/// starts at step 0 restores its solver and model from it instead of starting, calls
+/// `on_resume` instead of `on_start`, and runs only the steps the interrupted run had left.
+/// The continuation is bit-identical to the uninterrupted run.
+pub fn resume_from<T>(json: String, f: impl FnOnce() -> T) -> T {
+    RESUME.with(|r| *r.borrow_mut() = Some(json));
+    let out = f();
+    RESUME.with(|r| *r.borrow_mut() = None);
+    out
 }

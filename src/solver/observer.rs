@@ -50,6 +50,18 @@ pub trait Observer<L: FacetLaw> {
     }
     /// Called once when a `run` ends normally.
     fn on_finish(&mut self, _ctx: &StepContext<'_, L>) {}
+    /// Return `true` to be handed a checkpoint of the run after this step
+    /// ([`Self::on_checkpoint`]; explicit runs).
+    fn wants_checkpoint(&mut self, _ctx: &StepContext<'_, L>) -> bool {
+        false
+    }
+    /// Receives the JSON of the run's [`crate::solver::ExplicitCheckpoint`] taken after step
+    /// `step` − 1 (the run continues at `step`), after a step for which
+    /// [`Self::wants_checkpoint`] returned `true`.
+    fn on_checkpoint(&mut self, _step: usize, _json: &str) {}
+    /// Called once, instead of `on_start`, by a run that continues from a checkpoint
+    /// ([`crate::solver::explicit::resume_from`]).
+    fn on_resume(&mut self, _ctx: &StepContext<'_, L>) {}
 }
 
 /// The no-op observer.
@@ -68,6 +80,15 @@ impl<L: FacetLaw, O: Observer<L> + ?Sized> Observer<L> for &mut O {
     }
     fn on_finish(&mut self, ctx: &StepContext<'_, L>) {
         (**self).on_finish(ctx)
+    }
+    fn wants_checkpoint(&mut self, ctx: &StepContext<'_, L>) -> bool {
+        (**self).wants_checkpoint(ctx)
+    }
+    fn on_checkpoint(&mut self, step: usize, json: &str) {
+        (**self).on_checkpoint(step, json)
+    }
+    fn on_resume(&mut self, ctx: &StepContext<'_, L>) {
+        (**self).on_resume(ctx)
     }
 }
 
@@ -91,6 +112,19 @@ impl<L: FacetLaw, O: Observer<L>> Observer<L> for Option<O> {
             o.on_finish(ctx)
         }
     }
+    fn wants_checkpoint(&mut self, ctx: &StepContext<'_, L>) -> bool {
+        self.as_mut().is_some_and(|o| o.wants_checkpoint(ctx))
+    }
+    fn on_checkpoint(&mut self, step: usize, json: &str) {
+        if let Some(o) = self {
+            o.on_checkpoint(step, json)
+        }
+    }
+    fn on_resume(&mut self, ctx: &StepContext<'_, L>) {
+        if let Some(o) = self {
+            o.on_resume(ctx)
+        }
+    }
 }
 
 /// Two observers in turn (`a` first); the run stops when either asks (both are asked).
@@ -112,6 +146,19 @@ impl<L: FacetLaw, A: Observer<L>, B: Observer<L>> Observer<L> for (A, B) {
     fn on_finish(&mut self, ctx: &StepContext<'_, L>) {
         self.0.on_finish(ctx);
         self.1.on_finish(ctx);
+    }
+    fn wants_checkpoint(&mut self, ctx: &StepContext<'_, L>) -> bool {
+        let a = self.0.wants_checkpoint(ctx);
+        let b = self.1.wants_checkpoint(ctx);
+        a || b
+    }
+    fn on_checkpoint(&mut self, step: usize, json: &str) {
+        self.0.on_checkpoint(step, json);
+        self.1.on_checkpoint(step, json);
+    }
+    fn on_resume(&mut self, ctx: &StepContext<'_, L>) {
+        self.0.on_resume(ctx);
+        self.1.on_resume(ctx);
     }
 }
 
@@ -137,6 +184,22 @@ impl<L: FacetLaw, A: Observer<L>, B: Observer<L>, C: Observer<L>> Observer<L> fo
         self.0.on_finish(ctx);
         self.1.on_finish(ctx);
         self.2.on_finish(ctx);
+    }
+    fn wants_checkpoint(&mut self, ctx: &StepContext<'_, L>) -> bool {
+        let a = self.0.wants_checkpoint(ctx);
+        let b = self.1.wants_checkpoint(ctx);
+        let c = self.2.wants_checkpoint(ctx);
+        a || b || c
+    }
+    fn on_checkpoint(&mut self, step: usize, json: &str) {
+        self.0.on_checkpoint(step, json);
+        self.1.on_checkpoint(step, json);
+        self.2.on_checkpoint(step, json);
+    }
+    fn on_resume(&mut self, ctx: &StepContext<'_, L>) {
+        self.0.on_resume(ctx);
+        self.1.on_resume(ctx);
+        self.2.on_resume(ctx);
     }
 }
 
