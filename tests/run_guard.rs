@@ -219,9 +219,10 @@ fn start_long_run(dir: &Path) -> std::process::Child {
 
 #[cfg(unix)]
 fn signal(child: &std::process::Child, sig: &str) {
-    let ok = Command::new("kill")
-        .arg(sig)
-        .arg(child.id().to_string())
+    // The shell's builtin `kill` (no procps needed on the CI machine).
+    let ok = Command::new("sh")
+        .arg("-c")
+        .arg(format!("kill {sig} {}", child.id()))
         .status()
         .unwrap();
     assert!(ok.success());
