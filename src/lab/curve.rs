@@ -122,11 +122,8 @@ pub fn write_csv(path: &Path, rows: &[CurveRow]) -> Result<()> {
             None
         }
     });
-    if let Some(mut live) = live {
-        if let Some(e) = live.error.take() {
-            return Err(e);
-        }
-        live.file.flush().map_err(|e| Error::io(path, e))?;
+    if let Some(live) = live {
+        live.finish()?;
     }
     let mut s = String::with_capacity(120 * (rows.len() + 1));
     s.push_str(CURVE_HEADER);
@@ -159,24 +156,30 @@ thread_local! {
     static LIVE: std::cell::RefCell<Option<LiveCurve>> = const { std::cell::RefCell::new(None) };
 }
 
-/// Runs `f` with every curve row that a lab test records on this thread (the `run_*` functions
-/// of [`crate::lab`]) also appended to the CSV file `path` (header first, the format of
-/// [`write_csv`]), flushed at least every 2 s of wall time and at the end: the rows of a run
-/// that is killed or diverges survive it. The file is created (truncated) first; a write error
-/// is returned after `f` has run. Nested calls stream to the innermost file only.
-pub fn stream_rows_to<T>(path: &Path, f: impl FnOnce() -> T) -> Result<T> {
-    let file = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
-    let mut file = std::io::BufWriter::new(file);
-    writeln!(file, "{CURVE_HEADER}").map_err(|e| Error::io(path, e))?;
-    file.flush().map_err(|e| Error::io(path, e))?;
-    let live = LiveCurve {
-        file,
-        path: path.to_path_buf(),
-        flushed: std::time::Instant::now(),
-        error: None,
-    };
-    let outer = LIVE.with(|l| l.borrow_mut().replace(live));
-    // Puts the outer stream back (and flushes this one if `f` unwinds).
+impl LiveCurve {
+    /// A live curve writing to `file` (at `path`).
+    fn new(file: std::fs::File, path: &Path) -> Self {
+        LiveCurve {
+            file: std::io::BufWriter::new(file),
+            path: path.to_path_buf(),
+            flushed: std::time::Instant::now(),
+            error: None,
+        }
+    }
+
+    /// Flushes the stream, or returns the first write error it met.
+    fn finish(mut self) -> Result<()> {
+        if let Some(e) = self.error.take() {
+            return Err(e);
+        }
+        self.file.flush().map_err(|e| Error::io(&self.path, e))
+    }
+}
+
+/// Runs `f` with `live` as the live curve of this thread, then puts the outer one back and
+/// finishes `live` (unless [`write_csv`] ended it first). If `f` unwinds, `live` is flushed
+/// and the outer stream restored all the same.
+fn with_live<T>(live: LiveCurve, f: impl FnOnce() -> T) -> Result<T> {
     struct Restore(Option<LiveCurve>);
     impl Drop for Restore {
         fn drop(&mut self) {
@@ -186,20 +189,27 @@ pub fn stream_rows_to<T>(path: &Path, f: impl FnOnce() -> T) -> Result<T> {
             }
         }
     }
-    let restore = Restore(outer);
+    let restore = Restore(LIVE.with(|l| l.borrow_mut().replace(live)));
     let out = f();
     let mine = LIVE.with(|l| l.borrow_mut().take());
     drop(restore);
-    match mine {
-        Some(mut live) => {
-            if let Some(e) = live.error.take() {
-                return Err(e);
-            }
-            live.file.flush().map_err(|e| Error::io(&live.path, e))?;
-            Ok(out)
-        }
-        None => Ok(out),
+    if let Some(live) = mine {
+        live.finish()?;
     }
+    Ok(out)
+}
+
+/// Runs `f` with every curve row that a lab test records on this thread (the `run_*` functions
+/// of [`crate::lab`]) also appended to the CSV file `path` (header first, the format of
+/// [`write_csv`]), flushed at least every 2 s of wall time and at the end: the rows of a run
+/// that is killed or diverges survive it. The file is created (truncated) first; a write error
+/// is returned after `f` has run. Nested calls stream to the innermost file only.
+pub fn stream_rows_to<T>(path: &Path, f: impl FnOnce() -> T) -> Result<T> {
+    let file = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
+    let mut live = LiveCurve::new(file, path);
+    writeln!(live.file, "{CURVE_HEADER}").map_err(|e| Error::io(path, e))?;
+    live.file.flush().map_err(|e| Error::io(path, e))?;
+    with_live(live, f)
 }
 
 thread_local! {
@@ -242,24 +252,10 @@ pub fn continue_rows_to<T>(path: &Path, rows: Vec<CurveRow>, f: impl FnOnce() ->
         .append(true)
         .open(path)
         .map_err(|e| Error::io(path, e))?;
-    let live = LiveCurve {
-        file: std::io::BufWriter::new(file),
-        path: path.to_path_buf(),
-        flushed: std::time::Instant::now(),
-        error: None,
-    };
     RESTORED.with(|r| *r.borrow_mut() = rows);
-    let outer = LIVE.with(|l| l.borrow_mut().replace(live));
-    let out = f();
-    let mine = LIVE.with(|l| std::mem::replace(&mut *l.borrow_mut(), outer));
+    let out = with_live(LiveCurve::new(file, path), f);
     RESTORED.with(|r| r.borrow_mut().clear());
-    if let Some(mut live) = mine {
-        if let Some(e) = live.error.take() {
-            return Err(e);
-        }
-        live.file.flush().map_err(|e| Error::io(&live.path, e))?;
-    }
-    Ok(out)
+    out
 }
 
 /// The rows of the interrupted run pending on this thread ([`continue_rows_to`]), taken.

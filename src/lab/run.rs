@@ -277,6 +277,14 @@ pub struct RunSetup<'a> {
     pub stop: Option<Arc<AtomicBool>>,
     /// Checkpoint interval, s of wall time ([`RunControl::checkpoint_every`]).
     pub checkpoint_every: Option<f64>,
+    /// `min_node_distance` and `stable_time_step` of [`RunSetup::summary`], computed once (a
+    /// nearest-pair search and a model build).
+    measured: std::cell::OnceCell<(Option<f64>, Option<f64>)>,
+}
+
+/// Whether the stop request `stop` ([`RunControl::stop`]) is set.
+fn stop_set(stop: &Option<Arc<AtomicBool>>) -> bool {
+    stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed))
 }
 
 /// How a case is driven beyond its file (what `ldpm run`'s flags set).
@@ -362,11 +370,7 @@ impl<L: crate::law::FacetLaw> crate::solver::Observer<L> for RunObserver<'_> {
         self.progress.on_step(ctx)
     }
     fn should_stop(&mut self, ctx: &StepContext<'_, L>) -> bool {
-        let stop = self
-            .stop
-            .as_ref()
-            .is_some_and(|s| s.load(Ordering::Relaxed));
-        self.progress.should_stop(ctx) || stop
+        self.progress.should_stop(ctx) || stop_set(&self.stop)
     }
     fn on_finish(&mut self, ctx: &StepContext<'_, L>) {
         self.progress.on_finish(ctx)
@@ -407,9 +411,7 @@ impl RunSetup<'_> {
 
     /// Whether a stop was requested ([`RunControl::stop`]).
     pub fn stop_requested(&self) -> bool {
-        self.stop
-            .as_ref()
-            .is_some_and(|s| s.load(Ordering::Relaxed))
+        stop_set(&self.stop)
     }
 
     /// A parse error at `section.key` of the case file.
@@ -492,6 +494,15 @@ impl RunSetup<'_> {
         crate::solver::timestep::stable_time_step(&model, 0.85).ok()
     }
 
+    /// The nearest pair of nodes (mm) and [`Self::physical_stable_time_step`] (s), once.
+    fn measured(&self) -> (Option<f64>, Option<f64>) {
+        *self.measured.get_or_init(|| {
+            let d = crate::geometry::quality::min_node_distance(&self.meso.nodes.positions)
+                .map(|(d, _, _)| d);
+            (d, self.physical_stable_time_step())
+        })
+    }
+
     /// Common summary fields of a run with `steps`.
     fn summary(&self, steps: usize, nodes: usize, facets: usize) -> RunSummary {
         RunSummary {
@@ -507,12 +518,9 @@ impl RunSetup<'_> {
             nodes,
             facets,
             particles: self.meso.nodes.n_particles(),
-            min_node_distance: crate::geometry::quality::min_node_distance(
-                &self.meso.nodes.positions,
-            )
-            .map(|(d, _, _)| d),
+            min_node_distance: self.measured().0,
             recovery_added_nodes: self.recovery_added_nodes,
-            stable_time_step: self.physical_stable_time_step(),
+            stable_time_step: self.measured().1,
             skipped_particles: self.skipped().map(|g| g.skipped),
             skipped_volume: self.skipped().map(|g| g.skipped_volume),
             target_aggregate_volume: self.skipped().map(|g| g.target_aggregate_volume),
@@ -913,6 +921,7 @@ pub fn run_case_controlled(
         started,
         stop: control.stop.clone(),
         checkpoint_every: control.checkpoint_every,
+        measured: std::cell::OnceCell::new(),
     };
     check_travel(&setup)?;
     let summary_json = setup.dir.join("summary.json");
@@ -1066,13 +1075,7 @@ fn check_travel(setup: &RunSetup<'_>) -> Result<()> {
         .end_time
         .or_else(|| super::warnings::default_end_time(&t.kind))
         .unwrap_or(0.0);
-    let x = &setup.meso.nodes.positions;
-    let Some(first) = x.first() else {
-        return Ok(());
-    };
-    let (lo, hi) = x
-        .iter()
-        .fold((*first, *first), |(lo, hi), p| (lo.inf(p), hi.sup(p)));
+    let (lo, hi) = crate::math::bounding_box(&setup.meso.nodes.positions);
     let size = (hi - lo).norm();
     let travel = v.abs() * end;
     if travel > size {

@@ -426,7 +426,8 @@ impl Explicit {
             check_fixed_step(model, &opts, dt, stable_dt, w_spring2, constrained)?;
         }
         let guard_length = if opts.blowup_guard {
-            bounding_diagonal(model.positions())
+            let (lo, hi) = crate::math::bounding_box(model.positions());
+            (hi - lo).norm()
         } else {
             f64::INFINITY
         };
@@ -1242,15 +1243,6 @@ pub fn step_count(duration: f64, dt: f64) -> Result<usize> {
         ));
     }
     Ok(n as usize)
-}
-
-/// The diagonal of the bounding box of `x`, mm (0 for fewer than two points).
-fn bounding_diagonal(x: &[crate::math::Vec3]) -> f64 {
-    let Some(first) = x.first() else { return 0.0 };
-    let (lo, hi) = x
-        .iter()
-        .fold((*first, *first), |(lo, hi), p| (lo.inf(p), hi.sup(p)));
-    (hi - lo).norm()
 }
 
 /// [`StepCheck`] of a fixed step `dt` above the stable estimate `stable_dt` (s), with the
