@@ -119,8 +119,14 @@ pub struct Model<L: FacetLaw> {
     trial: Vec<L::State>,
     strain_committed: Vec<[f64; 3]>,
     strain_trial: Vec<[f64; 3]>,
-    /// Trapezoidal internal work increment of each facet from committed to trial, N·mm.
-    work_trial: Vec<f64>,
+    /// Trapezoidal internal work of each chunk of [`CHUNK`] facets in the last evaluation, N·mm.
+    chunk_work: Vec<f64>,
+    /// Per-chunk results of the facet loop: lowest non-finite facet and work.
+    chunk_results: Vec<(Option<usize>, f64)>,
+    /// Order in which [`Model::gather`] visits the nodes (ascending first facet).
+    gather_order: Vec<u32>,
+    /// The gathered forces in `gather_order`.
+    gather_buf: Vec<Vec6>,
     forces: Vec<FacetForce>,
     ev: Vec<f64>,
     has_trial: bool,
@@ -286,6 +292,17 @@ impl<L: FacetLaw> Model<L> {
         }
         let nf = kin.len();
         let nt = tets.len();
+        // Nodes by their first facet (nodes without facets last, by index).
+        let mut gather_order: Vec<u32> = (0..nn as u32).collect();
+        gather_order.sort_by_key(|&n| {
+            let (a, b) = (node_offsets[n as usize], node_offsets[n as usize + 1]);
+            let first = if a < b {
+                node_entries[a as usize] >> 1
+            } else {
+                u32::MAX
+            };
+            (first, n)
+        });
         Ok(Model {
             law,
             options,
@@ -300,10 +317,13 @@ impl<L: FacetLaw> Model<L> {
             node_entries,
             masses,
             committed: vec![L::State::default(); nf],
-            trial: vec![L::State::default(); nf],
+            trial: Vec::new(),
             strain_committed: vec![[0.0; 3]; nf],
-            strain_trial: vec![[0.0; 3]; nf],
-            work_trial: vec![0.0; nf],
+            strain_trial: Vec::new(),
+            chunk_work: Vec::new(),
+            chunk_results: Vec::new(),
+            gather_order,
+            gather_buf: Vec::new(),
             forces: vec![FacetForce::default(); nf],
             ev: vec![0.0; nt],
             has_trial: false,
@@ -539,6 +559,21 @@ impl<L: FacetLaw> Model<L> {
     /// [`Model::revert`]. A non-finite strain or traction stops with [`Error::Diverged`] naming
     /// the lowest such facet and the clock set by [`Model::set_clock`].
     pub fn internal_forces(&mut self, q: &[Vec6], out: &mut [Vec6]) -> Result<()> {
+        self.evaluate(q, out, false)
+    }
+
+    /// [`Model::internal_forces`] followed by [`Model::commit`], fused: the law's update is
+    /// written over the committed states in place (no trial copy is kept or allocated), which is
+    /// what an explicit solver needs and reads about a third less memory per facet. Forces,
+    /// states, strains and [`Model::internal_work`] are bit-identical to the two calls.
+    ///
+    /// On [`Error::Diverged`] the committed states hold the failed update (the history is lost):
+    /// use the two-call form where the run must be able to retry.
+    pub fn internal_forces_committed(&mut self, q: &[Vec6], out: &mut [Vec6]) -> Result<()> {
+        self.evaluate(q, out, true)
+    }
+
+    fn evaluate(&mut self, q: &[Vec6], out: &mut [Vec6], in_place: bool) -> Result<()> {
         let nn = self.n_nodes();
         if q.len() != nn || out.len() != nn {
             return Err(Error::Invalid(format!(
@@ -548,17 +583,24 @@ impl<L: FacetLaw> Model<L> {
             )));
         }
         self.volumetric_strains(q);
-        let bad = self.facet_loop(q);
-        self.has_trial = true;
+        let bad = self.facet_loop(q, in_place);
+        self.has_trial = !in_place;
+        if in_place {
+            self.internal_work += self.chunk_work.iter().fold(0.0, |a, w| a + w);
+        }
         if let Some(k) = bad {
+            let (e, s) = if in_place {
+                (self.strain_committed[k], &self.committed[k])
+            } else {
+                (self.strain_trial[k], &self.trial[k])
+            };
             return Err(Error::Diverged {
                 step: self.step,
                 time: self.time,
                 facet: k,
                 message: format!(
-                    "non-finite facet strain or traction (strain {:?}, traction {:?})",
-                    self.strain_trial[k],
-                    L::traction(&self.trial[k]).as_slice()
+                    "non-finite facet strain or traction (strain {e:?}, traction {:?})",
+                    L::traction(s).as_slice()
                 ),
             });
         }
@@ -599,51 +641,80 @@ impl<L: FacetLaw> Model<L> {
         self.ev.iter_mut().enumerate().for_each(|(t, e)| *e = f(t));
     }
 
-    /// Strains, law update, tractions and facet forces; returns the lowest non-finite facet.
-    fn facet_loop(&mut self, q: &[Vec6]) -> Option<usize> {
+    /// Strains, law update, tractions and facet forces, one chunk of [`CHUNK`] facets a work
+    /// unit; the chunks' trapezoidal internal work goes to `chunk_work` (summed in facet order
+    /// within a chunk, as [`det_sum`] does). `in_place`: the update overwrites the committed
+    /// states and strains; else it goes to the trial arrays. Returns the lowest non-finite
+    /// facet.
+    fn facet_loop(&mut self, q: &[Vec6], in_place: bool) -> Option<usize> {
+        let nf = self.kin.len();
+        if !in_place && self.trial.len() != nf {
+            // The trial arrays exist only for the callers of the two-call form.
+            self.trial = vec![L::State::default(); nf];
+            self.strain_trial = vec![[0.0; 3]; nf];
+        }
         let law = &self.law;
         let kin = &self.kin;
         let info = &self.info;
-        let committed = &self.committed;
-        let strain_c = &self.strain_committed;
         let ev = &self.ev;
+        let (dst, sdst, src, ssrc) = if in_place {
+            (&mut self.committed, &mut self.strain_committed, None, None)
+        } else {
+            (
+                &mut self.trial,
+                &mut self.strain_trial,
+                Some(&self.committed[..]),
+                Some(&self.strain_committed[..]),
+            )
+        };
         let chunk = |ci: usize,
-                     trial: &mut [L::State],
+                     states: &mut [L::State],
                      strain: &mut [[f64; 3]],
-                     forces: &mut [FacetForce],
-                     work: &mut [f64]|
-         -> Option<usize> {
+                     forces: &mut [FacetForce]|
+         -> (Option<usize>, f64) {
             let base = ci * CHUNK;
             let mut bad = None;
+            let mut work = 0.0;
             // Strains of a sub-block first, then one batched law update (bit-identical to the
             // per-facet `update`), then tractions and forces.
             let mut fs = [FacetStrain::default(); LAW_BLOCK];
+            let mut old: Vec<L::State> = Vec::new();
             let mut o0 = 0;
-            while o0 < trial.len() {
-                let o1 = trial.len().min(o0 + LAW_BLOCK);
+            while o0 < states.len() {
+                let o1 = states.len().min(o0 + LAW_BLOCK);
                 for o in o0..o1 {
                     let g = &kin[base + o];
-                    let e = g.strain(&q[g.nodes[0] as usize], &q[g.nodes[1] as usize]);
-                    strain[o] = e;
                     fs[o - o0] = FacetStrain {
-                        e,
+                        e: g.strain(&q[g.nodes[0] as usize], &q[g.nodes[1] as usize]),
                         e_v: ev[g.tet as usize],
                     };
                 }
+                let prev = match src {
+                    Some(c) => &c[base + o0..base + o1],
+                    None => {
+                        old.clear();
+                        old.extend_from_slice(&states[o0..o1]);
+                        &old[..]
+                    }
+                };
                 law.update_many(
                     &info[base + o0..base + o1],
-                    &committed[base + o0..base + o1],
+                    prev,
                     &fs[..o1 - o0],
-                    &mut trial[o0..o1],
+                    &mut states[o0..o1],
                 );
                 for o in o0..o1 {
                     let k = base + o;
                     let g = &kin[k];
-                    let e = strain[o];
-                    let t = L::traction(&trial[o]);
-                    let tc = L::traction(&committed[k]);
-                    let ec = &strain_c[k];
-                    work[o] = 0.5
+                    let e = fs[o - o0].e;
+                    let t = L::traction(&states[o]);
+                    let tc = L::traction(&prev[o - o0]);
+                    let ec = match ssrc {
+                        Some(c) => c[k],
+                        None => strain[o],
+                    };
+                    strain[o] = e;
+                    work += 0.5
                         * g.w
                         * ((tc[0] + t[0]) * (e[0] - ec[0])
                             + (tc[1] + t[1]) * (e[1] - ec[1])
@@ -662,37 +733,43 @@ impl<L: FacetLaw> Model<L> {
                 }
                 o0 = o1;
             }
-            bad
+            (bad, work)
         };
+        let mut results = std::mem::take(&mut self.chunk_results);
         #[cfg(feature = "parallel")]
-        {
-            self.trial
-                .par_chunks_mut(CHUNK)
-                .zip(self.strain_trial.par_chunks_mut(CHUNK))
-                .zip(self.forces.par_chunks_mut(CHUNK))
-                .zip(self.work_trial.par_chunks_mut(CHUNK))
-                .enumerate()
-                .filter_map(|(ci, (((t, s), f), w))| chunk(ci, t, s, f, w))
-                .min()
-        }
+        dst.par_chunks_mut(CHUNK)
+            .zip(sdst.par_chunks_mut(CHUNK))
+            .zip(self.forces.par_chunks_mut(CHUNK))
+            .enumerate()
+            .map(|(ci, ((t, s), f))| chunk(ci, t, s, f))
+            .collect_into_vec(&mut results);
         #[cfg(not(feature = "parallel"))]
         {
-            self.trial
-                .chunks_mut(CHUNK)
-                .zip(self.strain_trial.chunks_mut(CHUNK))
-                .zip(self.forces.chunks_mut(CHUNK))
-                .zip(self.work_trial.chunks_mut(CHUNK))
-                .enumerate()
-                .filter_map(|(ci, (((t, s), f), w))| chunk(ci, t, s, f, w))
-                .min()
+            results.clear();
+            results.extend(
+                dst.chunks_mut(CHUNK)
+                    .zip(sdst.chunks_mut(CHUNK))
+                    .zip(self.forces.chunks_mut(CHUNK))
+                    .enumerate()
+                    .map(|(ci, ((t, s), f))| chunk(ci, t, s, f)),
+            );
         }
+        self.chunk_work.clear();
+        self.chunk_work.extend(results.iter().map(|r| r.1));
+        let bad = results.iter().filter_map(|r| r.0).min();
+        self.chunk_results = results;
+        bad
     }
 
-    /// Per-node sum of the facet forces over the CSR index, in ascending facet order.
-    fn gather(&self, out: &mut [Vec6]) {
+    /// Per-node sum of the facet forces over the CSR index, in ascending facet order. The
+    /// nodes are visited in [`Model::gather_order`] (by their first facet, so that neighbours
+    /// that share facets follow each other and their forces are read from cache); each node's
+    /// sum is independent of that order.
+    fn gather(&mut self, out: &mut [Vec6]) {
         let offs = &self.node_offsets;
         let ents = &self.node_entries;
         let forces = &self.forces;
+        let order = &self.gather_order;
         let g = |n: usize, o: &mut Vec6| {
             let mut f = Vec3::zeros();
             let mut m = Vec3::zeros();
@@ -708,13 +785,20 @@ impl<L: FacetLaw> Model<L> {
             }
             *o = Vec6::new(f.x, f.y, f.z, m.x, m.y, m.z);
         };
+        let buf = &mut self.gather_buf;
+        buf.resize(order.len(), Vec6::zeros());
         #[cfg(feature = "parallel")]
-        out.par_iter_mut()
+        buf.par_iter_mut()
             .with_min_len(CHUNK / 4)
             .enumerate()
-            .for_each(|(n, o)| g(n, o));
+            .for_each(|(i, o)| g(order[i] as usize, o));
         #[cfg(not(feature = "parallel"))]
-        out.iter_mut().enumerate().for_each(|(n, o)| g(n, o));
+        buf.iter_mut()
+            .enumerate()
+            .for_each(|(i, o)| g(order[i] as usize, o));
+        for (&n, b) in order.iter().zip(buf.iter()) {
+            out[n as usize] = *b;
+        }
     }
 
     /// Accepts the pending trial states as the committed history and adds their trapezoidal
@@ -723,9 +807,7 @@ impl<L: FacetLaw> Model<L> {
         if !self.has_trial {
             return;
         }
-        let w = &self.work_trial;
-        let dw = det_sum(&mut self.chunk_sums, w.len(), |k| w[k]);
-        self.internal_work += dw;
+        self.internal_work += self.chunk_work.iter().fold(0.0, |a, w| a + w);
         std::mem::swap(&mut self.committed, &mut self.trial);
         std::mem::swap(&mut self.strain_committed, &mut self.strain_trial);
         self.has_trial = false;

@@ -901,8 +901,7 @@ impl Explicit {
         }
         let (n, t, dt) = (self.step, self.time, self.dt);
         model.set_clock(n, t);
-        model.internal_forces(&self.q, &mut self.f_int)?;
-        model.commit();
+        model.internal_forces_committed(&self.q, &mut self.f_int)?;
         // Current loads; the reactions are added below.
         let cur = &mut self.g_cur;
         cur.iter_mut().for_each(|x| *x = 0.0);
