@@ -263,10 +263,13 @@ def child(args):
         return core.leapfrog(state, core.rhs_func, bundled, masses, params)
 
     i = 0
-    for _ in range(args.warmup):  # compiles
+    warm = []
+    for _ in range(args.warmup):  # the first two compile
+        w = time.perf_counter()
         i += 1
         state, bundled = step(state, bundled, i)
-    state.block_until_ready()
+        state.block_until_ready()
+        warm.append(time.perf_counter() - w)
     t_setup = time.perf_counter() - t_setup
 
     load0 = loadavg()
@@ -290,6 +293,7 @@ def child(args):
         "rate_per_cpu_s": n_facets * (args.n2 - args.n1) / max(c2 - c1, 1e-9),
         "cpu_s": c2 - c1,
         "setup_and_warmup_s": t_setup,
+        "warmup_step_s": warm,
         "top_force_N": force,
         "dtype": str(state.dtype),
         "load_before": load0, "load_after": loadavg(),
@@ -455,8 +459,10 @@ def main():
             if proc.returncode != 0 or res is None:
                 sys.stdout.write(proc.stdout)
                 fail(f"JAX-LDPM {prec} run failed (exit {proc.returncode})")
+            warm = ", ".join(f"{w:.2f}" for w in res["warmup_step_s"])
             print(f"  {res['facets']} facets, dtype {res['dtype']}, set-up + warm-up "
-                  f"{res['setup_and_warmup_s']:.1f} s; t({args.n1}) = {res['t1']:.2f} s, "
+                  f"{res['setup_and_warmup_s']:.1f} s (warm-up steps {warm} s); "
+                  f"t({args.n1}) = {res['t1']:.2f} s, "
                   f"t({args.n2}) = {res['t2']:.2f} s")
             print(f"  → {res['rate']:.3e} facet updates/s wall "
                   f"({res['rate_per_cpu_s']:.3e} per CPU-second; load {res['load_before']} → "
