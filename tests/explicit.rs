@@ -671,3 +671,33 @@ fn sliding_and_bonded_platens() {
     // Sliding platens let the specimen expand laterally (ν > 0 for α < 1, §6.1).
     assert!(ux_s > 0.0, "{ux_s}");
 }
+
+#[test]
+fn a_second_explicit_new_does_not_compound_the_mass_scaling() {
+    let mut model = prism();
+    let m0 = model.masses().lumped[0][0];
+    let opts = ExplicitOptions {
+        mass_scaling: 100.0,
+        ..Default::default()
+    };
+    let first = Explicit::new(&mut model, BoundaryConditions::new(), opts).unwrap();
+    assert!(model.masses_scaled());
+    // Again with scaling: refused, the masses stay ×100 (not ×10 000).
+    let err = Explicit::new(&mut model, BoundaryConditions::new(), opts).unwrap_err();
+    assert!(err.to_string().contains("already scaled"), "{err}");
+    let selective = ExplicitOptions {
+        target_time_step: Some(2.0 * first.dt()),
+        ..Default::default()
+    };
+    assert!(Explicit::new(&mut model, BoundaryConditions::new(), selective).is_err());
+    assert_eq!(model.masses().lumped[0][0], 100.0 * m0);
+    // Without scaling: the scaled masses as they are, the same step.
+    let second = Explicit::new(
+        &mut model,
+        BoundaryConditions::new(),
+        ExplicitOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(second.dt(), first.dt());
+    assert_eq!(model.masses().lumped[0][0], 100.0 * m0);
+}

@@ -697,3 +697,38 @@ fn zero_confinement_and_hold_are_valid_for_triaxial_only() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn model_from_mesostructure_takes_the_cell_masses_and_checks_the_density() {
+    use ldpm::law::Elastic;
+    use ldpm::mechanics::{Model, ModelOptions};
+    use ldpm::mesostructure::Mesostructure;
+    use ldpm::specimen::SpecimenSpec;
+    let spec = SpecimenSpec::benchmark_prism(30.0, 30.0, 30.0).unwrap();
+    let (meso, _) = Mesostructure::generate(&spec, 3).unwrap();
+    let law = Elastic::new(30_000.0, 0.25).unwrap();
+    let opts = ModelOptions::for_mesostructure(&meso);
+    let model = Model::from_mesostructure(&meso, law, opts).unwrap();
+    assert_eq!(model.n_nodes(), meso.nodes.len());
+    assert_eq!(model.n_facets(), meso.facets.len());
+    assert_eq!(model.masses().lumped, meso.cells.mass_lumped);
+    assert_eq!(
+        model.masses().block.as_deref(),
+        Some(&meso.cells.mass_block[..])
+    );
+    assert_eq!(
+        (model.density(), model.options().normal),
+        (meso.density, meso.normal)
+    );
+    assert!(!model.masses_scaled());
+    // The lab's helper is the same model.
+    let lab = ldpm::lab::axial::model_from_mesostructure(&meso, law).unwrap();
+    assert_eq!(lab.masses(), model.masses());
+    // A density other than the one the cell masses were computed with is refused by name.
+    let wrong = ModelOptions {
+        density: 2.0 * meso.density,
+        ..opts
+    };
+    let err = Model::from_mesostructure(&meso, law, wrong).unwrap_err();
+    assert!(err.to_string().contains("density"), "{err}");
+}

@@ -7,10 +7,12 @@ mod common;
 use common::*;
 
 use ldpm::law::Elastic;
+use ldpm::math::{Vec3, Vec6};
 use ldpm::mechanics::{BoundaryConditions, Dof, History, Model};
 use ldpm::nodes::NodeSet;
 use ldpm::solver::{
-    Column, CsvHistory, EnergyColumn, EnergyRecorder, Explicit, ExplicitOptions, VtuSeries,
+    Column, CsvHistory, EnergyColumn, EnergyRecorder, Explicit, ExplicitOptions, Observer,
+    StepContext, VtuSeries,
 };
 
 const H: f64 = 4.0;
@@ -160,8 +162,8 @@ fn vtu_series_pvd_lists_every_frame_with_its_time() {
     assert_eq!(files.len(), 9);
     assert!(files.last().unwrap().ends_with("frames.pvd"));
     let entries = pvd_entries(&dir.join("frames.pvd"));
-    // Steps 0, 10, 20 and the end of the run (step 25); nodes and facets at each.
-    let steps = [0usize, 10, 20, 25];
+    // Steps 0, 10, 20 and the last step of the run (24); nodes and facets at each.
+    let steps = [0usize, 10, 20, 24];
     assert_eq!(entries.len(), 2 * steps.len());
     for (k, &n) in steps.iter().enumerate() {
         for (j, stem) in ["frame", "facets"].iter().enumerate() {
@@ -273,5 +275,155 @@ fn progress_follows_the_solver_clock() {
     for w in reports[1..].windows(2) {
         assert!(w[1].eta.unwrap() <= w[0].eta.unwrap());
     }
-    assert!(reports[40].finished && reports[40].step == 40);
+    // The final report names the last step taken (the on_finish context is step 39's).
+    assert!(reports[40].finished && reports[40].step == 39);
+}
+
+/// One observer context, copied.
+#[derive(Clone, Debug, PartialEq)]
+struct Snapshot {
+    step: usize,
+    time: f64,
+    q: Vec<Vec6>,
+    v: Vec<Vec6>,
+    f_int: Vec<Vec6>,
+    reactions: Vec<f64>,
+    strains: Vec<[f64; 3]>,
+    tractions: Vec<Vec3>,
+    energy: ldpm::solver::Energy,
+}
+
+impl Snapshot {
+    fn of(ctx: &StepContext<'_, Elastic>) -> Self {
+        let m = ctx.model;
+        Snapshot {
+            step: ctx.step,
+            time: ctx.time,
+            q: ctx.q.to_vec(),
+            v: ctx.v.to_vec(),
+            f_int: ctx.f_int.to_vec(),
+            reactions: ctx.reactions.to_vec(),
+            strains: m.committed_strains().to_vec(),
+            tractions: (0..m.n_facets()).map(|k| m.traction(k)).collect(),
+            energy: *ctx.energy,
+        }
+    }
+}
+
+/// Keeps the contexts of `on_start`, the last `on_step` and `on_finish`.
+#[derive(Default)]
+struct Contexts {
+    start: Option<Snapshot>,
+    last_step: Option<Snapshot>,
+    finish: Option<Snapshot>,
+    stop_at: Option<usize>,
+}
+
+impl Observer<Elastic> for Contexts {
+    fn on_start(&mut self, ctx: &StepContext<'_, Elastic>) {
+        self.start = Some(Snapshot::of(ctx));
+    }
+    fn on_step(&mut self, ctx: &StepContext<'_, Elastic>) {
+        self.last_step = Some(Snapshot::of(ctx));
+    }
+    fn should_stop(&mut self, ctx: &StepContext<'_, Elastic>) -> bool {
+        self.stop_at == Some(ctx.step)
+    }
+    fn on_finish(&mut self, ctx: &StepContext<'_, Elastic>) {
+        self.finish = Some(Snapshot::of(ctx));
+    }
+}
+
+#[test]
+fn on_finish_sees_the_last_steps_consistent_state() {
+    let (mut model, mut run, _, idx) = bar();
+    let dt = run.dt();
+    let mut c = Contexts::default();
+    run.run(&mut model, 17, &mut c).unwrap();
+    let (last, fin) = (c.last_step.unwrap(), c.finish.unwrap());
+    // Field by field the state that step 16's on_step saw, bit for bit.
+    assert_eq!(fin, last);
+    assert_eq!(fin.step, 16);
+    assert_eq!(fin.time, 16.0 * dt);
+    // One consistent state: F_int and the committed strains belong to the context's Q (a
+    // fresh evaluation at q gives the same bits), the reactions to that step.
+    let mut fresh = model.clone();
+    let mut f = vec![Vec6::zeros(); fresh.n_nodes()];
+    fresh.internal_forces(&fin.q, &mut f).unwrap();
+    assert_eq!(f, fin.f_int);
+    assert_eq!(fresh.strains(), &fin.strains[..]);
+    assert_eq!(&fin.reactions[..], run.reactions());
+    // The top platen moves at V: its reactions belong to u_z = V·t_16.
+    let top = run.boundary_conditions().constraints[idx[0]].node as usize;
+    assert!((fin.q[top][2] - V * fin.time).abs() < 1e-12);
+    // The solver has moved on to Q^17.
+    assert!((run.q()[top][2] - V * 17.0 * dt).abs() < 1e-12);
+    // A run stopped by an observer finishes with the step at which it asked to stop.
+    let (mut model, mut run, _, _) = bar();
+    let mut c = Contexts {
+        stop_at: Some(5),
+        ..Contexts::default()
+    };
+    run.run(&mut model, 100, &mut c).unwrap();
+    assert_eq!(run.steps(), 6);
+    assert_eq!(c.finish.as_ref().unwrap().step, 5);
+    assert_eq!(c.finish, c.last_step);
+}
+
+#[test]
+fn on_start_sees_the_initial_state_or_the_state_a_run_continues_from() {
+    let (mut model, mut run, _, _) = bar();
+    let mut c = Contexts::default();
+    run.run(&mut model, 0, &mut c).unwrap();
+    let s = c.start.clone().unwrap();
+    assert_eq!(s.step, 0);
+    assert_eq!(s.time, 0.0);
+    assert!(s.q.iter().chain(&s.f_int).all(|x| *x == Vec6::zeros()));
+    assert!(s.reactions.iter().all(|r| *r == 0.0));
+    // No step taken: the run finishes where it started.
+    assert_eq!(c.finish, c.start);
+    run.run(&mut model, 9, &mut c).unwrap();
+    let first = c.finish.clone().unwrap();
+    let mut d = Contexts::default();
+    run.run(&mut model, 4, &mut d).unwrap();
+    // The second run starts from the first one's last step.
+    assert_eq!(d.start.unwrap(), first);
+    assert_eq!(first.step, 8);
+    assert_eq!(d.finish.unwrap().step, 12);
+}
+
+#[test]
+fn the_final_vtu_frame_is_the_last_steps_state() {
+    // Series A writes only the final frame (on_finish); observer B writes the frame of the
+    // last step from its on_step: the files are byte-identical.
+    struct AtStep<'a> {
+        series: VtuSeries<'a>,
+        step: usize,
+    }
+    impl Observer<Elastic> for AtStep<'_> {
+        fn on_step(&mut self, ctx: &StepContext<'_, Elastic>) {
+            if ctx.step == self.step {
+                self.series.write_frame(ctx).unwrap();
+            }
+        }
+    }
+    let (mut model, mut run, _, _) = bar();
+    let nodes = node_set(&model);
+    let facets = lattice::all_facets(model.positions(), model.tets());
+    let (da, db) = (tmp("final-a"), tmp("final-b"));
+    let mut a = VtuSeries::new(&da, &nodes, &facets, 0).unwrap();
+    let mut b = AtStep {
+        series: VtuSeries::new(&db, &nodes, &facets, 0).unwrap(),
+        step: 12,
+    };
+    run.run(&mut model, 13, &mut (&mut a, &mut b)).unwrap();
+    assert_eq!(a.frames(), 1);
+    assert_eq!(b.series.frames(), 1);
+    for f in ["frame-00000.vtu", "facets-00000.vtu", "frames.pvd"] {
+        let (x, y) = (
+            std::fs::read(da.join(f)).unwrap(),
+            std::fs::read(db.join(f)).unwrap(),
+        );
+        assert!(x == y, "{f} differs");
+    }
 }

@@ -26,7 +26,7 @@ use crate::law::FacetLaw;
 use crate::math::Vec3;
 use crate::mechanics::bc::{nodes_on_plane, resultant};
 use crate::mechanics::{
-    BoundaryConditions, Dof, History, Masses, Model, ModelOptions, Prescribed, RefMotion, RigidTie,
+    BoundaryConditions, Dof, History, Model, ModelOptions, Prescribed, RefMotion, RigidTie,
 };
 use crate::mesostructure::Mesostructure;
 use crate::solver::{Explicit, ExplicitOptions, Observer, StepContext, VtuSeries};
@@ -132,23 +132,11 @@ pub struct TestResult {
     pub final_normal_opening: Vec<f64>,
 }
 
-/// Builds the mechanical model of a mesostructure with its cell masses (lumped and block).
+/// Builds the mechanical model of a mesostructure with its cell masses (lumped and block) and
+/// the options that match it: [`Model::from_mesostructure`] with
+/// [`ModelOptions::for_mesostructure`].
 pub fn model_from_mesostructure<L: FacetLaw>(meso: &Mesostructure, law: L) -> Result<Model<L>> {
-    Model::new(
-        law,
-        meso.nodes.positions.clone(),
-        meso.tets.clone(),
-        &meso.facets,
-        Masses {
-            lumped: meso.cells.mass_lumped.clone(),
-            block: Some(meso.cells.mass_block.clone()),
-        },
-        ModelOptions {
-            normal: meso.normal,
-            density: meso.density,
-            ..ModelOptions::default()
-        },
-    )
+    Model::from_mesostructure(meso, law, ModelOptions::for_mesostructure(meso))
 }
 
 struct Recorder {

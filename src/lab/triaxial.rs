@@ -454,7 +454,9 @@ pub fn run_triaxial_observed<L: FacetLaw, O: Observer<L>>(
     let v = run1.velocities().to_vec();
     let opts2 = ExplicitOptions {
         dt: Some(dt),
-        mass_scaling: 1.0, // the model's masses are already scaled
+        // The model's masses are already scaled (uniformly and selectively) by phase 1.
+        mass_scaling: 1.0,
+        target_time_step: None,
         ..solver
     };
     let mut run2 = Explicit::new(&mut model, bcs2, opts2)?;

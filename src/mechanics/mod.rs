@@ -3,10 +3,12 @@
 //!
 //! - [`kinematics`]: the rigid map `A_I`, facet jumps and strains, tet volumetric strain (§4);
 //! - [`Model`]: the assembled model with per-facet law states, internal forces (§5.1),
-//!   commit/revert of trial states, energies (§5.3);
+//!   commit/revert of trial states, energies (§5.3); [`Model::from_mesostructure`] builds one
+//!   from a [`crate::mesostructure::Mesostructure`] with its cell masses;
 //! - [`stiffness`]: facet 12×12 stiffness and sparse assembly;
 //! - [`stress`]: Love–Weber macroscopic stress (§5.3).
 
+mod build;
 pub mod kinematics;
 pub mod model;
 pub mod stiffness;

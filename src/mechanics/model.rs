@@ -128,7 +128,8 @@ pub struct Model<L: FacetLaw> {
     step: usize,
     time: f64,
     chunk_sums: Vec<f64>,
-    chunk_pairs: Vec<(f64, f64)>,
+    /// Whether [`Model::scale_masses`] or [`Model::scale_node_masses`] changed the masses.
+    masses_scaled: bool,
 }
 
 impl<L: FacetLaw> Model<L> {
@@ -311,7 +312,7 @@ impl<L: FacetLaw> Model<L> {
             step: 0,
             time: 0.0,
             chunk_sums: Vec::new(),
-            chunk_pairs: Vec::new(),
+            masses_scaled: false,
         })
     }
 
@@ -365,9 +366,17 @@ impl<L: FacetLaw> Model<L> {
         self.options.density
     }
 
+    /// Whether the masses were scaled since the model was built ([`Model::scale_masses`] with
+    /// a factor other than 1, or [`Model::scale_node_masses`]; e.g. by an
+    /// [`crate::solver::Explicit::new`] with mass scaling).
+    pub fn masses_scaled(&self) -> bool {
+        self.masses_scaled
+    }
+
     /// Multiplies every mass (lumped and block) by `factor` (uniform mass scaling, §7.1).
     pub fn scale_masses(&mut self, factor: f64) -> Result<()> {
         check_positive("mass_scaling", factor)?;
+        self.masses_scaled |= factor != 1.0;
         for m in &mut self.masses.lumped {
             *m *= factor;
         }
@@ -393,6 +402,7 @@ impl<L: FacetLaw> Model<L> {
         for (n, f) in factors.iter().enumerate() {
             check_positive(&format!("mass factor of node {n}"), *f)?;
         }
+        self.masses_scaled = true;
         for (m, f) in self.masses.lumped.iter_mut().zip(factors) {
             *m *= *f;
         }
@@ -744,7 +754,7 @@ impl<L: FacetLaw> Model<L> {
 
     /// Elastic (stored) energy of the current states `½ Σ ℓA* σ·e` (§5.3, as in JAX-LDPM), N·mm.
     /// Exact for elastic laws; an estimate after inelastic loading.
-    pub fn elastic_energy(&mut self) -> f64 {
+    pub fn elastic_energy(&self) -> f64 {
         let st = if self.has_trial {
             &self.trial
         } else {
@@ -756,7 +766,7 @@ impl<L: FacetLaw> Model<L> {
             &self.strain_committed
         };
         let kin = &self.kin;
-        det_sum(&mut self.chunk_sums, kin.len(), |k| {
+        det_sum(&mut Vec::new(), kin.len(), |k| {
             let t = L::traction(&st[k]);
             let e = &es[k];
             0.5 * kin[k].w * (t[0] * e[0] + t[1] * e[1] + t[2] * e[2])
@@ -765,21 +775,21 @@ impl<L: FacetLaw> Model<L> {
 
     /// Energy dissipated by the facets of the current states, `Σ A* D_f` with
     /// [`FacetLaw::dissipated_energy`] per unit area, N·mm.
-    pub fn dissipated_energy(&mut self) -> f64 {
+    pub fn dissipated_energy(&self) -> f64 {
         let st = if self.has_trial {
             &self.trial
         } else {
             &self.committed
         };
         let info = &self.info;
-        det_sum(&mut self.chunk_sums, info.len(), |k| {
+        det_sum(&mut Vec::new(), info.len(), |k| {
             info[k].area * L::dissipated_energy(&st[k])
         })
     }
 
     /// [`Model::elastic_energy`] and [`Model::dissipated_energy`] in one pass over the facets,
     /// N·mm (the same bits as the two separate calls).
-    pub fn facet_energies(&mut self) -> (f64, f64) {
+    pub fn facet_energies(&self) -> (f64, f64) {
         let st = if self.has_trial {
             &self.trial
         } else {
@@ -804,7 +814,7 @@ impl<L: FacetLaw> Model<L> {
             }
             (a, b)
         };
-        let mut parts = std::mem::take(&mut self.chunk_pairs);
+        let mut parts = Vec::new();
         #[cfg(feature = "parallel")]
         (0..nch)
             .into_par_iter()
@@ -820,7 +830,6 @@ impl<L: FacetLaw> Model<L> {
             out.0 += p.0;
             out.1 += p.1;
         }
-        self.chunk_pairs = parts;
         out
     }
 

@@ -8,8 +8,28 @@ use crate::law::FacetLaw;
 use crate::math::Vec6;
 use crate::mechanics::Model;
 
-/// What an observer sees at a step `n` (after the internal forces at `Q^n` are committed and the
-/// velocities `V^{n+½}` are known).
+/// What an observer sees: one consistent state of a run, that of step `n`.
+///
+/// - `on_step` (every step `n`): after the internal forces at `Q^n` are evaluated and their law
+///   states committed and the velocities `V^{n+½}` and the reactions of step n are known,
+///   before the positions move on to `Q^{n+1}`. `time` is t_n, `q` is `Q^n`, `v` is
+///   `V^{n+½}`, `f_int` is `F_int(Q^n)`, `reactions` are those of step n, `model` holds the
+///   states committed at `Q^n` (its tractions and law fields belong to `Q^n`), `energy` the
+///   energies up to step n (works over `[0, t_n]`, kinetic `½ V^{n−½}·M V^{n+½}`; the facet
+///   energies as of the last multiple of `energy_every`).
+/// - `on_finish` (and `on_resume`, and the `on_start` of a [`crate::solver::Explicit::run`]
+///   that continues an earlier one): the context of the last step taken, `n = steps − 1`,
+///   identical field by field to what that step's `on_step` received (the solver has already
+///   computed `Q^{n+1}`, which no context shows: it is [`crate::solver::Explicit::q`]). A run
+///   stopped by an observer finishes with the step at which it asked to stop.
+/// - `on_start` of a run at step 0: the initial state before the first step: `step` 0, `time`
+///   0, `q` the initial DOFs `Q^0`, `v` the initial velocities `v_0` (not yet the half-step
+///   `V^{−½}`), `f_int` and `reactions` zero (not evaluated yet), `model` with the states
+///   committed before the run (the law's initial states for a new model), `energy` zero.
+///
+/// The quasi-static runs of `ldpm run` (`solver.kind = "quasi-static"`) write their VTU frames
+/// from a context per converged load step: `step` and `time` the step number, `dt` 0, `q` the
+/// converged DOFs, `f_int` and the committed states at them, `v` zero, `reactions` empty.
 pub struct StepContext<'a, L: FacetLaw> {
     /// Step index n.
     pub step: usize,
@@ -19,20 +39,22 @@ pub struct StepContext<'a, L: FacetLaw> {
     pub dt: f64,
     /// Uniform mass-scaling factor in use (1 = none).
     pub mass_scaling: f64,
-    /// The model (states committed at `Q^n`).
+    /// The model (states committed at `Q^n`; at the `on_start` of step 0, as before the run).
     pub model: &'a Model<L>,
     /// DOFs `Q^n` per node (mm, rad).
     pub q: &'a [Vec6],
-    /// Velocities `V^{n+½}` per node (mm/s, rad/s).
+    /// Velocities `V^{n+½}` per node (mm/s, rad/s); the initial velocities at the `on_start`
+    /// of step 0.
     pub v: &'a [Vec6],
-    /// Internal forces `F_int(Q^n)` per node (N, N·mm).
+    /// Internal forces `F_int(Q^n)` per node (N, N·mm); zero at the `on_start` of step 0.
     pub f_int: &'a [Vec6],
     /// Reactions (N or N·mm), [`crate::mechanics::BoundaryConditions::n_reactions`] of them:
     /// first one per constraint, in the order of
     /// [`crate::mechanics::BoundaryConditions::constraints`] (the generalized force the
     /// constraint applies to the node), then six `[F; M]` per rigid tie
     /// ([`crate::mechanics::BoundaryConditions::tie_reaction_offset`]), then one per normal
-    /// support ([`crate::mechanics::BoundaryConditions::support_reaction_offset`]).
+    /// support ([`crate::mechanics::BoundaryConditions::support_reaction_offset`]). Those of
+    /// step n; zero at the `on_start` of step 0.
     pub reactions: &'a [f64],
     /// Energies up to step n.
     pub energy: &'a Energy,
@@ -40,7 +62,8 @@ pub struct StepContext<'a, L: FacetLaw> {
 
 /// Hooks called by the solvers; all methods default to doing nothing.
 pub trait Observer<L: FacetLaw> {
-    /// Called once before the first step of a `run`.
+    /// Called once before the first step of a `run` (the initial state, or the last step of
+    /// an earlier `run` of the same solver; see [`StepContext`]).
     fn on_start(&mut self, _ctx: &StepContext<'_, L>) {}
     /// Called at every step.
     fn on_step(&mut self, _ctx: &StepContext<'_, L>) {}
@@ -48,7 +71,8 @@ pub trait Observer<L: FacetLaw> {
     fn should_stop(&mut self, _ctx: &StepContext<'_, L>) -> bool {
         false
     }
-    /// Called once when a `run` ends normally.
+    /// Called once when a `run` ends normally, with the context of its last step (the one
+    /// `on_step` received; see [`StepContext`]).
     fn on_finish(&mut self, _ctx: &StepContext<'_, L>) {}
     /// Return `true` to be handed a checkpoint of the run after this step
     /// ([`Self::on_checkpoint`]; explicit runs).

@@ -6,12 +6,20 @@ use crate::error::{Error, Result};
 use crate::law::FacetLaw;
 use crate::mechanics::Model;
 
+/// Version of the [`ExplicitCheckpoint`] layout that this build writes and reads. Format 1
+/// (this one) added the version itself, the DOF roles and the DOFs of the last step; a
+/// checkpoint without a version (format 0, written by an older `ldpm`) is refused.
+pub const CHECKPOINT_FORMAT: u32 = 1;
+
 /// A restart point of an explicit run: the solver state and the model's committed history.
 /// A run restored from it ([`Explicit::restore`]) continues bit for bit like the uninterrupted
 /// run.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 #[serde(bound = "S: serde::Serialize + serde::de::DeserializeOwned")]
 pub struct ExplicitCheckpoint<S> {
+    /// Layout version ([`CHECKPOINT_FORMAT`] when written by this build; 0 when absent).
+    #[serde(default)]
+    pub format: u32,
     /// Solver state (DOFs, velocities, forces of the last step, energies, options, BCs).
     pub solver: Explicit,
     /// Committed law state of every facet.
@@ -34,6 +42,7 @@ impl Explicit {
             ));
         }
         Ok(ExplicitCheckpoint {
+            format: CHECKPOINT_FORMAT,
             solver: self.clone(),
             states: model.committed_states().to_vec(),
             strains: model.committed_strains().to_vec(),
@@ -43,12 +52,21 @@ impl Explicit {
 
     /// Restores a run from a checkpoint into `model`, a model built like the original one
     /// (its masses either unscaled, then the checkpoint's uniform and selective mass scaling
-    /// are applied, or already scaled). Errors if the sizes or masses do not match.
+    /// are applied, or already scaled). Errors if the checkpoint's format is not
+    /// [`CHECKPOINT_FORMAT`] or the sizes or masses do not match.
     pub fn restore<L: FacetLaw>(
         model: &mut Model<L>,
         ckpt: ExplicitCheckpoint<L::State>,
     ) -> Result<Explicit> {
+        check_format(ckpt.format)?;
         let solver = ckpt.solver;
+        if solver.q_prev.len() != solver.q.len() {
+            return Err(Error::Invalid(format!(
+                "restore: the checkpoint has {} DOF blocks of the last step for {} nodes",
+                solver.q_prev.len(),
+                solver.q.len()
+            )));
+        }
         if model.n_nodes() != solver.q.len() || solver.mass.len() != 6 * model.n_nodes() {
             return Err(Error::Invalid(format!(
                 "restore: checkpoint has {} nodes, model {}",
@@ -91,6 +109,39 @@ impl Explicit {
         model.restore_history(ckpt.states, ckpt.strains, ckpt.internal_work)?;
         Ok(solver)
     }
+}
+
+/// Refuses a checkpoint layout other than [`CHECKPOINT_FORMAT`].
+fn check_format(format: u32) -> Result<()> {
+    if format == CHECKPOINT_FORMAT {
+        return Ok(());
+    }
+    Err(Error::Invalid(format!(
+        "resume: the checkpoint has format {format}{}, this ldpm reads format \
+         {CHECKPOINT_FORMAT}; start the run again",
+        if format == 0 {
+            " (written by an older ldpm)"
+        } else {
+            ""
+        }
+    )))
+}
+
+/// Parses the JSON of an [`ExplicitCheckpoint`]; its format is checked first, so that a
+/// checkpoint of another layout is refused with [`check_format`]'s message.
+pub(super) fn parse_checkpoint<S: serde::Serialize + serde::de::DeserializeOwned>(
+    json: &str,
+) -> Result<ExplicitCheckpoint<S>> {
+    #[derive(serde::Deserialize)]
+    struct Head {
+        #[serde(default)]
+        format: u32,
+    }
+    let unreadable =
+        |e: serde_json::Error| Error::Invalid(format!("resume: unreadable checkpoint: {e}"));
+    let head: Head = serde_json::from_str(json).map_err(unreadable)?;
+    check_format(head.format)?;
+    serde_json::from_str(json).map_err(unreadable)
 }
 
 thread_local! {

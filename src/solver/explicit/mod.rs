@@ -45,10 +45,10 @@ mod step;
 mod supports;
 mod ties;
 
-pub use checkpoint::{resume_from, ExplicitCheckpoint};
+pub use checkpoint::{resume_from, ExplicitCheckpoint, CHECKPOINT_FORMAT};
 pub use guard::{step_count, MAX_STEPS};
 
-use checkpoint::RESUME;
+use checkpoint::{parse_checkpoint, RESUME};
 use guard::check_fixed_step;
 use mass::{block_inverses, block_masses, selective_scaling, Selective};
 use supports::{build_supports, SupportNode};
@@ -251,7 +251,10 @@ pub struct Explicit {
     damp: Vec<f64>,
     /// Role of each DOF `6·node + c` in the step.
     roles: Vec<DofRole>,
+    /// DOFs `Q^n` per node (`Q^{n+1}` once step n is done).
     q: Vec<Vec6>,
+    /// DOFs `Q^{n−1}` of the last step taken (the `q` of its observer context).
+    q_prev: Vec<Vec6>,
     v_half: Vec<Vec6>,
     v_new: Vec<Vec6>,
     f_int: Vec<Vec6>,
@@ -291,6 +294,12 @@ impl Explicit {
     /// the model's masses (once: the uniform factor, then the selective node factors of
     /// [`ExplicitOptions::target_time_step`]), and fixes the time step. The run starts at rest in the
     /// initial configuration unless [`Explicit::set_initial`] is called before the first step.
+    ///
+    /// Mass scaling is never compounded: on a model whose masses are already scaled
+    /// ([`Model::masses_scaled`], e.g. by an earlier `Explicit::new`), options asking for a
+    /// uniform factor other than 1 or a selective target are refused with an [`Error`]; with
+    /// `mass_scaling = 1` and no target, the run uses the model's (scaled) masses as they are
+    /// (e.g. the second phase of a test continuing the first one on the same model).
     pub fn new<L: FacetLaw>(
         model: &mut Model<L>,
         bcs: BoundaryConditions,
@@ -299,6 +308,15 @@ impl Explicit {
         opts.validate()?;
         let nn = model.n_nodes();
         bcs.validate(nn)?;
+        if model.masses_scaled() && (opts.mass_scaling != 1.0 || opts.target_time_step.is_some()) {
+            return Err(Error::Invalid(format!(
+                "explicit: the model's masses are already scaled (by an earlier Explicit::new \
+                 or Model::scale_masses); mass_scaling = {} and target_time_step = {:?} would \
+                 scale them again: build a fresh model, or pass mass_scaling = 1 and no \
+                 target_time_step to run on the scaled masses as they are",
+                opts.mass_scaling, opts.target_time_step
+            )));
+        }
         if opts.mass_scaling != 1.0 {
             model.scale_masses(opts.mass_scaling)?;
         }
@@ -404,6 +422,7 @@ impl Explicit {
             damp,
             roles,
             q: vec![Vec6::zeros(); nn],
+            q_prev: vec![Vec6::zeros(); nn],
             v_half: vec![Vec6::zeros(); nn],
             v_new: vec![Vec6::zeros(); nn],
             f_int: vec![Vec6::zeros(); nn],
@@ -505,8 +524,12 @@ impl Explicit {
         &self.bcs
     }
 
-    /// Runs `n_steps` steps (or until the observer asks to stop), calling `on_start` and
-    /// `on_finish`.
+    /// Runs `n_steps` steps (or until the observer asks to stop), calling `on_start` (or
+    /// `on_resume`) before them and `on_finish` after them. `on_finish` receives the context of
+    /// the last step taken, the one its `on_step` received (so the run's final state is the
+    /// consistent step `n = steps − 1`: `Q^n` with `F_int(Q^n)`, the reactions of step n and
+    /// the states committed at `Q^n`), or the initial state when no step was ever taken; see
+    /// [`StepContext`]. The solver itself has then moved on to `Q^{n+1}` ([`Explicit::q`]).
     pub fn run<L: FacetLaw, O: Observer<L>>(
         &mut self,
         model: &mut Model<L>,
@@ -518,8 +541,7 @@ impl Explicit {
         let mut n_steps = n_steps;
         match RESUME.with(|r| r.borrow_mut().take()) {
             Some(json) if self.step == 0 => {
-                let ck: ExplicitCheckpoint<L::State> = serde_json::from_str(&json)
-                    .map_err(|e| Error::Invalid(format!("resume: unreadable checkpoint: {e}")))?;
+                let ck: ExplicitCheckpoint<L::State> = parse_checkpoint(&json)?;
                 *self = Explicit::restore(model, ck)?;
                 n_steps = n_steps.saturating_sub(self.step);
                 self.notify(model, observer, |o, c| o.on_resume(c));
@@ -587,19 +609,45 @@ impl Explicit {
         observer: &mut O,
         f: impl FnOnce(&mut O, &StepContext<'_, L>),
     ) {
-        let ctx = StepContext {
-            step: self.step,
-            time: self.time,
+        let ctx = match self.last_step_context(model) {
+            Some(ctx) => ctx,
+            None => StepContext {
+                step: self.step,
+                time: self.time,
+                dt: self.dt,
+                mass_scaling: self.opts.mass_scaling,
+                model,
+                q: &self.q,
+                v: &self.v_half,
+                f_int: &self.f_int_prev,
+                reactions: &self.reactions,
+                energy: &self.energy,
+            },
+        };
+        f(observer, &ctx);
+    }
+
+    /// The observer context of the last step taken, `n = steps − 1`, as its `on_step` saw it
+    /// (`Q^n`, `V^{n+½}`, `F_int(Q^n)`, the reactions of step n, the states committed at `Q^n`,
+    /// the energies up to step n); `None` before the first step. What `on_finish` (and the
+    /// `on_start` of a run that continues, and `on_resume`) receive.
+    pub(super) fn last_step_context<'a, L: FacetLaw>(
+        &'a self,
+        model: &'a Model<L>,
+    ) -> Option<StepContext<'a, L>> {
+        let n = self.step.checked_sub(1).filter(|_| self.started)?;
+        Some(StepContext {
+            step: n,
+            time: n as f64 * self.dt,
             dt: self.dt,
             mass_scaling: self.opts.mass_scaling,
             model,
-            q: &self.q,
+            q: &self.q_prev,
             v: &self.v_half,
             f_int: &self.f_int_prev,
             reactions: &self.reactions,
             energy: &self.energy,
-        };
-        f(observer, &ctx);
+        })
     }
 }
 

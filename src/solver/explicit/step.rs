@@ -293,17 +293,21 @@ impl Explicit {
     }
 
     /// Position update `Q^{n+1} = Q^n + Δt V^{n+½}` of the nodes (with the blow-up guard on
-    /// the translations) and the tie bodies, and the swaps that make step n the previous one.
+    /// the translations) and the tie bodies, and the swaps that make step n the previous one
+    /// (`Q^n` is kept in `q_prev` for the observers' context of the last step,
+    /// [`Explicit::last_step_context`]).
     fn advance(&mut self, n: usize, t: f64) -> Result<()> {
         let dt = self.dt;
         let lim = self.guard_length;
         let mut far = None;
-        for (nd, (qa, va)) in self.q.iter_mut().zip(&self.v_new).enumerate() {
-            *qa += va * dt;
-            if far.is_none() && (qa[0].abs() > lim || qa[1].abs() > lim || qa[2].abs() > lim) {
+        let q_prev = self.q_prev.iter_mut().zip(&self.q).zip(&self.v_new);
+        for (nd, ((qn, qa), va)) in q_prev.enumerate() {
+            *qn = qa + va * dt;
+            if far.is_none() && (qn[0].abs() > lim || qn[1].abs() > lim || qn[2].abs() > lim) {
                 far = Some(nd);
             }
         }
+        std::mem::swap(&mut self.q, &mut self.q_prev);
         if let Some(nd) = far {
             return Err(self.moved_too_far(n, t, nd));
         }
