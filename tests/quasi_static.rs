@@ -345,7 +345,7 @@ fn softening_bar_followed_past_peak_with_displacement_control() {
         (w_int - w_ext).abs() <= 1e-4 * w_ext,
         "W_int {w_int} vs W_ext {w_ext}"
     );
-    let mut m = qs.into_model();
+    let m = qs.into_model();
     let diss = m.dissipated_energy();
     assert!(
         diss > 0.0 && diss < w_int,
