@@ -23,7 +23,7 @@
 //!
 //! - this file: [`Explicit`], its options, its construction and public API, `run`;
 //! - `step`: the leapfrog step, with each integrator variant (half-step start, velocity
-//!   update of the lumped or block masses per [`DofRole`], work increments, position update);
+//!   update of the lumped or block masses per `DofRole`, work increments, position update);
 //! - `ties`: the reference bodies of the rigid ties;
 //! - `supports`: the normal supports;
 //! - `mass`: the block masses and the selective mass scaling;
