@@ -18,6 +18,24 @@ pub(crate) const CHUNK: usize = 2048;
 /// `Ldpm2011`'s batched update, whose scratch lanes are kept per thread (so small calls cost
 /// no set-up), while the sub-block's strains stay in L1 (192 measured 3–7 % faster than 512).
 const LAW_BLOCK: usize = 192;
+/// How many CSR entries ahead the gather prefetches a facet's force.
+const PREFETCH: usize = 12;
+
+/// A hint to load the cache line of `p` (x86_64; nothing elsewhere). It changes no result.
+#[inline(always)]
+fn prefetch<T>(p: &T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch is only a hint; it never faults and reads nothing into the program.
+    unsafe {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        _mm_prefetch::<_MM_HINT_T0>((p as *const T).cast::<i8>());
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
+}
+
+/// Sign of a facet's force on its node I (side 0) and J (side 1).
+const SIGN: [f64; 2] = [-1.0, 1.0];
 
 /// Options of a [`Model`]; `Default` gives the reference choices of the formulation.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -80,12 +98,12 @@ impl FacetKin {
 }
 
 /// Generalized internal force of one facet: `f` is the force on node J (node I gets `−f`),
-/// `mi`, `mj` the moments on I and J about themselves (§5.1).
+/// `m[0]`, `m[1]` the moments on I and J about themselves (§5.1), indexed by the side so the
+/// gather reads them without a branch.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(crate) struct FacetForce {
     pub f: Vec3,
-    pub mi: Vec3,
-    pub mj: Vec3,
+    pub m: [Vec3; 2],
 }
 
 /// The mechanical model of an LDPM mesostructure, generic over the facet law `L`.
@@ -730,8 +748,10 @@ impl<L: FacetLaw> Model<L> {
                     let s = t * g.w;
                     forces[o] = FacetForce {
                         f: g.a[0] * s[0] + g.a[1] * s[1] + g.a[2] * s[2],
-                        mi: -(g.bi[0] * s[0] + g.bi[1] * s[1] + g.bi[2] * s[2]),
-                        mj: g.bj[0] * s[0] + g.bj[1] * s[1] + g.bj[2] * s[2],
+                        m: [
+                            -(g.bi[0] * s[0] + g.bi[1] * s[1] + g.bi[2] * s[2]),
+                            g.bj[0] * s[0] + g.bj[1] * s[1] + g.bj[2] * s[2],
+                        ],
                     };
                     if bad.is_none()
                         && !(e.iter().all(|v| v.is_finite()) && t.iter().all(|v| v.is_finite()))
@@ -781,15 +801,18 @@ impl<L: FacetLaw> Model<L> {
         let g = |n: usize, o: &mut Vec6| {
             let mut f = Vec3::zeros();
             let mut m = Vec3::zeros();
-            for &e in &ents[offs[n] as usize..offs[n + 1] as usize] {
-                let ff = &forces[(e >> 1) as usize];
-                if e & 1 == 1 {
-                    f += ff.f;
-                    m += ff.mj;
-                } else {
-                    f -= ff.f;
-                    m += ff.mi;
+            // Without a branch on the side (it alternates at random and a mispredicted
+            // branch drops the loads in flight): `f − x` is `f + (−1·x)` bit for bit.
+            let (a, b) = (offs[n] as usize, offs[n + 1] as usize);
+            for (j, &e) in ents[a..b].iter().enumerate() {
+                // The forces are read in random order: ask for the one PREFETCH entries ahead.
+                if let Some(&ahead) = ents[a..b].get(j + PREFETCH) {
+                    prefetch(&forces[(ahead >> 1) as usize]);
                 }
+                let ff = &forces[(e >> 1) as usize];
+                let side = (e & 1) as usize;
+                f += ff.f * SIGN[side];
+                m += ff.m[side];
             }
             *o = Vec6::new(f.x, f.y, f.z, m.x, m.y, m.z);
         };
