@@ -174,11 +174,39 @@ fn vtu_series_pvd_lists_every_frame_with_its_time() {
             assert!(dir.join(f).is_file());
         }
     }
-    // The facet files carry the traction; the node files displacement and rotation.
-    let fac = std::fs::read_to_string(dir.join("facets-00003.vtu")).unwrap();
+    // The facet files carry the traction; the node files displacement and rotation. The
+    // files are compressed binary by default: the XML before the appended data names them.
+    let head = |f: &str| {
+        let b = std::fs::read(dir.join(f)).unwrap();
+        let at = b
+            .windows(13)
+            .position(|w| w == b"<AppendedData")
+            .expect("appended data");
+        String::from_utf8(b[..at].to_vec()).unwrap()
+    };
+    let fac = head("facets-00003.vtu");
+    assert!(fac.contains("compressor=\"vtkZLibDataCompressor\""));
     assert!(fac.contains("Name=\"traction\""));
-    let nod = std::fs::read_to_string(dir.join("frame-00003.vtu")).unwrap();
+    let nod = head("frame-00003.vtu");
     assert!(nod.contains("Name=\"displacement\"") && nod.contains("Name=\"rotation\""));
+}
+
+#[test]
+fn an_ascii_series_is_text() {
+    let (mut model, mut run, _, _) = bar();
+    let nodes = node_set(&model);
+    let facets = lattice::all_facets(model.positions(), model.tets());
+    let dir = tmp("series-ascii");
+    let mut series = VtuSeries::new(&dir, &nodes, &facets, 10)
+        .unwrap()
+        .encoding(ldpm::io::vtu::VtuEncoding::Ascii);
+    run.run(&mut model, 12, &mut series).unwrap();
+    let files = series.finish().unwrap();
+    assert_eq!(files.len(), 2 * 3 + 1);
+    let fac = std::fs::read_to_string(dir.join("facets-00001.vtu")).unwrap();
+    assert!(fac.contains("Name=\"traction\" NumberOfComponents=\"3\" format=\"ascii\""));
+    let nod = std::fs::read_to_string(dir.join("frame-00002.vtu")).unwrap();
+    assert!(nod.contains("Name=\"displacement\"") && !nod.contains("AppendedData"));
 }
 
 #[test]

@@ -96,3 +96,65 @@ fn the_benchmark_case_files_have_no_warnings() {
         "{w:?}"
     );
 }
+
+#[test]
+fn vtu_output_above_two_gigabytes_is_warned_before_the_run() {
+    use ldpm::io::vtu::VtuEncoding;
+    use ldpm::lab::estimate::{estimate_run, vtu_frame_bytes};
+    use ldpm::lab::run::DEFAULT_CASE;
+    use ldpm::lab::warnings::{output_size_warning, MAX_OUTPUT_BYTES};
+    let path = Path::new("job.toml");
+    let check = |text: &str| {
+        let case = Case::from_toml(text, path).unwrap();
+        let est = estimate_run(&case, text, path).unwrap();
+        (output_size_warning(&case, text, &est), est)
+    };
+    // The default job: 52 frames (1000/20 + 2) of the ~13 000-facet cube, compressed: tens of
+    // MB, no warning.
+    let (w, est) = check(DEFAULT_CASE);
+    assert!(w.is_none(), "{w:?}");
+    assert_eq!(est.vtu_frames, 52.0);
+    let total = est.vtu_bytes.unwrap();
+    assert!(total > 10e6 && total < 200e6, "{total}");
+    // The frame size is the facet and node counts' values in the encoding.
+    let m = est.mesh.unwrap();
+    let frame = |e| vtu_frame_bytes(m.nodes(), m.facets, 3, e);
+    assert_eq!(total, 52.0 * frame(VtuEncoding::Compressed));
+    assert!(frame(VtuEncoding::Ascii) > 1.5 * frame(VtuEncoding::Binary));
+    assert!(frame(VtuEncoding::Binary) > 2.0 * frame(VtuEncoding::Compressed));
+    // A frame every row: about 1000 frames, past 2 GB in ASCII (and in compressed binary on a
+    // larger specimen), named with its line.
+    let every_row = DEFAULT_CASE.replace("vtu_every = 20", "vtu_every = 1");
+    let line = every_row
+        .lines()
+        .position(|l| l.starts_with("vtu_every"))
+        .unwrap()
+        + 1;
+    let ascii = every_row.replace("vtu_every = 1", "vtu_every = 1\nvtu_encoding = \"ascii\"");
+    let (w, est) = check(&ascii);
+    assert!(est.vtu_bytes.unwrap() > MAX_OUTPUT_BYTES);
+    let w = w.expect("a warning for 1000 ASCII frames");
+    assert!(
+        w.starts_with(&format!(
+            "output.vtu_every = 1 (line {line}) writes about 1002 VTU frames"
+        )),
+        "{w}"
+    );
+    assert!(w.contains("(ascii encoding)"), "{w}");
+    assert!(w.contains("vtu_encoding = \"compressed\""), "{w}");
+    let big = every_row.replace("[50.0, 50.0, 50.0]", "[100.0, 100.0, 100.0]");
+    let (w, _) = check(&big);
+    let w = w.expect("a warning for 1000 compressed frames of a 100 mm cube");
+    assert!(
+        w.contains("(compressed encoding)") && w.contains("GB in all"),
+        "{w}"
+    );
+    assert!(!w.contains("vtu_encoding"), "{w}");
+    // Without frames (a bending test writes none), nothing.
+    let bend = big.replace(
+        "kind = \"unconfined-compression\"",
+        "kind = \"three-point-bending\"",
+    );
+    let (w, est) = check(&bend);
+    assert!(w.is_none() && est.vtu_frames == 0.0, "{w:?}");
+}

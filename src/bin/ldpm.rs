@@ -456,7 +456,8 @@ fn with_progress(
 }
 
 /// Prints the cost estimate of a case file (stdout) and refuses it when its memory exceeds the
-/// available memory (unless `no_memory_check`); warns about a run estimated above an hour.
+/// available memory (unless `no_memory_check`); warns about a run estimated above an hour and
+/// about VTU output estimated above 2 GB.
 fn estimate_run(path: &Path, no_memory_check: bool) -> Result<()> {
     use ldpm::lab::estimate;
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
@@ -467,6 +468,9 @@ fn estimate_run(path: &Path, no_memory_check: bool) -> Result<()> {
         estimate::check_memory("this run", need, estimate::available_memory(), MEMORY_HINT)?;
     }
     if let Some(w) = est.long_run_warning() {
+        eprintln!("warning: {w}");
+    }
+    if let Some(w) = ldpm::lab::warnings::output_size_warning(&case, &text, &est) {
         eprintln!("warning: {w}");
     }
     Ok(())

@@ -1,4 +1,4 @@
-//! VTU (VTK XML unstructured grid, ASCII) and PVD (time series) writers for ParaView.
+//! VTU (VTK XML unstructured grid) and PVD (time series) writers for ParaView.
 //!
 //! [`VtuWriter`] holds points, cells and named point/cell data arrays and writes one `.vtu`
 //! file; the solvers can reuse it for time series of node displacements and rotations or facet
@@ -6,17 +6,75 @@
 //! (points with their diameter), [`write_tets`] and [`write_facets`] (triangles with area,
 //! projected area and the node pair they join, plus caller-supplied per-facet fields).
 //!
-//! Reals are written with the shortest round-trip representation ([`super::fmt_real`]).
+//! Three encodings ([`VtuEncoding`]), all read by ParaView (VTK's `vtkXMLUnstructuredGridReader`):
+//!
+//! * [`VtuEncoding::Ascii`]: `format="ascii"` arrays, reals with the shortest round-trip
+//!   representation ([`super::fmt_real`]); human-readable, the largest files.
+//!   [`VtuWriter::write`] and [`VtuWriter::write_to`] write this.
+//! * [`VtuEncoding::Binary`]: `format="appended"` arrays in one `<AppendedData
+//!   encoding="raw">` block, little-endian, each array preceded by its byte count (UInt64).
+//! * [`VtuEncoding::Compressed`] (the default): the same with
+//!   `compressor="vtkZLibDataCompressor"`: each array cut into blocks of [`VTU_BLOCK_SIZE`]
+//!   bytes, each block zlib-compressed at the fixed level [`VTU_COMPRESSION_LEVEL`], behind
+//!   VTK's header of UInt64 `[number of blocks, block size, size of the last block if partial
+//!   (0 if full), compressed size of each block]`.
+//!
+//! Every encoding is deterministic: the same grid gives the same bytes (no timestamps; the
+//! pure-Rust zlib of `flate2`/`miniz_oxide` at a fixed level; blocks compressed in parallel
+//! are joined in order). Binary values are bit-identical to the grid's `f64`/`i64`.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
+
+#[cfg(feature = "parallel")]
+use rayon::prelude::*;
 
 use super::fmt_real;
 use crate::error::{Error, Result};
 use crate::geometry::facet::Facet;
 use crate::math::Vec3;
 use crate::nodes::NodeSet;
+
+/// How a `.vtu` file stores its arrays (see the [module documentation](self)).
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum VtuEncoding {
+    /// `format="ascii"`: text, shortest round-trip reals (human-readable, largest).
+    Ascii,
+    /// `format="appended"`, raw little-endian binary, uncompressed.
+    Binary,
+    /// `format="appended"`, raw binary in zlib-compressed blocks (smallest; the default).
+    #[default]
+    Compressed,
+}
+
+impl VtuEncoding {
+    /// The name used in case files: `ascii`, `binary` or `compressed`.
+    pub fn name(self) -> &'static str {
+        match self {
+            VtuEncoding::Ascii => "ascii",
+            VtuEncoding::Binary => "binary",
+            VtuEncoding::Compressed => "compressed",
+        }
+    }
+}
+
+impl std::fmt::Display for VtuEncoding {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Uncompressed bytes per zlib block of [`VtuEncoding::Compressed`] (1 MiB; VTK's own writer
+/// uses 32 KiB, its reader takes any size, and larger blocks restart the compressor's
+/// dictionary less often: 2.5 % smaller facet frames).
+pub const VTU_BLOCK_SIZE: usize = 1 << 20;
+
+/// zlib level of [`VtuEncoding::Compressed`] (fixed, so that the bytes are reproducible).
+pub const VTU_COMPRESSION_LEVEL: u32 = 6;
 
 /// VTK cell types used by ldpm.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -192,16 +250,9 @@ impl VtuWriter {
         self.cell_data(name, 3, Values::F64(flatten(values)))
     }
 
-    /// Writes the grid as XML to any writer.
+    /// Writes the grid as ASCII XML ([`VtuEncoding::Ascii`]) to any writer.
     pub fn write_to(&self, w: &mut impl Write) -> std::io::Result<()> {
-        for a in self.point_data.iter().chain(&self.cell_data) {
-            if a.name.contains(['"', '<', '>', '&']) {
-                return Err(std::io::Error::new(
-                    std::io::ErrorKind::InvalidInput,
-                    format!("VTU array name {:?} contains XML markup characters", a.name),
-                ));
-            }
-        }
+        self.check_names()?;
         writeln!(w, "<?xml version=\"1.0\"?>")?;
         writeln!(
             w,
@@ -260,11 +311,203 @@ impl VtuWriter {
         Ok(())
     }
 
-    /// Writes the grid to `path` (parent directories created).
+    /// Writes the grid as ASCII VTU to `path` (parent directories created).
     pub fn write(&self, path: impl AsRef<Path>) -> Result<()> {
-        let path = path.as_ref();
-        write_file(path, |w| self.write_to(w))
+        self.write_with(path, VtuEncoding::Ascii)
     }
+
+    /// Writes the grid to `path` in `encoding` (parent directories created).
+    pub fn write_with(&self, path: impl AsRef<Path>, encoding: VtuEncoding) -> Result<()> {
+        let path = path.as_ref();
+        write_file(path, |w| self.write_to_with(w, encoding))
+    }
+
+    /// Writes the grid as XML in `encoding` to any writer ([`VtuEncoding::Ascii`] is
+    /// [`VtuWriter::write_to`]).
+    pub fn write_to_with(&self, w: &mut impl Write, encoding: VtuEncoding) -> std::io::Result<()> {
+        let compressed = match encoding {
+            VtuEncoding::Ascii => return self.write_to(w),
+            VtuEncoding::Binary => false,
+            VtuEncoding::Compressed => true,
+        };
+        self.check_names()?;
+        // (section, VTK type, name, components, little-endian bytes) in file order.
+        let types: Vec<u8> = self.types.clone();
+        let mut arrays: Vec<(&str, &str, &str, usize, Vec<u8>)> = vec![
+            ("Points", "Float64", "Points", 3, le_vec3(&self.points)),
+            (
+                "Cells",
+                "Int64",
+                "connectivity",
+                1,
+                le_u64(&self.connectivity),
+            ),
+            ("Cells", "Int64", "offsets", 1, le_u64(&self.offsets)),
+            ("Cells", "UInt8", "types", 1, types),
+        ];
+        for (tag, data) in [
+            ("PointData", &self.point_data),
+            ("CellData", &self.cell_data),
+        ] {
+            for a in data {
+                let (ty, bytes) = match &a.values {
+                    Values::F64(v) => ("Float64", le_f64(v)),
+                    Values::I64(v) => ("Int64", le_i64(v)),
+                };
+                arrays.push((tag, ty, &a.name, a.components, bytes));
+            }
+        }
+        let blocks: Vec<Vec<u8>> = if compressed {
+            compress_arrays(&arrays.iter().map(|a| a.4.as_slice()).collect::<Vec<_>>())?
+        } else {
+            arrays
+                .iter()
+                .map(|a| {
+                    let mut b = Vec::with_capacity(8 + a.4.len());
+                    b.extend_from_slice(&(a.4.len() as u64).to_le_bytes());
+                    b.extend_from_slice(&a.4);
+                    b
+                })
+                .collect()
+        };
+        writeln!(w, "<?xml version=\"1.0\"?>")?;
+        let compressor = if compressed {
+            " compressor=\"vtkZLibDataCompressor\""
+        } else {
+            ""
+        };
+        writeln!(
+            w,
+            "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\"{compressor}>"
+        )?;
+        writeln!(w, "  <UnstructuredGrid>")?;
+        writeln!(
+            w,
+            "    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">",
+            self.points.len(),
+            self.n_cells()
+        )?;
+        let mut offset = 0usize;
+        let mut open: Option<&str> = None;
+        for ((tag, ty, name, components, _), block) in arrays.iter().zip(&blocks) {
+            if open != Some(*tag) {
+                if let Some(t) = open {
+                    writeln!(w, "      </{t}>")?;
+                }
+                writeln!(w, "      <{tag}>")?;
+                open = Some(*tag);
+            }
+            writeln!(
+                w,
+                "        <DataArray type=\"{ty}\" Name=\"{name}\" NumberOfComponents=\"{components}\" format=\"appended\" offset=\"{offset}\"/>"
+            )?;
+            offset += block.len();
+        }
+        if let Some(t) = open {
+            writeln!(w, "      </{t}>")?;
+        }
+        writeln!(w, "    </Piece>")?;
+        writeln!(w, "  </UnstructuredGrid>")?;
+        write!(w, "  <AppendedData encoding=\"raw\">\n   _")?;
+        for b in &blocks {
+            w.write_all(b)?;
+        }
+        writeln!(w, "\n  </AppendedData>")?;
+        writeln!(w, "</VTKFile>")?;
+        Ok(())
+    }
+
+    /// Refuses array names that would break the XML.
+    fn check_names(&self) -> std::io::Result<()> {
+        for a in self.point_data.iter().chain(&self.cell_data) {
+            if a.name.contains(['"', '<', '>', '&']) {
+                return Err(std::io::Error::new(
+                    std::io::ErrorKind::InvalidInput,
+                    format!("VTU array name {:?} contains XML markup characters", a.name),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+fn le_f64(v: &[f64]) -> Vec<u8> {
+    v.iter().flat_map(|x| x.to_le_bytes()).collect()
+}
+
+fn le_i64(v: &[i64]) -> Vec<u8> {
+    v.iter().flat_map(|x| x.to_le_bytes()).collect()
+}
+
+/// Unsigned ids written as `Int64` (they are below 2⁶³).
+fn le_u64(v: &[u64]) -> Vec<u8> {
+    v.iter().flat_map(|&x| (x as i64).to_le_bytes()).collect()
+}
+
+fn le_vec3(v: &[Vec3]) -> Vec<u8> {
+    v.iter()
+        .flat_map(|p| [p.x, p.y, p.z])
+        .flat_map(|x| x.to_le_bytes())
+        .collect()
+}
+
+/// zlib-compresses one block at [`VTU_COMPRESSION_LEVEL`].
+fn deflate(chunk: &[u8]) -> std::io::Result<Vec<u8>> {
+    let mut e = flate2::write::ZlibEncoder::new(
+        Vec::with_capacity(chunk.len() / 2 + 64),
+        flate2::Compression::new(VTU_COMPRESSION_LEVEL),
+    );
+    e.write_all(chunk)?;
+    e.finish()
+}
+
+/// The arrays in VTK's zlib block layout: for each, the UInt64 header `[blocks, block size,
+/// partial last block size (0 if the last block is full), compressed sizes…]`, then the
+/// compressed blocks. The blocks of all arrays are compressed independently (in parallel with
+/// the `parallel` feature) and joined in order, so the bytes do not depend on the threads.
+fn compress_arrays(raws: &[&[u8]]) -> std::io::Result<Vec<Vec<u8>>> {
+    let chunks: Vec<(usize, &[u8])> = raws
+        .iter()
+        .enumerate()
+        .flat_map(|(k, r)| r.chunks(VTU_BLOCK_SIZE).map(move |c| (k, c)))
+        .collect();
+    #[cfg(feature = "parallel")]
+    let compressed: Vec<Vec<u8>> = chunks
+        .par_iter()
+        .map(|(_, c)| deflate(c))
+        .collect::<std::io::Result<_>>()?;
+    #[cfg(not(feature = "parallel"))]
+    let compressed: Vec<Vec<u8>> = chunks
+        .iter()
+        .map(|(_, c)| deflate(c))
+        .collect::<std::io::Result<_>>()?;
+    let mut out = Vec::with_capacity(raws.len());
+    let mut next = 0;
+    for (k, raw) in raws.iter().enumerate() {
+        let first = next;
+        while next < chunks.len() && chunks[next].0 == k {
+            next += 1;
+        }
+        let blocks = &compressed[first..next];
+        let mut b =
+            Vec::with_capacity(8 * (3 + blocks.len()) + blocks.iter().map(Vec::len).sum::<usize>());
+        let header = [
+            blocks.len() as u64,
+            VTU_BLOCK_SIZE as u64,
+            (raw.len() % VTU_BLOCK_SIZE) as u64,
+        ];
+        for h in header
+            .into_iter()
+            .chain(blocks.iter().map(|c| c.len() as u64))
+        {
+            b.extend_from_slice(&h.to_le_bytes());
+        }
+        for c in blocks {
+            b.extend_from_slice(c);
+        }
+        out.push(b);
+    }
+    Ok(out)
 }
 
 fn check_array(name: &str, components: usize, values: &Values, n: usize, kind: &str) -> Result<()> {
@@ -390,7 +633,7 @@ pub fn particles_grid(nodes: &NodeSet) -> Result<VtuWriter> {
     Ok(g)
 }
 
-/// Writes [`particles_grid`] to `path`.
+/// Writes [`particles_grid`] to `path` (ASCII).
 pub fn write_particles(path: impl AsRef<Path>, nodes: &NodeSet) -> Result<()> {
     particles_grid(nodes)?.write(path)
 }
@@ -411,7 +654,7 @@ pub fn tets_grid(positions: &[Vec3], tets: &[[u32; 4]]) -> Result<VtuWriter> {
     Ok(g)
 }
 
-/// Writes [`tets_grid`] to `path`.
+/// Writes [`tets_grid`] to `path` (ASCII).
 pub fn write_tets(path: impl AsRef<Path>, positions: &[Vec3], tets: &[[u32; 4]]) -> Result<()> {
     tets_grid(positions, tets)?.write(path)
 }
@@ -429,16 +672,56 @@ pub enum FacetField<'a> {
 /// `projected_area` (mm²), `nodes` (the pair I, J), `tet`, `normal` (mechanics normal) and the
 /// caller's named per-facet `fields` (e.g. crack opening, damage).
 pub fn facets_grid(facets: &[Facet], fields: &[(&str, FacetField<'_>)]) -> Result<VtuWriter> {
+    facets_grid_with(facets, fields, false)
+}
+
+/// [`facets_grid`] with shared vertices: each distinct vertex (bit-identical coordinates) is
+/// one point, which the triangles of all facets meeting there refer to. The cells, their order
+/// and all cell data are those of [`facets_grid`] and ParaView draws the same picture, with
+/// about 6.7 times fewer points on generated specimens (a facet's three vertices, the tet's
+/// centroid, a face centroid and an edge midpoint, are shared with its neighbours'). The
+/// compact form of the binary frames of [`crate::solver::VtuSeries`].
+pub fn facets_grid_shared(
+    facets: &[Facet],
+    fields: &[(&str, FacetField<'_>)],
+) -> Result<VtuWriter> {
+    facets_grid_with(facets, fields, true)
+}
+
+fn facets_grid_with(
+    facets: &[Facet],
+    fields: &[(&str, FacetField<'_>)],
+    shared: bool,
+) -> Result<VtuWriter> {
     if 3 * facets.len() > u32::MAX as usize {
         return Err(Error::Invalid(format!(
             "too many facets ({}) for VTU ids",
             facets.len()
         )));
     }
-    let pts: Vec<Vec3> = facets.iter().flat_map(|f| f.vertices).collect();
-    let mut g = VtuWriter::new(pts);
-    let ids: Vec<u32> = (0..3 * facets.len() as u32).collect();
-    g.add_cells(CellType::Triangle, &ids)?;
+    let mut g = if shared {
+        // Points in the order of their first use; lookups only, so the order is deterministic.
+        let mut index: std::collections::HashMap<[u64; 3], u32> = std::collections::HashMap::new();
+        let mut pts = Vec::new();
+        let mut ids = Vec::with_capacity(3 * facets.len());
+        for v in facets.iter().flat_map(|f| f.vertices) {
+            let key = [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
+            let id = *index.entry(key).or_insert_with(|| {
+                pts.push(v);
+                (pts.len() - 1) as u32
+            });
+            ids.push(id);
+        }
+        let mut g = VtuWriter::new(pts);
+        g.add_cells(CellType::Triangle, &ids)?;
+        g
+    } else {
+        let pts: Vec<Vec3> = facets.iter().flat_map(|f| f.vertices).collect();
+        let mut g = VtuWriter::new(pts);
+        let ids: Vec<u32> = (0..3 * facets.len() as u32).collect();
+        g.add_cells(CellType::Triangle, &ids)?;
+        g
+    };
     g.cell_scalars("area", &facets.iter().map(|f| f.area).collect::<Vec<_>>())?;
     g.cell_scalars(
         "projected_area",
@@ -464,7 +747,7 @@ pub fn facets_grid(facets: &[Facet], fields: &[(&str, FacetField<'_>)]) -> Resul
     Ok(g)
 }
 
-/// Writes [`facets_grid`] to `path`.
+/// Writes [`facets_grid`] to `path` (ASCII).
 pub fn write_facets(
     path: impl AsRef<Path>,
     facets: &[Facet],

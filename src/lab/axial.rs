@@ -22,6 +22,7 @@ use serde::{Deserialize, Serialize};
 
 use super::curve::{self, CurveRow, CurveSummary};
 use crate::error::{check_positive, Error, Result};
+use crate::io::vtu::VtuEncoding;
 use crate::law::FacetLaw;
 use crate::math::Vec3;
 use crate::mechanics::bc::{nodes_on_plane, resultant};
@@ -201,7 +202,7 @@ impl<L: FacetLaw> Observer<L> for Recorder {
 /// Runs an axial test on a mesostructure with the explicit solver. VTU frames (nodes with
 /// displacement and rotation, facets with the law's fields and tractions) and a `frames.pvd`
 /// index go to `vtu_dir` when given ([`crate::solver::VtuSeries`], a frame every
-/// `vtu_every` curve rows and one at the end).
+/// `vtu_every` curve rows and one at the end; [`VtuEncoding::Compressed`] files).
 pub fn run_axial<L: FacetLaw>(
     meso: &Mesostructure,
     law: L,
@@ -209,7 +210,8 @@ pub fn run_axial<L: FacetLaw>(
     solver: ExplicitOptions,
     vtu_dir: Option<&Path>,
 ) -> Result<TestResult> {
-    run_axial_with(meso, law, test, solver, vtu_dir, &mut ())
+    let vtu = vtu_dir.map(|d| (d, VtuEncoding::default()));
+    run_axial_with(meso, law, test, solver, vtu, &mut ())
 }
 
 /// The supports and the moving platen of an axial test along z.
@@ -328,13 +330,13 @@ fn in_plane_pins(
 }
 
 /// [`run_axial`] with an extra observer (e.g. a [`crate::solver::Progress`]) called after the
-/// test's own recorder at every step.
+/// test's own recorder at every step, and the VTU frames' directory with their encoding.
 pub fn run_axial_with<L: FacetLaw, O: Observer<L>>(
     meso: &Mesostructure,
     law: L,
     test: &AxialTest,
     solver: ExplicitOptions,
-    vtu_dir: Option<&Path>,
+    vtu: Option<(&Path, VtuEncoding)>,
     observer: &mut O,
 ) -> Result<TestResult> {
     test.validate()?;
@@ -423,13 +425,11 @@ pub fn run_axial_with<L: FacetLaw, O: Observer<L>>(
     let mut solver = Explicit::new(&mut model, bcs, solver)?;
     let n_steps = crate::solver::explicit::step_count(test.end_time, solver.dt())?;
     let every = (n_steps / test.rows).max(1);
-    let mut series = match vtu_dir {
-        Some(d) => Some(VtuSeries::new(
-            d,
-            &meso.nodes,
-            &meso.facets,
-            every * test.vtu_every,
-        )?),
+    let mut series = match vtu {
+        Some((d, encoding)) => Some(
+            VtuSeries::new(d, &meso.nodes, &meso.facets, every * test.vtu_every)?
+                .encoding(encoding),
+        ),
         None => None,
     };
     let mut rec = Recorder {

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::io::vtu::VtuEncoding;
 
 /// `[specimen]`: the shape and size, a mesh file, or an existing Workbench mesostructure.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -242,6 +243,11 @@ pub struct OutputSection {
     /// Write a VTU frame every this many curve rows (0 = none).
     #[serde(default)]
     pub vtu_every: usize,
+    /// How the VTU frames are stored: `"compressed"` (default; zlib-compressed binary),
+    /// `"binary"` (uncompressed binary) or `"ascii"` (human-readable text, several times
+    /// larger). All three are read by ParaView.
+    #[serde(default)]
+    pub vtu_encoding: VtuEncoding,
     /// Replace the files of an earlier run in `dir` (default false: a directory that holds
     /// a run's files is refused; `ldpm run --overwrite` sets it too).
     #[serde(default)]
@@ -257,6 +263,7 @@ impl Default for OutputSection {
         OutputSection {
             dir: default_dir(),
             vtu_every: 0,
+            vtu_encoding: VtuEncoding::default(),
             overwrite: false,
         }
     }

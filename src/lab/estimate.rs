@@ -25,7 +25,10 @@
 //!   Gershgorin bound of [`crate::solver::timestep::stable_time_step`] scales as `√(m/k)` with
 //!   `m ∝ ρ d0³` and `k ∝ E d0`; the coefficient is calibrated against that bound), times
 //!   `√s` for a uniform mass scaling `s`, raised to `solver.target_time_step` if that is larger;
-//! * wall time: facets × steps / [`FACET_UPDATES_PER_SECOND`] (measured).
+//! * wall time: facets × steps / [`FACET_UPDATES_PER_SECOND`] (measured);
+//! * VTU output: frames ([`vtu_frames`]) × bytes per frame ([`vtu_frame_bytes`]: the values
+//!   each frame's two files hold per node and per facet, 8 bytes each in binary, times the
+//!   measured [`ASCII_BYTES_PER_VALUE`] or [`COMPRESSED_FRACTION`]).
 
 use super::case::{Case, TimeStep};
 use super::warnings::default_end_time;
@@ -92,6 +95,79 @@ pub const NOTCHED_TIME_STEP_FACTOR: f64 = 0.59;
 /// run (part of it shared with other jobs; 1.4–1.8e7 alone). The estimate uses the shared
 /// figure, so on a free machine runs end sooner than estimated.
 pub const FACET_UPDATES_PER_SECOND: f64 = 1.0e7;
+
+/// Values (8-byte reals and integers) per node of a VTU frame's node file: the position (3),
+/// `diameter`, `tessellation_diameter`, `surface`, `displacement` (3), `rotation` (3), and the
+/// vertex cell's connectivity and offset (2; plus one type byte).
+pub const VTU_VALUES_PER_NODE: f64 = 14.0;
+
+/// Values per facet of a VTU frame's facet file without the law's fields: the 3 vertices (9),
+/// the triangle's connectivity and offset (4; plus one type byte), `area`, `projected_area`,
+/// `nodes` (2), `tet`, `normal` (3) and `traction` (3).
+pub const VTU_VALUES_PER_FACET: f64 = 24.0;
+
+/// Measured bytes per value of the ASCII encoding (shortest round-trip reals and their
+/// separators; small integers are shorter): the default job's frames hold 360 798 values
+/// (291 nodes, 13 212 facets) in 5.3 MB, 14.7 bytes per value (the first frame, all fields
+/// still zero, 11); rounded up.
+pub const ASCII_BYTES_PER_VALUE: f64 = 15.0;
+
+/// Measured size of the compressed encoding over the uncompressed binary one with a facet's
+/// three own vertices (the `8 × values` of [`vtu_frame_bytes`]): 0.18–0.35 over the default
+/// job's frames (the facets' shared vertices and the closed cracks of the first frames
+/// compress best); rounded up to leave room for less compressible fields.
+pub const COMPRESSED_FRACTION: f64 = 0.4;
+
+/// Bytes of one VTU frame (its node file and facet file) of a model with `nodes` nodes and
+/// `facets` facets whose law has `law_fields` scalar fields, in `encoding` (see the module
+/// documentation).
+pub fn vtu_frame_bytes(
+    nodes: f64,
+    facets: f64,
+    law_fields: usize,
+    encoding: crate::io::vtu::VtuEncoding,
+) -> f64 {
+    use crate::io::vtu::VtuEncoding;
+    let values = VTU_VALUES_PER_NODE * nodes + (VTU_VALUES_PER_FACET + law_fields as f64) * facets;
+    let binary = 8.0 * values + nodes + facets;
+    match encoding {
+        VtuEncoding::Ascii => ASCII_BYTES_PER_VALUE * values,
+        VtuEncoding::Binary => binary,
+        VtuEncoding::Compressed => COMPRESSED_FRACTION * binary,
+    }
+}
+
+/// VTU frames an `ldpm run` of `case` writes (an upper estimate): with `output.vtu_every =
+/// n > 0`, one every `n` of the about 1000 curve rows of the explicit compression, tension,
+/// uniaxial-strain and free-vibration runs (`1000/n + 2`, the first and the last included),
+/// one every `n` load steps of a quasi-static compression or tension (`end_strain /
+/// increment / n + 2`, the steps of a run without increment growth); with `vtu_every = 0` the
+/// final frame of an explicit compression or tension, none otherwise. The hydrostatic,
+/// triaxial and bending tests write no frames.
+pub fn vtu_frames(case: &Case) -> f64 {
+    let every = case.output.vtu_every;
+    let kind = case.test.kind.as_str();
+    let qs = case.solver.kind == "quasi-static";
+    let axial = matches!(kind, "unconfined-compression" | "direct-tension");
+    if every == 0 {
+        return if axial && !qs { 1.0 } else { 0.0 };
+    }
+    let n = every as f64;
+    match (kind, qs) {
+        ("unconfined-compression" | "direct-tension", true) => {
+            let steps = match (case.test.end_strain, case.solver.increment) {
+                (Some(e), Some(i)) if e > 0.0 && i > 0.0 => (e / i).ceil(),
+                _ => 100.0,
+            };
+            (steps / n).floor() + 2.0
+        }
+        (
+            "unconfined-compression" | "direct-tension" | "uniaxial-strain" | "free-vibration",
+            false,
+        ) => (1000.0 / n).floor() + 2.0,
+        _ => 0.0,
+    }
+}
 
 /// An estimated run longer than this (s) gets a warning line (1 h).
 pub const LONG_RUN_SECONDS: f64 = 3600.0;
@@ -187,6 +263,11 @@ pub struct RunEstimate {
     /// Wall time of the explicit steps at [`FACET_UPDATES_PER_SECOND`], s (`None` without
     /// `mesh` or `steps`).
     pub wall_seconds: Option<f64>,
+    /// VTU frames the run writes ([`vtu_frames`]).
+    pub vtu_frames: f64,
+    /// Bytes of those frames in the case's `output.vtu_encoding` ([`vtu_frame_bytes`];
+    /// `None` without `mesh`).
+    pub vtu_bytes: Option<f64>,
 }
 
 impl RunEstimate {
@@ -222,6 +303,9 @@ impl std::fmt::Display for RunEstimate {
         }
         if let Some(w) = self.wall_seconds {
             write!(f, ", about {} wall (estimate)", duration(w))?;
+        }
+        if let (Some(b), true) = (self.vtu_bytes, self.vtu_frames > 0.0) {
+            write!(f, "; {} VTU frames, {}", count(self.vtu_frames), bytes(b))?;
         }
         Ok(())
     }
@@ -293,6 +377,11 @@ pub fn estimate_run(case: &Case, source: &str, path: &std::path::Path) -> Result
         (Some(m), Some(n)) => Some(m.facets * n / FACET_UPDATES_PER_SECOND),
         _ => None,
     };
+    let vtu_frames = vtu_frames(case);
+    let law_fields = <crate::law::Ldpm2011 as crate::law::FacetLaw>::fields().len();
+    let vtu_bytes = mesh.as_ref().map(|m| {
+        vtu_frames * vtu_frame_bytes(m.nodes(), m.facets, law_fields, case.output.vtu_encoding)
+    });
     Ok(RunEstimate {
         memory_bytes: mesh
             .as_ref()
@@ -301,6 +390,8 @@ pub fn estimate_run(case: &Case, source: &str, path: &std::path::Path) -> Result
         time_step,
         steps,
         wall_seconds,
+        vtu_frames,
+        vtu_bytes,
     })
 }
 

@@ -1223,7 +1223,7 @@ fn run_axial_kind(
         law,
         &test,
         solver,
-        Some(&vtu_dir),
+        Some((&vtu_dir, setup.case.output.vtu_encoding)),
         &mut progress,
     )
     .map_err(|e| setup.locate("test", e))?;
@@ -1308,6 +1308,7 @@ fn vtu_by_time<'m>(setup: &'m RunSetup<'_>, end: f64, scale: f64) -> Result<Opti
         &setup.meso.facets,
         0,
     )?
+    .encoding(setup.case.output.vtu_encoding)
     .every_time(interval)?
     .time_scale(scale)?;
     Ok(Some(s))
@@ -1537,12 +1538,15 @@ pub fn run_axial_quasi_static(
     let inc0 = increment * len;
     let vtu_every = setup.case.output.vtu_every;
     let mut series = if vtu_every > 0 {
-        Some(VtuSeries::new(
-            &setup.dir.join("vtu"),
-            &setup.meso.nodes,
-            &setup.meso.facets,
-            vtu_every,
-        )?)
+        Some(
+            VtuSeries::new(
+                &setup.dir.join("vtu"),
+                &setup.meso.nodes,
+                &setup.meso.facets,
+                vtu_every,
+            )?
+            .encoding(setup.case.output.vtu_encoding),
+        )
     } else {
         None
     };

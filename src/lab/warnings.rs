@@ -11,8 +11,11 @@
 //!   then shapes the curve).
 //! * [`mass_scaling_warning`]: selective mass scaling that added more than
 //!   [`MAX_ADDED_MASS_FRACTION`] of the specimen's mass.
+//! * [`output_size_warning`]: VTU frames estimated above [`MAX_OUTPUT_BYTES`] in all
+//!   (`output.vtu_every` too small for the specimen); `ldpm run` prints it with the cost
+//!   estimate, before the run starts.
 //!
-//! Units: densities t/mm³, times s, energies N·mm.
+//! Units: densities t/mm³, times s, energies N·mm, sizes bytes.
 
 use super::case::Case;
 use super::curve::CurveRow;
@@ -29,6 +32,41 @@ pub const MAX_KINETIC_FRACTION: f64 = 0.05;
 /// Largest mass the selective mass scaling may add without a warning, as a fraction of the
 /// model's total mass (0.05).
 pub const MAX_ADDED_MASS_FRACTION: f64 = 0.05;
+
+/// Estimated VTU output above which `ldpm run` warns before starting, bytes (2 GB).
+pub const MAX_OUTPUT_BYTES: f64 = 2.0e9;
+
+/// A warning when the VTU frames of a run are estimated above [`MAX_OUTPUT_BYTES`]:
+/// `estimate` is the case's [`super::estimate::estimate_run`] (frames × bytes per frame from
+/// the estimated node and facet counts in `output.vtu_encoding`), `source` the case text (for
+/// the line of `output.vtu_every`). Nothing without a size estimate (an imported
+/// mesostructure).
+pub fn output_size_warning(
+    case: &Case,
+    source: &str,
+    estimate: &super::estimate::RunEstimate,
+) -> Option<String> {
+    use super::estimate::bytes;
+    let total = estimate.vtu_bytes?;
+    if !(total > MAX_OUTPUT_BYTES) {
+        return None;
+    }
+    let frames = estimate.vtu_frames;
+    let every = case.output.vtu_every;
+    let line = at(Case::key_line(source, "output", "vtu_every"), false);
+    Some(format!(
+        "output.vtu_every = {every}{line} writes about {frames:.0} VTU frames of {} each          ({} encoding), {} in all (more than {}): raise output.vtu_every{}",
+        bytes(total / frames),
+        case.output.vtu_encoding,
+        bytes(total),
+        bytes(MAX_OUTPUT_BYTES),
+        if case.output.vtu_encoding == crate::io::vtu::VtuEncoding::Compressed {
+            ""
+        } else {
+            " or use output.vtu_encoding = \"compressed\""
+        }
+    ))
+}
 
 /// The keys of `[test]` that only some test kinds read (`kinds`), with the other kinds ignoring
 /// them (from the `run_<kind>` functions of [`super::run`]).

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
 use crate::geometry::Facet;
-use crate::io::vtu::{self, FacetField};
+use crate::io::vtu::{self, VtuEncoding};
 use crate::law::FacetLaw;
 use crate::math::Vec3;
 use crate::mechanics::Model;
@@ -37,6 +37,15 @@ pub fn law_fields<L: FacetLaw>(model: &Model<L>) -> Vec<(String, Vec<f64>)> {
 /// Times in the PVD are the solver's time divided by [`VtuSeries::time_scale`] (1 by default;
 /// √s for the exactly time-scaled runs of [`crate::lab::vibration`]).
 ///
+/// The files are [`VtuEncoding::Compressed`] (zlib-compressed appended binary) unless
+/// [`VtuSeries::encoding`] chooses otherwise. Each file is self-contained (its points and
+/// cells, then the fields), as ParaView's PVD reader needs: VTK's XML formats have no way to
+/// refer to the geometry of another file, so the unchanging facet polygons are repeated in
+/// every frame, where compression shrinks them; the binary encodings write the facets with
+/// shared vertices ([`vtu::facets_grid_shared`]: the same triangles and cell data, 6–7 times
+/// fewer points), the ASCII one as before with three points per facet
+/// (docs/performance.md, "Ninth session: VTU output").
+///
 /// Errors (a file that cannot be written, a model that does not match the node set or the
 /// facets) stop the run; [`VtuSeries::finish`] returns them.
 pub struct VtuSeries<'a> {
@@ -47,6 +56,10 @@ pub struct VtuSeries<'a> {
     every_time: Option<f64>,
     next_time: f64,
     time_scale: f64,
+    encoding: VtuEncoding,
+    /// The unchanging part of the frames (nodes with their diameters, facets with their
+    /// geometry and static cell data), built at the first frame.
+    templates: Option<(vtu::VtuWriter, vtu::VtuWriter)>,
     entries: Vec<(f64, String)>,
     last_step: Option<usize>,
     err: Option<Error>,
@@ -65,6 +78,8 @@ impl<'a> VtuSeries<'a> {
             every_time: None,
             next_time: 0.0,
             time_scale: 1.0,
+            encoding: VtuEncoding::default(),
+            templates: None,
             entries: Vec::new(),
             last_step: None,
             err: None,
@@ -85,6 +100,13 @@ impl<'a> VtuSeries<'a> {
         crate::error::check_positive("time_scale", scale)?;
         self.time_scale = scale;
         Ok(self)
+    }
+
+    /// Writes the files in `encoding` (default [`VtuEncoding::Compressed`]).
+    pub fn encoding(mut self, encoding: VtuEncoding) -> Self {
+        self.encoding = encoding;
+        self.templates = None;
+        self
     }
 
     /// Frames written so far.
@@ -134,20 +156,30 @@ impl<'a> VtuSeries<'a> {
         let k = self.frames();
         let name = format!("frame-{k:05}.vtu");
         let facets = format!("facets-{k:05}.vtu");
-        let mut g = vtu::particles_grid(self.nodes)?;
+        if self.templates.is_none() {
+            // ASCII frames keep the text files of before (three own points per facet); the
+            // binary ones share the facet vertices (vtu::facets_grid_shared).
+            let facets = match self.encoding {
+                VtuEncoding::Ascii => vtu::facets_grid(self.facets, &[])?,
+                _ => vtu::facets_grid_shared(self.facets, &[])?,
+            };
+            self.templates = Some((vtu::particles_grid(self.nodes)?, facets));
+        }
+        let (nodes_grid, facets_grid) = self.templates.as_ref().expect("built above");
+        let mut g = nodes_grid.clone();
         let u: Vec<Vec3> = ctx.q.iter().map(|q| Vec3::new(q[0], q[1], q[2])).collect();
         let th: Vec<Vec3> = ctx.q.iter().map(|q| Vec3::new(q[3], q[4], q[5])).collect();
         g.point_vectors("displacement", &u)?;
         g.point_vectors("rotation", &th)?;
-        g.write(self.dir.join(&name))?;
+        g.write_with(self.dir.join(&name), self.encoding)?;
         let values = law_fields(model);
         let tractions: Vec<Vec3> = (0..model.n_facets()).map(|k| model.traction(k)).collect();
-        let mut fields: Vec<(&str, FacetField<'_>)> = values
-            .iter()
-            .map(|(n, v)| (n.as_str(), FacetField::Scalar(v)))
-            .collect();
-        fields.push(("traction", FacetField::Vector(&tractions)));
-        vtu::write_facets(self.dir.join(&facets), self.facets, &fields)?;
+        let mut f = facets_grid.clone();
+        for (n, v) in &values {
+            f.cell_scalars(n, v)?;
+        }
+        f.cell_vectors("traction", &tractions)?;
+        f.write_with(self.dir.join(&facets), self.encoding)?;
         let t = ctx.time / self.time_scale;
         self.entries.push((t, name));
         self.entries.push((t, facets));
