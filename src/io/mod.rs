@@ -3,7 +3,8 @@
 //! * [`workbench`]: the Chrono Workbench (chrono-preprocessor) `-data-*.dat` files, read and
 //!   written in their own layout, and the `ldpm workbench tessellate` operation
 //!   ([`workbench::retessellate`]).
-//! * [`vtu`]: a small hand-written VTU (XML, ASCII) and PVD writer for ParaView.
+//! * [`vtu`]: a small hand-written VTU (XML: ASCII, raw binary or zlib-compressed binary) and
+//!   PVD writer for ParaView.
 //! * [`svg`]: dependency-free SVG line plots (stress–strain curves).
 //! * [`crackmap`]: crack maps (cracked facets projected on a plane) as SVG.
 

@@ -48,7 +48,7 @@ pub fn output_size_warning(
 ) -> Option<String> {
     use super::estimate::bytes;
     let total = estimate.vtu_bytes?;
-    if !(total > MAX_OUTPUT_BYTES) {
+    if total.is_nan() || total <= MAX_OUTPUT_BYTES {
         return None;
     }
     let frames = estimate.vtu_frames;
