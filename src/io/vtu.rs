@@ -250,13 +250,13 @@ impl VtuWriter {
         self.cell_data(name, 3, Values::F64(flatten(values)))
     }
 
-    /// Writes the grid as ASCII XML ([`VtuEncoding::Ascii`]) to any writer.
-    pub fn write_to(&self, w: &mut impl Write) -> std::io::Result<()> {
-        self.check_names()?;
+    /// The XML declaration and the opening `VTKFile` (with `extra` attributes), `UnstructuredGrid`
+    /// and `Piece` tags.
+    fn write_head(&self, w: &mut impl Write, extra: &str) -> std::io::Result<()> {
         writeln!(w, "<?xml version=\"1.0\"?>")?;
         writeln!(
             w,
-            "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">"
+            "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\"{extra}>"
         )?;
         writeln!(w, "  <UnstructuredGrid>")?;
         writeln!(
@@ -264,7 +264,13 @@ impl VtuWriter {
             "    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">",
             self.points.len(),
             self.n_cells()
-        )?;
+        )
+    }
+
+    /// Writes the grid as ASCII XML ([`VtuEncoding::Ascii`]) to any writer.
+    pub fn write_to(&self, w: &mut impl Write) -> std::io::Result<()> {
+        self.check_names()?;
+        self.write_head(w, "")?;
         writeln!(w, "      <Points>")?;
         write_array(w, "Float64", "Points", 3, |w| {
             for p in &self.points {
@@ -366,23 +372,12 @@ impl VtuWriter {
                 })
                 .collect()
         };
-        writeln!(w, "<?xml version=\"1.0\"?>")?;
         let compressor = if compressed {
             " compressor=\"vtkZLibDataCompressor\""
         } else {
             ""
         };
-        writeln!(
-            w,
-            "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\"{compressor}>"
-        )?;
-        writeln!(w, "  <UnstructuredGrid>")?;
-        writeln!(
-            w,
-            "    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">",
-            self.points.len(),
-            self.n_cells()
-        )?;
+        self.write_head(w, compressor)?;
         let mut offset = 0usize;
         let mut open: Option<&str> = None;
         for ((tag, ty, name, components, _), block) in arrays.iter().zip(&blocks) {
