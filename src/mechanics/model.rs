@@ -67,6 +67,14 @@ pub struct Masses {
     pub block: Option<Vec<Mat6>>,
 }
 
+impl Masses {
+    /// The lumped masses flattened per DOF, `[m, m, m, J_xx, J_yy, J_zz]` of node 0, then node
+    /// 1, … (t and t·mm²).
+    pub fn lumped_dofs(&self) -> Vec<f64> {
+        self.lumped.iter().flat_map(|v| v.iter().copied()).collect()
+    }
+}
+
 /// Constant kinematic data of one facet: the rows of its 3×12 strain map `B` (§4.2) and the
 /// weight ℓA*.
 ///

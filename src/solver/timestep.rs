@@ -16,12 +16,7 @@ use crate::mechanics::{Model, Tangent};
 /// Upper bound of the highest circular frequency ω_max (rad/s) of `M_L⁻¹ K` (Gershgorin),
 /// with the lumped masses of the model.
 pub fn gershgorin_omega_max<L: FacetLaw>(model: &Model<L>) -> f64 {
-    let m: Vec<f64> = model
-        .masses()
-        .lumped
-        .iter()
-        .flat_map(|v| v.iter().copied().collect::<Vec<_>>())
-        .collect();
+    let m: Vec<f64> = model.masses().lumped_dofs();
     gershgorin_omega_max_with(model, &m)
 }
 

@@ -75,12 +75,7 @@ impl Explicit {
             )));
         }
         let s = solver.opts.mass_scaling;
-        let m: Vec<f64> = model
-            .masses()
-            .lumped
-            .iter()
-            .flat_map(|v| v.iter().copied().collect::<Vec<_>>())
-            .collect();
+        let m: Vec<f64> = model.masses().lumped_dofs();
         let fac = &solver.selective.factors;
         let node_f = |i: usize| if fac.is_empty() { 1.0 } else { fac[i / 6] };
         let same = |f: f64, sel: bool| {

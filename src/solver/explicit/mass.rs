@@ -112,12 +112,7 @@ pub(super) fn selective_scaling<L: FacetLaw>(
     target: f64,
 ) -> Result<Selective> {
     let nn = model.n_nodes();
-    let mass: Vec<f64> = model
-        .masses()
-        .lumped
-        .iter()
-        .flat_map(|m| m.iter().copied().collect::<Vec<_>>())
-        .collect();
+    let mass: Vec<f64> = model.masses().lumped_dofs();
     let mut roles = dof_roles(bcs, nn)?;
     let ties = build_ties(model, bcs, &mass, opts, &mut roles)?;
     let w_spring2 = tie_spring_omega_sq(&ties);

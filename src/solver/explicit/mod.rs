@@ -356,12 +356,7 @@ impl Explicit {
         };
         let mass: Vec<f64> = match mass_diag {
             Some(d) => d,
-            None => model
-                .masses()
-                .lumped
-                .iter()
-                .flat_map(|m| m.iter().copied().collect::<Vec<_>>())
-                .collect(),
+            None => model.masses().lumped_dofs(),
         };
         let mut roles = dof_roles(&bcs, nn)?;
         if opts.mass == MassKind::Block && !(bcs.ties.is_empty() && bcs.supports.is_empty()) {
