@@ -145,9 +145,8 @@ pub struct Model<L: FacetLaw> {
     trial: Vec<L::State>,
     strain_committed: Vec<[f64; 3]>,
     strain_trial: Vec<[f64; 3]>,
-    /// Trapezoidal internal work of each chunk of [`CHUNK`] facets in the last evaluation, N·mm.
-    chunk_work: Vec<f64>,
-    /// Per-chunk results of the facet loop: lowest non-finite facet and work.
+    /// Per-chunk results of the last facet loop: the lowest non-finite facet and the chunk's
+    /// trapezoidal internal work, N·mm.
     chunk_results: Vec<(Option<usize>, f64)>,
     /// Order in which [`Model::gather`] visits the nodes (ascending first facet).
     gather_order: Vec<u32>,
@@ -346,7 +345,6 @@ impl<L: FacetLaw> Model<L> {
             trial: Vec::new(),
             strain_committed: vec![[0.0; 3]; nf],
             strain_trial: Vec::new(),
-            chunk_work: Vec::new(),
             chunk_results: Vec::new(),
             gather_order,
             gather_buf: Vec::new(),
@@ -620,7 +618,7 @@ impl<L: FacetLaw> Model<L> {
         let bad = self.facet_loop(q, in_place);
         self.has_trial = !in_place;
         if in_place {
-            self.internal_work += self.chunk_work.iter().fold(0.0, |a, w| a + w);
+            self.internal_work += self.chunk_work();
         }
         if let Some(k) = bad {
             let (e, s) = if in_place {
@@ -676,7 +674,7 @@ impl<L: FacetLaw> Model<L> {
     }
 
     /// Strains, law update, tractions and facet forces, one chunk of [`CHUNK`] facets a work
-    /// unit; the chunks' trapezoidal internal work goes to `chunk_work` (summed in facet order
+    /// unit; the chunks' trapezoidal internal work goes to `chunk_results` (summed in facet order
     /// within a chunk, as [`det_sum`] does). `in_place`: the update overwrites the committed
     /// states and strains; else it goes to the trial arrays. Returns the lowest non-finite
     /// facet.
@@ -790,8 +788,6 @@ impl<L: FacetLaw> Model<L> {
                     .map(|(ci, ((t, s), f))| chunk(ci, t, s, f)),
             );
         }
-        self.chunk_work.clear();
-        self.chunk_work.extend(results.iter().map(|r| r.1));
         let bad = results.iter().filter_map(|r| r.0).min();
         self.chunk_results = results;
         bad
@@ -846,10 +842,15 @@ impl<L: FacetLaw> Model<L> {
         if !self.has_trial {
             return;
         }
-        self.internal_work += self.chunk_work.iter().fold(0.0, |a, w| a + w);
+        self.internal_work += self.chunk_work();
         std::mem::swap(&mut self.committed, &mut self.trial);
         std::mem::swap(&mut self.strain_committed, &mut self.strain_trial);
         self.has_trial = false;
+    }
+
+    /// Internal work of the last facet loop: the chunks' sums added in chunk order, N·mm.
+    fn chunk_work(&self) -> f64 {
+        self.chunk_results.iter().fold(0.0, |a, r| a + r.1)
     }
 
     /// Discards the pending trial states (the committed history is untouched).
