@@ -620,3 +620,50 @@ fn current_tangent_stiffness_is_derivative_of_forces() {
         .fold(0.0, f64::max);
     assert!(diff > 1e-3 * ke.values.iter().map(|v| v.abs()).fold(0.0, f64::max));
 }
+
+#[test]
+fn fused_update_and_commit_equals_internal_forces_then_commit() {
+    // A law with history (tensile damage, compression), a block large enough for several
+    // chunks of the facet loop, and strains that grow, reverse and grow again: every step's
+    // forces, states, strains and accumulated work of `internal_forces_committed` must be the
+    // bits of `internal_forces` + `commit`.
+    use ldpm::law::{Ldpm2011, Ldpm2011Params};
+    use ldpm::mechanics::ModelOptions;
+    let law = Ldpm2011::new(Ldpm2011Params::benchmark_2026()).unwrap();
+    let mut a = box_model(law, [6, 6, 6], 5.0, 0.2, 31, ModelOptions::default());
+    assert!(a.n_facets() > 2 * 2048, "{} facets", a.n_facets());
+    let mut b = a.clone();
+    let nn = a.n_nodes();
+    let dir = random_q(nn, 1e-3, 32);
+    let (mut fa, mut fb) = (vec![Vec6::zeros(); nn], vec![Vec6::zeros(); nn]);
+    for (step, s) in [0.2, 0.6, 1.0, 0.4, -0.5, 1.5, 2.5].into_iter().enumerate() {
+        let q: Vec<Vec6> = dir.iter().map(|d| d * s).collect();
+        a.internal_forces(&q, &mut fa).unwrap();
+        a.commit();
+        b.internal_forces_committed(&q, &mut fb).unwrap();
+        assert!(!b.has_trial());
+        let bits = |v: &[Vec6]| -> Vec<u64> {
+            v.iter()
+                .flat_map(|x| x.iter().map(|y| y.to_bits()).collect::<Vec<_>>())
+                .collect()
+        };
+        assert_eq!(bits(&fa), bits(&fb), "forces of step {step}");
+        assert_eq!(
+            a.committed_states(),
+            b.committed_states(),
+            "states of step {step}"
+        );
+        assert_eq!(
+            a.committed_strains(),
+            b.committed_strains(),
+            "strains of step {step}"
+        );
+        assert_eq!(
+            a.internal_work().to_bits(),
+            b.internal_work().to_bits(),
+            "work of step {step}"
+        );
+    }
+    // The loading reached the softening branch, so the history was exercised.
+    assert!(b.committed_states().iter().any(|s| s.damage > 0.0));
+}
