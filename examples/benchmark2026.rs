@@ -27,7 +27,8 @@
 //! 1126 mm), the study's load strip and protocol (15 mm/s after 2 ms, to 0.1 s) and CMOD;
 //! default s = 1 (the arms' inertia forbids uniform mass scaling, docs/validation.md §10), which
 //! makes the full record a multi-hour run. `--standalone`: supports directly on the core
-//! (25 mm strips at span 75 mm, a deep-beam demonstration, s = 400).
+//! (25 mm strips at span 75 mm, a deep-beam demonstration, s = 400). `--core-length L`: an LDPM
+//! core L mm long (arms shortened to keep the span), to move the rigid face ties off the notch.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -55,6 +56,8 @@ struct Args {
     end_time: Option<f64>,
     confinement: Option<f64>,
     standalone: bool,
+    core_length: Option<f64>,
+    spacing: Option<f64>,
     out: Option<PathBuf>,
 }
 
@@ -68,6 +71,8 @@ fn parse_args() -> Result<Args> {
         end_time: None,
         confinement: None,
         standalone: false,
+        core_length: None,
+        spacing: None,
         out: None,
     };
     let num = |k: &str, v: Option<String>| -> Result<f64> {
@@ -88,6 +93,8 @@ fn parse_args() -> Result<Args> {
             "--end-time" => a.end_time = Some(num("--end-time", it.next())?),
             "--confinement" => a.confinement = Some(num("--confinement", it.next())?),
             "--standalone" => a.standalone = true,
+            "--spacing" => a.spacing = Some(num("--spacing", it.next())?),
+            "--core-length" => a.core_length = Some(num("--core-length", it.next())?),
             "--out" => {
                 a.out =
                     Some(PathBuf::from(it.next().ok_or_else(|| {
@@ -104,28 +111,33 @@ fn parse_args() -> Result<Args> {
         return Err(Error::Invalid(
             "usage: benchmark2026 uc|vibration|uniaxial-strain|dogbone|hydrostatic|triaxial|tpb \
              [--seed N] [--mass-scaling S] [--target-dt DT] [--end-time T] [--confinement P] [--standalone] \
-             [--out DIR]"
+             [--core-length L] [--spacing H] [--out DIR]"
                 .into(),
         ));
     }
     Ok(a)
 }
 
-fn spec(shape: &str, size: &[f64]) -> Result<SpecimenSpec> {
+fn spec(shape: &str, size: &[f64], spacing: Option<f64>) -> Result<SpecimenSpec> {
     let mut s = SpecimenSpec::benchmark_prism(100.0, 100.0, 200.0)?;
     s.shape = shape.into();
     s.size = size.to_vec();
+    s.placement.surface_spacing = spacing;
     s.density = Ldpm2011Params::benchmark_2026().rho;
     Ok(s)
 }
 
-fn generate(shape: &str, size: &[f64], seed: u64) -> Result<Mesostructure> {
+fn generate(args: &Args, shape: &str, size: &[f64]) -> Result<Mesostructure> {
     let t = Instant::now();
-    let (meso, g) = Mesostructure::generate(&spec(shape, size)?, seed)?;
+    let seed = args.seed;
+    let (meso, g) = Mesostructure::generate(&spec(shape, size, args.spacing)?, seed)?;
     eprintln!(
-        "generated {shape} {size:?} seed {seed}: {} nodes ({} particles), {} facets in {:.2} s",
+        "generated {shape} {size:?} seed {seed}: {} nodes ({} particles, {} surface nodes at h = \
+         {} mm), {} facets in {:.2} s",
         g.mesostructure.nodes,
         g.mesostructure.particles,
+        g.generation.surface_nodes,
+        g.generation.surface_spacing,
         g.mesostructure.facets,
         t.elapsed().as_secs_f64()
     );
@@ -186,7 +198,7 @@ fn axial(args: &Args, dir: &Path, dogbone: bool) -> Result<serde_json::Value> {
             100.0,
         )
     };
-    let meso = generate(shape, &size, args.seed)?;
+    let meso = generate(args, shape, &size)?;
     let law = Ldpm2011::new(Ldpm2011Params::benchmark_2026())?;
     let s = args.mass_scaling.unwrap_or(default_s);
     let opts = ExplicitOptions {
@@ -214,6 +226,7 @@ fn axial(args: &Args, dir: &Path, dogbone: bool) -> Result<serde_json::Value> {
         "facets": r.facets,
         "particles": meso.nodes.n_particles(),
         "seed": args.seed,
+        "surface_spacing": args.spacing,
         "solve_seconds": r.wall_seconds,
         "wall_seconds": t0.elapsed().as_secs_f64(),
     }))
@@ -232,7 +245,7 @@ fn test_length(meso: &Mesostructure) -> f64 {
 
 fn vibration(args: &Args, dir: &Path) -> Result<serde_json::Value> {
     let t0 = Instant::now();
-    let meso = generate("prism", &[100.0, 100.0, 200.0], args.seed)?;
+    let meso = generate(args, "prism", &[100.0, 100.0, 200.0])?;
     let p = Ldpm2011Params::benchmark_2026();
     let law = Elastic::new(p.e0, p.alpha)?;
     let s = args.mass_scaling.unwrap_or(1.0);
@@ -268,6 +281,7 @@ fn vibration(args: &Args, dir: &Path) -> Result<serde_json::Value> {
         "nodes": r.nodes,
         "facets": r.facets,
         "seed": args.seed,
+        "surface_spacing": args.spacing,
         "solve_seconds": r.wall_seconds,
         "wall_seconds": t0.elapsed().as_secs_f64(),
     }))
@@ -275,7 +289,7 @@ fn vibration(args: &Args, dir: &Path) -> Result<serde_json::Value> {
 
 fn uniaxial_strain(args: &Args, dir: &Path) -> Result<serde_json::Value> {
     let t0 = Instant::now();
-    let meso = generate("cylinder", &[100.0, 200.0], args.seed)?;
+    let meso = generate(args, "cylinder", &[100.0, 200.0])?;
     let law = Ldpm2011::new(Ldpm2011Params::benchmark_2026())?;
     let s = args.mass_scaling.unwrap_or(400.0);
     let test = UniaxialStrainTest {
@@ -307,6 +321,7 @@ fn uniaxial_strain(args: &Args, dir: &Path) -> Result<serde_json::Value> {
         "nodes": r.nodes,
         "facets": r.facets,
         "seed": args.seed,
+        "surface_spacing": args.spacing,
         "solve_seconds": r.wall_seconds,
         "wall_seconds": t0.elapsed().as_secs_f64(),
     }))
@@ -314,7 +329,7 @@ fn uniaxial_strain(args: &Args, dir: &Path) -> Result<serde_json::Value> {
 
 fn hydrostatic(args: &Args, dir: &Path) -> Result<serde_json::Value> {
     let t0 = Instant::now();
-    let meso = generate("prism", &[100.0, 100.0, 100.0], args.seed)?;
+    let meso = generate(args, "prism", &[100.0, 100.0, 100.0])?;
     let p = Ldpm2011Params::benchmark_2026();
     let law = Ldpm2011::new(p)?;
     let s = args.mass_scaling.unwrap_or(400.0);
@@ -354,6 +369,7 @@ fn hydrostatic(args: &Args, dir: &Path) -> Result<serde_json::Value> {
         "nodes": r.nodes,
         "facets": r.facets,
         "seed": args.seed,
+        "surface_spacing": args.spacing,
         "solve_seconds": r.wall_seconds,
         "wall_seconds": t0.elapsed().as_secs_f64(),
     }))
@@ -361,7 +377,7 @@ fn hydrostatic(args: &Args, dir: &Path) -> Result<serde_json::Value> {
 
 fn triaxial(args: &Args, dir: &Path) -> Result<serde_json::Value> {
     let t0 = Instant::now();
-    let meso = generate("cylinder", &[50.0, 100.0], args.seed)?;
+    let meso = generate(args, "cylinder", &[50.0, 100.0])?;
     let s = args.mass_scaling.unwrap_or(400.0);
     let levels = match args.confinement {
         Some(c) => vec![c],
@@ -437,11 +453,18 @@ fn triaxial(args: &Args, dir: &Path) -> Result<serde_json::Value> {
 
 fn tpb(args: &Args, dir: &Path) -> Result<serde_json::Value> {
     let t0 = Instant::now();
-    let meso = generate(
-        "notched-prism",
-        &[100.0, 200.0, 100.0, 5.0, 100.0],
-        args.seed,
-    )?;
+    // The LDPM core's length along the beam axis: the study's 100 mm, or longer with the arms
+    // shortened by the same amount so that the span stays 1126 mm (moves the rigid face ties
+    // away from the notch; docs/validation.md §10.1).
+    let core = args.core_length.unwrap_or(100.0);
+    if !(100.0..1126.0).contains(&core) {
+        return Err(Error::param(
+            "--core-length",
+            core,
+            "must be in [100, 1126) mm",
+        ));
+    }
+    let meso = generate(args, "notched-prism", &[core, 200.0, 100.0, 5.0, 100.0])?;
     let law = Ldpm2011::new(Ldpm2011Params::benchmark_2026())?;
     let s = args
         .mass_scaling
@@ -463,7 +486,8 @@ fn tpb(args: &Args, dir: &Path) -> Result<serde_json::Value> {
     let r = if args.standalone {
         run_bending_observed(&meso, law, &test, opts, &mut progress)?
     } else {
-        let arms = [ElasticArm::study(true), ElasticArm::study(false)];
+        let arm = |left: bool| ElasticArm::for_core(left, core, 200.0, 100.0, 1126.0, 12.5);
+        let arms = [arm(true)?, arm(false)?];
         run_bending_with_arms_observed(&meso, law, &test, arms, opts, &mut progress)?
     };
     r.write_csv(&dir.join("curve.csv"))?;
@@ -511,6 +535,7 @@ fn tpb(args: &Args, dir: &Path) -> Result<serde_json::Value> {
         "facets": r.facets,
         "particles": meso.nodes.n_particles(),
         "seed": args.seed,
+        "core_length": core,
         "solve_seconds": r.wall_seconds,
         "wall_seconds": t0.elapsed().as_secs_f64(),
     }))

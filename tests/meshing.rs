@@ -109,6 +109,16 @@ fn notched_beam_meshes_without_recovery() {
 }
 
 #[test]
+fn faces_beside_the_mouth_as_long_as_the_walls_mesh() {
+    // (LX − b)/2 = a − b/2: the bottom faces beside the mouth are exactly as long as the notch
+    // walls. When those faces were taken for thin walls too (they come within b of the far wall
+    // at the mouth corner), both got the same rows, mirror images about the corner's bisector,
+    // whose co-circular quads left flat tets inside the material ("6 flat tets could not be
+    // removed": this 200 × 200 × 100 core with the study's notch, d0 = 6, seed 1).
+    check_notched([200.0, 200.0, 100.0, 5.0, 100.0], 6.0, &[1]);
+}
+
+#[test]
 fn narrow_notch_down_to_the_supported_width() {
     // b = d0/6 (the narrowest supported: a half-turn tip) and b = 0.6·d0 (quarter turns).
     check_notched([90.0, 40.0, 24.0, min_notch_width(4.0), 12.0], 4.0, &[3]);

@@ -180,11 +180,12 @@ fn golden_counts_guard_against_regressions() {
             25752,
         ),
         (
-            // Matched rows on the notch walls since issue 13 (was 3257 tets with recovery).
+            // Matched rows on the notch walls since issue 13 (was 3257 tets with recovery;
+            // 2785 while the faces beside the mouth were taken for thin walls too).
             spec("notched-prism", &[80.0, 40.0, 30.0, 3.0, 15.0], 4.0),
             5,
-            2785,
-            33420,
+            2737,
+            32844,
         ),
         (
             spec("dogbone", &[60.0, 60.0, 15.0, 4.0, 30.0], 3.0),

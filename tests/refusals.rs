@@ -229,6 +229,41 @@ fn notches_narrower_than_d0_over_6_are_refused_quickly() {
     }
 }
 
+#[test]
+fn a_bending_span_inside_the_core_is_refused_with_the_key() {
+    // The supports sit on the elastic arms: a span not longer than the core cannot be built.
+    let dir = tmp("span");
+    let text = format!(
+        r#"[specimen]
+shape = "notched-prism"
+size = [60.0, 30.0, 30.0, 3.0, 10.0]
+
+[mix]
+d0 = 6.0
+da = 12.0
+cement = 375.0
+water_cement = 0.4
+
+[material]
+preset = "benchmark-2026"
+
+[test]
+kind = "three-point-bending"
+span = 50.0
+end_time = 0.0001
+
+[output]
+dir = "{}"
+"#,
+        dir.join("out").display()
+    );
+    let case = dir.join("case.toml");
+    std::fs::write(&case, text).unwrap();
+    let e = refused(&run(&case), "span 50 on a 60 mm core");
+    assert!(e.contains("span") && e.contains("50"), "{e}");
+    assert!(e.contains("60"), "{e}");
+}
+
 // ------------------------------------------------------------------ 4., 6. imported meshes
 
 /// The tet rows of a Workbench tets file and its header lines.

@@ -3,7 +3,7 @@
 with the seven-code TPB figures of the 2026 benchmark (peers.md §5.10; no TPB curves are in
 shared/data/benchmarks, so the figures are the published points, not curves).
 
-Usage: tpb_compare.py CURVE.csv [CURVE2.csv ...] [--svg OUT.svg]
+Usage: tpb_compare.py CURVE.csv [CURVE2.csv ...] [--svg OUT.svg] [--xlsx 6-12_chrono_abaqus.xlsx]
 
 --svg writes P against CMOD of every curve over the published seven-code figures (the peak
 box: CMOD 0.0971-0.1305 mm, P 3627-3808 N; the 0.1 s box: CMOD 1.060-1.066 mm, P 189-415 N;
@@ -12,7 +12,18 @@ the FERIS point at 3 ms).
 Prints per file: the peak P (N), its time (s), load-point displacement (mm) and CMOD (mm);
 P and CMOD at 3 ms (FERIS point) and at the end of the record; then each figure against the
 reference band. Standard library only; exit status 0 always (it measures, it does not judge).
+
+--xlsx reads the study's full Chrono (HHT, dt 1e-5) and ABAQUS histories of the 6-12 mesh from
+the workbook that jax-ldpm distributes (benchmarks/three_point_bending/input/xlsx/
+6-12_chrono_abaqus.xlsx in github.com/tianjuxue/jax-ldpm; not copied into this repository, it
+carries no licence): it prints P and CMOD of every curve beside Chrono's and ABAQUS's at common
+times, the ratios P/u and CMOD/u over 3-5.5 ms (the elastic stage), and draws both histories in
+the SVG.
 """
+import math
+import re
+import zipfile
+import xml.etree.ElementTree as ET
 import csv
 import sys
 
@@ -60,7 +71,65 @@ def figures(path):
     return out
 
 
-def write_svg(paths, out):
+def read_xlsx(path):
+    """{'Chrono': rows, 'ABAQUS': rows} from the study's workbook; rows have time, displacement
+    (load point, mm, positive down), force (N, positive), cmod (mm). Sheet 1 is Chrono's
+    (named dt0.00001), sheet 3 ABAQUS's; columns A time, B u, C CMOD, D F (signed down)."""
+    ns = "{http://schemas.openxmlformats.org/spreadsheetml/2006/main}"
+    z = zipfile.ZipFile(path)
+    strings = [
+        "".join(t.text or "" for t in si.iter(ns + "t"))
+        for si in ET.fromstring(z.read("xl/sharedStrings.xml")).findall(ns + "si")
+    ]
+    out = {}
+    for name, sheet in (("Chrono", 1), ("ABAQUS", 3)):
+        root = ET.fromstring(z.read(f"xl/worksheets/sheet{sheet}.xml"))
+        rows = []
+        for r in root.iter(ns + "row"):
+            cells = {}
+            for c in r.findall(ns + "c"):
+                v = c.find(ns + "v")
+                if v is None:
+                    continue
+                val = strings[int(v.text)] if c.get("t") == "s" else v.text
+                cells[re.match(r"[A-Z]+", c.get("r")).group()] = val
+            try:
+                t, u, cmod, f = (float(cells[k]) for k in "ABCD")
+            except (KeyError, ValueError):
+                continue  # the header row
+            rows.append({"time": t, "displacement": -u, "force": -f, "cmod": cmod})
+        out[name] = rows
+    return out
+
+
+def history_table(curves):
+    """P and CMOD of every curve at common times; P/u and CMOD/u averaged over 3-5.5 ms."""
+    times = [0.001, 0.002, 0.003, 0.004, 0.005, 0.006, 0.0075, 0.01, 0.0125, 0.015, 0.0175,
+             0.02, 0.025, 0.03, 0.05, 0.1]
+    names = list(curves)
+    print("== histories: P [N] / CMOD [mm] at t")
+    print("  t [s]   " + "".join(f"{n[:22]:>24s}" for n in names))
+    for t in times:
+        cells = []
+        for n in names:
+            p, c = interp(curves[n], t, "force"), interp(curves[n], t, "cmod")
+            cells.append(f"{p:9.1f} / {c:.5f}" if p is not None else "-")
+        print(f"  {t:<8g}" + "".join(f"{c:>24s}" for c in cells))
+    print("== elastic stage, mean over t = 3..5.5 ms (every 0.5 ms)")
+    for n in names:
+        ts = [0.003 + 0.0005 * k for k in range(6)]
+        vals = [(interp(curves[n], t, "force"), interp(curves[n], t, "cmod"),
+                 interp(curves[n], t, "displacement")) for t in ts]
+        if any(v[0] is None for v in vals):
+            print(f"  {n}: not in the record")
+            continue
+        pu = sum(p / u for p, c, u in vals) / len(vals)
+        cu = sum(c / u for p, c, u in vals) / len(vals)
+        pc = sum(p / c for p, c, u in vals) / len(vals)
+        print(f"  {n:30s} P/u {pu:8.0f} N/mm   CMOD/u {cu:.4f}   P/CMOD {pc:8.0f} N/mm")
+
+
+def write_svg(paths, out, refs=None):
     """P (N) against CMOD (mm) of each curve, with the reference boxes and point."""
     w, h, l, r, t, b = 800, 520, 80, 170, 40, 60
     xmax, ymax = 1.2, 4500.0
@@ -82,6 +151,9 @@ def write_svg(paths, out):
     for (x0, x1, y0, y1) in [(0.0971, 0.1305, 3627.0, 3808.0), (1.060, 1.066, 189.0, 415.0)]:
         o.append(f'<rect x="{X(x0):.1f}" y="{Y(y1):.1f}" width="{max(X(x1)-X(x0), 3):.1f}" height="{Y(y0)-Y(y1):.1f}" fill="#d62728" fill-opacity="0.35" stroke="#d62728"/>')
     o.append(f'<circle cx="{X(0.0126163):.1f}" cy="{Y(877.37):.1f}" r="4" fill="#d62728"/>')
+    for (name, rows), c in zip((refs or {}).items(), ["#7f7f7f", "#bcbd22"]):
+        pts = " ".join(f"{X(min(rr['cmod'], xmax)):.1f},{Y(max(min(rr['force'], ymax), 0)):.1f}" for rr in rows)
+        o.append(f'<polyline points="{pts}" fill="none" stroke="{c}" stroke-width="1.5" stroke-dasharray="5,3"/>')
     colours = ["#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e"]
     for k, path in enumerate(paths):
         with open(path) as f:
@@ -91,6 +163,8 @@ def write_svg(paths, out):
         o.append(f'<polyline points="{pts}" fill="none" stroke="{c}" stroke-width="1.2"/>')
         o.append(f'<text x="{w-r+10}" y="{t+20+18*k}" fill="{c}">{path.split("/")[-2] if "/" in path else path}</text>')
     o.append(f'<text x="{w-r+10}" y="{t+20+18*len(paths)+10}" fill="#d62728">seven codes</text>')
+    for k, (name, c) in enumerate(zip(refs or {}, ["#7f7f7f", "#bcbd22"])):
+        o.append(f'<text x="{w-r+10}" y="{t+20+18*len(paths)+30+18*k}" fill="{c}">{name} (study, dashed)</text>')
     o.append('</svg>')
     with open(out, "w") as f:
         f.write("\n".join(o) + "\n")
@@ -103,11 +177,17 @@ def main():
         i = args.index("--svg")
         svg = args[i + 1]
         del args[i : i + 2]
+    xlsx = None
+    if "--xlsx" in args:
+        i = args.index("--xlsx")
+        xlsx = args[i + 1]
+        del args[i : i + 2]
     if not args:
         print(__doc__)
         return
+    refs = read_xlsx(xlsx) if xlsx else None
     if svg:
-        write_svg(args, svg)
+        write_svg(args, svg, refs)
     for path in args:
         print(f"== {path}")
         for k, v in figures(path).items():
@@ -127,6 +207,17 @@ def main():
                 where = "inside"
             ref = f"{lo:g}" if lo == hi else f"{lo:g}..{hi:g}"
             print(f"  {k:38s} {v:.6g}   ref {ref}: {where}")
+    if refs:
+        curves = dict(refs)
+        for path in args:
+            with open(path) as f:
+                curves[path.split("/")[-2] if "/" in path else path] = [
+                    {k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
+        for name, rows in refs.items():
+            peak = max(rows, key=lambda r: r["force"])
+            print(f"== {name} (study): peak {peak['force']:.1f} N at {peak['time']:g} s, "
+                  f"u {peak['displacement']:.4f} mm, CMOD {peak['cmod']:.4f} mm")
+        history_table(curves)
 
 
 if __name__ == "__main__":

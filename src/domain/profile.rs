@@ -374,9 +374,13 @@ impl Extrusion {
         let n = self.pieces.len();
         let adjacent = |j: usize| i == j || (i + 1) % n == j || (j + 1) % n == i;
         let mut g = f64::INFINITY;
+        let middle = self.pieces[i].point(0.5);
         for j in (0..n).filter(|&j| !adjacent(j)) {
             let (d, mid) = self.piece_distance(i, j);
-            if d < h && self.region.clearance(mid) < -0.25 * d {
+            // The piece must face the gap along its middle, not only at an end: the face
+            // beside a notch's mouth comes within b of the far wall at the mouth corner only.
+            let facing = d2(middle, self.pieces[j].closest(middle)).sqrt() < h;
+            if d < h && facing && self.region.clearance(mid) < -0.25 * d {
                 g = g.min(d);
             }
         }

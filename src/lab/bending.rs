@@ -705,6 +705,42 @@ impl ElasticArm {
         }
     }
 
+    /// The study's arms for a core of length `core` (mm, along x) and section `depth` ×
+    /// `thickness` (mm): the supports `span` mm apart (centred on the core), each arm reaching
+    /// `overhang` mm beyond its support. `ElasticArm::for_core(left, 100, 200, 100, 1126, 12.5)`
+    /// is [`ElasticArm::study`]. A core longer than the study's 100 mm moves the rigid face ties
+    /// away from the notch (docs/validation.md §10.1) at the same span. Errors: `span ≤ core`,
+    /// a non-positive size or overhang.
+    pub fn for_core(
+        left: bool,
+        core: f64,
+        depth: f64,
+        thickness: f64,
+        span: f64,
+        overhang: f64,
+    ) -> Result<Self> {
+        check_positive("core length", core)?;
+        check_positive("span", span)?;
+        check_positive("overhang", overhang)?;
+        if span <= core {
+            return Err(Error::param(
+                "span",
+                span,
+                &format!("must exceed the core's length {core} mm (the supports are on the arms)"),
+            ));
+        }
+        let support = 0.5 * (span - core);
+        let arm = ElasticArm {
+            depth,
+            thickness,
+            support,
+            length: support + overhang,
+            ..ElasticArm::study(left)
+        };
+        arm.validate()?;
+        Ok(arm)
+    }
+
     /// Checks the parameters.
     pub fn validate(&self) -> Result<()> {
         check_positive("arm.young", self.young)?;
@@ -808,6 +844,28 @@ mod tests {
         let mut bad = t.clone();
         bad.span = -1.0;
         assert!(bad.validate().unwrap_err().to_string().contains("span"));
+    }
+
+    #[test]
+    fn arms_for_a_longer_core_keep_the_span_and_the_beam_length() {
+        // The study's rig: 525.5 mm arms, supports 513 mm from the faces of the 100 mm core
+        // (peers.md §5.10: span 1126 mm, beam 1151 mm).
+        for left in [true, false] {
+            let a = ElasticArm::for_core(left, 100.0, 200.0, 100.0, 1126.0, 12.5).unwrap();
+            assert_eq!(a, ElasticArm::study(left));
+            let b = ElasticArm::for_core(left, 300.0, 200.0, 100.0, 1126.0, 12.5).unwrap();
+            assert_eq!(300.0 + 2.0 * b.support, 1126.0);
+            assert_eq!(300.0 + 2.0 * b.length, 1151.0);
+            assert_eq!(b.direction, a.direction);
+            assert_eq!(b.pinned, left);
+        }
+        let e = ElasticArm::for_core(true, 1200.0, 200.0, 100.0, 1126.0, 12.5).unwrap_err();
+        assert!(
+            e.to_string().contains("span") && e.to_string().contains("1200"),
+            "{e}"
+        );
+        let e = ElasticArm::for_core(true, 300.0, 200.0, 100.0, 1126.0, -1.0).unwrap_err();
+        assert!(e.to_string().contains("overhang"), "{e}");
     }
 
     #[test]

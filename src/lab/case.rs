@@ -135,6 +135,14 @@ pub struct TestSection {
     /// reaches, `velocity·(end_time − ramp_time/2)/L`).
     #[serde(default)]
     pub end_strain: Option<f64>,
+    /// Three-point bending: distance between the supports on the elastic arms, mm (default
+    /// 1126, the study's rig; must exceed the core's length LX).
+    #[serde(default)]
+    pub span: Option<f64>,
+    /// Three-point bending: length of each elastic arm beyond its support, mm (default 12.5:
+    /// the study's 525.5 mm arms on its 100 mm core).
+    #[serde(default)]
+    pub overhang: Option<f64>,
     /// Free vibration: peak force in x, N (default 50).
     #[serde(default)]
     pub force: Option<f64>,
@@ -791,6 +799,8 @@ impl Case {
             ("sample_interval", t.sample_interval),
             ("min_frequency", t.min_frequency),
             ("max_frequency", t.max_frequency),
+            ("span", t.span),
+            ("overhang", t.overhang),
         ] {
             if let Some(v) = v {
                 if !(v.is_finite() && v > 0.0) {
@@ -804,6 +814,21 @@ impl Case {
                 if !(v.is_finite() && v >= 0.0) {
                     return bad("test", key, format!("test.{key} = {v}: must be >= 0"));
                 }
+            }
+        }
+        if let (Some(span), Some(&lx)) = (t.span, self.specimen.size.first()) {
+            if t.kind == "three-point-bending"
+                && self.specimen.shape == "notched-prism"
+                && span <= lx
+            {
+                return bad(
+                    "test",
+                    "span",
+                    format!(
+                        "test.span = {span} mm: must exceed the core's length LX = {lx} mm \
+                         (the supports are on the elastic arms beyond the core)"
+                    ),
+                );
             }
         }
         if let Some(f) = t.force {

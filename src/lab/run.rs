@@ -1821,8 +1821,15 @@ pub fn run_triaxial_kind(
     pressure_or_bending_output(setup, result, None)
 }
 
+/// The study's support span, mm (peers.md §5.10).
+const STUDY_SPAN: f64 = 1126.0;
+/// The study's arm length beyond each support, mm: 525.5 mm arms, supports 513 mm from the
+/// faces of its 100 mm core.
+const STUDY_OVERHANG: f64 = 12.5;
+
 /// `three-point-bending`, explicit: a `notched-prism` core on the study's condensed elastic arms
-/// ([`super::bending::ElasticArm`], of the core's section), span 1126 mm, the load-point
+/// ([`super::bending::ElasticArm::for_core`], of the core's section), supports `span` mm apart
+/// (default 1126) with `overhang` mm of arm beyond each (default 12.5), the load-point
 /// velocity `velocity` (mm/s, default 15) after `ramp_time` to `end_time`; `curve.csv` gets a
 /// `cmod` column (mm).
 pub fn run_three_point_bending(
@@ -1842,24 +1849,32 @@ pub fn run_three_point_bending(
         ));
     }
     let t = &setup.case.test;
-    let arm = |left: bool| ElasticArm {
-        depth: spec.size[1],
-        thickness: spec.size[2],
-        ..ElasticArm::study(left)
+    let span = t.span.unwrap_or(STUDY_SPAN);
+    let arm = |left: bool| {
+        ElasticArm::for_core(
+            left,
+            spec.size[0],
+            spec.size[1],
+            spec.size[2],
+            span,
+            t.overhang.unwrap_or(STUDY_OVERHANG),
+        )
+        .map_err(|e| setup.locate("test", e))
     };
+    let arms = [arm(true)?, arm(false)?];
     let test = BendingTest {
         notch_width: spec.size[3],
         velocity: t.velocity.unwrap_or(15.0),
         ramp_time: t.ramp_time.unwrap_or(0.002),
         end_time: t.end_time.unwrap_or(0.1),
-        ..BendingTest::benchmark_2026(1126.0)
+        ..BendingTest::benchmark_2026(span)
     };
     let mut progress = setup.observer(progress, test.end_time)?;
     let r = run_bending_with_arms_observed(
         &setup.meso,
         setup.law()?,
         &test,
-        [arm(true), arm(false)],
+        arms,
         setup.explicit_options(),
         &mut progress,
     )

@@ -70,7 +70,7 @@ pub fn output_size_warning(
 
 /// The keys of `[test]` that only some test kinds read (`kinds`), with the other kinds ignoring
 /// them (from the `run_<kind>` functions of [`super::run`]).
-const TEST_KEYS: [(&str, &[&str]); 12] = [
+const TEST_KEYS: [(&str, &[&str]); 14] = [
     ("platens", &["unconfined-compression"]),
     ("confinement", &["hydrostatic", "triaxial"]),
     ("confinement_time", &["triaxial"]),
@@ -102,6 +102,8 @@ const TEST_KEYS: [(&str, &[&str]); 12] = [
     ("monitor_point", &["free-vibration"]),
     ("sample_interval", &["free-vibration"]),
     ("min_frequency", &["free-vibration"]),
+    ("span", &["three-point-bending"]),
+    ("overhang", &["three-point-bending"]),
 ];
 
 /// `[test]` keys of the free-vibration test beyond [`TEST_KEYS`] (the table is fixed-size).
