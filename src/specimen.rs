@@ -350,6 +350,15 @@ fn tetrahedralize(
         }
         _ => {}
     }
+    // A mesh's smooth concave parts (a dogbone's cut-outs given as chords): chords between
+    // surface nodes run outside by their sagitta, as on the built-in dogbone. Only for
+    // curvature on a scale above the spacing (R ≥ h); a face curved more tightly (a round notch
+    // tip of many facets) keeps the plain tolerance and is refused if it cannot be meshed.
+    if let Some(r) = dom.concave_radius() {
+        if r >= h {
+            tolerance = tolerance.max(sagitta(1.5 * h, r));
+        }
+    }
     if let Some(g) = dom.thinnest_gap(h) {
         thinnest = thinnest.min(g);
         spacing = spacing.min(g / 3.0);

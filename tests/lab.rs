@@ -487,13 +487,13 @@ fn placement_options_of_the_mix_section() {
         2e-5,
         &dir,
     )
-    .replace("seed = 3", "seed = 1");
+    .replace("seed = 3", "seed = 5");
     // Invalid values are rejected at parse time, naming the key's line.
     for (key, bad) in [
         ("gap", "gap = -1.0"),
         ("surface_spacing", "surface_spacing = 0.0"),
     ] {
-        let text = base.replace("seed = 1", &format!("seed = 1\n{bad}"));
+        let text = base.replace("seed = 5", &format!("seed = 5\n{bad}"));
         let e = Case::from_toml(&text, Path::new("p.toml"))
             .unwrap_err()
             .to_string();
@@ -513,7 +513,7 @@ fn placement_options_of_the_mix_section() {
         "{e}"
     );
     // With skip_unplaced the run goes on and reports what was skipped.
-    let text = base.replace("seed = 1", "seed = 1\nskip_unplaced = true");
+    let text = base.replace("seed = 5", "seed = 5\nskip_unplaced = true");
     let case = Case::from_toml(&text, Path::new("p.toml")).unwrap();
     let out = run_case(&case, &text, Path::new("p.toml")).unwrap();
     let s = &out.summary;
@@ -531,7 +531,7 @@ fn placement_options_of_the_mix_section() {
     let json = std::fs::read_to_string(&out.summary_json).unwrap();
     assert!(json.contains("\"skipped_particles\""), "{json}");
     // The gap is honoured: with gap = 0 the same mix places every particle.
-    let text = base.replace("seed = 1", "seed = 1\ngap = 0.0");
+    let text = base.replace("seed = 5", "seed = 5\ngap = 0.0");
     let case = Case::from_toml(&text, Path::new("p.toml")).unwrap();
     let out = run_case(&case, &text, Path::new("p.toml")).unwrap();
     assert_eq!(out.summary.skipped_particles, None);

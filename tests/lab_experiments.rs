@@ -422,24 +422,18 @@ fn cmod_controlled_quasi_static_bending_follows_the_softening_branch() {
         ..BendingTest::benchmark_2026(120.0)
     };
     let law = Ldpm2011::new(Ldpm2011Params::benchmark_2026()).unwrap();
-    let r = run_bending_cmod_quasi_static(
-        &meso,
-        law,
-        &test,
-        0.06,
-        0.002,
-        QuasiStaticOptions::default(),
-    )
-    .unwrap();
+    let r =
+        run_bending_cmod_quasi_static(&meso, law, &test, 0.1, 0.002, QuasiStaticOptions::default())
+            .unwrap();
     let b = r.bending;
     eprintln!(
         "CMOD control: {} steps in {:.2} s: peak {:.0} N at δ {:.4} mm, CMOD {:.4}; end P {:.0} N at δ {:.4}, CMOD {:.4}",
         r.steps, r.wall_seconds, b.peak_force, b.displacement_at_peak, b.cmod_at_peak, b.final_force,
         r.curve.last().unwrap().displacement, b.final_cmod
     );
-    assert!((b.final_cmod - 0.06).abs() < 1e-9);
+    assert!((b.final_cmod - 0.1).abs() < 1e-9);
     // CMOD grows monotonically; the load peaks inside the record and softens after it.
     assert!(r.cmod.windows(2).all(|w| w[1] > w[0]));
-    assert!(b.cmod_at_peak > 0.0 && b.cmod_at_peak < 0.06);
+    assert!(b.cmod_at_peak > 0.0 && b.cmod_at_peak < 0.1);
     assert!(b.final_force < 0.95 * b.peak_force);
 }

@@ -143,6 +143,58 @@ fn notched_beam_as_stl_meshes_like_the_built_in() {
 }
 
 #[test]
+fn a_dogbone_given_as_a_smooth_stl_meshes_like_the_built_in() {
+    // The cut-outs (R = 15 mm ≥ h = 4.5 mm) as 16 chords per half turn, one smooth face: their
+    // chords' sagitta is allowed as on the built-in dogbone (before: boundary recovery wanted
+    // nodes closer than d0/2 and the generation failed).
+    use ldpm::domain::Dogbone;
+    let size = [60.0, 60.0, 15.0, 4.0, 30.0];
+    let d0 = 3.0;
+    let bone = Dogbone::new(size[0], size[1], size[2], size[3], size[4]).unwrap();
+    let (v, t) = bone.triangle_mesh(16);
+    let dir = std::env::temp_dir().join(format!("ldpm-meshing-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("dogbone16.stl");
+    write_stl_ascii(&path, &v, &t).unwrap();
+    let mut s = spec("mesh", &[], d0);
+    s.mesh = Some(path.clone());
+    let volume = MeshDomain::from_file(&path).unwrap().volume();
+    // The hull of the dogbone: the W × T × H block (x, y, z).
+    let hull = spec("prism", &[size[0], size[2], size[1]], d0);
+    for seed in [1, 2] {
+        let (meso, sum) = Mesostructure::generate(&s, seed).unwrap();
+        let (built_in, bsum) = Mesostructure::generate(&spec("dogbone", &size, d0), seed).unwrap();
+        assert!(
+            sum.recovery_added_nodes <= bsum.recovery_added_nodes.max(2),
+            "seed {seed}: {} nodes added (built-in: {})",
+            sum.recovery_added_nodes,
+            bsum.recovery_added_nodes
+        );
+        assert!(
+            sum.min_node_distance >= 0.5 * d0,
+            "seed {seed}: nodes {} mm apart",
+            sum.min_node_distance
+        );
+        // Chords across the concave cut-outs add their sagitta's volume, as on the built-in
+        // shape (docs/meshing.md, "Not met").
+        let rel = sum.mesostructure.tet_volume_sum / volume - 1.0;
+        let rel_built_in = bsum.mesostructure.tet_volume_sum / bone.volume() - 1.0;
+        assert!(
+            rel.abs() <= rel_built_in.abs() + 1e-3,
+            "seed {seed}: {rel} vs {rel_built_in}"
+        );
+        let dt = benchmark_stable_time_step(&meso).unwrap();
+        let dt_b = benchmark_stable_time_step(&built_in).unwrap();
+        let (hm, _) = Mesostructure::generate(&hull, seed).unwrap();
+        let dt_hull = benchmark_stable_time_step(&hm).unwrap();
+        assert!(
+            dt >= 0.5 * dt_hull && dt >= 0.8 * dt_b,
+            "seed {seed}: stable step {dt:e} s (built-in {dt_b:e}, hull {dt_hull:e})"
+        );
+    }
+}
+
+#[test]
 fn a_finely_faceted_stl_notch_tip_is_refused_with_advice() {
     // Eight chords meet at 22.5°: the tip is one smooth face curved below the node spacing.
     let size = [120.0, 40.0, 30.0, 4.0, 15.0];

@@ -495,6 +495,45 @@ impl Domain for MeshDomain {
         }
         g.is_finite().then_some(g)
     }
+    /// Estimated from the smooth edges (dihedral angle θ below the feature angle) that are
+    /// concave seen from inside: `R = d/θ`, `d` the distance between the two triangles'
+    /// centroids across the edge (perpendicular to it). The smallest such `R`.
+    fn concave_radius(&self) -> Option<f64> {
+        let cos_lim = libm::cos(self.options.feature_angle_deg.to_radians());
+        let normal = |t: usize| {
+            let [a, b, c] = self.tri(t);
+            ((b - a).cross(&(c - a)).normalize(), (a + b + c) / 3.0)
+        };
+        let mut edges: BTreeMap<(u32, u32), Vec<usize>> = BTreeMap::new();
+        for (t, tri) in self.triangles.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                edges.entry((a.min(b), a.max(b))).or_default().push(t);
+            }
+        }
+        let mut r_min = f64::INFINITY;
+        for (&(a, b), ts) in &edges {
+            let [t0, t1] = [ts[0], ts[1]];
+            let ((n0, c0), (n1, c1)) = (normal(t0), normal(t1));
+            let cos = n0.dot(&n1);
+            if cos < cos_lim || cos >= 1.0 {
+                continue;
+            }
+            // Concave seen from inside: the neighbour bends out of the first triangle's plane
+            // towards the outside (outward normals).
+            let dc = c1 - c0;
+            if dc.dot(&n0) <= 0.0 {
+                continue;
+            }
+            let e = (self.vertices[b as usize] - self.vertices[a as usize]).normalize();
+            let d = (dc - e * dc.dot(&e)).norm();
+            let theta = libm::acos(cos.min(1.0));
+            if theta > 1e-9 && d.is_finite() {
+                r_min = r_min.min(d / theta);
+            }
+        }
+        r_min.is_finite().then_some(r_min)
+    }
     fn surface_nodes(&self, spacing: f64, rng: &mut ChaCha8Rng) -> Result<Vec<Vec3>> {
         surface::check_spacing(spacing, self.area)?;
         Ok(surface::sample(&self.features(spacing), spacing, rng))

@@ -95,6 +95,13 @@ pub trait Domain: Send + Sync {
     fn thinnest_gap(&self, _spacing: f64) -> Option<f64> {
         None
     }
+    /// The smallest radius of curvature (mm) of the smooth, concave parts of the surface (where
+    /// a straight chord between two surface nodes runs outside the specimen by its sagitta);
+    /// `None` when there is none or the shape handles its curvature itself (the built-in
+    /// shapes). Meshing allows the sagitta of a chord of `1.5·h` on such a radius.
+    fn concave_radius(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// The default surface-node spacing `h = 1.5·d0` (mm), see the module docs.
