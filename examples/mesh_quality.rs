@@ -5,7 +5,7 @@
 //!
 //! ```text
 //! cargo run --release --example mesh_quality -- SHAPE SIZES [--mesh FILE] [--seeds 1,2,3]
-//!     [--d0 D0] [--da DA] [--spacing H] [--dump-added FILE] [--tets-only] [--chords N]
+//!     [--d0 D0] [--da DA] [--spacing H] [--conform-volume] [--dump-added FILE] [--tets-only] [--chords N]
 //! SHAPE = prism | cylinder | dogbone | notched-prism | mesh (--mesh FILE)
 //!       | stl:notched-prism | stl:dogbone | stl:cylinder (the built-in shape written as an STL
 //!         with N chords per half turn of every arc, default 8, and meshed as a mesh)
@@ -22,7 +22,7 @@ use ldpm::specimen::SpecimenSpec;
 
 fn main() -> ldpm::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let usage = "usage: mesh_quality SHAPE SIZES [--mesh FILE] [--seeds 1,2,3] [--d0 D0] [--da DA] [--spacing H] [--dump-added FILE] [--tets-only] [--chords N]";
+    let usage = "usage: mesh_quality SHAPE SIZES [--mesh FILE] [--seeds 1,2,3] [--d0 D0] [--da DA] [--spacing H] [--conform-volume] [--dump-added FILE] [--tets-only] [--chords N]";
     if args.len() < 2 {
         return Err(ldpm::Error::Invalid(usage.into()));
     }
@@ -49,6 +49,11 @@ fn main() -> ldpm::Result<()> {
             .map_err(|e| ldpm::Error::Invalid(format!("{s}: {e}")))
     };
     while k < args.len() {
+        if args[k] == "--conform-volume" {
+            spec.placement.conform_volume = true;
+            k += 1;
+            continue;
+        }
         if args[k] == "--tets-only" {
             tets_only = true;
             k += 1;

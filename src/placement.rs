@@ -55,6 +55,11 @@ pub struct PlacementOptions {
     pub max_attempts: usize,
     /// On exhausting the attempts, skip the particle and report the deficit instead of failing.
     pub skip_on_failure: bool,
+    /// After the tetrahedralization, move the surface nodes of curved faces along the surface
+    /// normal so that the tets fill exactly the specimen's volume (docs/meshing.md, "Volume";
+    /// default `false`: surface nodes on the surface, as the reference preprocessors place
+    /// them, formulation §2.5, and chords that cut curved faces by their sagitta).
+    pub conform_volume: bool,
 }
 
 impl Default for PlacementOptions {
@@ -64,6 +69,7 @@ impl Default for PlacementOptions {
             surface_spacing: None,
             max_attempts: 100_000,
             skip_on_failure: false,
+            conform_volume: false,
         }
     }
 }

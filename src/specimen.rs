@@ -275,7 +275,10 @@ fn generate_tets_with_progress(
     let (nodes, generation) =
         placement::generate(dom.as_ref(), &dist, &spec.mix, &spec.placement, seed)?;
     report(GenerationPhase::Tetrahedralization { nodes: nodes.len() });
-    let (nodes, tets, added, flat) = tetrahedralize(dom.as_ref(), spec, nodes, &generation)?;
+    let (mut nodes, tets, added, flat) = tetrahedralize(dom.as_ref(), spec, nodes, &generation)?;
+    if spec.placement.conform_volume {
+        conform_volume(dom.as_ref(), &mut nodes, &tets)?;
+    }
     let min_node_distance = crate::geometry::quality::min_node_distance(&nodes.positions)
         .map_or(f64::INFINITY, |(d, _, _)| d);
     Ok(TetMesh {
@@ -305,6 +308,157 @@ fn peel_flat(points: &[Vec3], tets: &[[u32; 4]]) -> Result<(Vec<[u32; 4]>, usize
         (kept, flat.removed)
     };
     Ok((kept, removed))
+}
+
+/// Moves the surface nodes of curved faces along the surface normal so that Σ V_tet equals the
+/// specimen's volume (`PlacementOptions::conform_volume`, docs/meshing.md "Volume"); returns the
+/// largest offset, mm.
+///
+/// A boundary face of the tets is *plane* when the surface stays in its plane at its edge
+/// midpoints and half an edge beyond it (to 1e-9 of the specimen's size), *curved* otherwise.
+/// Every surface node of a curved face moves by the same distance δ along the true surface
+/// normal (from a point just outside back to its closest surface point), with the normals of
+/// its plane faces projected out, so a node on a cylinder's rim stays on the end face and the
+/// side of a cylinder is scaled about its axis (no tet between surface nodes turns over). δ is
+/// Newton's root of Σ V_tet(δ) = V on the exact tet volumes (one curvature per shape: a uniform
+/// δ; per-node gap weights were tried and turned the cylinder's surface slivers over). Errors:
+/// a tet that would turn over.
+fn conform_volume(dom: &dyn Domain, nodes: &mut NodeSet, tets: &[[u32; 4]]) -> Result<f64> {
+    use crate::geometry::predicates::tet_volume;
+    let x = &nodes.positions;
+    let (lo, hi) = dom.aabb();
+    let eps = 1e-9 * (hi - lo).norm();
+    let nb = crate::geometry::validate::neighbors_from_tets(tets);
+    let n = x.len();
+    let mut area = vec![0.0f64; n];
+    let mut dir = vec![Vec3::zeros(); n];
+    let mut planes: Vec<Vec<Vec3>> = vec![Vec::new(); n];
+    for (t, tet) in tets.iter().enumerate() {
+        for i in 0..4 {
+            if nb[t][i] != crate::geometry::delaunay::NO_NEIGHBOR {
+                continue;
+            }
+            let f: Vec<usize> = (0..4)
+                .filter(|&k| k != i)
+                .map(|k| tet[k] as usize)
+                .collect();
+            let (a, b, c) = (x[f[0]], x[f[1]], x[f[2]]);
+            let mut nrm = (b - a).cross(&(c - a));
+            let a2 = nrm.norm();
+            if a2 <= 0.0 {
+                continue;
+            }
+            nrm /= a2;
+            if nrm.dot(&(x[tet[i] as usize] - a)) > 0.0 {
+                nrm = -nrm;
+            }
+            let gap = |p: Vec3| (dom.closest_surface_point(&p) - p).dot(&nrm);
+            let g = [gap(0.5 * (a + b)), gap(0.5 * (b + c)), gap(0.5 * (a + c))];
+            let fa = 0.5 * a2;
+            // Plane: the surface stays in the face's plane half an edge beyond the face too (a
+            // sliver face tangent to a curved surface has its midpoints on it as well).
+            let (ab, ca) = ((b - a).norm(), (a - c).norm());
+            let l = ab.max((c - b).norm()).max(ca);
+            let t1 = (b - a) / ab.max(f64::MIN_POSITIVE);
+            let t2 = nrm.cross(&t1);
+            let centre = (a + b + c) / 3.0;
+            let plane = g.iter().all(|v| v.abs() <= eps)
+                && [t1, -t1, t2, -t2]
+                    .iter()
+                    .all(|t| gap(centre + 0.5 * l * t).abs() <= eps);
+            if plane {
+                for &v in &f {
+                    if !planes[v].iter().any(|p: &Vec3| p.dot(&nrm) > 1.0 - 1e-9) {
+                        planes[v].push(nrm);
+                    }
+                }
+                continue;
+            }
+            for &v in &f {
+                area[v] += fa;
+                dir[v] += fa * nrm;
+            }
+        }
+    }
+    // Unit offsets o = d of the nodes of curved faces (surface nodes only).
+    let mut offset = vec![Vec3::zeros(); n];
+    for v in 0..nodes.n_surface.min(n) {
+        if area[v] <= 0.0 {
+            continue;
+        }
+        // The true surface normal near the node: from a point just outside along the mesh
+        // normal back to its closest surface point (radial on a cylinder, so that a uniform
+        // offset of its side is a scaling about the axis and no surface tet turns over).
+        let dm = dir[v] / dir[v].norm().max(f64::MIN_POSITIVE);
+        let step = 1e-3 * (area[v] / 3.0).sqrt();
+        let q = x[v] + step * dm;
+        let foot = dom.closest_surface_point(&q);
+        let mut d = if (q - foot).norm() > 0.5 * step && (q - foot).dot(&dm) > 0.0 {
+            (q - foot).normalize()
+        } else {
+            dm
+        };
+        // Project out the normals of the node's plane faces (Gram–Schmidt on them).
+        let mut basis: Vec<Vec3> = Vec::new();
+        for p in &planes[v] {
+            let mut q = *p;
+            for e in &basis {
+                q -= e * q.dot(e);
+            }
+            if q.norm() > 1e-6 {
+                basis.push(q.normalize());
+            }
+        }
+        for e in &basis {
+            d -= e * d.dot(e);
+        }
+        let dn = d.norm();
+        if dn <= 1e-6 {
+            continue;
+        }
+        offset[v] = d / dn;
+    }
+    let x0 = x.clone();
+    let volume_at = |lambda: f64| -> f64 {
+        tets.iter()
+            .map(|t| {
+                let p = |k: usize| x0[t[k] as usize] + lambda * offset[t[k] as usize];
+                tet_volume(&p(0), &p(1), &p(2), &p(3))
+            })
+            .sum()
+    };
+    let target = dom.volume();
+    let mut lambda = 0.0f64;
+    for _ in 0..4 {
+        let v = volume_at(lambda);
+        let h = 1e-3;
+        let dv = (volume_at(lambda + h) - volume_at(lambda - h)) / (2.0 * h);
+        if dv.is_nan() || dv == 0.0 {
+            break;
+        }
+        lambda += (target - v) / dv;
+    }
+    if !lambda.is_finite() {
+        return Err(Error::Geometry(
+            "conform_volume: no offset of the curved faces' nodes matches the volume".into(),
+        ));
+    }
+    let mut max_offset = 0.0f64;
+    for (v, o) in offset.iter().enumerate() {
+        nodes.positions[v] = x0[v] + lambda * o;
+        max_offset = max_offset.max(lambda.abs() * o.norm());
+    }
+    for t in tets {
+        let p = |k: usize| nodes.positions[t[k] as usize];
+        if tet_volume(&p(0), &p(1), &p(2), &p(3)) <= 0.0 {
+            nodes.positions = x0;
+            return Err(Error::Geometry(format!(
+                "conform_volume: offsetting the curved faces' nodes by up to {max_offset:.3} mm \
+                 turns tet {t:?} over"
+            )));
+        }
+    }
+    Ok(max_offset)
 }
 
 fn is_convex(shape: &str) -> bool {

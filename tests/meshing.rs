@@ -245,3 +245,66 @@ fn a_notch_too_narrow_for_the_mix_is_refused() {
 fn study_bending_core_quality() {
     check_notched([100.0, 200.0, 100.0, 5.0, 100.0], 6.0, &[1, 2, 3]);
 }
+
+#[test]
+fn conform_volume_makes_the_tets_fill_curved_specimens() {
+    // Nodes on the surface: chords cut the cylinder's side (Σ V_tet < V by ~h²/8R) and bridge
+    // the dogbone's cut-outs (Σ V_tet > V). With conform_volume the curved faces' surface nodes
+    // move along the normal until Σ V_tet = V; plane faces stay plane, particles stay put.
+    use ldpm::domain::from_spec;
+    for (shape, size, d0) in [
+        ("cylinder", vec![40.0, 60.0], 4.0),
+        ("dogbone", vec![60.0, 60.0, 15.0, 4.0, 30.0], 3.0),
+        ("notched-prism", vec![60.0, 30.0, 20.0, 3.0, 12.0], 4.0),
+    ] {
+        let plain = spec(shape, &size, d0);
+        let mut conf = plain.clone();
+        conf.placement.conform_volume = true;
+        let v = from_spec(shape, &size, None).unwrap().volume();
+        let (m0, s0) = Mesostructure::generate(&plain, 3).unwrap();
+        let (m1, s1) = Mesostructure::generate(&conf, 3).unwrap();
+        let before = s0.mesostructure.tet_volume_sum / v - 1.0;
+        let after = s1.mesostructure.tet_volume_sum / v - 1.0;
+        eprintln!("{shape}: Σ V_tet / V − 1 = {before:e} → {after:e}");
+        assert!(after.abs() < 1e-9, "{shape}: {after}");
+        if shape != "notched-prism" {
+            assert!(
+                before.abs() > 1e-3,
+                "{shape}: the plain mesh already fills: {before}"
+            );
+        }
+        assert_eq!(m0.tets, m1.tets, "{shape}: same tets");
+        let ns = m0.nodes.n_surface;
+        assert_eq!(
+            m0.nodes.positions[ns..],
+            m1.nodes.positions[ns..],
+            "{shape}: particles moved"
+        );
+        for t in &m1.tets {
+            let p = |k: usize| m1.nodes.positions[t[k] as usize];
+            let vol = (p(1) - p(0)).cross(&(p(2) - p(0))).dot(&(p(3) - p(0)));
+            assert!(vol > 0.0, "{shape}: tet {t:?} turned over");
+        }
+        let moved = m0.nodes.positions[..ns]
+            .iter()
+            .zip(&m1.nodes.positions[..ns])
+            .map(|(a, b)| (a - b).norm())
+            .fold(0.0, f64::max);
+        assert!(moved > 0.0 && moved < 0.1 * d0, "{shape}: moved {moved} mm");
+        // Plane faces stay plane: every node on a face z = 0 or z = H keeps its z exactly (the
+        // cylinder's end faces, the dogbone's grip ends, the notched prism's caps).
+        let h = if shape == "notched-prism" {
+            size[2]
+        } else {
+            size[1]
+        };
+        let mut on_caps = 0;
+        for (a, b) in m0.nodes.positions.iter().zip(&m1.nodes.positions) {
+            if a.z == 0.0 || a.z == h {
+                assert_eq!(a.z, b.z, "{shape}: node {a:?} left its end face");
+                on_caps += 1;
+            }
+        }
+        assert!(on_caps > 20, "{shape}: {on_caps} nodes on the end faces");
+    }
+}

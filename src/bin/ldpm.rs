@@ -217,6 +217,10 @@ struct GenerateArgs {
     /// Skip particles that cannot be placed (and report the deficit) instead of failing.
     #[arg(long)]
     skip_unplaced: bool,
+    /// Move the curved faces' surface nodes along their normal so that the tets fill the
+    /// specimen's volume exactly (docs/meshing.md, "Volume").
+    #[arg(long)]
+    conform_volume: bool,
     /// Concrete density for the cell masses, t/mm³.
     #[arg(long, default_value_t = 2.338e-9)]
     density: f64,
@@ -276,6 +280,7 @@ fn spec_from(a: &GenerateArgs) -> Result<SpecimenSpec> {
             gap_coefficient: a.gap,
             surface_spacing: a.spacing,
             skip_on_failure: a.skip_unplaced,
+            conform_volume: a.conform_volume,
             ..PlacementOptions::default()
         },
         density: a.density,

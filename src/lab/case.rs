@@ -71,6 +71,10 @@ pub struct MixSection {
     /// instead of failing (default false).
     #[serde(default)]
     pub skip_unplaced: bool,
+    /// Move the curved faces' surface nodes along their normal so that the tets fill the
+    /// specimen's volume exactly (default false: nodes on the surface; docs/meshing.md).
+    #[serde(default)]
+    pub conform_volume: bool,
 }
 
 fn default_gap() -> f64 {

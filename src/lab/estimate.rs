@@ -333,6 +333,7 @@ pub fn estimate_run(case: &Case, source: &str, path: &std::path::Path) -> Result
                 gap_coefficient: mix.gap,
                 surface_spacing: mix.surface_spacing,
                 skip_on_failure: mix.skip_unplaced,
+                conform_volume: mix.conform_volume,
                 ..Default::default()
             },
             density: params.rho,

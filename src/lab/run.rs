@@ -564,6 +564,7 @@ fn spec_of(case: &Case, source: &str, path: &Path) -> Result<(SpecimenSpec, u64)
             gap_coefficient: mix.gap,
             surface_spacing: mix.surface_spacing,
             skip_on_failure: mix.skip_unplaced,
+            conform_volume: mix.conform_volume,
             ..PlacementOptions::default()
         },
         density: 2.338e-9,
