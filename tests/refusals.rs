@@ -79,6 +79,20 @@ dir = "{}"
     p
 }
 
+/// Writes `dir/case.toml`: a generated specimen (`specimen` lines), the mix `mix` lines with
+/// the benchmark's cement and w/c, the benchmark-2026 material, `test` lines, output in
+/// `dir/out`; returns its path.
+fn generated_case(dir: &Path, specimen: &str, mix: &str, test: &str) -> PathBuf {
+    let text = format!(
+        "[specimen]\n{specimen}\n\n[mix]\n{mix}\ncement = 375.0\nwater_cement = 0.4\n\n\
+         [material]\npreset = \"benchmark-2026\"\n\n[test]\n{test}\n\n[output]\ndir = \"{}\"\n",
+        dir.join("out").display()
+    );
+    let case = dir.join("case.toml");
+    std::fs::write(&case, text).unwrap();
+    case
+}
+
 fn run(case: &Path) -> Output {
     ldpm().arg("run").arg(case).output().unwrap()
 }
@@ -101,31 +115,12 @@ fn generate_refuses_a_specimen_in_metres_with_no_particles() {
 fn run_refuses_a_mix_too_coarse_for_the_specimen() {
     // d0 = 30, da = 40 in a 50 mm cube: the mix calls for less aggregate than one particle.
     let dir = tmp("coarse");
-    let text = format!(
-        r#"[specimen]
-shape = "prism"
-size = [50.0, 50.0, 50.0]
-
-[mix]
-d0 = 30.0
-da = 40.0
-cement = 375.0
-water_cement = 0.4
-
-[material]
-preset = "benchmark-2026"
-
-[test]
-kind = "unconfined-compression"
-end_time = 0.0002
-
-[output]
-dir = "{}"
-"#,
-        dir.join("out").display()
+    let case = generated_case(
+        &dir,
+        "shape = \"prism\"\nsize = [50.0, 50.0, 50.0]",
+        "d0 = 30.0\nda = 40.0",
+        "kind = \"unconfined-compression\"\nend_time = 0.0002",
     );
-    let case = dir.join("case.toml");
-    std::fs::write(&case, text).unwrap();
     let e = refused(&run(&case), "d0 = 30 in a 50 mm cube");
     assert!(e.contains("no particle"), "{e}");
     assert!(e.contains("d0 = 30") && e.contains("da = 40"), "{e}");
@@ -233,32 +228,12 @@ fn notches_narrower_than_d0_over_6_are_refused_quickly() {
 fn a_bending_span_inside_the_core_is_refused_with_the_key() {
     // The supports sit on the elastic arms: a span not longer than the core cannot be built.
     let dir = tmp("span");
-    let text = format!(
-        r#"[specimen]
-shape = "notched-prism"
-size = [60.0, 30.0, 30.0, 3.0, 10.0]
-
-[mix]
-d0 = 6.0
-da = 12.0
-cement = 375.0
-water_cement = 0.4
-
-[material]
-preset = "benchmark-2026"
-
-[test]
-kind = "three-point-bending"
-span = 50.0
-end_time = 0.0001
-
-[output]
-dir = "{}"
-"#,
-        dir.join("out").display()
+    let case = generated_case(
+        &dir,
+        "shape = \"notched-prism\"\nsize = [60.0, 30.0, 30.0, 3.0, 10.0]",
+        "d0 = 6.0\nda = 12.0",
+        "kind = \"three-point-bending\"\nspan = 50.0\nend_time = 0.0001",
     );
-    let case = dir.join("case.toml");
-    std::fs::write(&case, text).unwrap();
     let e = refused(&run(&case), "span 50 on a 60 mm core");
     assert!(e.contains("span") && e.contains("50"), "{e}");
     assert!(e.contains("60"), "{e}");
