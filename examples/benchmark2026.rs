@@ -35,7 +35,8 @@ use std::time::Instant;
 
 use ldpm::lab::axial::{run_axial, AxialTest, Direction, Platens};
 use ldpm::lab::bending::{
-    run_bending_observed, run_bending_with_arms_observed, BendingTest, ElasticArm,
+    run_bending_observed, run_bending_with_arms_observed, BendingTest, ElasticArm, STUDY_OVERHANG,
+    STUDY_SPAN,
 };
 use ldpm::lab::confined::{run_uniaxial_strain, stress_at_strain, UniaxialStrainTest};
 use ldpm::lab::curve::{self, CurveRow};
@@ -457,7 +458,7 @@ fn tpb(args: &Args, dir: &Path) -> Result<serde_json::Value> {
     // shortened by the same amount so that the span stays 1126 mm (moves the rigid face ties
     // away from the notch; docs/validation.md §10.1).
     let core = args.core_length.unwrap_or(100.0);
-    if !(100.0..1126.0).contains(&core) {
+    if !(100.0..STUDY_SPAN).contains(&core) {
         return Err(Error::param(
             "--core-length",
             core,
@@ -471,7 +472,7 @@ fn tpb(args: &Args, dir: &Path) -> Result<serde_json::Value> {
         .unwrap_or(if args.standalone { 400.0 } else { 1.0 });
     let test = BendingTest {
         end_time: args.end_time.unwrap_or(0.1),
-        ..BendingTest::benchmark_2026(if args.standalone { 75.0 } else { 1126.0 })
+        ..BendingTest::benchmark_2026(if args.standalone { 75.0 } else { STUDY_SPAN })
     };
     let opts = ExplicitOptions {
         mass_scaling: s,
@@ -486,7 +487,8 @@ fn tpb(args: &Args, dir: &Path) -> Result<serde_json::Value> {
     let r = if args.standalone {
         run_bending_observed(&meso, law, &test, opts, &mut progress)?
     } else {
-        let arm = |left: bool| ElasticArm::for_core(left, core, 200.0, 100.0, 1126.0, 12.5);
+        let arm =
+            |left: bool| ElasticArm::for_core(left, core, 200.0, 100.0, STUDY_SPAN, STUDY_OVERHANG);
         let arms = [arm(true)?, arm(false)?];
         run_bending_with_arms_observed(&meso, law, &test, arms, opts, &mut progress)?
     };

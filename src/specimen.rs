@@ -311,8 +311,7 @@ fn peel_flat(points: &[Vec3], tets: &[[u32; 4]]) -> Result<(Vec<[u32; 4]>, usize
 }
 
 /// Moves the surface nodes of curved faces along the surface normal so that Σ V_tet equals the
-/// specimen's volume (`PlacementOptions::conform_volume`, docs/meshing.md "Volume"); returns the
-/// largest offset, mm.
+/// specimen's volume (`PlacementOptions::conform_volume`, docs/meshing.md "Volume").
 ///
 /// A boundary face of the tets is *plane* when the surface stays in its plane at its edge
 /// midpoints and half an edge beyond it (to 1e-9 of the specimen's size), *curved* otherwise.
@@ -323,7 +322,7 @@ fn peel_flat(points: &[Vec3], tets: &[[u32; 4]]) -> Result<(Vec<[u32; 4]>, usize
 /// Newton's root of Σ V_tet(δ) = V on the exact tet volumes (one curvature per shape: a uniform
 /// δ; per-node gap weights were tried and turned the cylinder's surface slivers over). Errors:
 /// a tet that would turn over.
-fn conform_volume(dom: &dyn Domain, nodes: &mut NodeSet, tets: &[[u32; 4]]) -> Result<f64> {
+fn conform_volume(dom: &dyn Domain, nodes: &mut NodeSet, tets: &[[u32; 4]]) -> Result<()> {
     use crate::geometry::predicates::tet_volume;
     let x = &nodes.positions;
     let (lo, hi) = dom.aabb();
@@ -443,22 +442,21 @@ fn conform_volume(dom: &dyn Domain, nodes: &mut NodeSet, tets: &[[u32; 4]]) -> R
             "conform_volume: no offset of the curved faces' nodes matches the volume".into(),
         ));
     }
-    let mut max_offset = 0.0f64;
     for (v, o) in offset.iter().enumerate() {
         nodes.positions[v] = x0[v] + lambda * o;
-        max_offset = max_offset.max(lambda.abs() * o.norm());
     }
     for t in tets {
         let p = |k: usize| nodes.positions[t[k] as usize];
         if tet_volume(&p(0), &p(1), &p(2), &p(3)) <= 0.0 {
             nodes.positions = x0;
             return Err(Error::Geometry(format!(
-                "conform_volume: offsetting the curved faces' nodes by up to {max_offset:.3} mm \
-                 turns tet {t:?} over"
+                "conform_volume: offsetting the curved faces' nodes by {:.3} mm turns tet {t:?} \
+                 over",
+                lambda.abs()
             )));
         }
     }
-    Ok(max_offset)
+    Ok(())
 }
 
 fn is_convex(shape: &str) -> bool {

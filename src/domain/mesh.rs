@@ -260,15 +260,19 @@ impl MeshDomain {
         (nh.dot(n) < -0.9).then(|| (o + n * toi, t))
     }
 
-    fn features(&self, h: f64) -> Features<'_> {
-        let nt = self.triangles.len();
-        let normals: Vec<Vec3> = (0..nt)
+    /// Unit outward normals of the triangles.
+    fn normals(&self) -> Vec<Vec3> {
+        (0..self.triangles.len())
             .map(|t| {
                 let [a, b, c] = self.tri(t);
                 (b - a).cross(&(c - a)).normalize()
             })
-            .collect();
-        let cos_lim = libm::cos(self.options.feature_angle_deg.to_radians());
+            .collect()
+    }
+
+    /// The triangles of each edge `(low id, high id)`, in sorted edge order (two per edge: the
+    /// mesh is checked closed and manifold on construction).
+    fn edge_triangles(&self) -> BTreeMap<(u32, u32), Vec<usize>> {
         let mut edges: BTreeMap<(u32, u32), Vec<usize>> = BTreeMap::new();
         for (t, tri) in self.triangles.iter().enumerate() {
             for k in 0..3 {
@@ -276,6 +280,14 @@ impl MeshDomain {
                 edges.entry((a.min(b), a.max(b))).or_default().push(t);
             }
         }
+        edges
+    }
+
+    fn features(&self, h: f64) -> Features<'_> {
+        let nt = self.triangles.len();
+        let normals = self.normals();
+        let cos_lim = libm::cos(self.options.feature_angle_deg.to_radians());
+        let edges = self.edge_triangles();
         // Feature edges and smooth adjacency.
         let mut fedges: Vec<((u32, u32), [usize; 2])> = Vec::new();
         let mut adj: Vec<Vec<usize>> = vec![Vec::new(); nt];
@@ -500,22 +512,16 @@ impl Domain for MeshDomain {
     /// centroids across the edge (perpendicular to it). The smallest such `R`.
     fn concave_radius(&self) -> Option<f64> {
         let cos_lim = libm::cos(self.options.feature_angle_deg.to_radians());
-        let normal = |t: usize| {
+        let normals = self.normals();
+        let centroid = |t: usize| {
             let [a, b, c] = self.tri(t);
-            ((b - a).cross(&(c - a)).normalize(), (a + b + c) / 3.0)
+            (a + b + c) / 3.0
         };
-        let mut edges: BTreeMap<(u32, u32), Vec<usize>> = BTreeMap::new();
-        for (t, tri) in self.triangles.iter().enumerate() {
-            for k in 0..3 {
-                let (a, b) = (tri[k], tri[(k + 1) % 3]);
-                edges.entry((a.min(b), a.max(b))).or_default().push(t);
-            }
-        }
         let mut r_min = f64::INFINITY;
-        for (&(a, b), ts) in &edges {
+        for (&(a, b), ts) in &self.edge_triangles() {
             let [t0, t1] = [ts[0], ts[1]];
-            let ((n0, c0), (n1, c1)) = (normal(t0), normal(t1));
-            let cos = n0.dot(&n1);
+            let (n0, c0, c1) = (normals[t0], centroid(t0), centroid(t1));
+            let cos = n0.dot(&normals[t1]);
             if cos < cos_lim || cos >= 1.0 {
                 continue;
             }
@@ -527,7 +533,7 @@ impl Domain for MeshDomain {
             }
             let e = (self.vertices[b as usize] - self.vertices[a as usize]).normalize();
             let d = (dc - e * dc.dot(&e)).norm();
-            let theta = libm::acos(cos.min(1.0));
+            let theta = libm::acos(cos);
             if theta > 1e-9 && d.is_finite() {
                 r_min = r_min.min(d / theta);
             }

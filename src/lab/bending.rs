@@ -637,6 +637,12 @@ pub fn run_bending_with_arms_observed<L: FacetLaw, O: Observer<L>>(
     finish(meso, law, test, solver, su, observer)
 }
 
+/// The study's support span, mm (peers.md §5.10).
+pub const STUDY_SPAN: f64 = 1126.0;
+/// The study's arm length beyond each support, mm: 525.5 mm arms with the supports 513 mm from
+/// the faces of its 100 mm core.
+pub const STUDY_OVERHANG: f64 = 12.5;
+
 /// An elastic arm of the study's bending rig (peers.md §5.10): a prismatic Timoshenko beam of
 /// the core's section continuing the beam axis x from a core face, with a support (pin) at
 /// `support` mm from the face and a free end at `length` mm. Its effect on the core is condensed
@@ -692,12 +698,13 @@ impl ElasticArm {
     /// long, section 200 (depth) × 100 (thickness) mm, supports at 1126/2 mm from mid-span,
     /// i.e. 513 mm from the core faces x = 0 (left, pinned) and x = 100 (right, roller).
     pub fn study(left: bool) -> Self {
+        let support = 0.5 * STUDY_SPAN - 50.0;
         ElasticArm {
             young: 39000.0,
             poisson: 0.2,
             density: 2.338e-9,
-            length: 525.5,
-            support: 0.5 * 1126.0 - 50.0,
+            length: support + STUDY_OVERHANG,
+            support,
             depth: 200.0,
             thickness: 100.0,
             direction: if left { -1.0 } else { 1.0 },

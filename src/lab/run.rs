@@ -1822,12 +1822,6 @@ pub fn run_triaxial_kind(
     pressure_or_bending_output(setup, result, None)
 }
 
-/// The study's support span, mm (peers.md §5.10).
-const STUDY_SPAN: f64 = 1126.0;
-/// The study's arm length beyond each support, mm: 525.5 mm arms, supports 513 mm from the
-/// faces of its 100 mm core.
-const STUDY_OVERHANG: f64 = 12.5;
-
 /// `three-point-bending`, explicit: a `notched-prism` core on the study's condensed elastic arms
 /// ([`super::bending::ElasticArm::for_core`], of the core's section), supports `span` mm apart
 /// (default 1126) with `overhang` mm of arm beyond each (default 12.5), the load-point
@@ -1837,7 +1831,9 @@ pub fn run_three_point_bending(
     setup: &RunSetup<'_>,
     progress: Option<ProgressSink<'_>>,
 ) -> Result<RunOutput> {
-    use super::bending::{run_bending_with_arms_observed, BendingTest, ElasticArm};
+    use super::bending::{
+        run_bending_with_arms_observed, BendingTest, ElasticArm, STUDY_OVERHANG, STUDY_SPAN,
+    };
     let spec = &setup.spec;
     if spec.shape != "notched-prism" {
         return Err(setup.error(
