@@ -351,7 +351,12 @@ fn experiment_cases_parse_and_run_through_ldpm_run() {
         }
         if name == "three-point-bending" {
             let csv = std::fs::read_to_string(&out.curve_csv).unwrap();
-            assert!(csv.lines().next().unwrap().contains("cmod"), "{csv:.200}");
+            assert!(csv.lines().next().unwrap().ends_with(",cmod"), "{csv:.200}");
+            // Every row has its CMOD (the live curve and the final file agree on the columns).
+            for l in csv.lines().skip(1) {
+                let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+                assert_eq!(v.len(), 11, "{l}");
+            }
         }
     }
     let _ = std::fs::remove_dir_all(&dir);

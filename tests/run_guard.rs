@@ -16,8 +16,13 @@ fn ldpm() -> Command {
     Command::new(env!("CARGO_BIN_EXE_ldpm"))
 }
 
+/// The directory [`tmp`] makes for `name` (not emptied).
+fn tmp_path(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("ldpm-run-guard-{name}-{}", std::process::id()))
+}
+
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ldpm-run-guard-{name}-{}", std::process::id()));
+    let d = tmp_path(name);
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
@@ -288,21 +293,20 @@ fn outputs(dir: &Path) -> Vec<(String, Vec<u8>)> {
     files
 }
 
+/// Runs `case(dir)` to its end in one directory, and in another with checkpoints, killed with
+/// SIGKILL after its first checkpoint and resumed: every file must be byte-identical.
 #[cfg(unix)]
-#[test]
-fn sigkill_then_resume_gives_the_files_of_the_uninterrupted_run() {
-    let test = "velocity = 2.0\nramp_time = 0.001\nend_time = 0.03";
-    let solver = "mass_scaling = 400.0";
-    let reference = tmp("resume-ref");
-    let case = case_file(&reference, test, solver, "");
-    let o = ldpm().arg("run").arg(&case).output().unwrap();
+fn kill_and_resume_matches(name: &str, case: impl Fn(&Path) -> PathBuf) {
+    let reference = tmp(&format!("{name}-ref"));
+    let path = case(&reference);
+    let o = ldpm().arg("run").arg(&path).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 
-    let dir = tmp("resume");
-    let case = case_file(&dir, test, solver, "");
+    let dir = tmp(name);
+    let path = case(&dir);
     let mut child = ldpm()
         .arg("run")
-        .arg(&case)
+        .arg(&path)
         .args(["--checkpoint-every", "0.2"])
         .spawn()
         .unwrap();
@@ -324,7 +328,7 @@ fn sigkill_then_resume_gives_the_files_of_the_uninterrupted_run() {
         assert_eq!(summary(&dir)["status"], "running");
         let o = ldpm()
             .arg("run")
-            .arg(&case)
+            .arg(&path)
             .arg("--resume")
             .output()
             .unwrap();
@@ -337,6 +341,70 @@ fn sigkill_then_resume_gives_the_files_of_the_uninterrupted_run() {
     for ((name, x), (_, y)) in a.iter().zip(&b) {
         assert!(x == y, "{name} differs after the resume");
     }
+}
+
+#[cfg(unix)]
+#[test]
+fn sigkill_then_resume_gives_the_files_of_the_uninterrupted_run() {
+    let test = "velocity = 2.0\nramp_time = 0.001\nend_time = 0.03";
+    kill_and_resume_matches("resume", |dir| {
+        case_file(dir, test, "mass_scaling = 400.0", "")
+    });
+}
+
+/// A three-point-bending case of a 60×60×30 mm notched core (notch 8 mm wide, 20 mm deep) on
+/// the study's arms, in `dir/case.toml`, output in `dir/out`.
+fn bending_case(dir: &Path) -> PathBuf {
+    let text = format!(
+        r#"[specimen]
+shape = "notched-prism"
+size = [60.0, 60.0, 30.0, 8.0, 20.0]
+
+[mix]
+d0 = 6.0
+da = 12.0
+cement = 375.0
+water_cement = 0.4
+seed = 1
+
+[material]
+preset = "benchmark-2026"
+
+[test]
+kind = "three-point-bending"
+velocity = 200.0
+ramp_time = 0.0002
+end_time = 0.004
+
+[solver]
+mass_scaling = 100.0
+
+[output]
+dir = "{}"
+"#,
+        dir.join("out").display()
+    );
+    let p = dir.join("case.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[cfg(unix)]
+#[test]
+fn a_bending_run_resumes_with_its_cmod_column() {
+    kill_and_resume_matches("resume-bending", bending_case);
+    // The resumed curve keeps the CMOD of every row.
+    let text = std::fs::read_to_string(tmp_path("resume-bending").join("out/curve.csv")).unwrap();
+    let mut lines = text.lines();
+    assert!(lines.next().unwrap().ends_with(",cmod"));
+    let mut n = 0;
+    for l in lines {
+        let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+        assert_eq!(v.len(), 11, "{l}");
+        assert!(v[10].is_finite(), "{l}");
+        n += 1;
+    }
+    assert!(n > 10, "{n} rows");
 }
 
 #[test]

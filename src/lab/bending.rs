@@ -168,24 +168,16 @@ pub struct BendingResult {
 }
 
 impl BendingResult {
-    /// Writes `curve.csv` with the columns of [`curve::CURVE_HEADER`] plus `cmod`.
+    /// Writes `curve.csv` with the columns of [`curve::CURVE_HEADER`] plus `cmod` (mm), the
+    /// format of the live curve of a three-point-bending `ldpm run`.
     pub fn write_csv(&self, path: &std::path::Path) -> Result<()> {
-        let mut s = String::with_capacity(140 * (self.curve.len() + 1));
-        s.push_str(curve::CURVE_HEADER);
-        s.push_str(",cmod\n");
-        for (r, c) in self.curve.iter().zip(&self.cmod) {
-            let line: Vec<String> = r
-                .values()
-                .iter()
-                .chain(std::iter::once(c))
-                .map(|x| format!("{x:e}"))
-                .collect();
-            s.push_str(&line.join(","));
-            s.push('\n');
-        }
-        std::fs::write(path, s).map_err(|e| Error::io(path, e))
+        curve::write_csv_with_columns(path, &self.curve, &CURVE_COLUMNS, &[&self.cmod])
     }
 }
+
+/// The extra columns of a bending curve after those of [`curve::CURVE_HEADER`]: the crack-mouth
+/// opening, mm.
+pub const CURVE_COLUMNS: [&str; 1] = ["cmod"];
 
 /// Peak and end figures of rows with their CMOD.
 pub fn bending_summary(rows: &[CurveRow], cmod: &[f64]) -> BendingSummary {
@@ -226,12 +218,24 @@ impl<L: FacetLaw> Observer<L> for Rec {
         }
         let force = -resultant(ctx.reactions, &self.load);
         let disp = -ctx.q[self.load_node][1];
-        curve::record(
+        let [a, b] = self.cmod_nodes;
+        let cmod = ctx.q[b][0] - ctx.q[a][0];
+        curve::record_with_columns(
             &mut self.rows,
             CurveRow::new(ctx.time, disp, force, self.span, self.area, ctx.energy),
+            &[cmod],
         );
-        let [a, b] = self.cmod_nodes;
-        self.cmod.push(ctx.q[b][0] - ctx.q[a][0]);
+        self.cmod.push(cmod);
+    }
+
+    fn on_resume(&mut self, _ctx: &StepContext<'_, L>) {
+        self.rows = curve::take_restored_rows();
+        self.cmod = curve::take_restored_columns()
+            .into_iter()
+            .next()
+            .unwrap_or_default();
+        // A curve without its CMOD column cannot continue this record.
+        self.cmod.resize(self.rows.len(), f64::NAN);
     }
 }
 

@@ -112,8 +112,19 @@ pub struct CurveSummary {
 
 /// Writes `curve.csv`.
 pub fn write_csv(path: &Path, rows: &[CurveRow]) -> Result<()> {
-    // The whole curve replaces the live one of the same file: end that stream first, so that
-    // none of its buffered bytes land after this write.
+    write_csv_with_columns(path, rows, &[], &[])
+}
+
+/// Writes `curve.csv` with extra columns after those of [`CURVE_HEADER`]: `names[k]` heads
+/// `columns[k]`, which has one value per row (a shorter column is padded with NaN). A live
+/// curve of the same file ([`stream_rows_to`]) is ended first, so that none of its buffered
+/// bytes land after this write.
+pub fn write_csv_with_columns(
+    path: &Path,
+    rows: &[CurveRow],
+    names: &[&str],
+    columns: &[&[f64]],
+) -> Result<()> {
     let live = LIVE.with(|l| {
         let mut b = l.borrow_mut();
         if b.as_ref().is_some_and(|live| live.path == path) {
@@ -125,19 +136,43 @@ pub fn write_csv(path: &Path, rows: &[CurveRow]) -> Result<()> {
     if let Some(live) = live {
         live.finish()?;
     }
-    let mut s = String::with_capacity(120 * (rows.len() + 1));
-    s.push_str(CURVE_HEADER);
+    let mut s = String::with_capacity((120 + 14 * names.len()) * (rows.len() + 1));
+    s.push_str(&header(names));
     s.push('\n');
-    for r in rows {
-        s.push_str(&csv_line(r));
+    let mut extra = vec![f64::NAN; names.len()];
+    for (i, r) in rows.iter().enumerate() {
+        for (k, e) in extra.iter_mut().enumerate() {
+            *e = columns
+                .get(k)
+                .and_then(|c| c.get(i))
+                .copied()
+                .unwrap_or(f64::NAN);
+        }
+        s.push_str(&csv_line(r, &extra));
     }
     let mut f = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
     f.write_all(s.as_bytes()).map_err(|e| Error::io(path, e))
 }
 
-/// One CSV line of `r` (with its newline), as [`write_csv`] writes it.
-fn csv_line(r: &CurveRow) -> String {
-    let line: Vec<String> = r.values().iter().map(|x| format!("{x:e}")).collect();
+/// The header line of a curve with the extra columns `names` (no newline).
+fn header(names: &[&str]) -> String {
+    let mut h = CURVE_HEADER.to_string();
+    for n in names {
+        h.push(',');
+        h.push_str(n);
+    }
+    h
+}
+
+/// One CSV line of `r` and the extra values `extra` (with its newline), as [`write_csv`]
+/// writes it.
+fn csv_line(r: &CurveRow, extra: &[f64]) -> String {
+    let line: Vec<String> = r
+        .values()
+        .iter()
+        .chain(extra)
+        .map(|x| format!("{x:e}"))
+        .collect();
     line.join(",") + "\n"
 }
 
@@ -150,6 +185,8 @@ struct LiveCurve {
     path: std::path::PathBuf,
     flushed: std::time::Instant,
     error: Option<Error>,
+    /// Number of extra columns after those of [`CURVE_HEADER`].
+    extra: usize,
 }
 
 thread_local! {
@@ -158,12 +195,13 @@ thread_local! {
 
 impl LiveCurve {
     /// A live curve writing to `file` (at `path`).
-    fn new(file: std::fs::File, path: &Path) -> Self {
+    fn new(file: std::fs::File, path: &Path, extra: usize) -> Self {
         LiveCurve {
             file: std::io::BufWriter::new(file),
             path: path.to_path_buf(),
             flushed: std::time::Instant::now(),
             error: None,
+            extra,
         }
     }
 
@@ -205,42 +243,78 @@ fn with_live<T>(live: LiveCurve, f: impl FnOnce() -> T) -> Result<T> {
 /// that is killed or diverges survive it. The file is created (truncated) first; a write error
 /// is returned after `f` has run. Nested calls stream to the innermost file only.
 pub fn stream_rows_to<T>(path: &Path, f: impl FnOnce() -> T) -> Result<T> {
+    stream_rows_with_columns(path, &[], f)
+}
+
+/// [`stream_rows_to`] with the extra columns `names` after those of [`CURVE_HEADER`] (the
+/// format of [`write_csv_with_columns`]), filled by the tests that record them (the `cmod` of
+/// three-point bending); a row recorded without them gets NaN there.
+pub fn stream_rows_with_columns<T>(
+    path: &Path,
+    names: &[&str],
+    f: impl FnOnce() -> T,
+) -> Result<T> {
     let file = std::fs::File::create(path).map_err(|e| Error::io(path, e))?;
-    let mut live = LiveCurve::new(file, path);
-    writeln!(live.file, "{CURVE_HEADER}").map_err(|e| Error::io(path, e))?;
+    let mut live = LiveCurve::new(file, path, names.len());
+    writeln!(live.file, "{}", header(names)).map_err(|e| Error::io(path, e))?;
     live.file.flush().map_err(|e| Error::io(path, e))?;
     with_live(live, f)
 }
 
+/// The rows of an interrupted run and their extra columns, pending for its recorder
+/// ([`continue_rows_to`]).
+#[derive(Default)]
+struct Restored {
+    rows: Vec<CurveRow>,
+    columns: Vec<Vec<f64>>,
+}
+
 thread_local! {
-    static RESTORED: std::cell::RefCell<Vec<CurveRow>> = const { std::cell::RefCell::new(Vec::new()) };
+    static RESTORED: std::cell::RefCell<Restored> = std::cell::RefCell::new(Restored::default());
 }
 
 /// Reads the rows of a `curve.csv` written by [`write_csv`] or [`stream_rows_to`] (the header
 /// first); the values round-trip exactly (shortest representation).
 pub fn read_csv_rows(text: &str, path: &Path) -> Result<Vec<CurveRow>> {
+    Ok(read_csv_with_columns(text, path, 0)?.0)
+}
+
+/// Reads the rows of a `curve.csv` with `extra` columns after those of [`CURVE_HEADER`]
+/// ([`write_csv_with_columns`]): the rows and the extra columns (one `Vec` per column).
+pub fn read_csv_with_columns(
+    text: &str,
+    path: &Path,
+    extra: usize,
+) -> Result<(Vec<CurveRow>, Vec<Vec<f64>>)> {
     let mut rows = Vec::new();
+    let mut columns = vec![Vec::new(); extra];
+    let want = 10 + extra;
     for (i, line) in text.lines().enumerate().skip(1) {
-        let mut v = [0.0; 10];
+        let mut v = vec![0.0; want];
         let mut n = 0;
         for (k, x) in line.split(',').enumerate() {
-            if k < 10 {
+            if k < want {
                 v[k] = x
                     .parse()
                     .map_err(|_| Error::parse(path, i + 1, format!("not a number: {x:?}")))?;
             }
             n = k + 1;
         }
-        if n != 10 {
+        if n != want {
             return Err(Error::parse(
                 path,
                 i + 1,
-                format!("{n} columns, expected 10"),
+                format!("{n} columns, expected {want}"),
             ));
         }
-        rows.push(CurveRow::from_values(v));
+        let mut head = [0.0; 10];
+        head.copy_from_slice(&v[..10]);
+        rows.push(CurveRow::from_values(head));
+        for (c, x) in columns.iter_mut().zip(&v[10..]) {
+            c.push(*x);
+        }
     }
-    Ok(rows)
+    Ok((rows, columns))
 }
 
 /// Continues the live curve `path` of an interrupted run: `f` runs with the file opened for
@@ -248,19 +322,38 @@ pub fn read_csv_rows(text: &str, path: &Path) -> Result<Vec<CurveRow>> {
 /// file) pending for the test's recorder, which takes them when its run resumes
 /// ([`take_restored_rows`]).
 pub fn continue_rows_to<T>(path: &Path, rows: Vec<CurveRow>, f: impl FnOnce() -> T) -> Result<T> {
+    continue_rows_with_columns(path, rows, Vec::new(), f)
+}
+
+/// [`continue_rows_to`] for a curve with extra columns: `columns` (one `Vec` per column, as
+/// [`read_csv_with_columns`] returns them) are pending beside the rows
+/// ([`take_restored_columns`]).
+pub fn continue_rows_with_columns<T>(
+    path: &Path,
+    rows: Vec<CurveRow>,
+    columns: Vec<Vec<f64>>,
+    f: impl FnOnce() -> T,
+) -> Result<T> {
     let file = std::fs::OpenOptions::new()
         .append(true)
         .open(path)
         .map_err(|e| Error::io(path, e))?;
-    RESTORED.with(|r| *r.borrow_mut() = rows);
-    let out = with_live(LiveCurve::new(file, path), f);
-    RESTORED.with(|r| r.borrow_mut().clear());
+    let extra = columns.len();
+    RESTORED.with(|r| *r.borrow_mut() = Restored { rows, columns });
+    let out = with_live(LiveCurve::new(file, path, extra), f);
+    RESTORED.with(|r| *r.borrow_mut() = Restored::default());
     out
 }
 
 /// The rows of the interrupted run pending on this thread ([`continue_rows_to`]), taken.
 pub fn take_restored_rows() -> Vec<CurveRow> {
-    RESTORED.with(|r| std::mem::take(&mut *r.borrow_mut()))
+    RESTORED.with(|r| std::mem::take(&mut r.borrow_mut().rows))
+}
+
+/// The extra columns of the interrupted run pending on this thread
+/// ([`continue_rows_with_columns`]), taken (empty without them).
+pub fn take_restored_columns() -> Vec<Vec<f64>> {
+    RESTORED.with(|r| std::mem::take(&mut r.borrow_mut().columns))
 }
 
 /// Flushes the live curve of this thread and returns its length in bytes (`None` without one
@@ -280,15 +373,24 @@ pub fn flush_live() -> Option<u64> {
 
 /// Records `row` in `rows` and in the live curve of this thread, if any ([`stream_rows_to`]).
 pub(crate) fn record(rows: &mut Vec<CurveRow>, row: CurveRow) {
+    record_with_columns(rows, row, &[]);
+}
+
+/// [`record`] with the values of the extra columns of the row (the live curve gets as many
+/// as its header names: missing ones are NaN, surplus ones are dropped).
+pub(crate) fn record_with_columns(rows: &mut Vec<CurveRow>, row: CurveRow, extra: &[f64]) {
     rows.push(row);
     LIVE.with(|l| {
         if let Some(live) = l.borrow_mut().as_mut() {
             if live.error.is_some() {
                 return;
             }
+            let values: Vec<f64> = (0..live.extra)
+                .map(|k| extra.get(k).copied().unwrap_or(f64::NAN))
+                .collect();
             let r = live
                 .file
-                .write_all(csv_line(&row).as_bytes())
+                .write_all(csv_line(&row, &values).as_bytes())
                 .and_then(|_| {
                     if live.flushed.elapsed().as_secs_f64() >= LIVE_FLUSH_SECONDS {
                         live.flushed = std::time::Instant::now();

@@ -931,12 +931,17 @@ pub fn run_case_controlled(
     write_summary(&summary_json, &running)?;
     // Free vibration writes its own curve format at the end.
     let curve_path = setup.dir.join("curve.csv");
+    let columns = curve_columns(kind);
     let solved = match resume {
-        Some((rows, state)) => curve::continue_rows_to(&curve_path, rows, || {
-            crate::solver::explicit::resume_from(state, || run_kind(&setup, progress))
-        })?,
+        Some((rows, extra, state)) => {
+            curve::continue_rows_with_columns(&curve_path, rows, extra, || {
+                crate::solver::explicit::resume_from(state, || run_kind(&setup, progress))
+            })?
+        }
         None if kind == "free-vibration" => run_kind(&setup, progress),
-        None => curve::stream_rows_to(&curve_path, || run_kind(&setup, progress))?,
+        None => {
+            curve::stream_rows_with_columns(&curve_path, columns, || run_kind(&setup, progress))?
+        }
     };
     let mut out = match solved {
         Ok(out) => out,
@@ -1005,19 +1010,30 @@ pub fn run_case_controlled(
     Ok(out)
 }
 
+/// The extra columns of `curve.csv` after those of [`curve::CURVE_HEADER`] for a test `kind`.
+fn curve_columns(kind: &str) -> &'static [&'static str] {
+    match kind {
+        "three-point-bending" => &super::bending::CURVE_COLUMNS,
+        _ => &[],
+    }
+}
+
 /// Refuses checkpoints and resume where the test's recorder cannot continue a run
-/// (explicit unconfined compression and direct tension with `vtu_every = 0` can).
+/// (explicit unconfined compression, direct tension and three-point bending with
+/// `vtu_every = 0` can).
 fn resumable(case: &Case, path: &Path, source: &str) -> Result<()> {
     let kind = case.test.kind.as_str();
-    let ok_kind = matches!(kind, "unconfined-compression" | "direct-tension")
-        && case.solver.kind == "explicit";
+    let ok_kind = matches!(
+        kind,
+        "unconfined-compression" | "direct-tension" | "three-point-bending"
+    ) && case.solver.kind == "explicit";
     if !ok_kind {
         return Err(Error::parse(
             path,
             Case::line_in(source, "test", "kind"),
             format!(
-                "checkpoints and --resume are available for explicit unconfined-compression \
-                 and direct-tension runs only (test.kind = \"{kind}\", solver.kind = \"{}\")",
+                "checkpoints and --resume are available for explicit unconfined-compression, \
+                 direct-tension and three-point-bending runs only (test.kind = \"{kind}\", solver.kind = \"{}\")",
                 case.solver.kind
             ),
         ));
@@ -1033,13 +1049,14 @@ fn resumable(case: &Case, path: &Path, source: &str) -> Result<()> {
 }
 
 /// Reads `dir/checkpoint.json` for `--resume`, truncates `curve.csv` to the rows it had at
-/// the checkpoint and returns them with the solver's checkpoint (JSON).
+/// the checkpoint and returns them, their extra columns ([`curve_columns`]) and the solver's
+/// checkpoint (JSON).
 fn read_resume(
     dir: &Path,
     case: &Case,
     path: &Path,
     source: &str,
-) -> Result<(Vec<CurveRow>, String)> {
+) -> Result<(Vec<CurveRow>, Vec<Vec<f64>>, String)> {
     resumable(case, path, source)?;
     let ck_path = dir.join("checkpoint.json");
     let text = std::fs::read_to_string(&ck_path).map_err(|e| {
@@ -1062,8 +1079,9 @@ fn read_resume(
     f.set_len(bytes).map_err(|e| Error::io(&curve_path, e))?;
     drop(f);
     let text = std::fs::read_to_string(&curve_path).map_err(|e| Error::io(&curve_path, e))?;
-    let rows = curve::read_csv_rows(&text, &curve_path)?;
-    Ok((rows, state.to_string()))
+    let extra = curve_columns(&case.test.kind).len();
+    let (rows, columns) = curve::read_csv_with_columns(&text, &curve_path, extra)?;
+    Ok((rows, columns, state.to_string()))
 }
 
 /// Refuses a platen or load travel `velocity × end_time` (mm) larger than the specimen's size
