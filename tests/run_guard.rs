@@ -297,6 +297,13 @@ fn outputs(dir: &Path) -> Vec<(String, Vec<u8>)> {
 /// SIGKILL after its first checkpoint and resumed: every file must be byte-identical.
 #[cfg(unix)]
 fn kill_and_resume_matches(name: &str, case: impl Fn(&Path) -> PathBuf) {
+    kill_and_resume_matches_with(name, case, |_| {});
+}
+
+/// [`kill_and_resume_matches`], handing the text of the checkpoint the run is resumed from to
+/// `check` (which asserts where it was taken).
+#[cfg(unix)]
+fn kill_and_resume_matches_with(name: &str, case: impl Fn(&Path) -> PathBuf, check: impl Fn(&str)) {
     let reference = tmp(&format!("{name}-ref"));
     let path = case(&reference);
     let o = ldpm().arg("run").arg(&path).output().unwrap();
@@ -326,6 +333,7 @@ fn kill_and_resume_matches(name: &str, case: impl Fn(&Path) -> PathBuf) {
         eprintln!("note: the run ended before SIGKILL; nothing was resumed");
     } else {
         assert_eq!(summary(&dir)["status"], "running");
+        check(&std::fs::read_to_string(&ck).unwrap());
         let o = ldpm()
             .arg("run")
             .arg(&path)
@@ -407,6 +415,140 @@ fn a_bending_run_resumes_with_its_cmod_column() {
     assert!(n > 10, "{n} rows");
 }
 
+/// A case of `kind` on a `shape` of `size` (benchmark mix, d0 = 6 mm, seed 2) in
+/// `dir/case.toml` with the given `[test]`, `[solver]` and `[output]` lines, output in
+/// `dir/out`.
+fn kind_case(
+    dir: &Path,
+    shape: &str,
+    size: &str,
+    test: &str,
+    solver: &str,
+    output: &str,
+) -> PathBuf {
+    let text = format!(
+        r#"[specimen]
+shape = "{shape}"
+size = {size}
+
+[mix]
+d0 = 6.0
+da = 12.0
+cement = 375.0
+water_cement = 0.4
+seed = 2
+
+[material]
+preset = "benchmark-2026"
+
+[test]
+{test}
+
+[solver]
+{solver}
+
+[output]
+dir = "{}"
+{output}
+"#,
+        dir.join("out").display()
+    );
+    let p = dir.join("case.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[cfg(unix)]
+#[test]
+fn a_run_with_vtu_frames_resumes_its_series() {
+    // Frames every 100 curve rows: the resumed series keeps the frames before the checkpoint,
+    // numbers on and rewrites those the killed run wrote after it.
+    kill_and_resume_matches("resume-vtu", |dir| {
+        kind_case(
+            dir,
+            "prism",
+            "[30.0, 30.0, 60.0]",
+            "kind = \"direct-tension\"\nvelocity = 2.0\nramp_time = 0.001\nend_time = 0.03",
+            "mass_scaling = 400.0",
+            "vtu_every = 100",
+        )
+    });
+    assert!(tmp_path("resume-vtu")
+        .join("out/vtu/frame-00009.vtu")
+        .exists());
+}
+
+#[cfg(unix)]
+#[test]
+fn hydrostatic_and_uniaxial_strain_runs_resume() {
+    kill_and_resume_matches("resume-hydrostatic", |dir| {
+        kind_case(
+            dir,
+            "prism",
+            "[40.0, 40.0, 40.0]",
+            "kind = \"hydrostatic\"\nconfinement = 20.0\nend_time = 0.004",
+            "mass_scaling = 100.0",
+            "",
+        )
+    });
+    kill_and_resume_matches("resume-uniaxial-strain", |dir| {
+        kind_case(
+            dir,
+            "cylinder",
+            "[40.0, 50.0]",
+            "kind = \"uniaxial-strain\"\nvelocity = 20.0\nend_time = 0.004",
+            "mass_scaling = 100.0",
+            "vtu_every = 100",
+        )
+    });
+}
+
+#[cfg(unix)]
+#[test]
+fn a_triaxial_run_resumes_in_either_phase() {
+    let triaxial = |confinement_time: &str, end_time: &str| {
+        let test = format!(
+            "kind = \"triaxial\"\nconfinement = 5.0\nconfinement_time = {confinement_time}\n\
+             hold_time = 0.00001\nvelocity = 20.0\nramp_time = 0.0002\nend_time = {end_time}"
+        );
+        move |dir: &Path| {
+            kind_case(
+                dir,
+                "cylinder",
+                "[40.0, 50.0]",
+                &test,
+                "mass_scaling = 100.0",
+                "",
+            )
+        }
+    };
+    // A short confinement phase: the first checkpoint is taken in the axial phase, whose
+    // resume skips the confinement and takes what it needs of it from the checkpoint.
+    kill_and_resume_matches_with("resume-triaxial-2", triaxial("0.00005", "0.004"), |ck| {
+        assert!(ck.contains("triaxial_phase2"), "not a phase-2 checkpoint")
+    });
+    // A long one: the checkpoint is of the confinement phase.
+    kill_and_resume_matches_with("resume-triaxial-1", triaxial("0.004", "0.0005"), |ck| {
+        assert!(!ck.contains("triaxial_phase2"), "not a phase-1 checkpoint")
+    });
+}
+
+#[cfg(unix)]
+#[test]
+fn a_free_vibration_run_resumes_from_the_rows_in_its_checkpoint() {
+    kill_and_resume_matches("resume-vibration", |dir| {
+        kind_case(
+            dir,
+            "prism",
+            "[30.0, 30.0, 60.0]",
+            "kind = \"free-vibration\"\nforce = 100.0\nramp_time = 0.001\n\
+             release_time = 0.00104\nend_time = 0.004",
+            "mass_scaling = 1.0",
+            "vtu_every = 200",
+        )
+    });
+}
+
 #[test]
 fn resume_is_refused_where_the_run_cannot_continue() {
     let dir = tmp("resume-refused");
@@ -420,7 +562,7 @@ fn resume_is_refused_where_the_run_cannot_continue() {
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("no checkpoint to continue from"), "{err}");
-    let case = case_file(&dir, SHORT, "mass_scaling = 400.0", "vtu_every = 5");
+    let case = case_file(&dir, SHORT, "kind = \"quasi-static\"", "");
     let o = ldpm()
         .arg("run")
         .arg(&case)
@@ -429,5 +571,5 @@ fn resume_is_refused_where_the_run_cannot_continue() {
         .unwrap();
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("output.vtu_every = 0"), "{err}");
+    assert!(err.contains("explicit runs only"), "{err}");
 }

@@ -596,6 +596,39 @@ pub fn write_pvd(path: impl AsRef<Path>, entries: &[(f64, String)]) -> Result<()
     })
 }
 
+/// Reads the `(time, file)` entries of a PVD collection written by [`write_pvd`], in order
+/// (the times round-trip exactly). A file without a `<Collection>` or with an entry lacking
+/// its `timestep` or `file` is an error naming the line.
+pub fn read_pvd(path: impl AsRef<Path>) -> Result<Vec<(f64, String)>> {
+    let path = path.as_ref();
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    if !text.contains("<Collection>") {
+        return Err(Error::parse(
+            path,
+            1,
+            "not a PVD collection (no <Collection>)",
+        ));
+    }
+    let attr = |line: &str, key: &str| -> Option<String> {
+        let start = line.find(&format!(" {key}=\""))? + key.len() + 3;
+        let len = line[start..].find('"')?;
+        Some(line[start..start + len].to_string())
+    };
+    let mut entries = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        if !line.trim_start().starts_with("<DataSet") {
+            continue;
+        }
+        let bad = || Error::parse(path, i + 1, "a DataSet needs a numeric timestep and a file");
+        let t: f64 = attr(line, "timestep")
+            .and_then(|t| t.parse().ok())
+            .ok_or_else(bad)?;
+        let f = attr(line, "file").ok_or_else(bad)?;
+        entries.push((t, f));
+    }
+    Ok(entries)
+}
+
 /// Particles (and surface nodes) as vertex cells with point data `diameter` (mm; 0 for
 /// surface nodes), `tessellation_diameter` (mm) and `surface` (1 for surface nodes).
 pub fn particles_grid(nodes: &NodeSet) -> Result<VtuWriter> {
@@ -752,6 +785,24 @@ pub fn write_facets(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn pvd_entries_read_back_exactly() {
+        let dir = std::env::temp_dir().join(format!("ldpm-pvd-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("frames.pvd");
+        let e = vec![
+            (0.0, "frame-00000.vtu".to_string()),
+            (1.0 / 3.0 * 1e-3, "facets-00000.vtu".to_string()),
+            (2.5e-7, "frame-00001.vtu".to_string()),
+        ];
+        write_pvd(&p, &e).unwrap();
+        assert_eq!(read_pvd(&p).unwrap(), e);
+        std::fs::write(&p, "<Collection>\n<DataSet file=\"a.vtu\"/>\n").unwrap();
+        let err = read_pvd(&p).unwrap_err().to_string();
+        assert!(err.contains(":2"), "{err}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
     use crate::geometry::facet::FacetNormal;
     use crate::geometry::tessellation::tessellate;
 

@@ -107,6 +107,10 @@ impl<L: FacetLaw> Observer<L> for Rec {
             CurveRow::new(ctx.time, disp, force, self.length, self.area, ctx.energy),
         );
     }
+
+    fn on_resume(&mut self, _ctx: &StepContext<'_, L>) {
+        self.rows = curve::take_restored_rows();
+    }
 }
 
 /// Runs the uniaxial-strain test on a cylindrical mesostructure (axis z through x = y = 0)

@@ -31,7 +31,7 @@ use crate::law::FacetLaw;
 use crate::math::Vec3;
 use crate::mechanics::{BoundaryConditions, Dof, History};
 use crate::mesostructure::Mesostructure;
-use crate::solver::{Explicit, ExplicitOptions, Observer, StepContext};
+use crate::solver::{Explicit, ExplicitOptions, Observer, ObserverState, StepContext};
 
 /// A hydrostatic compression test. Pressure in MPa, times in s.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -212,6 +212,23 @@ impl<L: FacetLaw> Observer<L> for Rec<'_> {
                 ctx.energy,
             ),
         );
+    }
+
+    fn on_resume(&mut self, _ctx: &StepContext<'_, L>) {
+        self.rows = curve::take_restored_rows();
+    }
+
+    fn save_state(&self, state: &mut ObserverState) {
+        state.insert("hydrostatic_max_reaction".into(), self.max_reaction.into());
+    }
+
+    fn restore_state(&mut self, state: &ObserverState) {
+        if let Some(m) = state
+            .get("hydrostatic_max_reaction")
+            .and_then(|v| v.as_f64())
+        {
+            self.max_reaction = m;
+        }
     }
 }
 

@@ -348,9 +348,9 @@ pub struct RunObserver<'p> {
 /// complete one): the step the run continues at, the length of the flushed `curve.csv` and
 /// the solver's checkpoint.
 fn write_checkpoint(path: &Path, step: usize, json: &str) -> std::io::Result<()> {
-    let Some(curve_bytes) = curve::flush_live() else {
-        return Ok(());
-    };
+    // `None` for a test that writes its curve at the end (free vibration: its checkpoint
+    // carries its rows).
+    let curve_bytes = curve::flush_live();
     let text = serde_json::json!({
         "step": step,
         "curve_bytes": curve_bytes,
@@ -933,6 +933,9 @@ pub fn run_case_controlled(
     let curve_path = setup.dir.join("curve.csv");
     let columns = curve_columns(kind);
     let solved = match resume {
+        Some((_, _, state)) if kind == "free-vibration" => {
+            crate::solver::explicit::resume_from(state, || run_kind(&setup, progress))
+        }
         Some((rows, extra, state)) => {
             curve::continue_rows_with_columns(&curve_path, rows, extra, || {
                 crate::solver::explicit::resume_from(state, || run_kind(&setup, progress))
@@ -1018,31 +1021,18 @@ fn curve_columns(kind: &str) -> &'static [&'static str] {
     }
 }
 
-/// Refuses checkpoints and resume where the test's recorder cannot continue a run
-/// (explicit unconfined compression, direct tension and three-point bending with
-/// `vtu_every = 0` can).
+/// Refuses checkpoints and resume where the run cannot be continued: every explicit kind can
+/// (with its VTU series), the quasi-static solver has no checkpoints.
 fn resumable(case: &Case, path: &Path, source: &str) -> Result<()> {
-    let kind = case.test.kind.as_str();
-    let ok_kind = matches!(
-        kind,
-        "unconfined-compression" | "direct-tension" | "three-point-bending"
-    ) && case.solver.kind == "explicit";
-    if !ok_kind {
+    if case.solver.kind != "explicit" {
         return Err(Error::parse(
             path,
-            Case::line_in(source, "test", "kind"),
+            Case::line_in(source, "solver", "kind"),
             format!(
-                "checkpoints and --resume are available for explicit unconfined-compression, \
-                 direct-tension and three-point-bending runs only (test.kind = \"{kind}\", solver.kind = \"{}\")",
+                "checkpoints and --resume are available for explicit runs only (solver.kind = \
+                 \"{}\"): the quasi-static solver has no checkpoints",
                 case.solver.kind
             ),
-        ));
-    }
-    if case.output.vtu_every != 0 {
-        return Err(Error::parse(
-            path,
-            Case::line_in(source, "output", "vtu_every"),
-            "checkpoints and --resume need output.vtu_every = 0 (the final frame only)",
         ));
     }
     Ok(())
@@ -1068,8 +1058,12 @@ fn read_resume(
     })?;
     let v: serde_json::Value = serde_json::from_str(&text)
         .map_err(|e| Error::parse(&ck_path, e.line(), format!("unreadable checkpoint: {e}")))?;
-    let (Some(bytes), Some(state)) = (v["curve_bytes"].as_u64(), v["state"].as_str()) else {
+    let Some(state) = v["state"].as_str() else {
         return Err(Error::parse(&ck_path, 1, "not a checkpoint of ldpm run"));
+    };
+    let Some(bytes) = v["curve_bytes"].as_u64() else {
+        // A test that writes its curve at the end (free vibration).
+        return Ok((Vec::new(), Vec::new(), state.to_string()));
     };
     let curve_path = dir.join("curve.csv");
     let f = std::fs::OpenOptions::new()

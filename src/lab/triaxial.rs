@@ -45,7 +45,7 @@ use crate::math::Vec3;
 use crate::mechanics::bc::{nodes_on_plane, resultant};
 use crate::mechanics::{BoundaryConditions, Dof, History};
 use crate::mesostructure::Mesostructure;
-use crate::solver::{Explicit, ExplicitOptions, Observer, StepContext};
+use crate::solver::{Explicit, ExplicitOptions, Observer, ObserverState, StepContext};
 
 /// A triaxial compression test. Pressure in MPa, velocity in mm/s, times in s.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -195,6 +195,10 @@ impl<L: FacetLaw> Observer<L> for Phase1<'_> {
             ),
         );
     }
+
+    fn on_resume(&mut self, _ctx: &StepContext<'_, L>) {
+        self.rows = curve::take_restored_rows();
+    }
 }
 
 struct Phase2<'a> {
@@ -210,6 +214,26 @@ struct Phase2<'a> {
     radius: f64,
     area: f64,
     rows: Vec<CurveRow>,
+    lateral_strain: Vec<f64>,
+    /// Rows of phase 1 before this phase's (in the live curve) and, after a resume in phase 2,
+    /// phase 1's rows taken back from it.
+    phase1_rows: usize,
+    confinement_rows: Option<Vec<CurveRow>>,
+    /// Steps and time (s) of phase 1 (saved with a checkpoint of phase 2).
+    steps1: usize,
+}
+
+/// Key of the phase-2 state in a checkpoint's observer state.
+const PHASE2_KEY: &str = "triaxial_phase2";
+
+/// What a checkpoint of phase 2 keeps of phase 1 and of the recorder.
+#[derive(Serialize, Deserialize)]
+struct Phase2State {
+    phase1_rows: usize,
+    steps1: usize,
+    t_offset: f64,
+    uz0: f64,
+    ur0: f64,
     lateral_strain: Vec<f64>,
 }
 
@@ -252,6 +276,27 @@ impl<L: FacetLaw> Observer<L> for Phase2<'_> {
         );
         let ur = mean_radial(self.lateral, self.x0, ctx.q);
         self.lateral_strain.push((ur - self.ur0) / self.radius);
+    }
+
+    fn on_resume(&mut self, _ctx: &StepContext<'_, L>) {
+        let mut rows = curve::take_restored_rows();
+        let split = self.phase1_rows.min(rows.len());
+        self.rows = rows.split_off(split);
+        self.confinement_rows = Some(rows);
+    }
+
+    fn save_state(&self, state: &mut ObserverState) {
+        let st = Phase2State {
+            phase1_rows: self.phase1_rows,
+            steps1: self.steps1,
+            t_offset: self.t_offset,
+            uz0: self.uz0,
+            ur0: self.ur0,
+            lateral_strain: self.lateral_strain.clone(),
+        };
+        if let Ok(v) = serde_json::to_value(st) {
+            state.insert(PHASE2_KEY.into(), v);
+        }
     }
 }
 
@@ -298,6 +343,23 @@ impl<L: FacetLaw, O: Observer<L>> Observer<L> for Phased<'_, O> {
             let c = self.shift(ctx);
             self.inner.on_finish(&c);
         }
+    }
+    fn wants_checkpoint(&mut self, ctx: &StepContext<'_, L>) -> bool {
+        let c = self.shift(ctx);
+        self.inner.wants_checkpoint(&c)
+    }
+    fn on_checkpoint(&mut self, step: usize, json: &str) {
+        self.inner.on_checkpoint(step, json);
+    }
+    fn on_resume(&mut self, ctx: &StepContext<'_, L>) {
+        let c = self.shift(ctx);
+        self.inner.on_resume(&c);
+    }
+    fn save_state(&self, state: &mut ObserverState) {
+        self.inner.save_state(state);
+    }
+    fn restore_state(&mut self, state: &ObserverState) {
+        self.inner.restore_state(state);
     }
 }
 
@@ -404,7 +466,12 @@ pub fn run_triaxial_observed<L: FacetLaw, O: Observer<L>>(
     let scaling = solver
         .target_time_step
         .map(|_| (run1.added_mass_fraction(), run1.scaled_nodes()));
-    if n1 > 0 {
+    // A run resumed from a checkpoint of phase 2 does not run phase 1 again: the checkpoint
+    // holds the state, and its observer state what phase 2 took from phase 1.
+    let resumed2: Option<Phase2State> = crate::solver::explicit::pending_observer_state()
+        .and_then(|mut s| s.remove(PHASE2_KEY))
+        .and_then(|v| serde_json::from_value(v).ok());
+    if n1 > 0 && resumed2.is_none() {
         let mut obs1 = Phased {
             inner: &mut *observer,
             step0: 0,
@@ -414,8 +481,10 @@ pub fn run_triaxial_observed<L: FacetLaw, O: Observer<L>>(
         };
         run1.run(&mut model, n1, &mut (&mut rec1, &mut obs1))?;
     }
-    let steps1 = run1.steps();
-    let t_offset = run1.time();
+    let (steps1, t_offset) = match &resumed2 {
+        Some(r) => (r.steps1, r.t_offset),
+        None => (run1.steps(), run1.time()),
+    };
 
     // Phase 2: axial loading with the pressure held.
     let mut bcs2 = BoundaryConditions::new();
@@ -468,16 +537,24 @@ pub fn run_triaxial_observed<L: FacetLaw, O: Observer<L>>(
         t_offset,
         top: top_idx,
         top_node,
-        uz0: q[top_node][2],
+        uz0: resumed2.as_ref().map_or(q[top_node][2], |r| r.uz0),
         lateral: &lateral,
         x0,
-        ur0: mean_radial(&lateral, x0, &q),
+        ur0: resumed2
+            .as_ref()
+            .map_or_else(|| mean_radial(&lateral, x0, &q), |r| r.ur0),
         length,
         radius,
         area: top_area,
         rows: Vec::with_capacity(test.rows + 2),
         lateral_strain: Vec::with_capacity(test.rows + 2),
+        phase1_rows: resumed2.as_ref().map_or(rec1.rows.len(), |r| r.phase1_rows),
+        confinement_rows: None,
+        steps1,
     };
+    if let Some(r) = resumed2 {
+        rec2.lateral_strain = r.lateral_strain;
+    }
     let mut obs2 = Phased {
         inner: observer,
         step0: steps1,
@@ -486,6 +563,9 @@ pub fn run_triaxial_observed<L: FacetLaw, O: Observer<L>>(
         last: true,
     };
     let s2 = run2.run(&mut model, n2 + 1, &mut (&mut rec2, &mut obs2))?;
+    if let Some(rows) = rec2.confinement_rows.take() {
+        rec1.rows = rows;
+    }
     let summary = curve::summarize(&rec2.rows);
     let residual_ratio = match rec2.rows.last() {
         Some(r) if summary.peak_stress > 0.0 => r.stress / summary.peak_stress,

@@ -373,6 +373,22 @@ impl<L: FacetLaw> Observer<L> for Rec {
             energy_error: e.energy_error(),
         });
     }
+
+    // The rows are not streamed to a curve file: a checkpoint carries them.
+    fn save_state(&self, state: &mut crate::solver::ObserverState) {
+        if let Ok(v) = serde_json::to_value(&self.rows) {
+            state.insert("vibration_rows".into(), v);
+        }
+    }
+
+    fn restore_state(&mut self, state: &crate::solver::ObserverState) {
+        if let Some(rows) = state
+            .get("vibration_rows")
+            .and_then(|v| serde_json::from_value(v.clone()).ok())
+        {
+            self.rows = rows;
+        }
+    }
 }
 
 /// Runs the free-vibration test on a mesostructure (normally with an elastic law, e.g.

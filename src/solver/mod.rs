@@ -14,7 +14,7 @@ pub use energy::Energy;
 pub use explicit::{
     Explicit, ExplicitCheckpoint, ExplicitOptions, ExplicitSummary, MassKind, StepCheck,
 };
-pub use observer::{EnergyRecorder, Observer, StepContext};
+pub use observer::{EnergyRecorder, Observer, ObserverState, StepContext};
 pub use observers::{
     progress_lines, Column, CsvHistory, EnergyColumn, Progress, ProgressReport, VtuSeries,
 };

@@ -84,9 +84,22 @@ pub trait Observer<L: FacetLaw> {
     /// [`Self::wants_checkpoint`] returned `true`.
     fn on_checkpoint(&mut self, _step: usize, _json: &str) {}
     /// Called once, instead of `on_start`, by a run that continues from a checkpoint
-    /// ([`crate::solver::explicit::resume_from`]).
+    /// ([`crate::solver::explicit::resume_from`]), after [`Self::restore_state`].
     fn on_resume(&mut self, _ctx: &StepContext<'_, L>) {}
+    /// Adds what this observer needs to continue a run from a checkpoint and cannot find in
+    /// the solver's state (a peak seen between recorded rows, the values of the phase before)
+    /// to `state`, under a key of its own; called when a checkpoint is taken. The map is
+    /// saved in the checkpoint ([`crate::solver::ExplicitCheckpoint::observers`]). Composite
+    /// observers must forward it.
+    fn save_state(&self, _state: &mut ObserverState) {}
+    /// Receives the map [`Self::save_state`] filled at the checkpoint a run continues from,
+    /// just before [`Self::on_resume`]. Composite observers must forward it.
+    fn restore_state(&mut self, _state: &ObserverState) {}
 }
+
+/// What the observers of a run saved in a checkpoint ([`Observer::save_state`]): JSON values
+/// by key.
+pub type ObserverState = serde_json::Map<String, serde_json::Value>;
 
 /// The no-op observer.
 impl<L: FacetLaw> Observer<L> for () {}
@@ -113,6 +126,12 @@ impl<L: FacetLaw, O: Observer<L> + ?Sized> Observer<L> for &mut O {
     }
     fn on_resume(&mut self, ctx: &StepContext<'_, L>) {
         (**self).on_resume(ctx)
+    }
+    fn save_state(&self, state: &mut ObserverState) {
+        (**self).save_state(state)
+    }
+    fn restore_state(&mut self, state: &ObserverState) {
+        (**self).restore_state(state)
     }
 }
 
@@ -149,6 +168,16 @@ impl<L: FacetLaw, O: Observer<L>> Observer<L> for Option<O> {
             o.on_resume(ctx)
         }
     }
+    fn save_state(&self, state: &mut ObserverState) {
+        if let Some(o) = self {
+            o.save_state(state)
+        }
+    }
+    fn restore_state(&mut self, state: &ObserverState) {
+        if let Some(o) = self {
+            o.restore_state(state)
+        }
+    }
 }
 
 /// Two observers in turn (`a` first); the run stops when either asks (both are asked).
@@ -183,6 +212,14 @@ impl<L: FacetLaw, A: Observer<L>, B: Observer<L>> Observer<L> for (A, B) {
     fn on_resume(&mut self, ctx: &StepContext<'_, L>) {
         self.0.on_resume(ctx);
         self.1.on_resume(ctx);
+    }
+    fn save_state(&self, state: &mut ObserverState) {
+        self.0.save_state(state);
+        self.1.save_state(state);
+    }
+    fn restore_state(&mut self, state: &ObserverState) {
+        self.0.restore_state(state);
+        self.1.restore_state(state);
     }
 }
 
@@ -224,6 +261,16 @@ impl<L: FacetLaw, A: Observer<L>, B: Observer<L>, C: Observer<L>> Observer<L> fo
         self.0.on_resume(ctx);
         self.1.on_resume(ctx);
         self.2.on_resume(ctx);
+    }
+    fn save_state(&self, state: &mut ObserverState) {
+        self.0.save_state(state);
+        self.1.save_state(state);
+        self.2.save_state(state);
+    }
+    fn restore_state(&mut self, state: &ObserverState) {
+        self.0.restore_state(state);
+        self.1.restore_state(state);
+        self.2.restore_state(state);
     }
 }
 

@@ -28,6 +28,10 @@ pub struct ExplicitCheckpoint<S> {
     pub strains: Vec<[f64; 3]>,
     /// The model's accumulated facet internal work, N·mm.
     pub internal_work: f64,
+    /// What the run's observers saved ([`crate::solver::Observer::save_state`]; empty in a
+    /// checkpoint taken by [`Explicit::checkpoint`] outside a run).
+    #[serde(default)]
+    pub observers: crate::solver::ObserverState,
 }
 
 impl Explicit {
@@ -47,6 +51,7 @@ impl Explicit {
             states: model.committed_states().to_vec(),
             strains: model.committed_strains().to_vec(),
             internal_work: model.internal_work(),
+            observers: Default::default(),
         })
     }
 
@@ -120,6 +125,23 @@ fn check_format(format: u32) -> Result<()> {
             ""
         }
     )))
+}
+
+/// The observer state ([`ExplicitCheckpoint::observers`]) of the checkpoint that a
+/// [`resume_from`] has pending on this thread, without taking it: an experiment of several
+/// runs reads from it which of its runs the checkpoint belongs to. `None` without a pending
+/// checkpoint (or with an unreadable one, which the run itself then refuses).
+pub fn pending_observer_state() -> Option<crate::solver::ObserverState> {
+    #[derive(serde::Deserialize)]
+    struct Head {
+        #[serde(default)]
+        observers: crate::solver::ObserverState,
+    }
+    RESUME.with(|r| {
+        let b = r.borrow();
+        let json = b.as_ref()?;
+        serde_json::from_str::<Head>(json).ok().map(|h| h.observers)
+    })
 }
 
 /// Parses the JSON of an [`ExplicitCheckpoint`]; its format is checked first, so that a

@@ -45,7 +45,7 @@ mod step;
 mod supports;
 mod ties;
 
-pub use checkpoint::{resume_from, ExplicitCheckpoint, CHECKPOINT_FORMAT};
+pub use checkpoint::{pending_observer_state, resume_from, ExplicitCheckpoint, CHECKPOINT_FORMAT};
 pub use guard::{step_count, MAX_STEPS};
 
 use checkpoint::{parse_checkpoint, RESUME};
@@ -536,9 +536,11 @@ impl Explicit {
         let mut n_steps = n_steps;
         match RESUME.with(|r| r.borrow_mut().take()) {
             Some(json) if self.step == 0 => {
-                let ck: ExplicitCheckpoint<L::State> = parse_checkpoint(&json)?;
+                let mut ck: ExplicitCheckpoint<L::State> = parse_checkpoint(&json)?;
+                let saved = std::mem::take(&mut ck.observers);
                 *self = Explicit::restore(model, ck)?;
                 n_steps = n_steps.saturating_sub(self.step);
+                observer.restore_state(&saved);
                 self.notify(model, observer, |o, c| o.on_resume(c));
             }
             other => {
@@ -555,7 +557,8 @@ impl Explicit {
             self.step(model, &mut probe)?;
             let (stop, checkpoint) = (probe.stop, probe.checkpoint);
             if checkpoint {
-                let ck = self.checkpoint(model)?;
+                let mut ck = self.checkpoint(model)?;
+                observer.save_state(&mut ck.observers);
                 let json = serde_json::to_string(&ck)
                     .map_err(|e| Error::Invalid(format!("checkpoint: {e}")))?;
                 observer.on_checkpoint(self.step, &json);

@@ -222,4 +222,33 @@ impl<L: FacetLaw> Observer<L> for VtuSeries<'_> {
             self.frame(ctx);
         }
     }
+
+    /// A resumed run continues the series in its directory: the frames of `frames.pvd` up to
+    /// the checkpoint's last step (`ctx`) are kept and numbered on; those an interrupted run
+    /// wrote after it are written again. With [`Self::time_scale`] ≠ 1 the next frame time is
+    /// recomputed from the scaled PVD time (exact when the scale is 1).
+    fn on_resume(&mut self, ctx: &StepContext<'_, L>) {
+        let path = self.pvd_path();
+        let entries = if path.exists() {
+            match vtu::read_pvd(&path) {
+                Ok(e) => e,
+                Err(e) => {
+                    self.err = Some(e);
+                    return;
+                }
+            }
+        } else {
+            Vec::new()
+        };
+        let t = ctx.time / self.time_scale;
+        self.entries = entries.into_iter().filter(|(te, _)| *te <= t).collect();
+        self.last_step = match self.entries.last() {
+            Some((te, _)) if *te == t => Some(ctx.step),
+            _ => None,
+        };
+        if let (Some(dt), Some((te, _))) = (self.every_time, self.entries.last()) {
+            let solver_time = te * self.time_scale;
+            self.next_time = ((solver_time / dt).floor() + 1.0) * dt;
+        }
+    }
 }
