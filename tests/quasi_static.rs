@@ -1082,3 +1082,58 @@ fn generated_prism_in_compression_bonded_diagnostics() {
         );
     }
 }
+
+#[test]
+fn restart_from_a_quasi_static_checkpoint_is_bit_identical() {
+    // The softening bar, with and without a stop at half way through a JSON checkpoint into a
+    // freshly built solver: every later step's λ and reactions agree bit for bit.
+    let len = 6.0 * H;
+    let build = || {
+        let model = box_model(softening_law(), [2, 2, 6], H, 0.2, 11);
+        let (loading, top) = grips(&model, len);
+        let qs = QuasiStatic::new(
+            model,
+            loading,
+            Control::LoadFactor,
+            QuasiStaticOptions::default(),
+        )
+        .unwrap();
+        (qs, top)
+    };
+    let (mut a, top) = build();
+    let mut whole = Vec::new();
+    for _ in 0..48 {
+        whole.push(a.advance(5e-4).unwrap());
+    }
+    let (mut b, _) = build();
+    for _ in 0..24 {
+        b.advance(5e-4).unwrap();
+    }
+    let json = serde_json::to_string(&b.checkpoint().unwrap()).unwrap();
+    let (mut c, _) = build();
+    c.restore(serde_json::from_str(&json).unwrap()).unwrap();
+    assert_eq!(c.steps(), 24);
+    for w in &whole[24..] {
+        let r = c.advance(5e-4).unwrap();
+        assert_eq!(r.step, w.step);
+        assert_eq!(r.lambda.to_bits(), w.lambda.to_bits());
+        assert_eq!(r.reactions, w.reactions);
+        assert_eq!(r.iterations, w.iterations);
+    }
+    assert_eq!(c.dofs(), a.dofs());
+    // The bar is softening after the restart: the check covers damaged states.
+    let force = top_force(&whole, &top);
+    let peak = force.iter().copied().fold(0.0, f64::max);
+    assert!(force[47] < 0.9 * peak, "{force:?}");
+    // A checkpoint of another model size is refused.
+    let small = box_model(softening_law(), [2, 2, 2], H, 0.2, 11);
+    let (loading, _) = grips(&small, 2.0 * H);
+    let mut d = QuasiStatic::new(
+        small,
+        loading,
+        Control::LoadFactor,
+        QuasiStaticOptions::default(),
+    )
+    .unwrap();
+    assert!(d.restore(serde_json::from_str(&json).unwrap()).is_err());
+}

@@ -31,10 +31,25 @@ fn tmp(name: &str) -> PathBuf {
 /// A direct-tension case on a 30×30×60 mm prism (d0 = 6 mm) in `dir/case.toml`, output in
 /// `dir/out`, with the given `[test]` and `[solver]` lines.
 fn case_file(dir: &Path, test: &str, solver: &str, output: &str) -> PathBuf {
+    let test = format!("kind = \"direct-tension\"\n{test}");
+    kind_case(dir, "prism", "[30.0, 30.0, 60.0]", &test, solver, output)
+}
+
+/// A case of `kind` on a `shape` of `size` (benchmark mix, d0 = 6 mm, seed 2) in
+/// `dir/case.toml` with the given `[test]`, `[solver]` and `[output]` lines, output in
+/// `dir/out`.
+fn kind_case(
+    dir: &Path,
+    shape: &str,
+    size: &str,
+    test: &str,
+    solver: &str,
+    output: &str,
+) -> PathBuf {
     let text = format!(
         r#"[specimen]
-shape = "prism"
-size = [30.0, 30.0, 60.0]
+shape = "{shape}"
+size = {size}
 
 [mix]
 d0 = 6.0
@@ -47,7 +62,6 @@ seed = 2
 preset = "benchmark-2026"
 
 [test]
-kind = "direct-tension"
 {test}
 
 [solver]
@@ -363,38 +377,14 @@ fn sigkill_then_resume_gives_the_files_of_the_uninterrupted_run() {
 /// A three-point-bending case of a 60×60×30 mm notched core (notch 8 mm wide, 20 mm deep) on
 /// the study's arms, in `dir/case.toml`, output in `dir/out`.
 fn bending_case(dir: &Path) -> PathBuf {
-    let text = format!(
-        r#"[specimen]
-shape = "notched-prism"
-size = [60.0, 60.0, 30.0, 8.0, 20.0]
-
-[mix]
-d0 = 6.0
-da = 12.0
-cement = 375.0
-water_cement = 0.4
-seed = 1
-
-[material]
-preset = "benchmark-2026"
-
-[test]
-kind = "three-point-bending"
-velocity = 200.0
-ramp_time = 0.0002
-end_time = 0.004
-
-[solver]
-mass_scaling = 100.0
-
-[output]
-dir = "{}"
-"#,
-        dir.join("out").display()
-    );
-    let p = dir.join("case.toml");
-    std::fs::write(&p, text).unwrap();
-    p
+    kind_case(
+        dir,
+        "notched-prism",
+        "[60.0, 60.0, 30.0, 8.0, 20.0]",
+        "kind = \"three-point-bending\"\nvelocity = 200.0\nramp_time = 0.0002\nend_time = 0.004",
+        "mass_scaling = 100.0",
+        "",
+    )
 }
 
 #[cfg(unix)]
@@ -413,49 +403,6 @@ fn a_bending_run_resumes_with_its_cmod_column() {
         n += 1;
     }
     assert!(n > 10, "{n} rows");
-}
-
-/// A case of `kind` on a `shape` of `size` (benchmark mix, d0 = 6 mm, seed 2) in
-/// `dir/case.toml` with the given `[test]`, `[solver]` and `[output]` lines, output in
-/// `dir/out`.
-fn kind_case(
-    dir: &Path,
-    shape: &str,
-    size: &str,
-    test: &str,
-    solver: &str,
-    output: &str,
-) -> PathBuf {
-    let text = format!(
-        r#"[specimen]
-shape = "{shape}"
-size = {size}
-
-[mix]
-d0 = 6.0
-da = 12.0
-cement = 375.0
-water_cement = 0.4
-seed = 2
-
-[material]
-preset = "benchmark-2026"
-
-[test]
-{test}
-
-[solver]
-{solver}
-
-[output]
-dir = "{}"
-{output}
-"#,
-        dir.join("out").display()
-    );
-    let p = dir.join("case.toml");
-    std::fs::write(&p, text).unwrap();
-    p
 }
 
 #[cfg(unix)]
@@ -549,6 +496,22 @@ fn a_free_vibration_run_resumes_from_the_rows_in_its_checkpoint() {
     });
 }
 
+#[cfg(unix)]
+#[test]
+fn a_quasi_static_run_resumes_with_its_frames() {
+    // Direct tension past the peak in load steps, a VTU frame every 5 steps.
+    kill_and_resume_matches("resume-quasi-static", |dir| {
+        kind_case(
+            dir,
+            "prism",
+            "[30.0, 30.0, 60.0]",
+            "kind = \"direct-tension\"\nend_strain = 0.0003",
+            "kind = \"quasi-static\"\nincrement = 0.000005",
+            "vtu_every = 5",
+        )
+    });
+}
+
 #[test]
 fn resume_is_refused_where_the_run_cannot_continue() {
     let dir = tmp("resume-refused");
@@ -562,14 +525,14 @@ fn resume_is_refused_where_the_run_cannot_continue() {
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("no checkpoint to continue from"), "{err}");
-    let case = case_file(&dir, SHORT, "kind = \"quasi-static\"", "");
+    let case = case_file(&dir, SHORT, "mass_scaling = 400.0", "");
     let o = ldpm()
         .arg("run")
         .arg(&case)
-        .args(["--checkpoint-every", "1"])
+        .args(["--checkpoint-every", "nan"])
         .output()
         .unwrap();
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("explicit runs only"), "{err}");
+    assert!(err.contains("checkpoint_every"), "{err}");
 }

@@ -51,7 +51,7 @@ enum Command {
         #[arg(long)]
         no_memory_check: bool,
         /// Write `checkpoint.json` into the output directory at most every SECONDS of wall
-        /// time (explicit compression and tension with `vtu_every = 0`).
+        /// time (every kind, explicit and quasi-static).
         #[arg(long, value_name = "SECONDS")]
         checkpoint_every: Option<f64>,
         /// Continue an interrupted or killed run from the `checkpoint.json` of its output

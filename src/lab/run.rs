@@ -277,6 +277,9 @@ pub struct RunSetup<'a> {
     pub stop: Option<Arc<AtomicBool>>,
     /// Checkpoint interval, s of wall time ([`RunControl::checkpoint_every`]).
     pub checkpoint_every: Option<f64>,
+    /// The checkpoint (JSON) a resumed quasi-static run continues from (explicit runs get
+    /// theirs through [`crate::solver::explicit::resume_from`]).
+    pub quasi_static_resume: Option<String>,
     /// `min_node_distance` and `stable_time_step` of [`RunSetup::summary`], computed once (a
     /// nearest-pair search and a model build).
     measured: std::cell::OnceCell<(Option<f64>, Option<f64>)>,
@@ -300,10 +303,10 @@ pub struct RunControl {
     /// ([`Mesostructure::generate_with_progress`]); not called for an imported mesostructure.
     pub phases: Option<PhaseSink>,
     /// Write `checkpoint.json` into the output directory at most this often, s of wall time
-    /// (explicit unconfined compression and direct tension with `vtu_every = 0`).
+    /// (every kind of `ldpm run`, explicit and quasi-static).
     pub checkpoint_every: Option<f64>,
     /// Continue the run from the `checkpoint.json` of its output directory: `curve.csv`,
-    /// `summary.json` and the final VTU frame come out as those of the uninterrupted run
+    /// `summary.json`, the plots and the VTU frames come out as those of the uninterrupted run
     /// (`summary.json` but for `wall_seconds`).
     pub resume: bool,
 }
@@ -888,7 +891,7 @@ pub fn run_case_controlled(
     };
     let dir = case.output.dir.clone();
     let resume = if control.resume {
-        Some(read_resume(&dir, case, case_path, source)?)
+        Some(read_resume(&dir, case)?)
     } else {
         prepare_output_dir(
             &dir,
@@ -906,7 +909,6 @@ pub fn run_case_controlled(
                 "must be finite and >= 0 s",
             ));
         }
-        resumable(case, case_path, source)?;
     }
     let setup = RunSetup {
         case,
@@ -922,6 +924,10 @@ pub fn run_case_controlled(
         started,
         stop: control.stop.clone(),
         checkpoint_every: control.checkpoint_every,
+        quasi_static_resume: match &resume {
+            Some((_, _, state)) if qs => Some(state.clone()),
+            _ => None,
+        },
         measured: std::cell::OnceCell::new(),
     };
     check_travel(&setup)?;
@@ -933,6 +939,11 @@ pub fn run_case_controlled(
     let curve_path = setup.dir.join("curve.csv");
     let columns = curve_columns(kind);
     let solved = match resume {
+        Some((rows, extra, _)) if qs => {
+            curve::continue_rows_with_columns(&curve_path, rows, extra, || {
+                run_kind(&setup, progress)
+            })?
+        }
         Some((_, _, state)) if kind == "free-vibration" => {
             crate::solver::explicit::resume_from(state, || run_kind(&setup, progress))
         }
@@ -1021,33 +1032,10 @@ fn curve_columns(kind: &str) -> &'static [&'static str] {
     }
 }
 
-/// Refuses checkpoints and resume where the run cannot be continued: every explicit kind can
-/// (with its VTU series), the quasi-static solver has no checkpoints.
-fn resumable(case: &Case, path: &Path, source: &str) -> Result<()> {
-    if case.solver.kind != "explicit" {
-        return Err(Error::parse(
-            path,
-            Case::line_in(source, "solver", "kind"),
-            format!(
-                "checkpoints and --resume are available for explicit runs only (solver.kind = \
-                 \"{}\"): the quasi-static solver has no checkpoints",
-                case.solver.kind
-            ),
-        ));
-    }
-    Ok(())
-}
-
 /// Reads `dir/checkpoint.json` for `--resume`, truncates `curve.csv` to the rows it had at
 /// the checkpoint and returns them, their extra columns ([`curve_columns`]) and the solver's
 /// checkpoint (JSON).
-fn read_resume(
-    dir: &Path,
-    case: &Case,
-    path: &Path,
-    source: &str,
-) -> Result<(Vec<CurveRow>, Vec<Vec<f64>>, String)> {
-    resumable(case, path, source)?;
+fn read_resume(dir: &Path, case: &Case) -> Result<(Vec<CurveRow>, Vec<Vec<f64>>, String)> {
     let ck_path = dir.join("checkpoint.json");
     let text = std::fs::read_to_string(&ck_path).map_err(|e| {
         Error::Invalid(format!(
@@ -1482,6 +1470,21 @@ pub fn run_direct_tension_qs(
     run_axial_quasi_static(setup, progress, Direction::Tension, Platens::Grips)
 }
 
+/// The checkpoint of a quasi-static run of `ldpm run`: the solver's and the load-step loop's.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(bound = "S: serde::Serialize + serde::de::DeserializeOwned")]
+struct QuasiStaticRunCheckpoint<S> {
+    solver: crate::solver::quasi_static::QuasiStaticCheckpoint<S>,
+    /// The next increment (mm of platen travel).
+    increment: f64,
+    iterations: usize,
+    cuts: usize,
+    /// Force (N) and displacement (mm) of the last row, for the external work.
+    f_prev: f64,
+    u_prev: f64,
+    energy: Energy,
+}
+
 /// An axial test with the quasi-static Newton solver ([`QuasiStatic`], displacement control):
 /// the supports of [`axial_supports`], the moving platen's u_z = ∓λ (mm), λ from 0 to
 /// `end_strain · L` in steps starting at `increment · L`. A step that does not converge ends
@@ -1568,10 +1571,12 @@ pub fn run_axial_quasi_static(
     let zeros = vec![Vec6::zeros(); nn];
     let mut energy = Energy::default();
     let mut rows = vec![CurveRow::new(0.0, 0.0, 0.0, len, ax.area, &energy)];
-    let frame = |series: &mut Option<VtuSeries<'_>>,
-                 qs: &QuasiStatic<Ldpm2011>,
-                 step: usize,
-                 energy: &Energy|
+    // A VTU frame of the converged state of `step`, or (`resume`) the series continued there.
+    let frame_or_resume = |series: &mut Option<VtuSeries<'_>>,
+                           qs: &QuasiStatic<Ldpm2011>,
+                           step: usize,
+                           energy: &Energy,
+                           resume: bool|
      -> Result<()> {
         if let Some(s) = series {
             let q = qs.displacements();
@@ -1592,16 +1597,41 @@ pub fn run_axial_quasi_static(
                 reactions: &[],
                 energy,
             };
-            s.write_frame(&ctx)?;
+            if resume {
+                crate::solver::Observer::on_resume(s, &ctx);
+            } else {
+                s.write_frame(&ctx)?;
+            }
         }
         Ok(())
     };
-    frame(&mut series, &qs, 0, &energy)?;
+    let frame = |series: &mut Option<VtuSeries<'_>>,
+                 qs: &QuasiStatic<Ldpm2011>,
+                 step: usize,
+                 energy: &Energy| frame_or_resume(series, qs, step, energy, false);
     let max_inc = inc0 * opts.max_increment_factor;
     let mut inc = inc0;
     let mut stopped = None;
     let (mut iterations, mut cuts) = (0usize, 0usize);
     let (mut f_prev, mut u_prev) = (0.0, 0.0);
+    match &setup.quasi_static_resume {
+        None => frame(&mut series, &qs, 0, &energy)?,
+        Some(json) => {
+            // Continue an interrupted run: the solver, this loop's counters, the rows (the
+            // live curve has all but the initial one) and the VTU series.
+            let ck: QuasiStaticRunCheckpoint<<Ldpm2011 as crate::law::FacetLaw>::State> =
+                serde_json::from_str(json).map_err(|e| {
+                    Error::Invalid(format!("resume: unreadable quasi-static checkpoint: {e}"))
+                })?;
+            qs.restore(ck.solver)?;
+            (inc, iterations, cuts) = (ck.increment, ck.iterations, ck.cuts);
+            (f_prev, u_prev, energy) = (ck.f_prev, ck.u_prev, ck.energy);
+            rows.extend(curve::take_restored_rows());
+            frame_or_resume(&mut series, &qs, qs.steps(), &energy, true)?;
+        }
+    }
+    let ck_path = setup.dir.join("checkpoint.json");
+    let mut last_checkpoint = Instant::now();
     let tol = 1e-12 * end;
     while end - qs.lambda() > tol {
         if setup.stop_requested() {
@@ -1645,6 +1675,25 @@ pub fn run_axial_quasi_static(
         }
         if let Some(p) = progress.as_mut() {
             p.update(res.step, u / end);
+        }
+        if setup
+            .checkpoint_every
+            .is_some_and(|every| last_checkpoint.elapsed().as_secs_f64() >= every)
+        {
+            let ck = QuasiStaticRunCheckpoint {
+                solver: qs.checkpoint()?,
+                increment: inc,
+                iterations,
+                cuts,
+                f_prev,
+                u_prev,
+                energy,
+            };
+            let json = serde_json::to_string(&ck)
+                .map_err(|e| Error::Invalid(format!("checkpoint: {e}")))?;
+            // A failed write leaves the previous checkpoint; the run goes on.
+            let _ = write_checkpoint(&ck_path, res.step, &json);
+            last_checkpoint = Instant::now();
         }
     }
     let steps = qs.steps();

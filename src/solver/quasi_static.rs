@@ -265,6 +265,39 @@ pub struct StepResult {
     pub factor: Option<FactorKind>,
 }
 
+/// Version of the [`QuasiStaticCheckpoint`] layout this build writes and reads.
+pub const QUASI_STATIC_CHECKPOINT_FORMAT: u32 = 1;
+
+/// A restart point of a quasi-static analysis ([`QuasiStatic::checkpoint`]).
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+#[serde(bound = "S: serde::Serialize + serde::de::DeserializeOwned")]
+pub struct QuasiStaticCheckpoint<S> {
+    /// Layout version ([`QUASI_STATIC_CHECKPOINT_FORMAT`]).
+    pub format: u32,
+    /// DOFs of the model (6 per node).
+    pub n_dofs: usize,
+    /// Committed DOFs (flat, 6 per node; mm, rad).
+    pub q: Vec<f64>,
+    /// Committed load factor λ.
+    pub lambda: f64,
+    /// Free residual at the committed state (N, N·mm).
+    pub r_committed: Vec<f64>,
+    /// Internal forces at the committed state (flat; N, N·mm).
+    pub fint_committed: Vec<f64>,
+    /// Largest reference force norm seen (N).
+    pub max_ref: f64,
+    /// Converged steps.
+    pub step: usize,
+    /// Totals over the steps.
+    pub stats: Statistics,
+    /// Committed law state of every facet.
+    pub states: Vec<S>,
+    /// Committed strains of every facet.
+    pub strains: Vec<[f64; 3]>,
+    /// The model's accumulated facet internal work, N·mm.
+    pub internal_work: f64,
+}
+
 /// Totals over all steps so far.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Statistics {
@@ -619,6 +652,74 @@ impl<L: FacetLaw> QuasiStatic<L> {
     /// Converged steps so far.
     pub fn steps(&self) -> usize {
         self.step
+    }
+
+    /// Captures a restart point between steps: the committed DOFs, load factor, residual and
+    /// forces, the step count and totals, and the model's committed history. A solver built
+    /// like this one (same model, loading, control and options) and [`Self::restore`]d from it
+    /// continues bit for bit like the uninterrupted one (the factorisations are recomputed:
+    /// the predictor of every step factorises the committed state's tangent anyway).
+    pub fn checkpoint(&self) -> Result<QuasiStaticCheckpoint<L::State>> {
+        if self.model.has_trial() {
+            return Err(Error::Invalid(
+                "checkpoint: the model has an uncommitted trial state".into(),
+            ));
+        }
+        Ok(QuasiStaticCheckpoint {
+            format: QUASI_STATIC_CHECKPOINT_FORMAT,
+            n_dofs: self.n_dofs,
+            q: self.q.clone(),
+            lambda: self.lambda,
+            r_committed: self.r_committed.clone(),
+            fint_committed: self.fint_committed.clone(),
+            max_ref: self.max_ref,
+            step: self.step,
+            stats: self.stats,
+            states: self.model.committed_states().to_vec(),
+            strains: self.model.committed_strains().to_vec(),
+            internal_work: self.model.internal_work(),
+        })
+    }
+
+    /// Restores a [`Self::checkpoint`] into a solver built like the one that took it. Errors
+    /// on another format or when the sizes do not match this solver.
+    pub fn restore(&mut self, ck: QuasiStaticCheckpoint<L::State>) -> Result<()> {
+        if ck.format != QUASI_STATIC_CHECKPOINT_FORMAT {
+            return Err(Error::Invalid(format!(
+                "resume: the quasi-static checkpoint has format {}, this ldpm reads format \
+                 {QUASI_STATIC_CHECKPOINT_FORMAT}; start the run again",
+                ck.format
+            )));
+        }
+        let nf = self.r_committed.len();
+        if ck.n_dofs != self.n_dofs
+            || ck.q.len() != self.n_dofs
+            || ck.fint_committed.len() != self.n_dofs
+            || ck.r_committed.len() != nf
+        {
+            return Err(Error::Invalid(format!(
+                "restore: the checkpoint has {} DOFs ({} free), the solver {} ({nf} free)",
+                ck.n_dofs,
+                ck.r_committed.len(),
+                self.n_dofs
+            )));
+        }
+        self.model
+            .restore_history(ck.states, ck.strains, ck.internal_work)?;
+        self.q = ck.q;
+        self.qt.copy_from_slice(&self.q);
+        self.lambda = ck.lambda;
+        self.r_committed = ck.r_committed;
+        self.r.copy_from_slice(&self.r_committed);
+        self.fint_committed = ck.fint_committed;
+        self.fint.copy_from_slice(&self.fint_committed);
+        self.max_ref = ck.max_ref;
+        self.step = ck.step;
+        self.stats = ck.stats;
+        self.elastic_factored = false;
+        self.db = None;
+        self.mu = 0.0;
+        Ok(())
     }
 
     fn control_of(&self, q: &[f64], lambda: f64) -> f64 {
