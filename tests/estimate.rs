@@ -178,3 +178,56 @@ fn run_warns_about_a_long_run_before_starting() {
     let est = ldpm::lab::estimate::estimate_run(&case, &plain, &path).unwrap();
     assert!(est.long_run_warning().is_none(), "{est}");
 }
+
+#[test]
+fn an_imported_workbench_mesostructure_is_estimated_from_its_files() {
+    // `ldpm generate` writes the Workbench files; a case importing them gets the exact
+    // particle, surface-node and facet counts (from the files, before the import) and hence a
+    // memory, step and wall-time estimate, as a generated specimen does.
+    let dir = tmp("workbench");
+    let o = ldpm()
+        .args([
+            "generate", "--size", "40,40,60", "--d0", "6", "--da", "12", "--seed", "3", "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let text = format!(
+        "[specimen]\nshape = \"prism\"\nsize = [40.0, 40.0, 60.0]\nworkbench = \"{}\"\nd0 = 6.0\n\n\
+         [material]\npreset = \"benchmark-2026\"\n\n[test]\nkind = \"unconfined-compression\"\n\
+         velocity = 2.5\nend_time = 0.01\n\n[solver]\nmass_scaling = 100.0\n\n[output]\ndir = \"{}\"\n",
+        dir.join("ldpm").display().to_string().replace('\\', "/"),
+        dir.join("out").display().to_string().replace('\\', "/")
+    );
+    let path = dir.join("case.toml");
+    std::fs::write(&path, &text).unwrap();
+    let case = ldpm::lab::case::Case::from_toml(&text, &path).unwrap();
+    let est = ldpm::lab::estimate::estimate_run(&case, &text, &path).unwrap();
+    let m = est.mesh.expect("counted from the files");
+    assert_eq!(
+        m.particles,
+        summary["particles"].as_f64().unwrap(),
+        "{summary}"
+    );
+    assert_eq!(m.facets, summary["facets"].as_f64().unwrap(), "{summary}");
+    assert_eq!(
+        m.surface_nodes,
+        summary["surface_nodes"].as_f64().unwrap(),
+        "{summary}"
+    );
+    assert_eq!(m.tets, summary["tets"].as_f64().unwrap(), "{summary}");
+    assert!(
+        est.memory_bytes.is_some() && est.wall_seconds.is_some(),
+        "{est}"
+    );
+    // Missing files: no counts (the import then names the file).
+    let missing = text.replace("/ldpm\"", "/nothing\"");
+    let case = ldpm::lab::case::Case::from_toml(&missing, &path).unwrap();
+    assert!(ldpm::lab::estimate::estimate_run(&case, &missing, &path)
+        .unwrap()
+        .mesh
+        .is_none());
+}

@@ -247,11 +247,65 @@ pub fn estimate_generation(spec: &SpecimenSpec) -> Result<GenerationEstimate> {
     })
 }
 
+/// Counts of an imported Workbench mesostructure read from its files without parsing them
+/// whole: the data rows of `<prefix>-data-particles.dat` (rows with a diameter > 0 are
+/// particles, the others surface nodes) and of `<prefix>-data-tets.dat` (facets = 12 per tet).
+/// `workbench` is the case's `specimen.workbench` (`dir/prefix`). The volume and surface area
+/// are not known and are NaN. `None` when a file cannot be read (the import then says why).
+pub fn estimate_workbench(workbench: &std::path::Path) -> Option<GenerationEstimate> {
+    use std::io::BufRead as _;
+    let dir = match workbench.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    let prefix = workbench.file_name()?.to_str()?;
+    let rows = |kind: &str, mut each: Box<dyn FnMut(&str) + '_>| -> Option<()> {
+        let path = crate::io::workbench::file_path(&dir, prefix, kind);
+        let file = std::fs::File::open(path).ok()?;
+        for line in std::io::BufReader::new(file).lines() {
+            let line = line.ok()?;
+            let t = line.trim();
+            if !(t.is_empty() || t.starts_with("//") || t.starts_with('#')) {
+                each(t);
+            }
+        }
+        Some(())
+    };
+    let (mut particles, mut surface) = (0usize, 0usize);
+    rows(
+        "particles",
+        Box::new(|t| {
+            let d: f64 = t
+                .split_whitespace()
+                .last()
+                .and_then(|x| x.parse().ok())
+                .unwrap_or(0.0);
+            if d > 0.0 {
+                particles += 1;
+            } else {
+                surface += 1;
+            }
+        }),
+    )?;
+    let mut tets = 0usize;
+    rows("tets", Box::new(|_| tets += 1))?;
+    let facets = 12.0 * tets as f64;
+    Some(GenerationEstimate {
+        volume: f64::NAN,
+        surface_area: f64::NAN,
+        particles: particles as f64,
+        surface_nodes: surface as f64,
+        tets: tets as f64,
+        facets,
+        memory_bytes: BASE_BYTES + GENERATE_BYTES_PER_FACET * facets,
+    })
+}
+
 /// Estimated cost of an `ldpm run` case.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RunEstimate {
-    /// The specimen (`None` for an imported Workbench mesostructure, whose size is not known
-    /// before it is read).
+    /// The specimen: generated ([`estimate_generation`]) or imported (counted from its
+    /// Workbench files, [`estimate_workbench`]; `None` when they cannot be read).
     pub mesh: Option<GenerationEstimate>,
     /// Peak memory of the run, bytes (`None` with `mesh`).
     pub memory_bytes: Option<f64>,
@@ -339,6 +393,7 @@ pub fn estimate_run(case: &Case, source: &str, path: &std::path::Path) -> Result
             density: params.rho,
             normal: crate::geometry::FacetNormal::Projected,
         })?),
+        (Some(wb), _) => estimate_workbench(wb),
         _ => None,
     };
     let d0 = case.mix.as_ref().map(|m| m.d0).or(case.specimen.d0);
