@@ -231,3 +231,35 @@ fn an_imported_workbench_mesostructure_is_estimated_from_its_files() {
         .mesh
         .is_none());
 }
+
+#[test]
+fn a_quasi_static_run_is_estimated_in_load_steps() {
+    let (path, _out) = case_file("qs", "50.0, 50.0, 50.0", "");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let qs = text.replace(
+        "[output]\n",
+        "[solver]\nkind = \"quasi-static\"\n\n[output]\n",
+    );
+    assert_ne!(qs, text, "the case has an [output] table");
+    let case = ldpm::lab::case::Case::from_toml(&qs, &path).unwrap();
+    let est = ldpm::lab::estimate::estimate_run(&case, &qs, &path).unwrap();
+    assert_eq!(est.load_steps, Some(100.0), "{est}");
+    assert!(est.steps.is_none() && est.wall_seconds.is_none(), "{est}");
+    assert!(
+        est.to_string()
+            .contains("about 100 quasi-static load steps"),
+        "{est}"
+    );
+    let with_inc = qs
+        .replace(
+            "kind = \"quasi-static\"\n",
+            "kind = \"quasi-static\"\nincrement = 0.0001\n",
+        )
+        .replace("velocity = 2.5\n", "end_strain = 0.003\n");
+    let case = ldpm::lab::case::Case::from_toml(&with_inc, &path).unwrap();
+    let est = ldpm::lab::estimate::estimate_run(&case, &with_inc, &path).unwrap();
+    assert_eq!(est.load_steps, Some(30.0), "{est}");
+    let case = ldpm::lab::case::Case::from_toml(&text, &path).unwrap();
+    let est = ldpm::lab::estimate::estimate_run(&case, &text, &path).unwrap();
+    assert!(est.load_steps.is_none() && est.steps.is_some(), "{est}");
+}

@@ -317,6 +317,12 @@ pub struct RunEstimate {
     /// Wall time of the explicit steps at [`FACET_UPDATES_PER_SECOND`], s (`None` without
     /// `mesh` or `steps`).
     pub wall_seconds: Option<f64>,
+    /// Quasi-static runs: load steps at the first increment, `end_strain / increment` (100 by
+    /// default; growth after easy steps makes fewer, cuts more). `None` for explicit runs and
+    /// where `test.end_strain` is not given with `solver.increment`. No wall time is
+    /// estimated: the Newton iterations per step are not known beforehand.
+    #[serde(default)]
+    pub load_steps: Option<f64>,
     /// VTU frames the run writes ([`vtu_frames`]).
     pub vtu_frames: f64,
     /// Bytes of those frames in the case's `output.vtu_encoding` ([`vtu_frame_bytes`];
@@ -357,6 +363,9 @@ impl std::fmt::Display for RunEstimate {
         }
         if let Some(w) = self.wall_seconds {
             write!(f, ", about {} wall (estimate)", duration(w))?;
+        }
+        if let Some(n) = self.load_steps {
+            write!(f, "; about {} quasi-static load steps", count(n))?;
         }
         if let (Some(b), true) = (self.vtu_bytes, self.vtu_frames > 0.0) {
             write!(f, "; {} VTU frames, {}", count(self.vtu_frames), bytes(b))?;
@@ -433,6 +442,12 @@ pub fn estimate_run(case: &Case, source: &str, path: &std::path::Path) -> Result
         (Some(m), Some(n)) => Some(m.facets * n / FACET_UPDATES_PER_SECOND),
         _ => None,
     };
+    let load_steps = match (explicit, t.end_strain, case.solver.increment) {
+        (true, _, _) => None,
+        (false, _, None) => Some(100.0),
+        (false, Some(e), Some(i)) if i > 0.0 => Some((e / i).ceil()),
+        _ => None,
+    };
     let vtu_frames = vtu_frames(case);
     let law_fields = <crate::law::Ldpm2011 as crate::law::FacetLaw>::fields().len();
     let vtu_bytes = mesh.as_ref().map(|m| {
@@ -446,6 +461,7 @@ pub fn estimate_run(case: &Case, source: &str, path: &std::path::Path) -> Result
         time_step,
         steps,
         wall_seconds,
+        load_steps,
         vtu_frames,
         vtu_bytes,
     })
