@@ -114,9 +114,18 @@ fn main() -> ldpm::Result<()> {
         // Generation and tetrahedralization only (no tessellation): the large-specimen timing.
         println!("| seed | particles | nodes | tets | added by recovery | min node distance (mm) | Σ V_tet / V − 1 | seconds |");
         println!("|---|---|---|---|---|---|---|---|");
+        let mut failed = Vec::new();
         for &seed in &seeds {
             let t0 = Instant::now();
-            let tm = ldpm::specimen::generate_tets(&spec, seed)?;
+            let tm = match ldpm::specimen::generate_tets(&spec, seed) {
+                Ok(tm) => tm,
+                Err(e) => {
+                    // The other seeds are still measured; the failures are listed at the end.
+                    println!("| {seed} | failed: see below | | | | | | |");
+                    failed.push((seed, e));
+                    continue;
+                }
+            };
             let secs = t0.elapsed().as_secs_f64();
             let p = &tm.nodes.positions;
             let vol: f64 = tm
@@ -137,13 +146,21 @@ fn main() -> ldpm::Result<()> {
                 vol / tm.generation.specimen_volume - 1.0
             );
         }
-        return Ok(());
+        return report_failures(failed);
     }
     println!("| seed | particles | surface nodes | added by recovery | min node distance (mm) | Σ V_tet / V − 1 | stable Δt (s) | generation (s) |");
     println!("|---|---|---|---|---|---|---|---|");
+    let mut failed = Vec::new();
     for seed in seeds {
         let t0 = Instant::now();
-        let (meso, s) = Mesostructure::generate(&spec, seed)?;
+        let (meso, s) = match Mesostructure::generate(&spec, seed) {
+            Ok(g) => g,
+            Err(e) => {
+                println!("| {seed} | failed: see below | | | | | | |");
+                failed.push((seed, e));
+                continue;
+            }
+        };
         let secs = t0.elapsed().as_secs_f64();
         let dt = benchmark_stable_time_step(&meso)?;
         let (dmin, i, j) = min_node_distance(&meso.nodes.positions).unwrap_or((f64::NAN, 0, 0));
@@ -165,5 +182,16 @@ fn main() -> ldpm::Result<()> {
             std::fs::write(path, text).map_err(|e| ldpm::Error::io(path, e))?;
         }
     }
-    Ok(())
+    report_failures(failed)
+}
+
+/// Prints the error of every failed seed; an error (non-zero exit) if there was one.
+fn report_failures(failed: Vec<(u64, ldpm::Error)>) -> ldpm::Result<()> {
+    for (seed, e) in &failed {
+        eprintln!("seed {seed}: {e}");
+    }
+    match failed.len() {
+        0 => Ok(()),
+        n => Err(ldpm::Error::Invalid(format!("{n} seed(s) failed to mesh"))),
+    }
 }

@@ -523,13 +523,15 @@ fn tetrahedralize(
         tetrahedralize_region(&nodes.positions, &region, &opts).map_err(|e| {
             match (e, spec.shape.as_str()) {
                 (Error::Geometry(m), "mesh") => Error::Geometry(format!(
-                "{m}. In a mesh specimen, a feature curved on a scale below the surface spacing \
-                 h = {h} mm (a round notch tip of many facets) cannot be meshed without nodes \
-                 closer than {:.3} mm: give it as at most three facets meeting at more than the \
-                 feature angle (a flat or V-shaped tip), or use the built-in notched-prism shape \
-                 (docs/meshing.md)",
-                opts.min_node_distance
-            )),
+                    "{m}. In a mesh specimen, a feature that turns on a scale below the surface \
+                 spacing h = {h} mm cannot be meshed without nodes closer than {:.3} mm: a \
+                 round notch tip of many facets (give it as at most three facets meeting at \
+                 more than the feature angle, a flat or V-shaped tip), or a concave cut-out of \
+                 a few coarse facets whose edges turn by more than the feature angle (give its \
+                 arc as finer chords, 8 or more per half turn, so that its edges count as \
+                 smooth); or use the built-in shape (notched-prism, dogbone; docs/meshing.md)",
+                    opts.min_node_distance
+                )),
                 (e, _) => e,
             }
         })?;
