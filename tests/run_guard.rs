@@ -311,13 +311,17 @@ fn outputs(dir: &Path) -> Vec<(String, Vec<u8>)> {
 /// SIGKILL after its first checkpoint and resumed: every file must be byte-identical.
 #[cfg(unix)]
 fn kill_and_resume_matches(name: &str, case: impl Fn(&Path) -> PathBuf) {
-    kill_and_resume_matches_with(name, case, |_| {});
+    kill_and_resume_matches_with(name, case, |_| true);
 }
 
-/// [`kill_and_resume_matches`], handing the text of the checkpoint the run is resumed from to
-/// `check` (which asserts where it was taken).
+/// [`kill_and_resume_matches`], killing the run once its checkpoint is one that `ready`
+/// accepts (e.g. one taken in a given phase), which the resumed checkpoint must then be.
 #[cfg(unix)]
-fn kill_and_resume_matches_with(name: &str, case: impl Fn(&Path) -> PathBuf, check: impl Fn(&str)) {
+fn kill_and_resume_matches_with(
+    name: &str,
+    case: impl Fn(&Path) -> PathBuf,
+    ready: impl Fn(&str) -> bool,
+) {
     let reference = tmp(&format!("{name}-ref"));
     let path = case(&reference);
     let o = ldpm().arg("run").arg(&path).output().unwrap();
@@ -333,12 +337,16 @@ fn kill_and_resume_matches_with(name: &str, case: impl Fn(&Path) -> PathBuf, che
         .unwrap();
     let ck = dir.join("out/checkpoint.json");
     let t0 = Instant::now();
-    while !ck.exists() {
+    // Wait for a checkpoint that `ready` accepts (or the end of the run).
+    while child.try_wait().unwrap().is_none() {
+        if std::fs::read_to_string(&ck).is_ok_and(|t| ready(&t)) {
+            break;
+        }
         assert!(
             t0.elapsed() < Duration::from_secs(120),
-            "no checkpoint written"
+            "no suitable checkpoint written"
         );
-        std::thread::sleep(Duration::from_millis(50));
+        std::thread::sleep(Duration::from_millis(20));
     }
     signal(&child, "-KILL");
     let killed = child.wait().unwrap();
@@ -347,7 +355,7 @@ fn kill_and_resume_matches_with(name: &str, case: impl Fn(&Path) -> PathBuf, che
         eprintln!("note: the run ended before SIGKILL; nothing was resumed");
     } else {
         assert_eq!(summary(&dir)["status"], "running");
-        check(&std::fs::read_to_string(&ck).unwrap());
+        assert!(ready(&std::fs::read_to_string(&ck).unwrap()));
         let o = ldpm()
             .arg("run")
             .arg(&path)
@@ -469,14 +477,14 @@ fn a_triaxial_run_resumes_in_either_phase() {
             )
         }
     };
-    // A short confinement phase: the first checkpoint is taken in the axial phase, whose
-    // resume skips the confinement and takes what it needs of it from the checkpoint.
+    // A short confinement phase: killed after a checkpoint of the axial phase, whose resume
+    // skips the confinement and takes what it needs of it from the checkpoint.
     kill_and_resume_matches_with("resume-triaxial-2", triaxial("0.00005", "0.004"), |ck| {
-        assert!(ck.contains("triaxial_phase2"), "not a phase-2 checkpoint")
+        ck.contains("triaxial_phase2")
     });
-    // A long one: the checkpoint is of the confinement phase.
+    // A long one: killed after a checkpoint of the confinement phase.
     kill_and_resume_matches_with("resume-triaxial-1", triaxial("0.004", "0.0005"), |ck| {
-        assert!(!ck.contains("triaxial_phase2"), "not a phase-1 checkpoint")
+        !ck.contains("triaxial_phase2")
     });
 }
 
