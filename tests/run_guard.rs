@@ -498,7 +498,8 @@ fn a_free_vibration_run_resumes_from_the_rows_in_its_checkpoint() {
             "[30.0, 30.0, 60.0]",
             "kind = \"free-vibration\"\nforce = 100.0\nramp_time = 0.001\n\
              release_time = 0.00104\nend_time = 0.004",
-            "mass_scaling = 1.0",
+            // s = 4: the run's clock is scaled by 2 and so are the frame times.
+            "mass_scaling = 4.0",
             "vtu_every = 200",
         )
     });

@@ -63,7 +63,12 @@ pub struct VtuSeries<'a> {
     entries: Vec<(f64, String)>,
     last_step: Option<usize>,
     err: Option<Error>,
+    /// The next frame time of a time schedule saved in the checkpoint a run resumes from.
+    restored_next_time: Option<f64>,
 }
+
+/// Key of the next frame time (s, solver clock) in a checkpoint's observer state.
+const NEXT_TIME_KEY: &str = "vtu_series_next_time";
 
 impl<'a> VtuSeries<'a> {
     /// A series into `dir` (created if missing) of the nodes and facets of a mesostructure,
@@ -83,6 +88,7 @@ impl<'a> VtuSeries<'a> {
             entries: Vec::new(),
             last_step: None,
             err: None,
+            restored_next_time: None,
         })
     }
 
@@ -225,8 +231,9 @@ impl<L: FacetLaw> Observer<L> for VtuSeries<'_> {
 
     /// A resumed run continues the series in its directory: the frames of `frames.pvd` up to
     /// the checkpoint's last step (`ctx`) are kept and numbered on; those an interrupted run
-    /// wrote after it are written again. With [`Self::time_scale`] ≠ 1 the next frame time is
-    /// recomputed from the scaled PVD time (exact when the scale is 1).
+    /// wrote after it are written again. The next frame time of a time schedule comes from the
+    /// checkpoint ([`Observer::save_state`]); without it, it is recomputed from the last kept
+    /// PVD time (exact when [`Self::time_scale`] is 1).
     fn on_resume(&mut self, ctx: &StepContext<'_, L>) {
         let path = self.pvd_path();
         let entries = if path.exists() {
@@ -246,9 +253,21 @@ impl<L: FacetLaw> Observer<L> for VtuSeries<'_> {
             Some((te, _)) if *te == t => Some(ctx.step),
             _ => None,
         };
-        if let (Some(dt), Some((te, _))) = (self.every_time, self.entries.last()) {
+        if let Some(t) = self.restored_next_time.take() {
+            self.next_time = t;
+        } else if let (Some(dt), Some((te, _))) = (self.every_time, self.entries.last()) {
             let solver_time = te * self.time_scale;
             self.next_time = ((solver_time / dt).floor() + 1.0) * dt;
         }
+    }
+
+    fn save_state(&self, state: &mut crate::solver::ObserverState) {
+        if self.every_time.is_some() {
+            state.insert(NEXT_TIME_KEY.into(), self.next_time.into());
+        }
+    }
+
+    fn restore_state(&mut self, state: &crate::solver::ObserverState) {
+        self.restored_next_time = state.get(NEXT_TIME_KEY).and_then(|v| v.as_f64());
     }
 }
