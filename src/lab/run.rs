@@ -1479,9 +1479,6 @@ struct QuasiStaticRunCheckpoint<S> {
     increment: f64,
     iterations: usize,
     cuts: usize,
-    /// Force (N) and displacement (mm) of the last row, for the external work.
-    f_prev: f64,
-    u_prev: f64,
     energy: Energy,
 }
 
@@ -1624,9 +1621,10 @@ pub fn run_axial_quasi_static(
                     Error::Invalid(format!("resume: unreadable quasi-static checkpoint: {e}"))
                 })?;
             qs.restore(ck.solver)?;
-            (inc, iterations, cuts) = (ck.increment, ck.iterations, ck.cuts);
-            (f_prev, u_prev, energy) = (ck.f_prev, ck.u_prev, ck.energy);
+            (inc, iterations, cuts, energy) = (ck.increment, ck.iterations, ck.cuts, ck.energy);
             rows.extend(curve::take_restored_rows());
+            // The last row's force and the platen travel (λ) of the last converged step.
+            (f_prev, u_prev) = (rows.last().map_or(0.0, |r| r.force), qs.lambda());
             frame_or_resume(&mut series, &qs, qs.steps(), &energy, true)?;
         }
     }
@@ -1685,8 +1683,6 @@ pub fn run_axial_quasi_static(
                 increment: inc,
                 iterations,
                 cuts,
-                f_prev,
-                u_prev,
                 energy,
             };
             let json = serde_json::to_string(&ck)

@@ -203,37 +203,35 @@ impl<L: FacetLaw> Observer<L> for Phase1<'_> {
 
 struct Phase2<'a> {
     every: usize,
-    t_offset: f64,
     top: Vec<usize>,
     top_node: usize,
-    uz0: f64,
     lateral: &'a [u32],
     x0: &'a [Vec3],
-    ur0: f64,
     length: f64,
     radius: f64,
     area: f64,
     rows: Vec<CurveRow>,
-    lateral_strain: Vec<f64>,
-    /// Rows of phase 1 before this phase's (in the live curve) and, after a resume in phase 2,
-    /// phase 1's rows taken back from it.
-    phase1_rows: usize,
+    /// What phase 2 took from phase 1 and its lateral strains (saved with its checkpoints).
+    st: Phase2State,
+    /// After a resume in phase 2: phase 1's rows, taken back from the live curve.
     confinement_rows: Option<Vec<CurveRow>>,
-    /// Steps and time (s) of phase 1 (saved with a checkpoint of phase 2).
-    steps1: usize,
 }
 
 /// Key of the phase-2 state in a checkpoint's observer state.
 const PHASE2_KEY: &str = "triaxial_phase2";
 
-/// What a checkpoint of phase 2 keeps of phase 1 and of the recorder.
+/// What phase 2 takes from phase 1 and records beside the rows (kept in its checkpoints).
 #[derive(Serialize, Deserialize)]
 struct Phase2State {
+    /// Rows of phase 1 before phase 2's in the live curve.
     phase1_rows: usize,
+    /// Steps and time (s) of phase 1.
     steps1: usize,
     t_offset: f64,
+    /// Top-platen displacement and mean radial displacement at the end of phase 1, mm.
     uz0: f64,
     ur0: f64,
+    /// Lateral strain of every phase-2 row.
     lateral_strain: Vec<f64>,
 }
 
@@ -262,11 +260,11 @@ impl<L: FacetLaw> Observer<L> for Phase2<'_> {
             return;
         }
         let force = -resultant(ctx.reactions, &self.top);
-        let disp = self.uz0 - ctx.q[self.top_node][2];
+        let disp = self.st.uz0 - ctx.q[self.top_node][2];
         curve::record(
             &mut self.rows,
             CurveRow::new(
-                self.t_offset + ctx.time,
+                self.st.t_offset + ctx.time,
                 disp,
                 force,
                 self.length,
@@ -275,26 +273,20 @@ impl<L: FacetLaw> Observer<L> for Phase2<'_> {
             ),
         );
         let ur = mean_radial(self.lateral, self.x0, ctx.q);
-        self.lateral_strain.push((ur - self.ur0) / self.radius);
+        self.st
+            .lateral_strain
+            .push((ur - self.st.ur0) / self.radius);
     }
 
     fn on_resume(&mut self, _ctx: &StepContext<'_, L>) {
         let mut rows = curve::take_restored_rows();
-        let split = self.phase1_rows.min(rows.len());
+        let split = self.st.phase1_rows.min(rows.len());
         self.rows = rows.split_off(split);
         self.confinement_rows = Some(rows);
     }
 
     fn save_state(&self, state: &mut ObserverState) {
-        let st = Phase2State {
-            phase1_rows: self.phase1_rows,
-            steps1: self.steps1,
-            t_offset: self.t_offset,
-            uz0: self.uz0,
-            ur0: self.ur0,
-            lateral_strain: self.lateral_strain.clone(),
-        };
-        if let Ok(v) = serde_json::to_value(st) {
+        if let Ok(v) = serde_json::to_value(&self.st) {
             state.insert(PHASE2_KEY.into(), v);
         }
     }
@@ -481,10 +473,6 @@ pub fn run_triaxial_observed<L: FacetLaw, O: Observer<L>>(
         };
         run1.run(&mut model, n1, &mut (&mut rec1, &mut obs1))?;
     }
-    let (steps1, t_offset) = match &resumed2 {
-        Some(r) => (r.steps1, r.t_offset),
-        None => (run1.steps(), run1.time()),
-    };
 
     // Phase 2: axial loading with the pressure held.
     let mut bcs2 = BoundaryConditions::new();
@@ -532,29 +520,28 @@ pub fn run_triaxial_observed<L: FacetLaw, O: Observer<L>>(
     run2.set_initial(q.clone(), v)?;
     let n2 = crate::solver::explicit::step_count(test.end_time, dt)?;
     let top_node = top[0] as usize;
+    let st = resumed2.unwrap_or_else(|| Phase2State {
+        phase1_rows: rec1.rows.len(),
+        steps1: run1.steps(),
+        t_offset: run1.time(),
+        uz0: q[top_node][2],
+        ur0: mean_radial(&lateral, x0, &q),
+        lateral_strain: Vec::with_capacity(test.rows + 2),
+    });
+    let (steps1, t_offset) = (st.steps1, st.t_offset);
     let mut rec2 = Phase2 {
         every: (n2 / test.rows).max(1),
-        t_offset,
         top: top_idx,
         top_node,
-        uz0: resumed2.as_ref().map_or(q[top_node][2], |r| r.uz0),
         lateral: &lateral,
         x0,
-        ur0: resumed2
-            .as_ref()
-            .map_or_else(|| mean_radial(&lateral, x0, &q), |r| r.ur0),
         length,
         radius,
         area: top_area,
         rows: Vec::with_capacity(test.rows + 2),
-        lateral_strain: Vec::with_capacity(test.rows + 2),
-        phase1_rows: resumed2.as_ref().map_or(rec1.rows.len(), |r| r.phase1_rows),
+        st,
         confinement_rows: None,
-        steps1,
     };
-    if let Some(r) = resumed2 {
-        rec2.lateral_strain = r.lateral_strain;
-    }
     let mut obs2 = Phased {
         inner: observer,
         step0: steps1,
@@ -574,7 +561,7 @@ pub fn run_triaxial_observed<L: FacetLaw, O: Observer<L>>(
     Ok(TriaxialResult {
         confinement_curve: rec1.rows,
         curve: rec2.rows,
-        lateral_strain: rec2.lateral_strain,
+        lateral_strain: rec2.st.lateral_strain,
         summary,
         confinement: test.confinement,
         residual_ratio,

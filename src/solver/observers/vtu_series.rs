@@ -63,8 +63,6 @@ pub struct VtuSeries<'a> {
     entries: Vec<(f64, String)>,
     last_step: Option<usize>,
     err: Option<Error>,
-    /// The next frame time of a time schedule saved in the checkpoint a run resumes from.
-    restored_next_time: Option<f64>,
 }
 
 /// Key of the next frame time (s, solver clock) in a checkpoint's observer state.
@@ -88,7 +86,6 @@ impl<'a> VtuSeries<'a> {
             entries: Vec::new(),
             last_step: None,
             err: None,
-            restored_next_time: None,
         })
     }
 
@@ -232,8 +229,7 @@ impl<L: FacetLaw> Observer<L> for VtuSeries<'_> {
     /// A resumed run continues the series in its directory: the frames of `frames.pvd` up to
     /// the checkpoint's last step (`ctx`) are kept and numbered on; those an interrupted run
     /// wrote after it are written again. The next frame time of a time schedule comes from the
-    /// checkpoint ([`Observer::save_state`]); without it, it is recomputed from the last kept
-    /// PVD time (exact when [`Self::time_scale`] is 1).
+    /// checkpoint ([`Observer::save_state`], restored before this call).
     fn on_resume(&mut self, ctx: &StepContext<'_, L>) {
         let path = self.pvd_path();
         let entries = if path.exists() {
@@ -253,12 +249,6 @@ impl<L: FacetLaw> Observer<L> for VtuSeries<'_> {
             Some((te, _)) if *te == t => Some(ctx.step),
             _ => None,
         };
-        if let Some(t) = self.restored_next_time.take() {
-            self.next_time = t;
-        } else if let (Some(dt), Some((te, _))) = (self.every_time, self.entries.last()) {
-            let solver_time = te * self.time_scale;
-            self.next_time = ((solver_time / dt).floor() + 1.0) * dt;
-        }
     }
 
     fn save_state(&self, state: &mut crate::solver::ObserverState) {
@@ -268,6 +258,8 @@ impl<L: FacetLaw> Observer<L> for VtuSeries<'_> {
     }
 
     fn restore_state(&mut self, state: &crate::solver::ObserverState) {
-        self.restored_next_time = state.get(NEXT_TIME_KEY).and_then(|v| v.as_f64());
+        if let Some(t) = state.get(NEXT_TIME_KEY).and_then(|v| v.as_f64()) {
+            self.next_time = t;
+        }
     }
 }
