@@ -88,6 +88,13 @@ fn check(law: &Ldpm2011, facets: &[TestFacet]) -> Result<(), TestCaseError> {
         );
         prop_assert_eq!(s.regime, out[i].regime);
     }
+    // The in-place form gives the same bits.
+    let mut states = committed.clone();
+    law.update_many_in_place(&infos, &strains, &mut states);
+    for i in 0..facets.len() {
+        prop_assert_eq!(bits(&states[i]), bits(&out[i]), "in place, facet {}", i);
+        prop_assert_eq!(states[i].regime, out[i].regime);
+    }
     Ok(())
 }
 

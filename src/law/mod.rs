@@ -86,6 +86,21 @@ pub trait FacetLaw: Send + Sync {
         }
     }
 
+    /// [`FacetLaw::update_many`] in place: `states[i] = self.update(&infos[i], &states[i],
+    /// &strains[i])` for every `i` (the first `min` of the three lengths), the same bits as
+    /// `update_many` into a second slice. The explicit solver calls this form (it keeps no
+    /// trial copy of the states). The default loops over [`FacetLaw::update`].
+    fn update_many_in_place(
+        &self,
+        infos: &[FacetInfo],
+        strains: &[FacetStrain],
+        states: &mut [Self::State],
+    ) {
+        for ((st, info), s) in states.iter_mut().zip(infos).zip(strains) {
+            *st = self.update(info, st, s);
+        }
+    }
+
     /// Traction `[σ_N, σ_M, σ_L]` of a state, MPa.
     fn traction(state: &Self::State) -> Vec3;
 

@@ -18,8 +18,11 @@ pub(crate) const CHUNK: usize = 2048;
 /// `Ldpm2011`'s batched update, whose scratch lanes are kept per thread (so small calls cost
 /// no set-up), while the sub-block's strains stay in L1 (192 measured 3–7 % faster than 512).
 const LAW_BLOCK: usize = 192;
-/// How many CSR entries ahead the gather prefetches a facet's force.
-const PREFETCH: usize = 12;
+/// How many CSR entries ahead the gather prefetches a group's force.
+const PREFETCH: usize = 8;
+/// Facet groups per work unit of the internal-force loop (≈ [`CHUNK`] facets; fixed, so
+/// results never depend on the thread count).
+const GROUP_CHUNK: usize = CHUNK / 12;
 
 /// A hint to load the cache line of `p` (x86_64; nothing elsewhere). It changes no result.
 #[inline(always)]
@@ -33,9 +36,6 @@ fn prefetch<T>(p: &T) {
     #[cfg(not(target_arch = "x86_64"))]
     let _ = p;
 }
-
-/// Sign of a facet's force on its node I (side 0) and J (side 1).
-const SIGN: [f64; 2] = [-1.0, 1.0];
 
 /// Options of a [`Model`]; `Default` gives the reference choices of the formulation.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -75,44 +75,68 @@ impl Masses {
     }
 }
 
-/// Constant kinematic data of one facet: the rows of its 3×12 strain map `B` (§4.2) and the
-/// weight ℓA*.
+/// Constant kinematic data of one facet that the internal-force loop reads every step (§4.2):
+/// the centroid `x_C`, the frame vectors `n`, `m` (`l = n × m`), 1/ℓ, and the positions of the
+/// facet's nodes I and J among its group's node slots.
 ///
-/// With `Q_f = [Q_I; Q_J]`, `e_α = a_α·(u_J − u_I) + bj_α·θ_J − bi_α·θ_I`, where
-/// `a_α = α/ℓ`, `bi_α = (r_I × α)/ℓ`, `bj_α = (r_J × α)/ℓ`, `r_N = x_C − x_N`, α ∈ {n, m, l}.
+/// The strains are `e_α = α·Δ/ℓ`, α ∈ {n, m, l}, with the jump at the centroid
+/// `Δ = u_J − u_I + θ_J × r_J − θ_I × r_I`, `r_N = x_C − x_N` (the rows of the 3×12 map `B`
+/// of §4.2 applied to `[Q_I; Q_J]`, since `(r × α)·θ = α·(θ × r)`); the force on J is
+/// `f = A* Σ_α σ_α α` (on I `−f`), the moments `r_J × f` on J and `−r_I × f` on I (§5.1).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct FacetKin {
-    pub a: [Vec3; 3],
-    pub bi: [Vec3; 3],
-    pub bj: [Vec3; 3],
-    /// ℓ A*, mm³.
-    pub w: f64,
-    pub nodes: [u32; 2],
-    pub tet: u32,
+    /// Centroid `x_C`, mm.
+    pub c: Vec3,
+    /// Normal `n`.
+    pub n: Vec3,
+    /// First tangent `m`.
+    pub m: Vec3,
+    /// 1/ℓ, 1/mm.
+    pub inv: f64,
+    /// Slots of I and J in the facet's group (`Group::nodes`).
+    pub slots: [u8; 2],
 }
 
 impl FacetKin {
+    /// Second tangent `l = n × m`.
     #[inline(always)]
-    fn strain(&self, qi: &Vec6, qj: &Vec6) -> [f64; 3] {
-        let du = Vec3::new(qj[0] - qi[0], qj[1] - qi[1], qj[2] - qi[2]);
+    fn l(&self) -> Vec3 {
+        self.n.cross(&self.m)
+    }
+
+    /// Strains `[e_N, e_M, e_L]` of the DOFs `qi`, `qj` of I and J at positions `xi`, `xj`.
+    #[inline(always)]
+    fn strain(&self, xi: &Vec3, xj: &Vec3, qi: &Vec6, qj: &Vec6) -> [f64; 3] {
+        let ri = self.c - xi;
+        let rj = self.c - xj;
         let ti = Vec3::new(qi[3], qi[4], qi[5]);
         let tj = Vec3::new(qj[3], qj[4], qj[5]);
-        let mut e = [0.0; 3];
-        for (k, ek) in e.iter_mut().enumerate() {
-            *ek = self.a[k].dot(&du) + self.bj[k].dot(&tj) - self.bi[k].dot(&ti);
-        }
-        e
+        let du = Vec3::new(qj[0] - qi[0], qj[1] - qi[1], qj[2] - qi[2]);
+        let d = du + tj.cross(&rj) - ti.cross(&ri);
+        let l = self.l();
+        [
+            self.n.dot(&d) * self.inv,
+            self.m.dot(&d) * self.inv,
+            l.dot(&d) * self.inv,
+        ]
     }
 }
 
-/// Generalized internal force of one facet: `f` is the force on node J (node I gets `−f`),
-/// `m[0]`, `m[1]` the moments on I and J about themselves (§5.1), indexed by the side so the
-/// gather reads them without a branch.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub(crate) struct FacetForce {
-    pub f: Vec3,
-    pub m: [Vec3; 2],
+/// Facets that share one tet (a run of consecutive facets naming the same tet and at most four
+/// distinct nodes): their forces are summed per node slot before the per-node gather.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Group {
+    /// Global ids of the group's node slots (unused slots repeat slot 0).
+    pub nodes: [u32; 4],
+    /// The facets' tet.
+    pub tet: u32,
 }
+
+/// Most facets in one group (a tet has 12).
+const MAX_GROUP: usize = 16;
+
+/// The generalized forces `[f; m]` of a group on each of its node slots, N and N·mm.
+pub(crate) type GroupForce = [[f64; 6]; 4];
 
 /// The mechanical model of an LDPM mesostructure, generic over the facet law `L`.
 ///
@@ -136,10 +160,22 @@ pub struct Model<L: FacetLaw> {
     tet_grad: Vec<[Vec3; 4]>,
     kin: Vec<FacetKin>,
     info: Vec<FacetInfo>,
-    centroids: Vec<Vec3>,
+    /// Global node ids `[I, J]` per facet.
+    facet_nodes: Vec<[u32; 2]>,
+    /// Tet per facet.
+    facet_tets: Vec<u32>,
+    /// The facet groups (runs of facets of one tet).
+    groups: Vec<Group>,
+    /// First facet of each group, plus the number of facets at the end.
+    group_start: Vec<u32>,
+    /// Node → facet CSR index (for the stiffness assemblies).
     node_offsets: Vec<u32>,
     /// `(facet << 1) | side`, side 0 = first node I, 1 = second node J.
     node_entries: Vec<u32>,
+    /// Node → group CSR index of the force gather.
+    node_group_offsets: Vec<u32>,
+    /// `(group << 2) | slot`, ascending group per node.
+    node_group_entries: Vec<u32>,
     masses: Masses,
     committed: Vec<L::State>,
     trial: Vec<L::State>,
@@ -148,11 +184,12 @@ pub struct Model<L: FacetLaw> {
     /// Per-chunk results of the last facet loop: the lowest non-finite facet and the chunk's
     /// trapezoidal internal work, N·mm.
     chunk_results: Vec<(Option<usize>, f64)>,
-    /// Order in which [`Model::gather`] visits the nodes (ascending first facet).
+    /// Order in which [`Model::gather`] visits the nodes (ascending first group).
     gather_order: Vec<u32>,
     /// The gathered forces in `gather_order`.
     gather_buf: Vec<Vec6>,
-    forces: Vec<FacetForce>,
+    /// Per group, the summed forces on its node slots.
+    forces: Vec<GroupForce>,
     ev: Vec<f64>,
     has_trial: bool,
     internal_work: f64,
@@ -228,7 +265,14 @@ impl<L: FacetLaw> Model<L> {
         }
         let mut kin = Vec::with_capacity(facets.len());
         let mut info = Vec::with_capacity(facets.len());
-        let mut centroids = Vec::with_capacity(facets.len());
+        let mut facet_nodes = Vec::with_capacity(facets.len());
+        let mut facet_tets = Vec::with_capacity(facets.len());
+        let mut groups: Vec<Group> = Vec::with_capacity(facets.len() / 12 + 1);
+        let mut group_start: Vec<u32> = Vec::with_capacity(facets.len() / 12 + 2);
+        let mut used = 0usize;
+        if facets.len() >= (1usize << 30) {
+            return Err(Error::Invalid(format!("too many facets: {}", facets.len())));
+        }
         for (k, f) in facets.iter().enumerate() {
             let [i, j] = f.nodes;
             if i as usize >= nn || j as usize >= nn || i == j {
@@ -272,62 +316,91 @@ impl<L: FacetLaw> Model<L> {
             }
             let n = n.normalize();
             let m = (m - n * n.dot(&m)).normalize();
-            let l = n.cross(&m);
-            let xi = positions[i as usize];
-            let xj = positions[j as usize];
-            let ri = f.centroid - xi;
-            let rj = f.centroid - xj;
-            let inv = 1.0 / f.length;
-            let alphas = [n, m, l];
+            // The facet joins the current group if it names the group's tet, the group has
+            // room, and its nodes fit the group's four slots.
+            let slot_of =
+                |g: &Group, used: usize, v: u32| g.nodes[..used].iter().position(|&x| x == v);
+            let fits = groups.last().is_some_and(|g| {
+                let len = k - *group_start.last().unwrap() as usize;
+                let new = [i, j]
+                    .iter()
+                    .filter(|&&v| slot_of(g, used, v).is_none())
+                    .count();
+                g.tet == f.tet && len < MAX_GROUP && used + new <= 4
+            });
+            if !fits {
+                groups.push(Group {
+                    nodes: [i; 4],
+                    tet: f.tet,
+                });
+                group_start.push(k as u32);
+                used = 0;
+            }
+            let g = groups.last_mut().expect("a group was just pushed");
+            let mut slots = [0u8; 2];
+            for (s, v) in slots.iter_mut().zip([i, j]) {
+                *s = match slot_of(g, used, v) {
+                    Some(p) => p as u8,
+                    None => {
+                        g.nodes[used] = v;
+                        used += 1;
+                        (used - 1) as u8
+                    }
+                };
+            }
             kin.push(FacetKin {
-                a: alphas.map(|a| a * inv),
-                bi: alphas.map(|a| ri.cross(&a) * inv),
-                bj: alphas.map(|a| rj.cross(&a) * inv),
-                w: f.length * area,
-                nodes: f.nodes,
-                tet: f.tet,
+                c: f.centroid,
+                n,
+                m,
+                inv: 1.0 / f.length,
+                slots,
             });
             info.push(FacetInfo {
                 length: f.length,
                 area,
             });
-            centroids.push(f.centroid);
+            facet_nodes.push(f.nodes);
+            facet_tets.push(f.tet);
         }
+        group_start.push(kin.len() as u32);
         // Node → facet CSR index, facets in ascending order for every node.
-        let mut counts = vec![0u32; nn + 1];
-        for k in &kin {
-            counts[k.nodes[0] as usize + 1] += 1;
-            counts[k.nodes[1] as usize + 1] += 1;
-        }
-        for i in 0..nn {
-            counts[i + 1] += counts[i];
-        }
-        let node_offsets = counts.clone();
-        let mut fill = counts;
-        let mut node_entries = vec![0u32; 2 * kin.len()];
-        if kin.len() >= (1usize << 31) {
-            return Err(Error::Invalid(format!("too many facets: {}", kin.len())));
-        }
-        for (fi, k) in kin.iter().enumerate() {
-            for side in 0..2 {
-                let n = k.nodes[side] as usize;
-                node_entries[fill[n] as usize] = ((fi as u32) << 1) | side as u32;
-                fill[n] += 1;
-            }
-        }
+        let (node_offsets, node_entries) = csr(
+            nn,
+            facet_nodes
+                .iter()
+                .enumerate()
+                .flat_map(|(k, p)| [(p[0], ((k as u32) << 1)), (p[1], ((k as u32) << 1) | 1)]),
+        );
+        // Node → group CSR index: the group's used slots, groups in ascending order.
+        let (node_group_offsets, node_group_entries) = csr(
+            nn,
+            groups.iter().enumerate().flat_map(|(gi, g)| {
+                let (a, b) = (group_start[gi] as usize, group_start[gi + 1] as usize);
+                let used = kin[a..b]
+                    .iter()
+                    .flat_map(|k| k.slots)
+                    .max()
+                    .map_or(0, |s| s as usize + 1);
+                (0..used).map(move |s| (g.nodes[s], ((gi as u32) << 2) | s as u32))
+            }),
+        );
         let nf = kin.len();
         let nt = tets.len();
-        // Nodes by their first facet (nodes without facets last, by index).
+        // Nodes by their first group (nodes without facets last, by index).
         let mut gather_order: Vec<u32> = (0..nn as u32).collect();
         gather_order.sort_by_key(|&n| {
-            let (a, b) = (node_offsets[n as usize], node_offsets[n as usize + 1]);
+            let (a, b) = (
+                node_group_offsets[n as usize],
+                node_group_offsets[n as usize + 1],
+            );
             let first = if a < b {
-                node_entries[a as usize] >> 1
+                node_group_entries[a as usize] >> 2
             } else {
                 u32::MAX
             };
             (first, n)
         });
+        let ng = groups.len();
         Ok(Model {
             law,
             options,
@@ -337,9 +410,14 @@ impl<L: FacetLaw> Model<L> {
             tet_grad,
             kin,
             info,
-            centroids,
+            facet_nodes,
+            facet_tets,
+            groups,
+            group_start,
             node_offsets,
             node_entries,
+            node_group_offsets,
+            node_group_entries,
             masses,
             committed: vec![L::State::default(); nf],
             trial: Vec::new(),
@@ -348,7 +426,7 @@ impl<L: FacetLaw> Model<L> {
             chunk_results: Vec::new(),
             gather_order,
             gather_buf: Vec::new(),
-            forces: vec![FacetForce::default(); nf],
+            forces: vec![[[0.0; 6]; 4]; ng],
             ev: vec![0.0; nt],
             has_trial: false,
             internal_work: 0.0,
@@ -458,12 +536,12 @@ impl<L: FacetLaw> Model<L> {
 
     /// Global node ids `[I, J]` of facet `k`.
     pub fn facet_nodes(&self, k: usize) -> [u32; 2] {
-        self.kin[k].nodes
+        self.facet_nodes[k]
     }
 
     /// Tet of facet `k`.
     pub fn facet_tet(&self, k: usize) -> u32 {
-        self.kin[k].tet
+        self.facet_tets[k]
     }
 
     /// Constant law data (ℓ, A*) of facet `k`.
@@ -473,26 +551,37 @@ impl<L: FacetLaw> Model<L> {
 
     /// Facet centroid (where the jump is evaluated), mm.
     pub fn facet_centroid(&self, k: usize) -> Vec3 {
-        self.centroids[k]
+        self.kin[k].c
     }
 
-    /// Mechanics frame `[n, m, l]` of facet `k`.
+    /// Mechanics frame `[n, m, l]` of facet `k` (orthonormal, right-handed).
     pub fn facet_frame(&self, k: usize) -> [Vec3; 3] {
-        let len = self.info[k].length;
-        self.kin[k].a.map(|a| a * len)
+        let g = &self.kin[k];
+        [g.n, g.m, g.l()]
+    }
+
+    /// The weight ℓA* of facet `k` (its length times its mechanics area), mm³.
+    pub fn facet_weight(&self, k: usize) -> f64 {
+        self.info[k].length * self.info[k].area
     }
 
     /// The 3×12 strain map `B` of facet `k` (§4.2): `e = B [Q_I; Q_J]`, rows (N, M, L), 1/mm
-    /// on translations and 1 on rotations.
+    /// on translations and 1 on rotations: row α is `[−α/ℓ, −(r_I × α)/ℓ, α/ℓ, (r_J × α)/ℓ]`.
     pub fn strain_map(&self, k: usize) -> SMatrix<f64, 3, 12> {
         let g = &self.kin[k];
+        let [i, j] = self.facet_nodes[k];
+        let ri = g.c - self.positions[i as usize];
+        let rj = g.c - self.positions[j as usize];
         let mut b = SMatrix::<f64, 3, 12>::zeros();
-        for r in 0..3 {
+        for (r, al) in self.facet_frame(k).iter().enumerate() {
+            let a = al * g.inv;
+            let bi = ri.cross(al) * g.inv;
+            let bj = rj.cross(al) * g.inv;
             for c in 0..3 {
-                b[(r, c)] = -g.a[r][c];
-                b[(r, 3 + c)] = -g.bi[r][c];
-                b[(r, 6 + c)] = g.a[r][c];
-                b[(r, 9 + c)] = g.bj[r][c];
+                b[(r, c)] = -a[c];
+                b[(r, 3 + c)] = -bi[c];
+                b[(r, 6 + c)] = a[c];
+                b[(r, 9 + c)] = bj[c];
             }
         }
         b
@@ -673,11 +762,11 @@ impl<L: FacetLaw> Model<L> {
         self.ev.iter_mut().enumerate().for_each(|(t, e)| *e = f(t));
     }
 
-    /// Strains, law update, tractions and facet forces, one chunk of [`CHUNK`] facets a work
-    /// unit; the chunks' trapezoidal internal work goes to `chunk_results` (summed in facet order
-    /// within a chunk, as [`det_sum`] does). `in_place`: the update overwrites the committed
-    /// states and strains; else it goes to the trial arrays. Returns the lowest non-finite
-    /// facet.
+    /// Strains, law update, tractions and the groups' summed forces, one chunk of
+    /// [`GROUP_CHUNK`] groups a work unit; the chunks' trapezoidal internal work goes to
+    /// `chunk_results` (summed in facet order within a chunk). `in_place`: the update
+    /// overwrites the committed states and strains; else it goes to the trial arrays. Returns
+    /// the lowest non-finite facet.
     fn facet_loop(&mut self, q: &[Vec6], in_place: bool) -> Option<usize> {
         let nf = self.kin.len();
         if !in_place && self.trial.len() != nf {
@@ -689,6 +778,9 @@ impl<L: FacetLaw> Model<L> {
         let kin = &self.kin;
         let info = &self.info;
         let ev = &self.ev;
+        let pos = &self.positions;
+        let groups = &self.groups;
+        let gstart = &self.group_start;
         let (dst, sdst, src, ssrc) = if in_place {
             (&mut self.committed, &mut self.strain_committed, None, None)
         } else {
@@ -699,126 +791,164 @@ impl<L: FacetLaw> Model<L> {
                 Some(&self.strain_committed[..]),
             )
         };
-        let chunk = |ci: usize,
-                     states: &mut [L::State],
-                     strain: &mut [[f64; 3]],
-                     forces: &mut [FacetForce]|
+        // One work unit per GROUP_CHUNK groups: its facets' states and strains, its forces.
+        let ng = groups.len();
+        let mut units = Vec::with_capacity(ng.div_ceil(GROUP_CHUNK));
+        {
+            let (mut st, mut sn, mut fo): (&mut [L::State], &mut [[f64; 3]], &mut [GroupForce]) =
+                (&mut dst[..], &mut sdst[..], &mut self.forces[..]);
+            let mut g0 = 0;
+            while g0 < ng {
+                let g1 = ng.min(g0 + GROUP_CHUNK);
+                let len = (gstart[g1] - gstart[g0]) as usize;
+                let (a, b) = std::mem::take(&mut st).split_at_mut(len);
+                let (c, d) = std::mem::take(&mut sn).split_at_mut(len);
+                let (e, f) = std::mem::take(&mut fo).split_at_mut(g1 - g0);
+                units.push((g0, g1, a, c, e));
+                (st, sn, fo) = (b, d, f);
+                g0 = g1;
+            }
+        }
+        let chunk = |(g0, g1, states, strain, forces): (
+            usize,
+            usize,
+            &mut [L::State],
+            &mut [[f64; 3]],
+            &mut [GroupForce],
+        )|
          -> (Option<usize>, f64) {
-            let base = ci * CHUNK;
+            let base = gstart[g0] as usize;
             let mut bad = None;
             let mut work = 0.0;
-            // Strains of a sub-block first, then one batched law update (bit-identical to the
-            // per-facet `update`), then tractions and forces.
+            // The strains of a sub-block of whole groups (≤ LAW_BLOCK facets) first, then one
+            // batched law update (bit-identical to the per-facet `update`), then tractions and
+            // the forces summed per group and node slot.
             let mut fs = [FacetStrain::default(); LAW_BLOCK];
-            let mut old: Vec<L::State> = Vec::new();
-            let mut o0 = 0;
-            while o0 < states.len() {
-                let o1 = states.len().min(o0 + LAW_BLOCK);
-                for o in o0..o1 {
-                    let g = &kin[base + o];
-                    fs[o - o0] = FacetStrain {
-                        e: g.strain(&q[g.nodes[0] as usize], &q[g.nodes[1] as usize]),
-                        e_v: ev[g.tet as usize],
-                    };
+            // The committed tractions of the sub-block (for the work; the in-place update
+            // overwrites them).
+            let mut tcs = [Vec3::zeros(); LAW_BLOCK];
+            let mut b0 = g0;
+            while b0 < g1 {
+                let mut b1 = b0 + 1;
+                while b1 < g1 && (gstart[b1 + 1] - gstart[b0]) as usize <= LAW_BLOCK {
+                    b1 += 1;
                 }
-                let prev = match src {
-                    Some(c) => &c[base + o0..base + o1],
-                    None => {
-                        old.clear();
-                        old.extend_from_slice(&states[o0..o1]);
-                        &old[..]
-                    }
-                };
-                law.update_many(
-                    &info[base + o0..base + o1],
-                    prev,
-                    &fs[..o1 - o0],
-                    &mut states[o0..o1],
-                );
-                for o in o0..o1 {
-                    let k = base + o;
-                    let g = &kin[k];
-                    let e = fs[o - o0].e;
-                    let t = L::traction(&states[o]);
-                    let tc = L::traction(&prev[o - o0]);
-                    let ec = match ssrc {
-                        Some(c) => c[k],
-                        None => strain[o],
-                    };
-                    strain[o] = e;
-                    work += 0.5
-                        * g.w
-                        * ((tc[0] + t[0]) * (e[0] - ec[0])
-                            + (tc[1] + t[1]) * (e[1] - ec[1])
-                            + (tc[2] + t[2]) * (e[2] - ec[2]));
-                    let s = t * g.w;
-                    forces[o] = FacetForce {
-                        f: g.a[0] * s[0] + g.a[1] * s[1] + g.a[2] * s[2],
-                        m: [
-                            -(g.bi[0] * s[0] + g.bi[1] * s[1] + g.bi[2] * s[2]),
-                            g.bj[0] * s[0] + g.bj[1] * s[1] + g.bj[2] * s[2],
-                        ],
-                    };
-                    if bad.is_none()
-                        && !(e.iter().all(|v| v.is_finite()) && t.iter().all(|v| v.is_finite()))
-                    {
-                        bad = Some(k);
+                let (o0, o1) = (gstart[b0] as usize - base, gstart[b1] as usize - base);
+                for gi in b0..b1 {
+                    let g = &groups[gi];
+                    let x = g.nodes.map(|n| pos[n as usize]);
+                    let qs = g.nodes.map(|n| q[n as usize]);
+                    let e_v = ev[g.tet as usize];
+                    for k in gstart[gi] as usize..gstart[gi + 1] as usize {
+                        let f = &kin[k];
+                        let [si, sj] = f.slots.map(|s| s as usize);
+                        fs[k - base - o0] = FacetStrain {
+                            e: f.strain(&x[si], &x[sj], &qs[si], &qs[sj]),
+                            e_v,
+                        };
+                        tcs[k - base - o0] = match src {
+                            Some(c) => L::traction(&c[k]),
+                            None => L::traction(&states[k - base]),
+                        };
                     }
                 }
-                o0 = o1;
+                let inf = &info[base + o0..base + o1];
+                match src {
+                    Some(c) => law.update_many(
+                        inf,
+                        &c[base + o0..base + o1],
+                        &fs[..o1 - o0],
+                        &mut states[o0..o1],
+                    ),
+                    None => law.update_many_in_place(inf, &fs[..o1 - o0], &mut states[o0..o1]),
+                }
+                for gi in b0..b1 {
+                    let g = &groups[gi];
+                    let x = g.nodes.map(|n| pos[n as usize]);
+                    let mut acc: GroupForce = [[0.0; 6]; 4];
+                    for k in gstart[gi] as usize..gstart[gi + 1] as usize {
+                        let o = k - base;
+                        let f = &kin[k];
+                        let e = fs[o - o0].e;
+                        let t = L::traction(&states[o]);
+                        let tc = tcs[o - o0];
+                        let ec = match ssrc {
+                            Some(c) => c[k],
+                            None => strain[o],
+                        };
+                        strain[o] = e;
+                        let inf = &info[k];
+                        work += 0.5
+                            * (inf.length * inf.area)
+                            * ((tc[0] + t[0]) * (e[0] - ec[0])
+                                + (tc[1] + t[1]) * (e[1] - ec[1])
+                                + (tc[2] + t[2]) * (e[2] - ec[2]));
+                        let ff = (f.n * t[0] + f.m * t[1] + f.l() * t[2]) * inf.area;
+                        let [si, sj] = f.slots.map(|s| s as usize);
+                        let mi = (f.c - x[si]).cross(&ff);
+                        let mj = (f.c - x[sj]).cross(&ff);
+                        let ai = &mut acc[si];
+                        for c in 0..3 {
+                            ai[c] -= ff[c];
+                            ai[3 + c] -= mi[c];
+                        }
+                        let aj = &mut acc[sj];
+                        for c in 0..3 {
+                            aj[c] += ff[c];
+                            aj[3 + c] += mj[c];
+                        }
+                        if bad.is_none()
+                            && !(e.iter().all(|v| v.is_finite()) && t.iter().all(|v| v.is_finite()))
+                        {
+                            bad = Some(k);
+                        }
+                    }
+                    forces[gi - g0] = acc;
+                }
+                b0 = b1;
             }
             (bad, work)
         };
         let mut results = std::mem::take(&mut self.chunk_results);
         #[cfg(feature = "parallel")]
-        dst.par_chunks_mut(CHUNK)
-            .zip(sdst.par_chunks_mut(CHUNK))
-            .zip(self.forces.par_chunks_mut(CHUNK))
-            .enumerate()
-            .map(|(ci, ((t, s), f))| chunk(ci, t, s, f))
+        units
+            .into_par_iter()
+            .with_max_len(1)
+            .map(chunk)
             .collect_into_vec(&mut results);
         #[cfg(not(feature = "parallel"))]
         {
             results.clear();
-            results.extend(
-                dst.chunks_mut(CHUNK)
-                    .zip(sdst.chunks_mut(CHUNK))
-                    .zip(self.forces.chunks_mut(CHUNK))
-                    .enumerate()
-                    .map(|(ci, ((t, s), f))| chunk(ci, t, s, f)),
-            );
+            results.extend(units.into_iter().map(chunk));
         }
         let bad = results.iter().filter_map(|r| r.0).min();
         self.chunk_results = results;
         bad
     }
 
-    /// Per-node sum of the facet forces over the CSR index, in ascending facet order. The
-    /// nodes are visited in [`Model::gather_order`] (by their first facet, so that neighbours
-    /// that share facets follow each other and their forces are read from cache); each node's
-    /// sum is independent of that order.
+    /// Per-node sum of the groups' slot forces over the node → group CSR index, in ascending
+    /// group order. The nodes are visited in [`Model::gather_order`] (by their first group, so
+    /// that neighbours that share groups follow each other and their forces are read from
+    /// cache); each node's sum is independent of that order.
     fn gather(&mut self, out: &mut [Vec6]) {
-        let offs = &self.node_offsets;
-        let ents = &self.node_entries;
+        let offs = &self.node_group_offsets;
+        let ents = &self.node_group_entries;
         let forces = &self.forces;
         let order = &self.gather_order;
         let g = |n: usize, o: &mut Vec6| {
-            let mut f = Vec3::zeros();
-            let mut m = Vec3::zeros();
-            // Without a branch on the side (it alternates at random and a mispredicted
-            // branch drops the loads in flight): `f − x` is `f + (−1·x)` bit for bit.
+            let mut s = [0.0; 6];
             let (a, b) = (offs[n] as usize, offs[n + 1] as usize);
             for (j, &e) in ents[a..b].iter().enumerate() {
-                // The forces are read in random order: ask for the one PREFETCH entries ahead.
+                // The groups are read in scattered order: ask for the one PREFETCH ahead.
                 if let Some(&ahead) = ents[a..b].get(j + PREFETCH) {
-                    prefetch(&forces[(ahead >> 1) as usize]);
+                    prefetch(&forces[(ahead >> 2) as usize][(ahead & 3) as usize]);
                 }
-                let ff = &forces[(e >> 1) as usize];
-                let side = (e & 1) as usize;
-                f += ff.f * SIGN[side];
-                m += ff.m[side];
+                let f = &forces[(e >> 2) as usize][(e & 3) as usize];
+                for c in 0..6 {
+                    s[c] += f[c];
+                }
             }
-            *o = Vec6::new(f.x, f.y, f.z, m.x, m.y, m.z);
+            *o = Vec6::from(s);
         };
         let buf = &mut self.gather_buf;
         buf.resize(order.len(), Vec6::zeros());
@@ -877,11 +1007,11 @@ impl<L: FacetLaw> Model<L> {
         } else {
             &self.strain_committed
         };
-        let kin = &self.kin;
-        det_sum(&mut Vec::new(), kin.len(), |k| {
+        let info = &self.info;
+        det_sum(&mut Vec::new(), info.len(), |k| {
             let t = L::traction(&st[k]);
             let e = &es[k];
-            0.5 * kin[k].w * (t[0] * e[0] + t[1] * e[1] + t[2] * e[2])
+            0.5 * (info[k].length * info[k].area) * (t[0] * e[0] + t[1] * e[1] + t[2] * e[2])
         })
     }
 
@@ -921,7 +1051,9 @@ impl<L: FacetLaw> Model<L> {
             for k in c * CHUNK..((c + 1) * CHUNK).min(n) {
                 let t = L::traction(&st[k]);
                 let e = &es[k];
-                a += 0.5 * kin[k].w * (t[0] * e[0] + t[1] * e[1] + t[2] * e[2]);
+                a += 0.5
+                    * (info[k].length * info[k].area)
+                    * (t[0] * e[0] + t[1] * e[1] + t[2] * e[2]);
                 b += info[k].area * L::dissipated_energy(&st[k]);
             }
             (a, b)
@@ -943,10 +1075,6 @@ impl<L: FacetLaw> Model<L> {
             out.1 += p.1;
         }
         out
-    }
-
-    pub(crate) fn kin(&self) -> &[FacetKin] {
-        &self.kin
     }
 }
 
@@ -992,4 +1120,23 @@ pub(crate) fn det_sum(scratch: &mut Vec<f64>, n: usize, f: impl Fn(usize) -> f64
         total += p;
     }
     total
+}
+
+/// A CSR index of `n` rows from `(row, entry)` pairs: the entries of each row in the order
+/// given. Returns `(offsets, entries)`, `offsets` of length `n + 1`.
+fn csr(n: usize, pairs: impl Iterator<Item = (u32, u32)> + Clone) -> (Vec<u32>, Vec<u32>) {
+    let mut offsets = vec![0u32; n + 1];
+    for (r, _) in pairs.clone() {
+        offsets[r as usize + 1] += 1;
+    }
+    for i in 0..n {
+        offsets[i + 1] += offsets[i];
+    }
+    let mut fill = offsets.clone();
+    let mut entries = vec![0u32; offsets[n] as usize];
+    for (r, e) in pairs {
+        entries[fill[r as usize] as usize] = e;
+        fill[r as usize] += 1;
+    }
+    (offsets, entries)
 }

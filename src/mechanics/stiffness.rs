@@ -97,7 +97,7 @@ impl<L: FacetLaw> Model<L> {
     pub fn facet_stiffness(&self, k: usize, tangent: Tangent) -> SMatrix<f64, 12, 12> {
         let b = self.strain_map(k);
         let d = self.material_matrix(k, tangent);
-        let w = self.kin()[k].w;
+        let w = self.facet_weight(k);
         b.transpose() * (d * w) * b
     }
 

@@ -103,6 +103,61 @@ impl Scratch {
     }
 }
 
+/// Where a block reads the committed states and writes the new ones: two slices
+/// ([`Split`]), or one slice updated in place ([`InPlace`]). A block reads a facet's committed
+/// state only before it writes that facet's new state, so the two are the same bits.
+trait States {
+    /// The committed state of facet `i` of the current block.
+    fn old(&self, i: usize) -> Ldpm2011State;
+    /// Writes the new state of facet `i` of the current block.
+    fn set(&mut self, i: usize, s: Ldpm2011State);
+    /// Makes facet `off` of the call facet 0 of the current block.
+    fn at(&mut self, off: usize);
+}
+
+/// Committed states in one slice, new states into another.
+struct Split<'a> {
+    committed: &'a [Ldpm2011State],
+    out: &'a mut [Ldpm2011State],
+    off: usize,
+}
+
+impl States for Split<'_> {
+    #[inline(always)]
+    fn old(&self, i: usize) -> Ldpm2011State {
+        self.committed[self.off + i]
+    }
+    #[inline(always)]
+    fn set(&mut self, i: usize, s: Ldpm2011State) {
+        self.out[self.off + i] = s;
+    }
+    #[inline(always)]
+    fn at(&mut self, off: usize) {
+        self.off = off;
+    }
+}
+
+/// One slice: the new states overwrite the committed ones.
+struct InPlace<'a> {
+    states: &'a mut [Ldpm2011State],
+    off: usize,
+}
+
+impl States for InPlace<'_> {
+    #[inline(always)]
+    fn old(&self, i: usize) -> Ldpm2011State {
+        self.states[self.off + i]
+    }
+    #[inline(always)]
+    fn set(&mut self, i: usize, s: Ldpm2011State) {
+        self.states[self.off + i] = s;
+    }
+    #[inline(always)]
+    fn at(&mut self, off: usize) {
+        self.off = off;
+    }
+}
+
 /// [`FacetLaw::update_many`] of [`Ldpm2011`]: blocks of [`BATCH`] facets in this thread's
 /// scratch space. On x86-64 CPUs with AVX2 the same code is compiled a second time for AVX2
 /// (four lanes per instruction instead of two) and chosen at run time; both use the same IEEE
@@ -119,18 +174,55 @@ pub(super) fn update_many(
         .min(committed.len())
         .min(strains.len())
         .min(out.len());
-    let mut run = |sc: &mut Scratch| {
-        #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2, checked just above.
-            unsafe { run_blocks_avx2(law, sc, n, infos, committed, strains, out) };
-            return;
-        }
-        run_blocks(law, sc, n, infos, committed, strains, out);
-    };
+    with_scratch(|sc| {
+        let io = Split {
+            committed,
+            out,
+            off: 0,
+        };
+        dispatch(law, sc, n, infos, strains, io);
+    });
+}
+
+/// [`FacetLaw::update_many_in_place`] of [`Ldpm2011`]: [`update_many`] with the new states
+/// written over the committed ones.
+pub(super) fn update_many_in_place(
+    law: &Ldpm2011,
+    infos: &[FacetInfo],
+    strains: &[FacetStrain],
+    states: &mut [Ldpm2011State],
+) {
+    let n = infos.len().min(strains.len()).min(states.len());
+    with_scratch(|sc| {
+        dispatch(law, sc, n, infos, strains, InPlace { states, off: 0 });
+    });
+}
+
+/// The blocks of one call, compiled for AVX2 where the CPU has it.
+#[inline(always)]
+fn dispatch<S: States>(
+    law: &Ldpm2011,
+    sc: &mut Scratch,
+    n: usize,
+    infos: &[FacetInfo],
+    strains: &[FacetStrain],
+    io: S,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        unsafe { run_blocks_avx2(law, sc, n, infos, strains, io) };
+        return;
+    }
+    run_blocks(law, sc, n, infos, strains, io);
+}
+
+/// Runs `f` with this thread's scratch space (a fresh one if it is taken).
+fn with_scratch(mut f: impl FnMut(&mut Scratch)) {
+    let mut f = Some(&mut f);
     let done = SCRATCH.try_with(|cell| match cell.try_borrow_mut() {
         Ok(mut sc) => {
-            run(&mut sc);
+            (f.take().expect("called once"))(&mut sc);
             true
         }
         Err(_) => false,
@@ -138,7 +230,9 @@ pub(super) fn update_many(
     if done != Ok(true) {
         // Only if a law's `update` called `update_many` on this thread (Ldpm2011's does not),
         // or during the thread's teardown: a fresh scratch space.
-        run(&mut Box::new(Scratch::new()));
+        if let Some(f) = f.take() {
+            f(&mut Box::new(Scratch::new()));
+        }
     }
 }
 
@@ -154,39 +248,32 @@ thread_local! {
 /// [`run_blocks`] compiled with AVX2 enabled.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn run_blocks_avx2(
+fn run_blocks_avx2<S: States>(
     law: &Ldpm2011,
     sc: &mut Scratch,
     n: usize,
     infos: &[FacetInfo],
-    committed: &[Ldpm2011State],
     strains: &[FacetStrain],
-    out: &mut [Ldpm2011State],
+    io: S,
 ) {
-    run_blocks(law, sc, n, infos, committed, strains, out);
+    run_blocks(law, sc, n, infos, strains, io);
 }
 
 /// The blocks `0..n` of one batched call in the scratch space `sc`.
 #[inline(always)]
-fn run_blocks(
+fn run_blocks<S: States>(
     law: &Ldpm2011,
     sc: &mut Scratch,
     n: usize,
     infos: &[FacetInfo],
-    committed: &[Ldpm2011State],
     strains: &[FacetStrain],
-    out: &mut [Ldpm2011State],
+    mut io: S,
 ) {
     let mut start = 0;
     while start < n {
         let end = n.min(start + BATCH);
-        law.update_block(
-            sc,
-            &infos[start..end],
-            &committed[start..end],
-            &strains[start..end],
-            &mut out[start..end],
-        );
+        io.at(start);
+        law.update_block(sc, &infos[start..end], &strains[start..end], &mut io);
         start = end;
     }
 }
@@ -194,23 +281,18 @@ fn run_blocks(
 impl Ldpm2011 {
     /// One block (≤ [`BATCH`] facets) of [`FacetLaw::update_many`].
     #[inline(always)]
-    fn update_block(
+    fn update_block<S: States>(
         &self,
         sc: &mut Scratch,
         infos: &[FacetInfo],
-        committed: &[Ldpm2011State],
         strains: &[FacetStrain],
-        out: &mut [Ldpm2011State],
+        io: &mut S,
     ) {
-        let n = out
-            .len()
-            .min(infos.len())
-            .min(committed.len())
-            .min(strains.len())
-            .min(BATCH);
+        let n = infos.len().min(strains.len()).min(BATCH);
         if self.p.elastic_only {
             for i in 0..n {
-                out[i] = self.update(&infos[i], &committed[i], &strains[i]);
+                let c = io.old(i);
+                io.set(i, self.update(&infos[i], &c, &strains[i]));
             }
             return;
         }
@@ -229,7 +311,7 @@ impl Ldpm2011 {
         let (mut nt, mut nc, mut no) = (0, 0, 0);
         let Scratch { l, idx, o_idx, .. } = sc;
         for i in 0..n {
-            let c = &committed[i];
+            let c = &io.old(i);
             let s = &strains[i];
             let e = s.e;
             let ell = infos[i].length;
@@ -264,13 +346,14 @@ impl Ldpm2011 {
         }
         for &i in &o_idx[..no] {
             let i = i as usize;
-            out[i] = self.update(&infos[i], &committed[i], &strains[i]);
+            let c = io.old(i);
+            io.set(i, self.update(&infos[i], &c, &strains[i]));
         }
         if nt > 0 {
-            self.tension_lanes(sc, nt.min(BATCH), committed, strains, out);
+            self.tension_lanes(sc, nt.min(BATCH), strains, io);
         }
         if nc > 0 {
-            self.compression_lanes(sc, BATCH - nc.min(BATCH), committed, strains, out);
+            self.compression_lanes(sc, BATCH - nc.min(BATCH), strains, io);
         }
     }
 
@@ -302,13 +385,12 @@ impl Ldpm2011 {
     /// The tension positions `0..nt` of a block: strength, softening (compacted), finish,
     /// scatter.
     #[inline(always)]
-    fn tension_lanes(
+    fn tension_lanes<S: States>(
         &self,
         sc: &mut Scratch,
         nt: usize,
-        committed: &[Ldpm2011State],
         strains: &[FacetStrain],
-        out: &mut [Ldpm2011State],
+        io: &mut S,
     ) {
         let Scratch { l, idx, list, .. } = sc;
         // Strength stage, every lane.
@@ -391,24 +473,23 @@ impl Ldpm2011 {
         }
         for (j, &i) in idx[..nt].iter().enumerate() {
             let i = i as usize;
-            let mut st = self.lane_state(l, j, &committed[i], &strains[i], self.inv_e0);
+            let mut st = self.lane_state(l, j, &io.old(i), &strains[i], self.inv_e0);
             st.damage = l.new_damage[j];
             st.regime = super::tension_regime(l.sg[j], l.trial[j], l.sbt[j]);
             st.eff = [l.eps[j], l.sg[j]];
-            out[i] = st;
+            io.set(i, st);
         }
     }
 
     /// The compression/friction positions `cs..BATCH` of a block: trial, cap (compacted),
     /// frictional boundary (compacted), return, scatter.
     #[inline(always)]
-    fn compression_lanes(
+    fn compression_lanes<S: States>(
         &self,
         sc: &mut Scratch,
         cs: usize,
-        committed: &[Ldpm2011State],
         strains: &[FacetStrain],
-        out: &mut [Ldpm2011State],
+        io: &mut S,
     ) {
         let Scratch { l, idx, list, .. } = sc;
         // Trial stage, every lane.
@@ -483,12 +564,12 @@ impl Ldpm2011 {
         }
         for (j, &i) in idx.iter().enumerate().skip(cs) {
             let i = i as usize;
-            let mut st = self.lane_state(l, j, &committed[i], &strains[i], l.inv_enc[j]);
+            let mut st = self.lane_state(l, j, &io.old(i), &strains[i], l.inv_enc[j]);
             st.regime = Regime::Compression {
                 cap: l.cap[j],
                 slip: l.slip[j],
             };
-            out[i] = st;
+            io.set(i, st);
         }
     }
 }

@@ -840,6 +840,16 @@ impl FacetLaw for Ldpm2011 {
         batch::update_many(self, infos, committed, strains, out);
     }
 
+    /// [`FacetLaw::update_many`] written over the committed states (the same blocks).
+    fn update_many_in_place(
+        &self,
+        infos: &[FacetInfo],
+        strains: &[FacetStrain],
+        states: &mut [Ldpm2011State],
+    ) {
+        batch::update_many_in_place(self, infos, strains, states);
+    }
+
     #[inline]
     fn traction(state: &Ldpm2011State) -> Vec3 {
         Vec3::new(state.sigma[0], state.sigma[1], state.sigma[2])
