@@ -88,6 +88,13 @@ fn check(law: &Ldpm2011, facets: &[TestFacet]) -> Result<(), TestCaseError> {
         );
         prop_assert_eq!(s.regime, out[i].regime);
     }
+    // Every state records the strain it was updated to (`FacetLaw::strain`).
+    for i in 0..facets.len() {
+        prop_assert_eq!(
+            Ldpm2011::strain(&out[i]).map(|e| e.map(f64::to_bits)),
+            Some(strains[i].e.map(f64::to_bits))
+        );
+    }
     // The in-place form gives the same bits.
     let mut states = committed.clone();
     law.update_many_in_place(&infos, &strains, &mut states);

@@ -43,7 +43,7 @@ proptest! {
         for v in &f { prop_assert!(v.amax() < 1e-8, "{}", v.amax()); }
         let mut f2 = vec![Vec6::zeros(); model.n_nodes()];
         model.internal_forces(&q, &mut f2).unwrap();
-        for e in model.strains() { prop_assert!(e.iter().all(|v| v.abs() < 1e-15)); }
+        for e in model.strains().iter() { prop_assert!(e.iter().all(|v| v.abs() < 1e-15)); }
     }
 
     /// Forces and moments of any state sum to zero: Σ f = 0 and Σ (m + x × f) = 0 (§5.1).

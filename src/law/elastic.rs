@@ -53,6 +53,11 @@ impl FacetLaw for Elastic {
     }
 
     #[inline]
+    fn strain(state: &ElasticState) -> Option<[f64; 3]> {
+        Some(state.e)
+    }
+
+    #[inline]
     fn traction(state: &ElasticState) -> Vec3 {
         Vec3::new(state.sigma[0], state.sigma[1], state.sigma[2])
     }

@@ -101,6 +101,15 @@ pub trait FacetLaw: Send + Sync {
         }
     }
 
+    /// The total strain `[e_N, e_M, e_L]` a state was updated to, if the state records it (the
+    /// contract above asks it to). A law that returns `Some` here lets [`crate::mechanics::Model`]
+    /// keep no strain arrays of its own (24 bytes per facet less to store and stream every
+    /// step); the default `None` keeps them. The value must be the strain given to the update
+    /// that produced the state, bit for bit.
+    fn strain(_state: &Self::State) -> Option<[f64; 3]> {
+        None
+    }
+
     /// Traction `[σ_N, σ_M, σ_L]` of a state, MPa.
     fn traction(state: &Self::State) -> Vec3;
 

@@ -7,6 +7,7 @@ use crate::geometry::{Facet, FacetNormal};
 use crate::law::{FacetInfo, FacetLaw, FacetStrain};
 use crate::math::{Mat6, Vec3, Vec6};
 use nalgebra::SMatrix;
+use std::borrow::Cow;
 
 #[cfg(feature = "parallel")]
 use rayon::prelude::*;
@@ -132,6 +133,16 @@ pub(crate) struct Group {
     pub tet: u32,
 }
 
+/// One work unit of the internal-force loop: its groups `g0..g1`, and its facets' states,
+/// strains (empty where the model keeps none) and its groups' forces.
+type Unit<'a, S> = (
+    usize,
+    usize,
+    &'a mut [S],
+    &'a mut [[f64; 3]],
+    &'a mut [GroupForce],
+);
+
 /// Most facets in one group (a tet has 12).
 const MAX_GROUP: usize = 16;
 
@@ -179,6 +190,8 @@ pub struct Model<L: FacetLaw> {
     masses: Masses,
     committed: Vec<L::State>,
     trial: Vec<L::State>,
+    /// Committed and trial facet strains, kept only for laws whose state does not record its
+    /// strain ([`FacetLaw::strain`] `None`); empty otherwise.
     strain_committed: Vec<[f64; 3]>,
     strain_trial: Vec<[f64; 3]>,
     /// Per-chunk results of the last facet loop: the lowest non-finite facet and the chunk's
@@ -421,7 +434,11 @@ impl<L: FacetLaw> Model<L> {
             masses,
             committed: vec![L::State::default(); nf],
             trial: Vec::new(),
-            strain_committed: vec![[0.0; 3]; nf],
+            strain_committed: if keeps_strains::<L>() {
+                vec![[0.0; 3]; nf]
+            } else {
+                Vec::new()
+            },
             strain_trial: Vec::new(),
             chunk_results: Vec::new(),
             gather_order,
@@ -620,12 +637,30 @@ impl<L: FacetLaw> Model<L> {
         }
     }
 
-    /// Current facet strains `[e_N, e_M, e_L]` (trial if pending, else committed).
-    pub fn strains(&self) -> &[[f64; 3]] {
-        if self.has_trial {
-            &self.strain_trial
+    /// Current facet strains `[e_N, e_M, e_L]` (trial if pending, else committed): borrowed
+    /// where the model keeps strain arrays, else read from the states ([`FacetLaw::strain`]).
+    pub fn strains(&self) -> Cow<'_, [[f64; 3]]> {
+        if keeps_strains::<L>() {
+            Cow::Borrowed(if self.has_trial {
+                &self.strain_trial
+            } else {
+                &self.strain_committed
+            })
         } else {
-            &self.strain_committed
+            Cow::Owned(self.states().iter().map(state_strain::<L>).collect())
+        }
+    }
+
+    /// Current strain `[e_N, e_M, e_L]` of facet `k` (trial if pending, else committed).
+    pub fn strain(&self, k: usize) -> [f64; 3] {
+        if keeps_strains::<L>() {
+            if self.has_trial {
+                self.strain_trial[k]
+            } else {
+                self.strain_committed[k]
+            }
+        } else {
+            state_strain::<L>(&self.states()[k])
         }
     }
 
@@ -645,7 +680,9 @@ impl<L: FacetLaw> Model<L> {
     }
 
     /// Replaces the committed history (e.g. from a checkpoint): states and strains per facet and
-    /// the accumulated facet internal work (N·mm); drops any trial.
+    /// the accumulated facet internal work (N·mm); drops any trial. For a law whose state
+    /// records its strain ([`FacetLaw::strain`]) the strains are read from the states and
+    /// `strains` is only checked for its length.
     pub fn restore_history(
         &mut self,
         states: Vec<L::State>,
@@ -661,15 +698,22 @@ impl<L: FacetLaw> Model<L> {
             )));
         }
         self.committed = states;
-        self.strain_committed = strains;
+        if keeps_strains::<L>() {
+            self.strain_committed = strains;
+        }
         self.internal_work = internal_work;
         self.has_trial = false;
         Ok(())
     }
 
-    /// Committed facet strains `[e_N, e_M, e_L]`.
-    pub fn committed_strains(&self) -> &[[f64; 3]] {
-        &self.strain_committed
+    /// Committed facet strains `[e_N, e_M, e_L]` (borrowed or read from the states, as in
+    /// [`Model::strains`]).
+    pub fn committed_strains(&self) -> Cow<'_, [[f64; 3]]> {
+        if keeps_strains::<L>() {
+            Cow::Borrowed(&self.strain_committed)
+        } else {
+            Cow::Owned(self.committed.iter().map(state_strain::<L>).collect())
+        }
     }
 
     /// Generalized internal forces `F_int` (§5.1) of the DOFs `q` (one `[u; θ]` per node, mm and
@@ -710,10 +754,11 @@ impl<L: FacetLaw> Model<L> {
             self.internal_work += self.chunk_work();
         }
         if let Some(k) = bad {
-            let (e, s) = if in_place {
-                (self.strain_committed[k], &self.committed[k])
+            let e = self.strain(k);
+            let s = if in_place {
+                &self.committed[k]
             } else {
-                (self.strain_trial[k], &self.trial[k])
+                &self.trial[k]
             };
             return Err(Error::Diverged {
                 step: self.step,
@@ -772,7 +817,9 @@ impl<L: FacetLaw> Model<L> {
         if !in_place && self.trial.len() != nf {
             // The trial arrays exist only for the callers of the two-call form.
             self.trial = vec![L::State::default(); nf];
-            self.strain_trial = vec![[0.0; 3]; nf];
+            if keeps_strains::<L>() {
+                self.strain_trial = vec![[0.0; 3]; nf];
+            }
         }
         let law = &self.law;
         let kin = &self.kin;
@@ -791,6 +838,7 @@ impl<L: FacetLaw> Model<L> {
                 Some(&self.strain_committed[..]),
             )
         };
+        let keep = keeps_strains::<L>();
         // One work unit per GROUP_CHUNK groups: its facets' states and strains, its forces.
         let ng = groups.len();
         let mut units = Vec::with_capacity(ng.div_ceil(GROUP_CHUNK));
@@ -802,21 +850,14 @@ impl<L: FacetLaw> Model<L> {
                 let g1 = ng.min(g0 + GROUP_CHUNK);
                 let len = (gstart[g1] - gstart[g0]) as usize;
                 let (a, b) = std::mem::take(&mut st).split_at_mut(len);
-                let (c, d) = std::mem::take(&mut sn).split_at_mut(len);
+                let (c, d) = std::mem::take(&mut sn).split_at_mut(if keep { len } else { 0 });
                 let (e, f) = std::mem::take(&mut fo).split_at_mut(g1 - g0);
                 units.push((g0, g1, a, c, e));
                 (st, sn, fo) = (b, d, f);
                 g0 = g1;
             }
         }
-        let chunk = |(g0, g1, states, strain, forces): (
-            usize,
-            usize,
-            &mut [L::State],
-            &mut [[f64; 3]],
-            &mut [GroupForce],
-        )|
-         -> (Option<usize>, f64) {
+        let chunk = |(g0, g1, states, strain, forces): Unit<'_, L::State>| -> (Option<usize>, f64) {
             let base = gstart[g0] as usize;
             let mut bad = None;
             let mut work = 0.0;
@@ -827,6 +868,8 @@ impl<L: FacetLaw> Model<L> {
             // The committed tractions of the sub-block (for the work; the in-place update
             // overwrites them).
             let mut tcs = [Vec3::zeros(); LAW_BLOCK];
+            // … and their committed strains.
+            let mut ecs = [[0.0; 3]; LAW_BLOCK];
             let mut b0 = g0;
             while b0 < g1 {
                 let mut b1 = b0 + 1;
@@ -846,9 +889,18 @@ impl<L: FacetLaw> Model<L> {
                             e: f.strain(&x[si], &x[sj], &qs[si], &qs[sj]),
                             e_v,
                         };
-                        tcs[k - base - o0] = match src {
-                            Some(c) => L::traction(&c[k]),
-                            None => L::traction(&states[k - base]),
+                        let old = match src {
+                            Some(c) => &c[k],
+                            None => &states[k - base],
+                        };
+                        tcs[k - base - o0] = L::traction(old);
+                        ecs[k - base - o0] = if keep {
+                            match ssrc {
+                                Some(c) => c[k],
+                                None => strain[k - base],
+                            }
+                        } else {
+                            state_strain::<L>(old)
                         };
                     }
                 }
@@ -872,11 +924,10 @@ impl<L: FacetLaw> Model<L> {
                         let e = fs[o - o0].e;
                         let t = L::traction(&states[o]);
                         let tc = tcs[o - o0];
-                        let ec = match ssrc {
-                            Some(c) => c[k],
-                            None => strain[o],
-                        };
-                        strain[o] = e;
+                        let ec = ecs[o - o0];
+                        if keep {
+                            strain[o] = e;
+                        }
                         let inf = &info[k];
                         work += 0.5
                             * (inf.length * inf.area)
@@ -1002,11 +1053,7 @@ impl<L: FacetLaw> Model<L> {
         } else {
             &self.committed
         };
-        let es = if self.has_trial {
-            &self.strain_trial
-        } else {
-            &self.strain_committed
-        };
+        let es = self.strains();
         let info = &self.info;
         det_sum(&mut Vec::new(), info.len(), |k| {
             let t = L::traction(&st[k]);
@@ -1037,11 +1084,8 @@ impl<L: FacetLaw> Model<L> {
         } else {
             &self.committed
         };
-        let es = if self.has_trial {
-            &self.strain_trial
-        } else {
-            &self.strain_committed
-        };
+        let es = self.strains();
+        let es = &es[..];
         let kin = &self.kin;
         let info = &self.info;
         let n = kin.len();
@@ -1139,4 +1183,15 @@ fn csr(n: usize, pairs: impl Iterator<Item = (u32, u32)> + Clone) -> (Vec<u32>, 
         fill[r as usize] += 1;
     }
     (offsets, entries)
+}
+
+/// Whether the model keeps strain arrays for law `L` (its state does not record the strain).
+fn keeps_strains<L: FacetLaw>() -> bool {
+    L::strain(&L::State::default()).is_none()
+}
+
+/// The strain a state records (laws without [`FacetLaw::strain`] are never asked).
+#[inline(always)]
+fn state_strain<L: FacetLaw>(s: &L::State) -> [f64; 3] {
+    L::strain(s).unwrap_or([0.0; 3])
 }

@@ -940,7 +940,7 @@ impl<L: FacetLaw> QuasiStatic<L> {
     /// Number of facets whose trial e_N sign differs from `signs` (updated).
     fn sign_flips(&self, signs: &mut [bool]) -> usize {
         let mut n = 0;
-        for (s, e) in signs.iter_mut().zip(self.model.strains()) {
+        for (s, e) in signs.iter_mut().zip(self.model.strains().iter()) {
             let t = e[0] > 0.0;
             if t != *s {
                 n += 1;

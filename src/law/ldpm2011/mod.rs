@@ -851,6 +851,11 @@ impl FacetLaw for Ldpm2011 {
     }
 
     #[inline]
+    fn strain(state: &Ldpm2011State) -> Option<[f64; 3]> {
+        Some(state.e)
+    }
+
+    #[inline]
     fn traction(state: &Ldpm2011State) -> Vec3 {
         Vec3::new(state.sigma[0], state.sigma[1], state.sigma[2])
     }
