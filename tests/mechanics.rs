@@ -667,3 +667,48 @@ fn fused_update_and_commit_equals_internal_forces_then_commit() {
     // The loading reached the softening branch, so the history was exercised.
     assert!(b.committed_states().iter().any(|s| s.damage > 0.0));
 }
+
+#[test]
+fn any_facet_order_gives_the_same_strains_and_forces() {
+    // The internal-force loop groups consecutive facets of one tet; facets in any other order
+    // (here shuffled, so most groups hold one facet) must give the same strains bit for bit
+    // and the same node forces to rounding (the per-node sums run in another order).
+    use ldpm::mechanics::{Masses, ModelOptions};
+    let (pos, tets) = kuhn_block(3, 2.0, 0.2, 13);
+    let facets = all_facets(&pos, &tets);
+    let mut perm: Vec<usize> = (0..facets.len()).collect();
+    let mut r = Mix(21);
+    for i in (1..perm.len()).rev() {
+        let j = ((r.next() * (i + 1) as f64) as usize).min(i);
+        perm.swap(i, j);
+    }
+    let shuffled: Vec<Facet> = perm.iter().map(|&k| facets[k]).collect();
+    let mut a = elastic_model(pos.clone(), tets.clone(), ModelOptions::default());
+    let law = TestElastic {
+        en: 30_000.0,
+        et: 0.25 * 30_000.0,
+    };
+    let masses = Masses {
+        lumped: lumped_masses(&pos, &facets, ModelOptions::default().density),
+        block: None,
+    };
+    let mut b = Model::new(law, pos, tets, &shuffled, masses, ModelOptions::default()).unwrap();
+    let q = random_q(a.n_nodes(), 1e-3, 17);
+    let mut fa = vec![Vec6::zeros(); a.n_nodes()];
+    let mut fb = fa.clone();
+    a.internal_forces(&q, &mut fa).unwrap();
+    b.internal_forces(&q, &mut fb).unwrap();
+    for (kb, &ka) in perm.iter().enumerate() {
+        assert_eq!(
+            a.strains()[ka].map(f64::to_bits),
+            b.strains()[kb].map(f64::to_bits),
+            "facet {ka}"
+        );
+    }
+    let fmax = fa.iter().map(|v| v.amax()).fold(0.0, f64::max);
+    assert!(fmax > 0.0);
+    for (i, (x, y)) in fa.iter().zip(&fb).enumerate() {
+        assert!((x - y).amax() < 1e-13 * fmax, "node {i}: {x} vs {y}");
+    }
+    assert!((a.elastic_energy() - b.elastic_energy()).abs() < 1e-13 * a.elastic_energy());
+}

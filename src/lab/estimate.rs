@@ -90,11 +90,12 @@ pub const TIME_STEP_COEFFICIENT: f64 = 0.40;
 pub const NOTCHED_TIME_STEP_FACTOR: f64 = 0.59;
 
 /// Facet updates per second of an explicit run with the LDPM law (release build, 2 threads).
-/// Basis: the three-point-bending run of docs/validation.md §10.0, 357 017 steps of 168 768
-/// facets in 1 h 36 min wall on this 2-core AMD EPYC machine, 1.05e7 per second over the whole
-/// run (part of it shared with other jobs; 1.4–1.8e7 alone). The estimate uses the shared
-/// figure, so on a free machine runs end sooner than estimated.
-pub const FACET_UPDATES_PER_SECOND: f64 = 1.0e7;
+/// Basis (docs/performance.md, "Twelfth session"): on the 2-core AMD EPYC (Zen 3) development
+/// VM, the bending benchmark's 451 920-facet mesostructure ran 2.0e7 per second on two free
+/// cores and 1.7e7 while other work shared them; the 217 872-facet throughput case 2.05–2.5e7.
+/// The estimate uses the shared figure rounded down, so on a free machine runs end sooner than
+/// estimated (before the twelfth session's facet groups: 1.0e7).
+pub const FACET_UPDATES_PER_SECOND: f64 = 1.5e7;
 
 /// Values (8-byte reals and integers) per node of a VTU frame's node file: the position (3),
 /// `diameter`, `tessellation_diameter`, `surface`, `displacement` (3), `rotation` (3), and the

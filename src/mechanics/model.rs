@@ -151,14 +151,17 @@ pub(crate) type GroupForce = [[f64; 6]; 4];
 
 /// The mechanical model of an LDPM mesostructure, generic over the facet law `L`.
 ///
-/// Holds the node positions, the facets with their precomputed strain maps (§4.2), the tets with
-/// their initial volumes (§4.3), a node→facet CSR index, the lumped (and optionally block)
-/// masses (§5.2), and the committed and trial law states of every facet (structure of arrays).
+/// Holds the node positions, the facets with their kinematic data (§4.2: centroid, frame, 1/ℓ),
+/// the tets with their initial volumes (§4.3), the facet groups (the runs of facets of one tet),
+/// node→facet and node→group CSR indices, the lumped (and optionally block) masses (§5.2), and
+/// the committed and trial law states of every facet.
 ///
 /// [`Model::internal_forces`] evaluates strains, the law trial update and the tractions in a
-/// (parallel) loop over facets, then gathers the generalized forces per node over the CSR index
-/// in a fixed order, so the result is bit-identical for any number of threads. The trial states
-/// become the committed history only through [`Model::commit`]; [`Model::revert`] discards them.
+/// (parallel) loop over fixed work units of facet groups, each group summing its facets' forces
+/// per node slot in facet order; then every node gathers its groups' slot forces in ascending
+/// group order, so the result is bit-identical for any number of threads. The trial states
+/// become the committed history only through [`Model::commit`]; [`Model::revert`] discards
+/// them.
 #[derive(Clone, Debug)]
 pub struct Model<L: FacetLaw> {
     law: L,
