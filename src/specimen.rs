@@ -101,6 +101,9 @@ impl Region for DomainRegion<'_> {
             .as_ref()
             .map_or(0.0, |(n, h)| n.chord_allowance(p, *h))
     }
+    fn clearance(&self, p: &Vec3) -> Option<f64> {
+        Some(self.domain.clearance(p))
+    }
 }
 
 /// The narrowest notch (mm) a notched prism of a mix with minimum particle size `d0` (mm) may

@@ -31,6 +31,31 @@ pub trait Region {
     fn allowance(&self, _p: &Vec3) -> f64 {
         0.0
     }
+    /// A lower bound of the distance from `p` to the region's surface when `p` is inside
+    /// (≤ 0 outside), mm: `Some(c)` with `c > r` promises that the ball of radius `r` about `p`
+    /// is inside. [`tetrahedralize_region`] then skips the edges, faces and tets it proves
+    /// inside from their vertices' clearances (the result is the same; only the work is
+    /// less). Default `None`: every element is checked by its samples.
+    fn clearance(&self, _p: &Vec3) -> Option<f64> {
+        None
+    }
+}
+
+/// Whether every point of the convex hull of the vertices `vs` is inside the region, proved
+/// from the clearance of one vertex: a vertex whose clearance exceeds its distance to every other
+/// vertex (plus `margin`) holds the whole element in its inside ball.
+fn proved_inside(pts: &[Vec3], clr: &[f64], vs: &[u32], margin: f64) -> bool {
+    vs.iter().any(|&v| {
+        let c = clr[v as usize];
+        c > margin && {
+            let pv = &pts[v as usize];
+            let rho = vs
+                .iter()
+                .map(|&w| (pts[w as usize] - pv).norm())
+                .fold(0.0, f64::max);
+            c > rho + margin
+        }
+    })
 }
 
 /// Chord sagitta `h² / (8 R)` (mm): how far the midpoint of a straight chord of length `h` lies
@@ -264,13 +289,22 @@ pub fn tetrahedralize_region<R: Region + ?Sized>(
     let mut from = 0u32;
     let mut pending_e: Vec<[u32; 2]> = Vec::new();
     let mut pending_f: Vec<[u32; 3]> = Vec::new();
+    // Clearance of every point (−∞ where the region gives none); points are only added.
+    let mut clr: Vec<f64> = Vec::new();
     loop {
         report.rounds += 1;
         let pts = dt.points();
+        while clr.len() < pts.len() {
+            let p = &pts[clr.len()];
+            clr.push(region.clearance(p).unwrap_or(f64::NEG_INFINITY));
+        }
         let kept: Vec<[u32; 4]> = dt
             .tets()
             .iter()
             .filter(|t| {
+                if proved_inside(pts, &clr, &t[..], tol) {
+                    return true;
+                }
                 let c = (pts[t[0] as usize]
                     + pts[t[1] as usize]
                     + pts[t[2] as usize]
@@ -294,15 +328,25 @@ pub fn tetrahedralize_region<R: Region + ?Sized>(
         // vertex >= from: Bowyer–Watson changes no other tet).
         let mut edges: Vec<([u32; 2], bool)> = Vec::with_capacity(6 * kept.len());
         let mut faces: Vec<([u32; 3], bool)> = Vec::with_capacity(4 * kept.len());
+        // Elements proved inside (every point in a vertex's inside ball) have no samples outside
+        // and are left out.
         for t in &kept {
+            if proved_inside(pts, &clr, &t[..], tol) {
+                continue;
+            }
             let fresh = t.iter().any(|&v| v >= from);
             for i in 0..4 {
                 for j in i + 1..4 {
-                    edges.push(([t[i].min(t[j]), t[i].max(t[j])], fresh));
+                    let e = [t[i].min(t[j]), t[i].max(t[j])];
+                    if !proved_inside(pts, &clr, &e, tol) {
+                        edges.push((e, fresh));
+                    }
                 }
                 let mut f = [t[(i + 1) % 4], t[(i + 2) % 4], t[(i + 3) % 4]];
                 f.sort_unstable();
-                faces.push((f, fresh));
+                if !proved_inside(pts, &clr, &f, tol) {
+                    faces.push((f, fresh));
+                }
             }
         }
         edges.sort_unstable();
@@ -563,5 +607,93 @@ mod tests {
         assert!(tetrahedralize_region(&pts, &b, &o).is_err());
         o = RecoveryOptions::new(0.1, -1.0);
         assert!(tetrahedralize_region(&pts, &b, &o).is_err());
+    }
+
+    /// The L-shaped solid `[0,2]×[0,1]×[0,1] ∪ [0,1]×[0,2]×[0,1]` (re-entrant edge at x = y = 1),
+    /// with or without its clearance.
+    struct Ell(bool);
+    const BOXES: [[f64; 3]; 2] = [[2.0, 1.0, 1.0], [1.0, 2.0, 1.0]];
+    fn in_box(p: &Vec3, b: &[f64; 3]) -> f64 {
+        (0..3)
+            .map(|k| p[k].min(b[k] - p[k]))
+            .fold(f64::INFINITY, f64::min)
+    }
+    impl Region for Ell {
+        fn contains(&self, p: &Vec3) -> bool {
+            BOXES.iter().any(|b| in_box(p, b) >= 0.0)
+        }
+        fn closest_surface_point(&self, p: &Vec3) -> Vec3 {
+            // (Only asked for points outside: the nearer of the two boxes' closest points.)
+            BOXES
+                .iter()
+                .map(|b| {
+                    Vec3::new(
+                        p.x.clamp(0.0, b[0]),
+                        p.y.clamp(0.0, b[1]),
+                        p.z.clamp(0.0, b[2]),
+                    )
+                })
+                .min_by(|a, b| (a - p).norm().total_cmp(&(b - p).norm()))
+                .unwrap()
+        }
+        fn clearance(&self, p: &Vec3) -> Option<f64> {
+            self.0.then(|| {
+                BOXES
+                    .iter()
+                    .map(|b| in_box(p, b))
+                    .fold(f64::NEG_INFINITY, f64::max)
+            })
+        }
+    }
+
+    #[test]
+    fn elements_proved_inside_change_nothing() {
+        // Jittered lattice nodes of the L plus its corners: the recovery must add nodes along
+        // the re-entrant edge; with the clearance prefilter the result is the same, bit for bit.
+        let mut x = 12345u64;
+        let mut rnd = move || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut pts = Vec::new();
+        for i in 0..=8 {
+            for j in 0..=8 {
+                for k in 0..=4 {
+                    let p = Vec3::new(i as f64 * 0.25, j as f64 * 0.25, k as f64 * 0.25);
+                    // The re-entrant faces (x = 1, y ≥ 1 and y = 1, x ≥ 1) left unsampled but for
+                    // their edge at x = y = 1: tets of interior nodes then cross the cut-out.
+                    let reentrant = (p.x == 1.0 && p.y > 1.0) || (p.y == 1.0 && p.x > 1.0);
+                    if !Ell(false).contains(&p) || reentrant {
+                        continue;
+                    }
+                    // Interior nodes jittered; boundary nodes kept on their faces.
+                    let inner = in_box(&p, &BOXES[0]) > 1e-9 || in_box(&p, &BOXES[1]) > 1e-9;
+                    let j3 = Vec3::new(rnd(), rnd(), rnd()) * 0.08;
+                    pts.push(if inner && (p.x > 0.0 && p.y > 0.0 && p.z > 0.0) {
+                        let q = p + j3;
+                        if Ell(false).contains(&q) {
+                            q
+                        } else {
+                            p
+                        }
+                    } else {
+                        p
+                    });
+                }
+            }
+        }
+        let o = RecoveryOptions::new(0.05, 0.0);
+        let a = tetrahedralize_region(&pts, &Ell(false), &o).unwrap();
+        let b = tetrahedralize_region(&pts, &Ell(true), &o).unwrap();
+        assert!(a.2.added_nodes > 0, "{:?}", a.2);
+        assert_eq!(a.1, b.1);
+        assert_eq!(a.0.len(), b.0.len());
+        assert!(a.0.iter().zip(&b.0).all(|(p, q)| p
+            .iter()
+            .zip(q.iter())
+            .all(|(u, v)| u.to_bits() == v.to_bits())));
+        assert_eq!(format!("{:?}", a.2), format!("{:?}", b.2));
     }
 }
