@@ -103,58 +103,29 @@ impl Scratch {
     }
 }
 
-/// Where a block reads the committed states and writes the new ones: two slices
-/// ([`Split`]), or one slice updated in place ([`InPlace`]). A block reads a facet's committed
-/// state only before it writes that facet's new state, so the two are the same bits.
-trait States {
-    /// The committed state of facet `i` of the current block.
-    fn old(&self, i: usize) -> Ldpm2011State;
-    /// Writes the new state of facet `i` of the current block.
-    fn set(&mut self, i: usize, s: Ldpm2011State);
-    /// Makes facet `off` of the call facet 0 of the current block.
-    fn at(&mut self, off: usize);
-}
-
-/// Committed states in one slice, new states into another.
-struct Split<'a> {
-    committed: &'a [Ldpm2011State],
+/// Where a block reads the committed states and writes the new ones: `committed` and `out`,
+/// or `out` alone updated in place (`committed` `None`). A block reads a facet's committed
+/// state only before it writes that facet's new state, so the two give the same bits.
+struct States<'a> {
+    committed: Option<&'a [Ldpm2011State]>,
     out: &'a mut [Ldpm2011State],
+    /// Facet of the call that is facet 0 of the current block.
     off: usize,
 }
 
-impl States for Split<'_> {
+impl States<'_> {
+    /// The committed state of facet `i` of the current block.
     #[inline(always)]
     fn old(&self, i: usize) -> Ldpm2011State {
-        self.committed[self.off + i]
+        match self.committed {
+            Some(c) => c[self.off + i],
+            None => self.out[self.off + i],
+        }
     }
+    /// Writes the new state of facet `i` of the current block.
     #[inline(always)]
     fn set(&mut self, i: usize, s: Ldpm2011State) {
         self.out[self.off + i] = s;
-    }
-    #[inline(always)]
-    fn at(&mut self, off: usize) {
-        self.off = off;
-    }
-}
-
-/// One slice: the new states overwrite the committed ones.
-struct InPlace<'a> {
-    states: &'a mut [Ldpm2011State],
-    off: usize,
-}
-
-impl States for InPlace<'_> {
-    #[inline(always)]
-    fn old(&self, i: usize) -> Ldpm2011State {
-        self.states[self.off + i]
-    }
-    #[inline(always)]
-    fn set(&mut self, i: usize, s: Ldpm2011State) {
-        self.states[self.off + i] = s;
-    }
-    #[inline(always)]
-    fn at(&mut self, off: usize) {
-        self.off = off;
     }
 }
 
@@ -175,8 +146,8 @@ pub(super) fn update_many(
         .min(strains.len())
         .min(out.len());
     with_scratch(|sc| {
-        let io = Split {
-            committed,
+        let io = States {
+            committed: Some(committed),
             out,
             off: 0,
         };
@@ -194,19 +165,24 @@ pub(super) fn update_many_in_place(
 ) {
     let n = infos.len().min(strains.len()).min(states.len());
     with_scratch(|sc| {
-        dispatch(law, sc, n, infos, strains, InPlace { states, off: 0 });
+        let io = States {
+            committed: None,
+            out: states,
+            off: 0,
+        };
+        dispatch(law, sc, n, infos, strains, io);
     });
 }
 
 /// The blocks of one call, compiled for AVX2 where the CPU has it.
 #[inline(always)]
-fn dispatch<S: States>(
+fn dispatch(
     law: &Ldpm2011,
     sc: &mut Scratch,
     n: usize,
     infos: &[FacetInfo],
     strains: &[FacetStrain],
-    io: S,
+    io: States<'_>,
 ) {
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") {
@@ -248,31 +224,31 @@ thread_local! {
 /// [`run_blocks`] compiled with AVX2 enabled.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn run_blocks_avx2<S: States>(
+fn run_blocks_avx2(
     law: &Ldpm2011,
     sc: &mut Scratch,
     n: usize,
     infos: &[FacetInfo],
     strains: &[FacetStrain],
-    io: S,
+    io: States<'_>,
 ) {
     run_blocks(law, sc, n, infos, strains, io);
 }
 
 /// The blocks `0..n` of one batched call in the scratch space `sc`.
 #[inline(always)]
-fn run_blocks<S: States>(
+fn run_blocks(
     law: &Ldpm2011,
     sc: &mut Scratch,
     n: usize,
     infos: &[FacetInfo],
     strains: &[FacetStrain],
-    mut io: S,
+    mut io: States<'_>,
 ) {
     let mut start = 0;
     while start < n {
         let end = n.min(start + BATCH);
-        io.at(start);
+        io.off = start;
         law.update_block(sc, &infos[start..end], &strains[start..end], &mut io);
         start = end;
     }
@@ -281,12 +257,12 @@ fn run_blocks<S: States>(
 impl Ldpm2011 {
     /// One block (≤ [`BATCH`] facets) of [`FacetLaw::update_many`].
     #[inline(always)]
-    fn update_block<S: States>(
+    fn update_block(
         &self,
         sc: &mut Scratch,
         infos: &[FacetInfo],
         strains: &[FacetStrain],
-        io: &mut S,
+        io: &mut States<'_>,
     ) {
         let n = infos.len().min(strains.len()).min(BATCH);
         if self.p.elastic_only {
@@ -385,12 +361,12 @@ impl Ldpm2011 {
     /// The tension positions `0..nt` of a block: strength, softening (compacted), finish,
     /// scatter.
     #[inline(always)]
-    fn tension_lanes<S: States>(
+    fn tension_lanes(
         &self,
         sc: &mut Scratch,
         nt: usize,
         strains: &[FacetStrain],
-        io: &mut S,
+        io: &mut States<'_>,
     ) {
         let Scratch { l, idx, list, .. } = sc;
         // Strength stage, every lane.
@@ -484,12 +460,12 @@ impl Ldpm2011 {
     /// The compression/friction positions `cs..BATCH` of a block: trial, cap (compacted),
     /// frictional boundary (compacted), return, scatter.
     #[inline(always)]
-    fn compression_lanes<S: States>(
+    fn compression_lanes(
         &self,
         sc: &mut Scratch,
         cs: usize,
         strains: &[FacetStrain],
-        io: &mut S,
+        io: &mut States<'_>,
     ) {
         let Scratch { l, idx, list, .. } = sc;
         // Trial stage, every lane.
