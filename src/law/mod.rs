@@ -105,7 +105,8 @@ pub trait FacetLaw: Send + Sync {
     /// contract above asks it to). A law that returns `Some` here lets [`crate::mechanics::Model`]
     /// keep no strain arrays of its own (24 bytes per facet less to store and stream every
     /// step); the default `None` keeps them. The value must be the strain given to the update
-    /// that produced the state, bit for bit.
+    /// that produced the state, bit for bit (`[0, 0, 0]` for `State::default()`), and a law
+    /// answers `Some` for every state or for none (the model asks the default state once).
     fn strain(_state: &Self::State) -> Option<[f64; 3]> {
         None
     }
