@@ -33,6 +33,14 @@ pub struct FacetInfo {
     pub area: f64,
 }
 
+impl FacetInfo {
+    /// The facet's weight ℓA* in the internal forces, work and energies (§5.1, §5.3), mm³.
+    #[inline(always)]
+    pub fn weight(&self) -> f64 {
+        self.length * self.area
+    }
+}
+
 /// The strain input of one facet update.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FacetStrain {

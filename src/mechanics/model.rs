@@ -582,7 +582,7 @@ impl<L: FacetLaw> Model<L> {
 
     /// The weight ℓA* of facet `k` (its length times its mechanics area), mm³.
     pub fn facet_weight(&self, k: usize) -> f64 {
-        self.info[k].length * self.info[k].area
+        self.info[k].weight()
     }
 
     /// The 3×12 strain map `B` of facet `k` (§4.2): `e = B [Q_I; Q_J]`, rows (N, M, L), 1/mm
@@ -644,11 +644,7 @@ impl<L: FacetLaw> Model<L> {
     /// where the model keeps strain arrays, else read from the states ([`FacetLaw::strain`]).
     pub fn strains(&self) -> Cow<'_, [[f64; 3]]> {
         if keeps_strains::<L>() {
-            Cow::Borrowed(if self.has_trial {
-                &self.strain_trial
-            } else {
-                &self.strain_committed
-            })
+            Cow::Borrowed(self.strain_arrays())
         } else {
             Cow::Owned(self.states().iter().map(state_strain::<L>).collect())
         }
@@ -656,14 +652,16 @@ impl<L: FacetLaw> Model<L> {
 
     /// Current strain `[e_N, e_M, e_L]` of facet `k` (trial if pending, else committed).
     pub fn strain(&self, k: usize) -> [f64; 3] {
-        if keeps_strains::<L>() {
-            if self.has_trial {
-                self.strain_trial[k]
-            } else {
-                self.strain_committed[k]
-            }
+        strain_at::<L>(self.strain_arrays(), self.states(), k)
+    }
+
+    /// The current strain array (trial if pending, else committed); empty where the model
+    /// keeps none.
+    fn strain_arrays(&self) -> &[[f64; 3]] {
+        if self.has_trial {
+            &self.strain_trial
         } else {
-            state_strain::<L>(&self.states()[k])
+            &self.strain_committed
         }
     }
 
@@ -933,7 +931,7 @@ impl<L: FacetLaw> Model<L> {
                         }
                         let inf = &info[k];
                         work += 0.5
-                            * (inf.length * inf.area)
+                            * inf.weight()
                             * ((tc[0] + t[0]) * (e[0] - ec[0])
                                 + (tc[1] + t[1]) * (e[1] - ec[1])
                                 + (tc[2] + t[2]) * (e[2] - ec[2]));
@@ -1056,12 +1054,12 @@ impl<L: FacetLaw> Model<L> {
         } else {
             &self.committed
         };
-        let es = self.strains();
+        let es = self.strain_arrays();
         let info = &self.info;
         det_sum(&mut Vec::new(), info.len(), |k| {
             let t = L::traction(&st[k]);
-            let e = &es[k];
-            0.5 * (info[k].length * info[k].area) * (t[0] * e[0] + t[1] * e[1] + t[2] * e[2])
+            let e = strain_at::<L>(es, st, k);
+            0.5 * info[k].weight() * (t[0] * e[0] + t[1] * e[1] + t[2] * e[2])
         })
     }
 
@@ -1087,8 +1085,7 @@ impl<L: FacetLaw> Model<L> {
         } else {
             &self.committed
         };
-        let es = self.strains();
-        let es = &es[..];
+        let es = self.strain_arrays();
         let kin = &self.kin;
         let info = &self.info;
         let n = kin.len();
@@ -1097,10 +1094,8 @@ impl<L: FacetLaw> Model<L> {
             let (mut a, mut b) = (0.0, 0.0);
             for k in c * CHUNK..((c + 1) * CHUNK).min(n) {
                 let t = L::traction(&st[k]);
-                let e = &es[k];
-                a += 0.5
-                    * (info[k].length * info[k].area)
-                    * (t[0] * e[0] + t[1] * e[1] + t[2] * e[2]);
+                let e = strain_at::<L>(es, st, k);
+                a += 0.5 * info[k].weight() * (t[0] * e[0] + t[1] * e[1] + t[2] * e[2]);
                 b += info[k].area * L::dissipated_energy(&st[k]);
             }
             (a, b)
@@ -1191,6 +1186,17 @@ fn csr(n: usize, pairs: impl Iterator<Item = (u32, u32)> + Clone) -> (Vec<u32>, 
 /// Whether the model keeps strain arrays for law `L` (its state does not record the strain).
 fn keeps_strains<L: FacetLaw>() -> bool {
     L::strain(&L::State::default()).is_none()
+}
+
+/// Strain of facet `k` from the model's strain array `es` where it keeps one, else from its
+/// state in `states` (no allocation, unlike [`Model::strains`]).
+#[inline(always)]
+fn strain_at<L: FacetLaw>(es: &[[f64; 3]], states: &[L::State], k: usize) -> [f64; 3] {
+    if keeps_strains::<L>() {
+        es[k]
+    } else {
+        state_strain::<L>(&states[k])
+    }
 }
 
 /// The strain a state records (laws without [`FacetLaw::strain`] are never asked).

@@ -27,7 +27,7 @@ impl<L: FacetLaw> Model<L> {
             let [n, m, l] = self.facet_frame(k);
             let tr = self.traction(k);
             let t: Vec3 = n * tr[0] + m * tr[1] + l * tr[2];
-            s += n * t.transpose() * (info.length * info.area);
+            s += n * t.transpose() * info.weight();
         }
         Ok(s / volume)
     }

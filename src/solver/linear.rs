@@ -146,7 +146,7 @@ impl BlockPattern {
             for (k, side) in model.node_facets(n) {
                 let b: SMatrix<f64, 3, 12> = model.strain_map(k);
                 let info = model.facet_info(k);
-                let w = info.length * info.area;
+                let w = info.weight();
                 let bs = b.fixed_columns::<6>(6 * side).transpose();
                 let m: SMatrix<f64, 6, 3> = bs * (d(k) * w);
                 let rows: SMatrix<f64, 6, 12> = m * b;

@@ -676,7 +676,7 @@ impl<L: FacetLaw> QuasiStatic<L> {
             step: self.step,
             stats: self.stats,
             states: self.model.committed_states().to_vec(),
-            strains: self.model.committed_strains().to_vec(),
+            strains: self.model.committed_strains().into_owned(),
             internal_work: self.model.internal_work(),
         })
     }

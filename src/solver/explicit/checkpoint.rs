@@ -49,7 +49,7 @@ impl Explicit {
             format: CHECKPOINT_FORMAT,
             solver: self.clone(),
             states: model.committed_states().to_vec(),
-            strains: model.committed_strains().to_vec(),
+            strains: model.committed_strains().into_owned(),
             internal_work: model.internal_work(),
             observers: Default::default(),
         })
