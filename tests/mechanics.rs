@@ -711,4 +711,32 @@ fn any_facet_order_gives_the_same_strains_and_forces() {
         assert!((x - y).amax() < 1e-13 * fmax, "node {i}: {x} vs {y}");
     }
     assert!((a.elastic_energy() - b.elastic_energy()).abs() < 1e-13 * a.elastic_energy());
+    // With the LDPM law, whose states record e_V: every facet gets its own tet's volumetric
+    // strain whatever the order.
+    use ldpm::law::{Ldpm2011, Ldpm2011Params};
+    let law = Ldpm2011::new(Ldpm2011Params::benchmark_2026()).unwrap();
+    let (pos, tets) = kuhn_block(3, 2.0, 0.2, 13);
+    let masses = Masses {
+        lumped: lumped_masses(&pos, &facets, ModelOptions::default().density),
+        block: None,
+    };
+    let build = |f: &[Facet]| {
+        Model::new(
+            law.clone(),
+            pos.clone(),
+            tets.clone(),
+            f,
+            masses.clone(),
+            ModelOptions::default(),
+        )
+        .unwrap()
+    };
+    let (mut la, mut lb) = (build(&facets), build(&shuffled));
+    la.internal_forces_committed(&q, &mut fa).unwrap();
+    lb.internal_forces_committed(&q, &mut fb).unwrap();
+    for (kb, &ka) in perm.iter().enumerate() {
+        let (sa, sb) = (&la.committed_states()[ka], &lb.committed_states()[kb]);
+        assert_eq!(sa.e_v.to_bits(), sb.e_v.to_bits(), "e_V of facet {ka}");
+        assert_eq!(sa.e.map(f64::to_bits), sb.e.map(f64::to_bits), "facet {ka}");
+    }
 }
