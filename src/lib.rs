@@ -4,6 +4,11 @@
 //! Mencarelli (2011): from a concrete mix design to particles, tessellation, facet constitutive
 //! laws, solvers and a virtual laboratory of standard tests.
 //!
+//! Section references in these docs resolve in the repository: a bare "§x.y" or a "formulation
+//! §x.y" is a section of `docs/formulation.md` (the model as this crate implements it), a
+//! "benchmarks.md §n" one of `docs/benchmarks.md` (the benchmark cases and reference figures),
+//! and "validation.md §n" one of `docs/validation.md`.
+//!
 //! ## The pipeline, layer by layer
 //!
 //! ```text

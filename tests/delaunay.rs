@@ -333,10 +333,11 @@ fn neighbours_are_opposite_faces() {
     }
 }
 
-/// Reference counts from TetGen on the same point sets (rust-ecosystem.md §1.1: uniform random
-/// points in the unit cube, ChaCha8 seed 1; TetGen gave 66 597 tets for 10⁴ points and 671 895 for
-/// 10⁵). Random points are in general position, so the Delaunay tetrahedralization is unique and
-/// these counts are a property of the point set: a lost hull tet would show here.
+/// Reference counts from TetGen on the same point sets (TetGen run through the `tritet` crate,
+/// docs/performance-delaunay.md: uniform random points in the unit cube, ChaCha8 seed 1; TetGen
+/// gave 66 597 tets for 10⁴ points and 671 895 for 10⁵). Random points are in general position,
+/// so the Delaunay tetrahedralization is unique and these counts are a property of the point set:
+/// a lost hull tet would show here.
 #[test]
 fn tet_count_matches_tetgen_10k() {
     let pts = random_cube(10_000, 1);
@@ -364,8 +365,9 @@ fn random_100k_valid() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Non-convex regions (design.md §9): L-shaped box, box with a slot narrower than the node spacing,
-// prism with a rounded-tip notch. Regions and their surface nodes are defined here.
+// Non-convex regions (the conforming route of docs/meshing.md): L-shaped box, box with a slot
+// narrower than the node spacing, prism with a rounded-tip notch. Regions and their surface
+// nodes are defined here.
 // ---------------------------------------------------------------------------------------------
 
 use ldpm::geometry::region::{sagitta, tetrahedralize_region, RecoveryOptions, Region};

@@ -1,4 +1,4 @@
-//! Cost estimates on the command line (issue 14 §4): `ldpm generate` and `ldpm run` print an
+//! Cost estimates on the command line (issue 14, item 4): `ldpm generate` and `ldpm run` print an
 //! estimate before starting and refuse a job above the available memory; `single-tet` refuses
 //! a history that cannot fit.
 #![cfg(feature = "cli")]

@@ -107,6 +107,70 @@ fn direct_tension_smoke() {
         last.stress,
         s.peak_stress
     );
+    assert!(out.summary.stopped_below_peak_at.is_none());
+
+    // `[test] stop_below_peak = 0.9`: the same run ends at the first row below 0.9 × the peak,
+    // its rows are those of the full run up to there.
+    let dir2 = std::env::temp_dir().join(format!("ldpm-lab-dt-stop-{}", std::process::id()));
+    let text2 = case_text(
+        "direct-tension",
+        "prism",
+        "[30.0, 30.0, 60.0]",
+        2.0,
+        0.01,
+        &dir2,
+    )
+    .replace("end_time = 0.01", "end_time = 0.01\nstop_below_peak = 0.9")
+    .replace("vtu_every = 50", "vtu_every = 0");
+    let case2 = Case::from_toml(&text2, Path::new("dt-stop.toml")).unwrap();
+    let out2 = run_case(&case2, &text2, Path::new("dt-stop.toml")).unwrap();
+    let (full, cut) = (out.result.curve(), out2.result.curve());
+    let k = full
+        .iter()
+        .position(|r| {
+            let peak = full
+                .iter()
+                .take_while(|q| q.time <= r.time)
+                .fold(0.0f64, |p, q| p.max(q.stress));
+            r.strain > 0.0 && r.stress < 0.9 * peak
+        })
+        .expect("the full run falls below 0.9 of its peak");
+    assert_eq!(cut.len(), k + 1, "the run stops at the first row below 0.9 × the peak");
+    for (a, b) in full.iter().zip(cut) {
+        assert_eq!(a.time.to_bits(), b.time.to_bits());
+        assert_eq!(a.stress.to_bits(), b.stress.to_bits());
+    }
+    assert_eq!(out2.summary.stopped_below_peak_at, Some(cut[k].time));
+    assert_eq!(out2.summary.status, "completed");
+    assert!(out2.summary.steps < out.summary.steps);
+}
+
+#[test]
+fn quasi_static_tension_stops_below_its_peak() {
+    let dir = tmp("qs-stop");
+    let text = case_with(
+        "direct-tension",
+        "prism",
+        "[30.0, 30.0, 30.0]",
+        "platens = \"sliding\"\nend_strain = 4e-4\nstop_below_peak = 0.8",
+        "kind = \"quasi-static\"\nincrement = 1e-5",
+        &dir,
+    );
+    let case = Case::from_toml(&text, Path::new("qs-stop.toml")).unwrap();
+    let out = run_case(&case, &text, Path::new("qs-stop.toml")).unwrap();
+    let rows = out.result.curve();
+    let peak = out.summary.curve.as_ref().unwrap().peak_stress;
+    let last = rows.last().unwrap();
+    assert!(last.stress < 0.8 * peak, "{} vs {peak}", last.stress);
+    // Every row before the last is at or above 0.8 × the peak reached by then.
+    let mut p = 0.0f64;
+    for r in &rows[..rows.len() - 1] {
+        p = p.max(r.stress);
+        assert!(r.strain <= 0.0 || r.stress >= 0.8 * p);
+    }
+    assert_eq!(out.summary.stopped_below_peak_at, Some(last.time));
+    let q = out.summary.quasi_static.as_ref().unwrap();
+    assert!(q.final_strain < 4e-4, "{}", q.final_strain);
 }
 
 #[test]

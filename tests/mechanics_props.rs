@@ -1,4 +1,4 @@
-//! Property tests of the mechanics layer (formulation §4.2, §5.1; design.md §6).
+//! Property tests of the mechanics layer (formulation §4.2, §5.1).
 
 #[path = "support/lattice.rs"]
 mod lattice;

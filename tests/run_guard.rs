@@ -1,4 +1,4 @@
-//! Runs that cannot lie (issue 14 §1–§2): a fixed step above the stable estimate is refused,
+//! Runs that cannot lie (issue 14, items 1–2): a fixed step above the stable estimate is refused,
 //! a forced unstable run is stopped by the blow-up guard with its files written, curves are
 //! streamed while the run goes, SIGINT/SIGTERM stop a run cleanly, and an output directory of
 //! another run is not mixed with a new one.

@@ -1,4 +1,4 @@
-//! Issue 14 §5 end to end: a free-vibration run whose spectral peak sits at the top of the
+//! Issue 14, item 5, end to end: a free-vibration run whose spectral peak sits at the top of the
 //! searched band is refused (the peak is the flank of a mode above the band), naming
 //! `test.max_frequency` and its line; the case warnings of a real case file.
 

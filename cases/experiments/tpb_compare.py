@@ -4,6 +4,7 @@ with the seven-code TPB figures of the 2026 benchmark (peers.md §5.10; no TPB c
 shared/data/benchmarks, so the figures are the published points, not curves).
 
 Usage: tpb_compare.py CURVE.csv [CURVE2.csv ...] [--svg OUT.svg] [--xlsx 6-12_chrono_abaqus.xlsx]
+                      [--smooth W[,W2...]]
 
 --svg writes P against CMOD of every curve over the published seven-code figures (the peak
 box: CMOD 0.0971-0.1305 mm, P 3627-3808 N; the 0.1 s box: CMOD 1.060-1.066 mm, P 189-415 N;
@@ -19,6 +20,13 @@ the workbook that jax-ldpm distributes (benchmarks/three_point_bending/input/xls
 carries no licence): it prints P and CMOD of every curve beside Chrono's and ABAQUS's at common
 times, the ratios P/u and CMOD/u over 3-5.5 ms (the elastic stage), and draws both histories in
 the SVG.
+
+--smooth W (seconds; several comma-separated) prints, for every curve (and the study's two with
+--xlsx), the peak of P averaged over a centred window of width W: at physical mass the rig's
+bending vibration (period about 3.5 ms) makes the raw P oscillate by +-20 %, so the time of the
+raw maximum is a noisy measure of the time of the peak. The average is taken on a uniform grid
+of W/100 (linear interpolation of the record), over the part of the record where the window
+fits; it is printed with the time, load-point displacement and CMOD at the smoothed peak.
 """
 import math
 import re
@@ -102,6 +110,47 @@ def read_xlsx(path):
     return out
 
 
+def smoothed_peak(rows, width):
+    """(peak of the centred moving average of P over `width` s, its time, u and CMOD there)."""
+    t0, t1 = rows[0]["time"], rows[-1]["time"]
+    h = width / 100.0
+    n = int((t1 - t0) / h)
+    if n < 101:
+        return None
+    grid = [t0 + h * k for k in range(n + 1)]
+    # Linear interpolation of P on the grid in one pass (both sorted by time).
+    p, j = [], 0
+    for t in grid:
+        while j + 2 < len(rows) and rows[j + 1]["time"] < t:
+            j += 1
+        a, b = rows[j], rows[j + 1]
+        w = (t - a["time"]) / (b["time"] - a["time"]) if b["time"] > a["time"] else 0.0
+        p.append(a["force"] + min(max(w, 0.0), 1.0) * (b["force"] - a["force"]))
+    half = 50
+    best, best_k, acc = None, None, sum(p[0 : 2 * half + 1])
+    for k in range(half, n - half):
+        if k > half:
+            acc += p[k + half] - p[k - half - 1]
+        mean = acc / (2 * half + 1)
+        if best is None or mean > best:
+            best, best_k = mean, k
+    t = grid[best_k]
+    return best, t, interp(rows, t, "displacement"), interp(rows, t, "cmod")
+
+
+def smoothed_table(curves, widths):
+    """The smoothed peak of every curve for every window width."""
+    for width in widths:
+        print(f"== peak of P averaged over a centred {width * 1e3:g} ms window")
+        for name, rows in curves.items():
+            r = smoothed_peak(rows, width)
+            if r is None:
+                print(f"  {name:30s} (record shorter than the window)")
+                continue
+            p, t, u, c = r
+            print(f"  {name:30s} {p:8.1f} N at {t:.5f} s, u {u:.4f} mm, CMOD {c:.4f} mm")
+
+
 def history_table(curves):
     """P and CMOD of every curve at common times; P/u and CMOD/u averaged over 3-5.5 ms."""
     times = [0.001, 0.002, 0.003, 0.004, 0.005, 0.006, 0.0075, 0.01, 0.0125, 0.015, 0.0175,
@@ -182,6 +231,11 @@ def main():
         i = args.index("--xlsx")
         xlsx = args[i + 1]
         del args[i : i + 2]
+    widths = []
+    if "--smooth" in args:
+        i = args.index("--smooth")
+        widths = [float(w) for w in args[i + 1].split(",")]
+        del args[i : i + 2]
     if not args:
         print(__doc__)
         return
@@ -207,12 +261,14 @@ def main():
                 where = "inside"
             ref = f"{lo:g}" if lo == hi else f"{lo:g}..{hi:g}"
             print(f"  {k:38s} {v:.6g}   ref {ref}: {where}")
+    curves = dict(refs) if refs else {}
+    for path in args:
+        with open(path) as f:
+            curves[path.split("/")[-2] if "/" in path else path] = [
+                {k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
+    if widths:
+        smoothed_table(curves, widths)
     if refs:
-        curves = dict(refs)
-        for path in args:
-            with open(path) as f:
-                curves[path.split("/")[-2] if "/" in path else path] = [
-                    {k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
         for name, rows in refs.items():
             peak = max(rows, key=lambda r: r["force"])
             print(f"== {name} (study): peak {peak['force']:.1f} N at {peak['time']:g} s, "

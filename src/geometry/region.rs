@@ -1,5 +1,5 @@
 //! Tetrahedralization of non-convex regions (dogbone, notched prism, meshes) without a
-//! constrained-Delaunay library: the conforming route of design.md §9 (formulation §3.1).
+//! constrained-Delaunay library: the conforming route of docs/meshing.md (formulation §3.1).
 //!
 //! 1. Delaunay of all nodes ([`Delaunay`]).
 //! 2. Delete every tet whose centroid lies outside the region.
@@ -259,7 +259,7 @@ fn worst<R: Region + ?Sized>(
 }
 
 /// Tetrahedralizes the region sampled by `points` (surface nodes and interior nodes, mm) and
-/// recovers its boundary by inserting surface nodes (design.md §9).
+/// recovers its boundary by inserting surface nodes (docs/meshing.md).
 ///
 /// Returns the points (the input first, then the added surface nodes), the kept tets (positively
 /// oriented, centroid inside, no edge or face sample outside by more than `options.tolerance`,

@@ -3,10 +3,11 @@
 //! For one tetrahedron with vertices `x_a` and tessellation radii `r_a` (particle radius `d/2`;
 //! surface nodes act with `1.1·d0/2`, see [`NodeSet::tessellation_diameter`]):
 //!
-//! * edge points `E_ab = G(x_a, r_a; x_b, r_b)` (§3.2.1), the middle of the mortar gap on the edge;
+//! * edge points `E_ab = G(x_a, r_a; x_b, r_b)` (§3.2, item 1), the middle of the mortar gap on
+//!   the edge;
 //! * face points `F_k = ⅓ Σ G(E_opp, 0; x_v, r_v)` over the three vertices `v` of the face
-//!   opposite `k` (§3.2.2);
-//! * the tet point `T = ¼ Σ_k G(F_k, 0; x_k, r_k)` (§3.2.3);
+//!   opposite `k` (§3.2, item 2);
+//! * the tet point `T = ¼ Σ_k G(F_k, 0; x_k, r_k)` (§3.2, item 3);
 //!
 //! with the gap-midpoint rule `G(p, r_p; x_b, r_b) = p + u·(r_p + (L − r_p − r_b)/2)`,
 //! `L = |x_b − p|`, `u = (x_b − p)/L`. Each edge `(a, b)` carries two facets `{T, F_k, E_ab}`, one

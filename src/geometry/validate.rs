@@ -1,4 +1,5 @@
-//! Layered validity checks of tetrahedralizations (formulation §3.1, design §6 and §9).
+//! Layered validity checks of tetrahedralizations (formulation §3.1; the non-convex route of
+//! docs/meshing.md relies on them).
 //!
 //! Three layers, each with a fast `check_*` returning `bool` (stops at the first problem) and a
 //! `*_report` returning a diagnostic record that lists what is wrong:

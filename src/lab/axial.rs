@@ -178,12 +178,9 @@ impl<L: FacetLaw> Observer<L> for Recorder {
     }
 
     fn should_stop(&mut self, _ctx: &StepContext<'_, L>) -> bool {
-        match self.rows.last() {
-            Some(r) if self.stop_fraction > 0.0 && self.peak > 0.0 => {
-                r.stress < self.stop_fraction * self.peak && r.strain > 0.0
-            }
-            _ => false,
-        }
+        self.rows
+            .last()
+            .is_some_and(|r| curve::fell_below_peak(r, self.peak, self.stop_fraction))
     }
 }
 

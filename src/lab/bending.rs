@@ -1,10 +1,10 @@
 //! Three-point bending of a notched beam (issue 6; the study's configuration in
-//! `../shared/docs/peers.md` §5.10), explicit dynamics.
+//! benchmarks.md §8), explicit dynamics.
 //!
 //! **Frame.** The beam is the `notched-prism` specimen ([`crate::domain::NotchedPrism`]):
 //! `[0, LX] × [0, LY] × [0, LZ]` mm with the beam axis x, the **depth along y** (the notch is cut
 //! from the bottom face y = 0 at mid-span x = LX/2, through the thickness z) and the thickness
-//! along z. The study's frame (peers.md §5.10) has the depth along z and the thickness along
+//! along z. The study's frame (benchmarks.md §8) has the depth along z and the thickness along
 //! y: its core `100 (x) × 100 (y) × 200 (z)` with a 5 mm wide, 100 mm deep notch at x = 50 is
 //! our `notched-prism` with size `[100, 200, 100, 5, 100]`, and its `u_z` is our `u_y`.
 //!
@@ -64,10 +64,16 @@ pub struct BendingTest {
     pub end_time: f64,
     /// Curve rows to record over the run (≈).
     pub rows: usize,
+    /// Stop once the load P has fallen below this fraction of its peak after the peak (0 = run
+    /// to `end_time`; explicit runs, checked on every curve row). At physical mass the raw P
+    /// oscillates by ±20 % about its mean (the rig's bending vibration), so a fraction near 1
+    /// stops on an oscillation.
+    #[serde(default)]
+    pub stop_below_peak_fraction: f64,
 }
 
 impl BendingTest {
-    /// The study's protocol (peers.md §5.10) on a beam of span `span` mm: loaded strip 25 mm,
+    /// The study's protocol (benchmarks.md §8) on a beam of span `span` mm: loaded strip 25 mm,
     /// support strips 25 mm (the study's plates), notch 5 mm, 15 mm/s after a 2 ms ramp, to
     /// t = 0.1 s (1.485 mm).
     pub fn benchmark_2026(span: f64) -> Self {
@@ -80,6 +86,7 @@ impl BendingTest {
             ramp_time: 0.002,
             end_time: 0.1,
             rows: 1000,
+            stop_below_peak_fraction: 0.0,
         }
     }
 
@@ -94,7 +101,12 @@ impl BendingTest {
         if self.rows == 0 {
             return Err(Error::param("rows", 0, "must be >= 1"));
         }
-        Ok(())
+        crate::error::check_range(
+            "stop_below_peak_fraction",
+            self.stop_below_peak_fraction,
+            0.0,
+            1.0,
+        )
     }
 }
 
@@ -209,6 +221,9 @@ struct Rec {
     area: f64,
     rows: Vec<CurveRow>,
     cmod: Vec<f64>,
+    /// [`BendingTest::stop_below_peak_fraction`] and the peak stress so far, MPa.
+    stop_fraction: f64,
+    peak: f64,
 }
 
 impl<L: FacetLaw> Observer<L> for Rec {
@@ -226,6 +241,9 @@ impl<L: FacetLaw> Observer<L> for Rec {
             &[cmod],
         );
         self.cmod.push(cmod);
+        if let Some(r) = self.rows.last() {
+            self.peak = self.peak.max(r.stress);
+        }
     }
 
     fn on_resume(&mut self, _ctx: &StepContext<'_, L>) {
@@ -236,6 +254,13 @@ impl<L: FacetLaw> Observer<L> for Rec {
             .unwrap_or_default();
         // A curve without its CMOD column cannot continue this record.
         self.cmod.resize(self.rows.len(), f64::NAN);
+        self.peak = self.rows.iter().fold(0.0, |p, r| p.max(r.stress));
+    }
+
+    fn should_stop(&mut self, _ctx: &StepContext<'_, L>) -> bool {
+        self.rows
+            .last()
+            .is_some_and(|r| curve::fell_below_peak(r, self.peak, self.stop_fraction))
     }
 }
 
@@ -329,6 +354,8 @@ fn finish<L: FacetLaw, O: Observer<L>>(
         area: 2.0 * su.size.z * su.size.y * su.size.y / (3.0 * su.span),
         rows: Vec::with_capacity(test.rows + 2),
         cmod: Vec::with_capacity(test.rows + 2),
+        stop_fraction: test.stop_below_peak_fraction,
+        peak: 0.0,
     };
     let s = run.run(&mut model, n_steps + 1, &mut (&mut rec, observer))?;
     Ok(BendingResult {
@@ -554,7 +581,7 @@ pub fn run_bending_cmod_quasi_static<L: FacetLaw>(
     })
 }
 
-/// The study's rig (peers.md §5.10) around an LDPM core (frame of the module docs): the core's
+/// The study's rig (benchmarks.md §8) around an LDPM core (frame of the module docs): the core's
 /// end faces x = x_min and x = x_max are each tied to a rigid body ([`RigidTie::bonded`],
 /// reference point the face centroid) that carries the condensed spring and the added mass of
 /// an elastic arm ([`ElasticArm`]: `arms[0]` on the x_min face, `arms[1]` on the x_max face);
@@ -641,13 +668,13 @@ pub fn run_bending_with_arms_observed<L: FacetLaw, O: Observer<L>>(
     finish(meso, law, test, solver, su, observer)
 }
 
-/// The study's support span, mm (peers.md §5.10).
+/// The study's support span, mm (benchmarks.md §8).
 pub const STUDY_SPAN: f64 = 1126.0;
 /// The study's arm length beyond each support, mm: 525.5 mm arms with the supports 513 mm from
 /// the faces of its 100 mm core.
 pub const STUDY_OVERHANG: f64 = 12.5;
 
-/// An elastic arm of the study's bending rig (peers.md §5.10): a prismatic Timoshenko beam of
+/// An elastic arm of the study's bending rig (benchmarks.md §8): a prismatic Timoshenko beam of
 /// the core's section continuing the beam axis x from a core face, with a support (pin) at
 /// `support` mm from the face and a free end at `length` mm. Its effect on the core is condensed
 /// to the face's reference point (the face centroid) as a 6×6 spring to ground
@@ -698,7 +725,7 @@ pub struct ElasticArm {
 }
 
 impl ElasticArm {
-    /// The study's arms (peers.md §5.10): E 39 000 MPa, ν 0.2, ρ 2.338e-9 t/mm³, 525.5 mm
+    /// The study's arms (benchmarks.md §8): E 39 000 MPa, ν 0.2, ρ 2.338e-9 t/mm³, 525.5 mm
     /// long, section 200 (depth) × 100 (thickness) mm, supports at 1126/2 mm from mid-span,
     /// i.e. 513 mm from the core faces x = 0 (left, pinned) and x = 100 (right, roller).
     pub fn study(left: bool) -> Self {
@@ -843,7 +870,7 @@ mod tests {
 
     #[test]
     fn benchmark_protocol_matches_the_study() {
-        // u = 3750 t² for t ≤ 2 ms, then 0.015 + 15 (t − 0.002) (peers.md §5.10).
+        // u = 3750 t² for t ≤ 2 ms, then 0.015 + 15 (t − 0.002) (benchmarks.md §8).
         let t = BendingTest::benchmark_2026(1126.0);
         let h = History::Ramp {
             value: t.velocity,
@@ -860,7 +887,7 @@ mod tests {
     #[test]
     fn arms_for_a_longer_core_keep_the_span_and_the_beam_length() {
         // The study's rig: 525.5 mm arms, supports 513 mm from the faces of the 100 mm core
-        // (peers.md §5.10: span 1126 mm, beam 1151 mm).
+        // (benchmarks.md §8: span 1126 mm, beam 1151 mm).
         for left in [true, false] {
             let a = ElasticArm::for_core(left, 100.0, 200.0, 100.0, 1126.0, 12.5).unwrap();
             assert_eq!(a, ElasticArm::study(left));

@@ -147,6 +147,12 @@ pub struct TestSection {
     /// the study's 525.5 mm arms on its 100 mm core).
     #[serde(default)]
     pub overhang: Option<f64>,
+    /// Unconfined compression, direct tension, three-point bending: stop the run once the
+    /// load has fallen below this fraction of its peak after the peak (0 ≤ f < 1; default 0,
+    /// run to the end). Checked on every curve row (about 1000 over the run; explicit and
+    /// quasi-static); `summary.json` then gives `stopped_below_peak_at`.
+    #[serde(default)]
+    pub stop_below_peak: Option<f64>,
     /// Free vibration: peak force in x, N (default 50).
     #[serde(default)]
     pub force: Option<f64>,
@@ -820,6 +826,18 @@ impl Case {
                 }
             }
         }
+        if let Some(f) = t.stop_below_peak {
+            if !(f.is_finite() && (0.0..1.0).contains(&f)) {
+                return bad(
+                    "test",
+                    "stop_below_peak",
+                    format!(
+                        "test.stop_below_peak = {f}: must be a fraction of the peak load, \
+                         0 <= f < 1 (0: run to the end)"
+                    ),
+                );
+            }
+        }
         if let (Some(span), Some(&lx)) = (t.span, self.specimen.size.first()) {
             if t.kind == "three-point-bending"
                 && self.specimen.shape == "notched-prism"
@@ -1158,6 +1176,16 @@ end_time = 0.2
                 "velocity = 5.0",
                 "velocity = 5.0\nforce = nan",
                 "test.force",
+            ),
+            (
+                "velocity = 5.0",
+                "velocity = 5.0\nstop_below_peak = 1.0",
+                "test.stop_below_peak",
+            ),
+            (
+                "velocity = 5.0",
+                "velocity = 5.0\nstop_below_peak = -0.1",
+                "test.stop_below_peak",
             ),
         ] {
             let text = full.replacen(from, to, 1);

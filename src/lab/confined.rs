@@ -1,4 +1,4 @@
-//! Uniaxial strain (confined compression) of a cylinder along z (validation-targets §3.2).
+//! Uniaxial strain (confined compression) of a cylinder along z (benchmarks.md §4).
 //!
 //! The specimen is a cylinder with its axis on z (x = y = 0), `z ∈ [z_min, z_max]`:
 //! - platens: every node of `z = z_min` has its axial translation fixed, every node of

@@ -445,6 +445,21 @@ pub fn summarize(rows: &[CurveRow]) -> CurveSummary {
     }
 }
 
+/// Whether `row` has fallen below `fraction` × `peak` after the peak (`[test]
+/// stop_below_peak`): `peak` is the largest stress of the record up to `row`, MPa; a
+/// `fraction` of 0 never stops, nor does a record without a positive peak or a row at zero
+/// strain.
+pub fn fell_below_peak(row: &CurveRow, peak: f64, fraction: f64) -> bool {
+    fraction > 0.0 && peak > 0.0 && row.strain > 0.0 && row.stress < fraction * peak
+}
+
+/// [`fell_below_peak`] for the last row of `rows` and their peak stress.
+pub fn record_fell_below_peak(rows: &[CurveRow], fraction: f64) -> bool {
+    let peak = rows.iter().fold(0.0f64, |p, r| p.max(r.stress));
+    rows.last()
+        .is_some_and(|r| fell_below_peak(r, peak, fraction))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

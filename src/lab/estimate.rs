@@ -1,4 +1,4 @@
-//! Cost estimates before the cost is spent (issue 14 §4): particles, surface nodes, tets,
+//! Cost estimates before the cost is spent (issue 14, item 4): particles, surface nodes, tets,
 //! facets and memory of a generation, and the steps and wall time of an explicit run, from the
 //! specimen and the mix alone (no generation), so that `ldpm generate` and `ldpm run` can print
 //! them and refuse a job that cannot fit in memory before starting it.

@@ -175,6 +175,11 @@ pub struct RunSummary {
     /// Newton statistics (quasi-static runs).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub quasi_static: Option<QuasiStaticNumbers>,
+    /// The run ended here because the load fell below `[test] stop_below_peak` × its peak:
+    /// the time of the last curve row, s (quasi-static: its step number, the curve's time
+    /// column). Absent when the run went to its end.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stopped_below_peak_at: Option<f64>,
     /// How the run ended: `"completed"`, `"interrupted"` (stopped on request, e.g. SIGINT or
     /// SIGTERM: the files hold the run up to `steps`), `"diverged"` (the solver's blow-up
     /// guard stopped it, see `error`), `"failed"` (another error, see `error`), or
@@ -530,6 +535,7 @@ impl RunSetup<'_> {
             seed: self.seed,
             wall_seconds: 0.0,
             quasi_static: None,
+            stopped_below_peak_at: None,
             status: completed(),
             error: None,
             warnings: Vec::new(),
@@ -994,7 +1000,7 @@ pub fn run_case_controlled(
     if let Some(g) = &setup.generation {
         out.warnings.extend(g.warnings.iter().cloned());
     }
-    // Physics that cannot be meant (issue 14 §5): the case's keys, the curve's kinetic
+    // Physics that cannot be meant (issue 14, item 5): the case's keys, the curve's kinetic
     // energy before the peak, the mass added by selective scaling.
     out.warnings
         .extend(super::warnings::case_warnings(case, source));
@@ -1006,6 +1012,12 @@ pub fn run_case_controlled(
     out.warnings.extend(super::warnings::mass_scaling_warning(
         out.summary.added_mass_fraction,
     ));
+    if let Some(f) = case.test.stop_below_peak {
+        let rows = out.result.curve();
+        if curve::record_fell_below_peak(rows, f) {
+            out.summary.stopped_below_peak_at = rows.last().map(|r| r.time);
+        }
+    }
     out.summary.wall_seconds = setup.started.elapsed().as_secs_f64();
     if setup.stop_requested() {
         out.summary.status = "interrupted".into();
@@ -1204,7 +1216,7 @@ fn axial_test(setup: &RunSetup<'_>, direction: Direction, platens: Platens) -> R
         area: cross_section(&setup.spec)?,
         rows: 1000,
         vtu_every: setup.case.output.vtu_every,
-        stop_below_peak_fraction: 0.0,
+        stop_below_peak_fraction: t.stop_below_peak.unwrap_or(0.0),
     })
 }
 
@@ -1671,6 +1683,9 @@ pub fn run_axial_quasi_static(
         if vtu_every > 0 && res.step.is_multiple_of(vtu_every) {
             frame(&mut series, &qs, res.step, &energy)?;
         }
+        if curve::record_fell_below_peak(&rows, ax.stop_below_peak_fraction) {
+            break;
+        }
         if let Some(p) = progress.as_mut() {
             p.update(res.step, u / end);
         }
@@ -1921,6 +1936,7 @@ pub fn run_three_point_bending(
         velocity: t.velocity.unwrap_or(15.0),
         ramp_time: t.ramp_time.unwrap_or(0.002),
         end_time: t.end_time.unwrap_or(0.1),
+        stop_below_peak_fraction: t.stop_below_peak.unwrap_or(0.0),
         ..BendingTest::benchmark_2026(span)
     };
     let mut progress = setup.observer(progress, test.end_time)?;

@@ -1,4 +1,4 @@
-//! Free vibration of a cantilever (validation-targets §3.1): the base `z = z_min` fully fixed, a
+//! Free vibration of a cantilever (benchmarks.md §3): the base `z = z_min` fully fixed, a
 //! force in x at the node nearest a load point (the top corner) ramped up, released, and the
 //! displacement of a monitored node recorded; a discrete Fourier transform of its x history
 //! gives the first (bending) frequency.
@@ -52,9 +52,9 @@ pub struct FreeVibrationTest {
 }
 
 impl FreeVibrationTest {
-    /// The 2026 benchmark protocol (§3.1): 100×100×200 prism, 50 N at (100, 100, 200) ramped
-    /// over 0.01 s, released at 0.01004 s, record to 0.1 s, monitored node near
-    /// (40.2, 43.0, 179.9); sampling 1e-5 s; first peak searched in 200 Hz – 10 kHz.
+    /// The 2026 benchmark protocol (benchmarks.md §3): 100×100×200 prism, 50 N at
+    /// (100, 100, 200) ramped over 0.01 s, released at 0.01004 s, record to 0.1 s, monitored
+    /// node near (40.2, 43.0, 179.9); sampling 1e-5 s; first peak searched in 200 Hz – 10 kHz.
     pub fn benchmark_2026() -> Self {
         FreeVibrationTest {
             load_point: [100.0, 100.0, 200.0],

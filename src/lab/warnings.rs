@@ -1,4 +1,4 @@
-//! Warnings of a run that completes but may not mean what it seems to (issue 14 §5): pure
+//! Warnings of a run that completes but may not mean what it seems to (issue 14, item 5): pure
 //! functions of the case file, the recorded curve and the solver's numbers, each returning the
 //! warning lines (empty when nothing is wrong). `ldpm run` prints them once and writes them to
 //! `summary.json` under `warnings`.
@@ -70,7 +70,7 @@ pub fn output_size_warning(
 
 /// The keys of `[test]` that only some test kinds read (`kinds`), with the other kinds ignoring
 /// them (from the `run_<kind>` functions of [`super::run`]).
-const TEST_KEYS: [(&str, &[&str]); 14] = [
+const TEST_KEYS: [(&str, &[&str]); 15] = [
     ("platens", &["unconfined-compression"]),
     ("confinement", &["hydrostatic", "triaxial"]),
     ("confinement_time", &["triaxial"]),
@@ -104,6 +104,14 @@ const TEST_KEYS: [(&str, &[&str]); 14] = [
     ("min_frequency", &["free-vibration"]),
     ("span", &["three-point-bending"]),
     ("overhang", &["three-point-bending"]),
+    (
+        "stop_below_peak",
+        &[
+            "unconfined-compression",
+            "direct-tension",
+            "three-point-bending",
+        ],
+    ),
 ];
 
 /// `[test]` keys of the free-vibration test beyond [`TEST_KEYS`] (the table is fixed-size).
@@ -400,6 +408,20 @@ end_time = 0.09
         );
         let w = warnings(&text);
         assert!(w[0].starts_with("specimen.d0 (line 4)"), "{w:?}");
+
+        // stop_below_peak: compression, tension and bending only.
+        let text = BASE.replace("velocity = 2.5", "velocity = 2.5\nstop_below_peak = 0.5");
+        assert!(warnings(&text).is_empty(), "{:?}", warnings(&text));
+        let text = text.replace(
+            "kind = \"unconfined-compression\"",
+            "kind = \"hydrostatic\"",
+        );
+        let w = warnings(&text);
+        assert!(
+            w.iter()
+                .any(|w| w.starts_with("test.stop_below_peak (line 17)") && w.contains("hydrostatic")),
+            "{w:?}"
+        );
     }
 
     fn row(time: f64, force: f64, kinetic_energy: f64, internal_work: f64) -> CurveRow {
