@@ -1,4 +1,4 @@
-//! The 2026 seven-code LDPM benchmark (validation-targets §3) on generated specimens of the
+//! The 2026 seven-code LDPM benchmark (benchmarks.md §1) on generated specimens of the
 //! study's geometry and mix (d0 = 6, da = 12 mm, n_F = 0.5, cement 375 kg/m³, w/c 0.4, air 3 %)
 //! with the `benchmark-2026` parameter set, explicit solver.
 //!
@@ -22,7 +22,7 @@
 //! pressure rising to 300 MPa over 0.1 s (s = 400); `triaxial` a Ø50×100 mm cylinder confined
 //! at 0, 5 and 20 MPa (or `--confinement P`), then 20 mm/s axial loading for 0.1 s (s = 400).
 //!
-//! `tpb`: the study's rig (peers.md §5.10): notched core (`notched-prism` [100, 200, 100, 5,
+//! `tpb`: the study's rig (benchmarks.md §8): notched core (`notched-prism` [100, 200, 100, 5,
 //! 100], depth along y) tied to the two condensed elastic arms (`ElasticArm::study`, span
 //! 1126 mm), the study's load strip and protocol (15 mm/s after 2 ms, to 0.1 s) and CMOD;
 //! default s = 1 (the arms' inertia forbids uniform mass scaling, docs/validation.md §10), which
