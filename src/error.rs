@@ -70,14 +70,20 @@ pub enum Error {
         source: std::io::Error,
     },
     /// A solver met a non-finite value or an instability.
-    #[error("solver diverged at step {step} (t = {time:e} s){}: {message}", facet_note(*.facet))]
+    #[error(
+        "solver diverged at step {step} (t = {time:e} s){}: {message}",
+        where_note(*.facet, *.node)
+    )]
     Diverged {
         /// Step index.
         step: usize,
         /// Time, s.
         time: f64,
-        /// Facet index where it was detected (usize::MAX if none).
-        facet: usize,
+        /// Facet where it was detected (a non-finite strain or traction), if a facet.
+        facet: Option<usize>,
+        /// Node where it was detected (a non-finite velocity, a node moved too far, the most
+        /// negative kinetic energy), if a node.
+        node: Option<usize>,
         /// Description.
         message: String,
     },
@@ -100,13 +106,16 @@ pub enum Error {
     Interrupted(String),
 }
 
-/// `", facet k"` of [`Error::Diverged`], or nothing when no facet is named.
-fn facet_note(facet: usize) -> String {
-    if facet == usize::MAX {
-        String::new()
-    } else {
-        format!(", facet {facet}")
+/// `", facet k"` / `", node n"` of [`Error::Diverged`], or nothing when neither is named.
+fn where_note(facet: Option<usize>, node: Option<usize>) -> String {
+    let mut s = String::new();
+    if let Some(k) = facet {
+        s += &format!(", facet {k}");
     }
+    if let Some(n) = node {
+        s += &format!(", node {n}");
+    }
+    s
 }
 
 impl Error {

@@ -29,11 +29,7 @@
 //! ## Example: a virtual compression test in a few lines
 //!
 //! ```no_run
-//! use ldpm::lab::axial::{run_axial, AxialTest, Direction, Platens};
-//! use ldpm::law::{Ldpm2011, Ldpm2011Params};
-//! use ldpm::mesostructure::Mesostructure;
-//! use ldpm::solver::ExplicitOptions;
-//! use ldpm::specimen::SpecimenSpec;
+//! use ldpm::prelude::*;
 //!
 //! # fn main() -> ldpm::Result<()> {
 //! // mix design → particles → Delaunay → tessellation → cells (50 mm cube, 6–12 mm mix)
@@ -84,3 +80,28 @@ pub mod solver;
 pub mod specimen;
 
 pub use error::{Error, Result};
+
+/// The crates whose types the public API makes a user name, at the versions this crate is
+/// built with: `nalgebra` (vectors, [`math::Vec3`], [`math::Vec6`]), `rand` (the portable
+/// `rand::rngs::ChaCha8Rng` that [`placement::place`] takes) and `serde` (a custom law's
+/// [`law::FacetLaw::State`] must be `Serialize + DeserializeOwned`; derive it with
+/// `#[derive(ldpm::serde::Serialize, ldpm::serde::Deserialize)]` and
+/// `#[serde(crate = "ldpm::serde")]` without a serde dependency of your own).
+pub use nalgebra;
+pub use rand;
+pub use serde;
+
+/// The items most programs name: `use ldpm::prelude::*;` covers the examples of the README
+/// and of this page (generate a mesostructure, pick or write a facet law, build a model, run
+/// a solver or a lab test, observe it).
+pub mod prelude {
+    pub use crate::error::{Error, Result};
+    pub use crate::lab::axial::{run_axial, AxialTest, Direction, Platens};
+    pub use crate::law::{Elastic, FacetInfo, FacetLaw, FacetStrain, Ldpm2011, Ldpm2011Params};
+    pub use crate::math::{Vec3, Vec6};
+    pub use crate::mechanics::{BoundaryConditions, Dof, History, Model, ModelOptions};
+    pub use crate::mesostructure::Mesostructure;
+    pub use crate::solver::quasi_static::{QuasiStatic, QuasiStaticOptions};
+    pub use crate::solver::{Explicit, ExplicitOptions, Observer, StepContext};
+    pub use crate::specimen::SpecimenSpec;
+}

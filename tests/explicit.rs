@@ -164,8 +164,19 @@ fn stable_at_estimate_and_diverges_at_1_5_critical() {
     let mut run = Explicit::new(&mut model, BoundaryConditions::new(), opts).unwrap();
     run.set_initial(vec![Vec6::zeros(); nn], v0).unwrap();
     match run.run(&mut model, 5000, &mut ()) {
-        Err(ldpm::Error::Diverged { step, message, .. }) => {
+        Err(ldpm::Error::Diverged {
+            step,
+            message,
+            facet,
+            node,
+            ..
+        }) => {
             assert!(step < 5000);
+            // The guard names the node it caught, not a facet.
+            assert!(facet.is_none());
+            let node = node.expect("the blow-up guard names a node");
+            assert!(node < nn, "{node}");
+            assert!(message.contains(&format!("node {node}")), "{message}");
             assert!(
                 message.contains("kinetic energy") || message.contains("moved by"),
                 "{message}"

@@ -266,7 +266,7 @@ fn nan_is_reported_as_divergence_naming_the_facet() {
     match err {
         ldpm::Error::Diverged { step, facet, .. } => {
             assert_eq!(step, 42);
-            assert_eq!(facet, first);
+            assert_eq!(facet, Some(first));
         }
         e => panic!("unexpected {e}"),
     }

@@ -577,7 +577,8 @@ pub fn run_single_tet<L: FacetLaw>(
                 return Err(Error::Diverged {
                     step: k,
                     time: t,
-                    facet: f,
+                    facet: Some(f),
+                    node: None,
                     message: "non-finite facet stress".into(),
                 });
             }

@@ -764,7 +764,8 @@ impl<L: FacetLaw> Model<L> {
             return Err(Error::Diverged {
                 step: self.step,
                 time: self.time,
-                facet: k,
+                facet: Some(k),
+                node: None,
                 message: format!(
                     "non-finite facet strain or traction (strain {e:?}, traction {:?})",
                     L::traction(s).as_slice()

@@ -16,7 +16,8 @@ pub use explicit::{
 };
 pub use observer::{EnergyRecorder, Observer, ObserverState, StepContext};
 pub use observers::{
-    progress_lines, Column, CsvHistory, EnergyColumn, Progress, ProgressReport, VtuSeries,
+    law_fields, progress_lines, Column, CsvHistory, EnergyColumn, Progress, ProgressReport,
+    VtuSeries,
 };
 pub use timestep::{
     gershgorin_omega_max, gershgorin_omega_max_with, gershgorin_rows, power_omega_max,

@@ -105,7 +105,8 @@ impl Explicit {
         Err(Error::Diverged {
             step: n,
             time: t,
-            facet: usize::MAX,
+            facet: None,
+            node: Some(worst.0),
             message: format!(
                 "kinetic energy ½V^(n-½)·M·V^(n+½) = {k:.4e} N·mm, below −10 × the energy put \
                  in ({scale:.4e} N·mm; internal work {:.4e} N·mm; most negative at node {}, \
@@ -124,7 +125,8 @@ impl Explicit {
         Error::Diverged {
             step: n,
             time: t,
-            facet: usize::MAX,
+            facet: None,
+            node: Some(nd),
             message: format!(
                 "node {nd} moved by ({:.3e}, {:.3e}, {:.3e}) mm, more than the specimen's \
                  size {lim:.4} mm (bounding-box diagonal): the run is unstable (time step \

@@ -61,7 +61,8 @@ impl Explicit {
             return Err(Error::Diverged {
                 step: n,
                 time: t,
-                facet: usize::MAX,
+                facet: None,
+                node: Some(i / 6),
                 message: format!("non-finite velocity of node {} DOF {}", i / 6, i % 6),
             });
         }
