@@ -86,7 +86,9 @@ impl ScalarDamage {
 
 /// Per-facet history of [`ScalarDamage`].
 // A downstream crate needs no serde dependency of its own: the derive goes through ldpm's.
-#[derive(Clone, Copy, Debug, Default, PartialEq, ldpm::serde::Serialize, ldpm::serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, ldpm::serde::Serialize, ldpm::serde::Deserialize,
+)]
 #[serde(crate = "ldpm::serde")]
 struct DamageState {
     /// Total strains `[e_N, e_M, e_L]`.

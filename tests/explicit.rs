@@ -293,11 +293,10 @@ fn velocity_ramp_and_reactions() {
     let (mut top, mut bottom) = (vec![], vec![]);
     for (n, x) in model.positions().iter().enumerate() {
         if x.z < 1e-9 {
-            bottom.push(bc.constraints.len() + Dof::Uz.index());
-            bc.fix_node(n as u32);
+            // fix_node returns the six constraints in the order of Dof::ALL.
+            bottom.push(bc.fix_node(n as u32).start + Dof::Uz.index());
         } else if (x.z - 40.0).abs() < 1e-9 {
-            top.push(bc.constraints.len());
-            bc.velocity(n as u32, Dof::Uz, ramp.clone());
+            top.push(bc.velocity(n as u32, Dof::Uz, ramp.clone()));
         }
     }
     let opts = ExplicitOptions {
@@ -340,8 +339,8 @@ fn prescribed_displacement_is_followed() {
     let mut model = prism();
     let h = History::Table(vec![(0.0, 0.0), (1e-4, 1e-3), (2e-4, -5e-4)]);
     let mut bc = BoundaryConditions::new();
-    bc.displacement(0, Dof::Ux, h.clone())
-        .displacement(0, Dof::Rz, h.clone());
+    bc.displacement(0, Dof::Ux, h.clone());
+    bc.displacement(0, Dof::Rz, h.clone());
     let opts = ExplicitOptions {
         dt: Some(1e-6),
         ..Default::default()
@@ -567,7 +566,8 @@ fn block_masses_with_constraints_follow_the_motion() {
         t0: 2e-4,
     };
     let mut bc = BoundaryConditions::new();
-    bc.fix_nodes(&bottom).velocity_on(&top, Dof::Uz, &ramp);
+    bc.fix_nodes(&bottom);
+    bc.velocity_on(&top, Dof::Uz, &ramp);
     let opts = ExplicitOptions {
         damping_translation: 1e5,
         damping_rotation: 1e5,
@@ -649,7 +649,8 @@ fn sliding_and_bonded_platens() {
             let ib = bc.sliding_platen(&bottom, Dof::Uz, &still);
             // Remove rigid-body modes of the sliding specimen: one bottom corner pinned in x, y,
             // a second one in y.
-            bc.fix(bottom[0], Dof::Ux).fix(bottom[0], Dof::Uy);
+            bc.fix(bottom[0], Dof::Ux);
+            bc.fix(bottom[0], Dof::Uy);
             bc.fix(bottom[3], Dof::Uy);
             (it, ib)
         };

@@ -135,7 +135,11 @@ fn direct_tension_smoke() {
             r.strain > 0.0 && r.stress < 0.9 * peak
         })
         .expect("the full run falls below 0.9 of its peak");
-    assert_eq!(cut.len(), k + 1, "the run stops at the first row below 0.9 × the peak");
+    assert_eq!(
+        cut.len(),
+        k + 1,
+        "the run stops at the first row below 0.9 × the peak"
+    );
     for (a, b) in full.iter().zip(cut) {
         assert_eq!(a.time.to_bits(), b.time.to_bits());
         assert_eq!(a.stress.to_bits(), b.stress.to_bits());

@@ -29,8 +29,7 @@ fn bar() -> (Model<Elastic>, Explicit, Vec<usize>, Vec<usize>) {
     let top = nodes_at(&model, 2, 3.0 * H);
     let mut idx = Vec::new();
     for &n in &top {
-        idx.push(bcs.constraints.len());
-        bcs.velocity(n as u32, Dof::Uz, History::Constant(V));
+        idx.push(bcs.velocity(n as u32, Dof::Uz, History::Constant(V)));
     }
     let run = Explicit::new(&mut model, bcs, ExplicitOptions::default()).unwrap();
     (model, run, top, idx)

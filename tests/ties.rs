@@ -69,10 +69,9 @@ fn tie_with_fixed_tilt_reproduces_the_per_node_platen() {
             bc.rigid_tie(tie);
         } else {
             for &n in &top {
-                idx.push(bc.constraints.len());
-                bc.velocity(n, Dof::Uz, ramp.clone())
-                    .fix(n, Dof::Rx)
-                    .fix(n, Dof::Ry);
+                idx.push(bc.velocity(n, Dof::Uz, ramp.clone()));
+                bc.fix(n, Dof::Rx);
+                bc.fix(n, Dof::Ry);
             }
         }
         let mut run = Explicit::new(&mut model, bc, damped()).unwrap();
@@ -326,9 +325,9 @@ fn energy_balance_with_free_sprung_and_loaded_ties() {
         }
         bc.rigid_tie(bot);
         // Hold the bottom against rigid in-plane motion.
-        bc.fix(bottom[0], Dof::Ux)
-            .fix(bottom[0], Dof::Uy)
-            .fix(bottom[0], Dof::Rz);
+        bc.fix(bottom[0], Dof::Ux);
+        bc.fix(bottom[0], Dof::Uy);
+        bc.fix(bottom[0], Dof::Rz);
         bc.fix(bottom[1], Dof::Uy);
         let mut run = Explicit::new(&mut model, bc, ExplicitOptions::default()).unwrap();
         let nn = model.n_nodes();
@@ -534,7 +533,8 @@ fn invalid_ties_are_rejected_by_name() {
     assert!(e.contains("ties[0].motion[Rz]"), "{e}");
     // The reaction layout.
     let mut bc = BoundaryConditions::new();
-    bc.fix(0, Dof::Ux).fix(0, Dof::Uy);
+    bc.fix(0, Dof::Ux);
+    bc.fix(0, Dof::Uy);
     let t = bc.rigid_tie(RigidTie::bonded(top.clone(), c));
     assert_eq!(bc.tie_reaction_offset(t), 2);
     assert_eq!(bc.n_reactions(), 8);

@@ -26,7 +26,9 @@ the SVG.
 bending vibration (period about 3.5 ms) makes the raw P oscillate by +-20 %, so the time of the
 raw maximum is a noisy measure of the time of the peak. The average is taken on a uniform grid
 of W/100 (linear interpolation of the record), over the part of the record where the window
-fits; it is printed with the time, load-point displacement and CMOD at the smoothed peak.
+fits; it is printed with the time, load-point displacement and CMOD at the smoothed peak, and
+the first and last times where the average is at least 95 % of that peak (the plateau: a
+flat-topped curve's time of peak is ill-conditioned, the plateau is not).
 """
 import math
 import re
@@ -135,7 +137,15 @@ def smoothed_peak(rows, width):
         if best is None or mean > best:
             best, best_k = mean, k
     t = grid[best_k]
-    return best, t, interp(rows, t, "displacement"), interp(rows, t, "cmod")
+    # The plateau: the first and last grid times where the average is >= 95 % of its peak.
+    means = []
+    acc = sum(p[0 : 2 * half + 1])
+    for k in range(half, n - half):
+        if k > half:
+            acc += p[k + half] - p[k - half - 1]
+        means.append((grid[k], acc / (2 * half + 1)))
+    above = [tt for tt, m in means if m >= 0.95 * best]
+    return best, t, interp(rows, t, "displacement"), interp(rows, t, "cmod"), above[0], above[-1]
 
 
 def smoothed_table(curves, widths):
@@ -147,8 +157,9 @@ def smoothed_table(curves, widths):
             if r is None:
                 print(f"  {name:30s} (record shorter than the window)")
                 continue
-            p, t, u, c = r
-            print(f"  {name:30s} {p:8.1f} N at {t:.5f} s, u {u:.4f} mm, CMOD {c:.4f} mm")
+            p, t, u, c, a, b = r
+            print(f"  {name:30s} {p:8.1f} N at {t:.5f} s, u {u:.4f} mm, CMOD {c:.4f} mm; "
+                  f">= 95 % of it over {a:.5f}-{b:.5f} s")
 
 
 def history_table(curves):

@@ -35,7 +35,8 @@ use crate::solver::{Explicit, ExplicitOptions, Observer, StepContext, VtuSeries}
 /// How the platens hold the specimen's loaded faces.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Platens {
-    /// Frictionless, non-tilting platens.
+    /// Frictionless, non-tilting platens: the face nodes' axial translation prescribed and
+    /// their tilts `Rx`, `Ry` fixed (what `BoundaryConditions::sliding_platen` adds).
     Sliding,
     /// Platens bonded to the faces (no lateral motion, no rotation).
     Bonded,
@@ -369,13 +370,13 @@ pub fn run_axial_with<L: FacetLaw, O: Observer<L>>(
             };
             for &d in dofs {
                 if d == Dof::Uz {
-                    if is_top {
-                        top_idx.push(bcs.constraints.len());
-                    }
-                    match m {
+                    let k = match m {
                         Prescribed::Velocity(h) => bcs.velocity(n, d, h.clone()),
                         Prescribed::Displacement(h) => bcs.displacement(n, d, h.clone()),
                     };
+                    if is_top {
+                        top_idx.push(k);
+                    }
                 } else {
                     bcs.fix(n, d);
                 }

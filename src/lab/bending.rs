@@ -276,11 +276,7 @@ fn prescribe_load_strip(
         t0: test.ramp_time,
     };
     load.iter()
-        .map(|&n| {
-            let k = bcs.constraints.len();
-            bcs.velocity(n, Dof::Uy, motion.clone());
-            k
-        })
+        .map(|&n| bcs.velocity(n, Dof::Uy, motion.clone()))
         .collect()
 }
 
@@ -476,7 +472,8 @@ pub fn run_bending_observed<L: FacetLaw, O: Observer<L>>(
     } = standalone(meso, test)?;
     let mut bcs = BoundaryConditions::new();
     for &n in &left {
-        bcs.fix(n, Dof::Uy).fix(n, Dof::Ux);
+        bcs.fix(n, Dof::Uy);
+        bcs.fix(n, Dof::Ux);
     }
     bcs.fix(pin_z, Dof::Uz);
     for &n in &right {

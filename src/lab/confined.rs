@@ -179,17 +179,20 @@ pub fn run_uniaxial_strain_observed<L: FacetLaw, O: Observer<L>>(
     };
     let mut top_idx = Vec::with_capacity(top.len());
     for &n in &bottom {
-        bcs.fix(n, Dof::Uz).fix(n, Dof::Rx).fix(n, Dof::Ry);
+        for d in [Dof::Uz, Dof::Rx, Dof::Ry] {
+            bcs.fix(n, d);
+        }
     }
     for &n in &top {
-        top_idx.push(bcs.constraints.len());
-        bcs.velocity(n, Dof::Uz, motion.clone());
-        bcs.fix(n, Dof::Rx).fix(n, Dof::Ry);
+        top_idx.push(bcs.velocity(n, Dof::Uz, motion.clone()));
+        bcs.fix(n, Dof::Rx);
+        bcs.fix(n, Dof::Ry);
     }
     match lateral_confinement {
         LateralConfinement::Fixed => {
             for &n in &lateral {
-                bcs.fix(n, Dof::Ux).fix(n, Dof::Uy);
+                bcs.fix(n, Dof::Ux);
+                bcs.fix(n, Dof::Uy);
             }
         }
         LateralConfinement::Normal => {

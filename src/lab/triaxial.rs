@@ -488,8 +488,7 @@ pub fn run_triaxial_observed<L: FacetLaw, O: Observer<L>>(
     }
     let mut top_idx = Vec::with_capacity(top.len());
     for &n in &top {
-        top_idx.push(bcs2.constraints.len());
-        bcs2.velocity(n, Dof::Uz, motion.clone());
+        top_idx.push(bcs2.velocity(n, Dof::Uz, motion.clone()));
         bcs2.velocity(n, Dof::Rx, hold.clone());
         bcs2.velocity(n, Dof::Ry, hold.clone());
     }

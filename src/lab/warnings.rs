@@ -419,7 +419,8 @@ end_time = 0.09
         let w = warnings(&text);
         assert!(
             w.iter()
-                .any(|w| w.starts_with("test.stop_below_peak (line 17)") && w.contains("hydrostatic")),
+                .any(|w| w.starts_with("test.stop_below_peak (line 17)")
+                    && w.contains("hydrostatic")),
             "{w:?}"
         );
     }

@@ -222,71 +222,91 @@ impl BoundaryConditions {
         Self::default()
     }
 
-    /// Fixes one DOF at zero displacement.
-    pub fn fix(&mut self, node: u32, dof: Dof) -> &mut Self {
+    // The builders return the indices of what they add: a constraint's index is its reaction's
+    // index in `StepContext::reactions` (and `Explicit::reactions`), so a caller sums a
+    // platen's reactions with [`resultant`] without counting constraints.
+
+    /// Fixes one DOF at zero displacement; returns the constraint's index.
+    pub fn fix(&mut self, node: u32, dof: Dof) -> usize {
         self.displacement(node, dof, History::Constant(0.0))
     }
 
-    /// Fixes all six DOFs of a node.
-    pub fn fix_node(&mut self, node: u32) -> &mut Self {
+    /// Fixes all six DOFs of a node (in the order of [`Dof::ALL`]); returns their constraint
+    /// indices.
+    pub fn fix_node(&mut self, node: u32) -> std::ops::Range<usize> {
+        let start = self.constraints.len();
         for d in Dof::ALL {
             self.fix(node, d);
         }
-        self
+        start..self.constraints.len()
     }
 
-    /// Prescribes a velocity history on a DOF.
-    pub fn velocity(&mut self, node: u32, dof: Dof, h: History) -> &mut Self {
+    /// Prescribes a velocity history (mm/s or rad/s) on a DOF; returns the constraint's
+    /// index.
+    pub fn velocity(&mut self, node: u32, dof: Dof, h: History) -> usize {
         self.constraints.push(Constraint {
             node,
             dof,
             motion: Prescribed::Velocity(h),
         });
-        self
+        self.constraints.len() - 1
     }
 
-    /// Prescribes a displacement history on a DOF.
-    pub fn displacement(&mut self, node: u32, dof: Dof, h: History) -> &mut Self {
+    /// Prescribes a displacement history (mm or rad) on a DOF; returns the constraint's
+    /// index.
+    pub fn displacement(&mut self, node: u32, dof: Dof, h: History) -> usize {
         self.constraints.push(Constraint {
             node,
             dof,
             motion: Prescribed::Displacement(h),
         });
-        self
+        self.constraints.len() - 1
     }
 
-    /// Adds a force history on a DOF.
-    pub fn force(&mut self, node: u32, dof: Dof, h: History) -> &mut Self {
+    /// Adds a force history (N or N·mm) on a DOF; returns the load's index in
+    /// [`BoundaryConditions::loads`].
+    pub fn force(&mut self, node: u32, dof: Dof, h: History) -> usize {
         self.loads.push(Load {
             node,
             dof,
             force: h,
         });
-        self
+        self.loads.len() - 1
     }
 
-    /// Fixes all six DOFs of every node in `nodes`.
-    pub fn fix_nodes(&mut self, nodes: &[u32]) -> &mut Self {
+    /// Fixes all six DOFs of every node in `nodes`; returns their constraint indices (six per
+    /// node, in node order).
+    pub fn fix_nodes(&mut self, nodes: &[u32]) -> std::ops::Range<usize> {
+        let start = self.constraints.len();
         for &n in nodes {
             self.fix_node(n);
         }
-        self
+        start..self.constraints.len()
     }
 
-    /// Prescribes the same velocity history on one DOF of every node in `nodes`.
-    pub fn velocity_on(&mut self, nodes: &[u32], dof: Dof, h: &History) -> &mut Self {
+    /// Prescribes the same velocity history on one DOF of every node in `nodes`; returns their
+    /// constraint indices (one per node, in node order).
+    pub fn velocity_on(&mut self, nodes: &[u32], dof: Dof, h: &History) -> std::ops::Range<usize> {
+        let start = self.constraints.len();
         for &n in nodes {
             self.velocity(n, dof, h.clone());
         }
-        self
+        start..self.constraints.len()
     }
 
-    /// Prescribes the same displacement history on one DOF of every node in `nodes`.
-    pub fn displacement_on(&mut self, nodes: &[u32], dof: Dof, h: &History) -> &mut Self {
+    /// Prescribes the same displacement history on one DOF of every node in `nodes`; returns
+    /// their constraint indices (one per node, in node order).
+    pub fn displacement_on(
+        &mut self,
+        nodes: &[u32],
+        dof: Dof,
+        h: &History,
+    ) -> std::ops::Range<usize> {
+        let start = self.constraints.len();
         for &n in nodes {
             self.displacement(n, dof, h.clone());
         }
-        self
+        start..self.constraints.len()
     }
 
     /// A rigid platen bonded to the face nodes `nodes`, not tilting: the translation `axis`
@@ -312,10 +332,19 @@ impl BoundaryConditions {
         idx
     }
 
-    /// A frictionless, non-tilting rigid platen on the face nodes `nodes`: only the
-    /// translation `axis` follows `motion`; in-plane translations and all rotations stay free.
-    /// Returns the constraint indices of the axial DOFs.
+    /// A frictionless, non-tilting rigid platen on the face nodes `nodes`: the translation
+    /// `axis` (one of `Ux`, `Uy`, `Uz`) follows `motion` and the two rotations about the
+    /// in-plane axes are fixed (for `Uz`: `Rx`, `Ry`), as between the benchmark's sliding
+    /// platens and the lab's `Platens::Sliding`; the in-plane translations and the
+    /// twist about `axis` stay free. Returns the constraint indices of the axial DOFs.
     pub fn sliding_platen(&mut self, nodes: &[u32], axis: Dof, motion: &Prescribed) -> Vec<usize> {
+        let tilts: &[Dof] = match axis {
+            Dof::Ux => &[Dof::Ry, Dof::Rz],
+            Dof::Uy => &[Dof::Rx, Dof::Rz],
+            Dof::Uz => &[Dof::Rx, Dof::Ry],
+            // A rotation as the platen's axis: that DOF only.
+            _ => &[],
+        };
         let mut idx = Vec::with_capacity(nodes.len());
         for &n in nodes {
             idx.push(self.constraints.len());
@@ -324,6 +353,9 @@ impl BoundaryConditions {
                 dof: axis,
                 motion: motion.clone(),
             });
+            for &d in tilts {
+                self.fix(n, d);
+            }
         }
         idx
     }
@@ -540,6 +572,32 @@ mod tests {
     use super::*;
 
     #[test]
+    fn builders_return_the_indices_of_what_they_add() {
+        let mut bc = BoundaryConditions::new();
+        assert_eq!(bc.fix(3, Dof::Uz), 0);
+        assert_eq!(bc.velocity(4, Dof::Ux, History::Constant(1.0)), 1);
+        assert_eq!(bc.displacement(4, Dof::Ry, History::Constant(0.0)), 2);
+        let r = bc.fix_node(5);
+        assert_eq!(r, 3..9);
+        for (k, d) in r.zip(Dof::ALL) {
+            assert_eq!((bc.constraints[k].node, bc.constraints[k].dof), (5, d));
+        }
+        assert_eq!(bc.fix_nodes(&[6, 7]), 9..21);
+        assert_eq!(
+            bc.velocity_on(&[8, 9], Dof::Uz, &History::Constant(2.0)),
+            21..23
+        );
+        assert_eq!(
+            bc.displacement_on(&[], Dof::Uz, &History::Constant(2.0)),
+            23..23
+        );
+        assert_eq!(bc.constraints[22].node, 9);
+        assert_eq!(bc.force(1, Dof::Uy, History::Constant(5.0)), 0);
+        assert_eq!(bc.force(2, Dof::Uy, History::Constant(5.0)), 1);
+        assert_eq!(bc.loads.len(), 2);
+    }
+
+    #[test]
     fn ramp_integral_is_exact() {
         let h = History::Ramp {
             value: 2.0,
@@ -589,8 +647,8 @@ mod tests {
     #[test]
     fn duplicate_constraints_rejected() {
         let mut bc = BoundaryConditions::new();
-        bc.fix(0, Dof::Ux)
-            .velocity(0, Dof::Ux, History::Constant(1.0));
+        bc.fix(0, Dof::Ux);
+        bc.velocity(0, Dof::Ux, History::Constant(1.0));
         assert!(bc.validate(2).is_err());
         let mut bc = BoundaryConditions::new();
         bc.fix_node(1);

@@ -244,7 +244,8 @@ impl FreeSystem {
     /// The free-DOF system of `pattern` with the DOFs flagged `fixed` removed.
     ///
     /// `parallel` selects the faer parallelism of the factorisations and solves (rayon over the
-    /// current pool) or a sequential run.
+    /// current pool) or a sequential run; without the crate's `parallel` feature the run is
+    /// always sequential.
     pub fn new(
         pattern: &BlockPattern,
         fixed: &[bool],
@@ -304,7 +305,14 @@ impl FreeSystem {
             low_ptr.push(low_idx.len());
             full_ptr.push(full_idx.len());
         }
+        #[cfg(feature = "parallel")]
         let par = if parallel { Par::rayon(0) } else { Par::Seq };
+        // Without the `parallel` feature faer is built without rayon: always sequential.
+        #[cfg(not(feature = "parallel"))]
+        let par = {
+            let _ = parallel;
+            Par::Seq
+        };
         Ok(FreeSystem {
             n,
             free,

@@ -27,8 +27,7 @@
 //!     }
 //!     let mut top = Vec::new();
 //!     for &n in &sup.moving {
-//!         top.push(bcs.constraints.len());
-//!         bcs.velocity(n, Dof::Uz, History::Ramp { value: -2.5, t0: 0.004 });
+//!         top.push(bcs.velocity(n, Dof::Uz, History::Ramp { value: -2.5, t0: 0.004 }));
 //!     }
 //!     let opts = ExplicitOptions { mass_scaling: 100.0, energy_every: 10, ..Default::default() };
 //!     let mut run = Explicit::new(&mut model, bcs, opts)?;
