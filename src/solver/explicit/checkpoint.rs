@@ -167,7 +167,7 @@ thread_local! {
 }
 
 /// Runs `f` with the checkpoint `json` (of an [`ExplicitCheckpoint`], as handed to
-/// [`Observer::on_checkpoint`]) pending on this thread: the first [`Explicit::run`] of `f` that
+/// [`crate::solver::Observer::on_checkpoint`]) pending on this thread: the first [`Explicit::run`] of `f` that
 /// starts at step 0 restores its solver and model from it instead of starting, calls
 /// `on_resume` instead of `on_start`, and runs only the steps the interrupted run had left.
 /// The continuation is bit-identical to the uninterrupted run.
