@@ -945,6 +945,75 @@ mod props {
         }
     }
 
+    /// One random tie of [`any_tie_balances_energy_and_stays_rigid`] (`Ok` when it is refused
+    /// at construction).
+    #[allow(clippy::too_many_arguments)]
+    fn check_tie(
+        seed: u64,
+        tied: [bool; 6],
+        kinds: [u8; 6],
+        pivot: (f64, f64, f64),
+        k: f64,
+        added: f64,
+        damping: f64,
+    ) -> Result<(), TestCaseError> {
+        let mut model = elastic_box([2, 2, 2], 10.0, 0.2, seed, ModelOptions::default());
+        let x = model.positions().to_vec();
+        let bottom = nodes_on_plane(&x, 2, 0.0, 1e-9);
+        let top = nodes_on_plane(&x, 2, 20.0, 1e-9);
+        let mut tie = RigidTie::new(top.clone(), Vec3::new(pivot.0, pivot.1, pivot.2), tied);
+        tie.motion = kinds.map(motion);
+        let ks = Mat6::from_diagonal(&Vec6::new(k, k, k, 1e2 * k, 1e2 * k, 1e2 * k));
+        let ma = Mat6::from_diagonal(&Vec6::new(added, added, added, 0.0, 0.0, 0.0));
+        tie = tie.with_stiffness(ks).with_mass(ma);
+        let mut bc = BoundaryConditions::new();
+        bc.fix_nodes(&bottom);
+        bc.rigid_tie(tie.clone());
+        let opts = ExplicitOptions {
+            damping_translation: damping,
+            damping_rotation: damping,
+            ..Default::default()
+        };
+        let Ok(mut run) = Explicit::new(&mut model, bc, opts) else {
+            return Ok(()); // e.g. a load on a body DOF that moves nothing
+        };
+        let nn = model.n_nodes();
+        let mut r = Mix(seed + 1);
+        let v: Vec<Vec6> = (0..nn)
+            .map(|_| Vec6::from_fn(|_, _| 2.0 * r.next() - 1.0))
+            .collect();
+        run.set_initial(vec![Vec6::zeros(); nn], v).unwrap();
+        let mut bal = Balance::default();
+        run.run(&mut model, 300, &mut bal).unwrap();
+        prop_assert!(bal.0 < 1e-9, "balance {}", bal.0);
+        let b = run.tie_q(0).unwrap();
+        let scale = b.amax().max(1e-12);
+        for &n in &top {
+            let qn = tie.transform(&x[n as usize]) * b;
+            for c in (0..6).filter(|&c| tied[c]) {
+                let d = (run.q()[n as usize][c] - qn[c]).abs();
+                prop_assert!(d <= 1e-9 * scale, "node {} DOF {}: {}", n, c, d);
+            }
+        }
+        Ok(())
+    }
+
+    /// The case proptest once shrank a failure to (formerly `ties.proptest-regressions`): a
+    /// body tied in x only, fixed in rotation about x, with an added mass and no spring.
+    #[test]
+    fn regression_tie_in_x_only_with_added_mass() {
+        check_tie(
+            207,
+            [true, false, false, false, false, false],
+            [0, 0, 0, 1, 0, 0],
+            (0.0, 0.0, 15.0),
+            0.0,
+            1.2719345810020782e-7,
+            0.0,
+        )
+        .unwrap();
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(24))]
 
@@ -962,42 +1031,7 @@ mod props {
             damping in prop_oneof![Just(0.0), Just(1e4)],
         ) {
             prop_assume!(tied.iter().any(|&t| t));
-            let mut model = elastic_box([2, 2, 2], 10.0, 0.2, seed, ModelOptions::default());
-            let x = model.positions().to_vec();
-            let bottom = nodes_on_plane(&x, 2, 0.0, 1e-9);
-            let top = nodes_on_plane(&x, 2, 20.0, 1e-9);
-            let mut tie = RigidTie::new(top.clone(), Vec3::new(pivot.0, pivot.1, pivot.2), tied);
-            tie.motion = kinds.map(motion);
-            let ks = Mat6::from_diagonal(&Vec6::new(k, k, k, 1e2 * k, 1e2 * k, 1e2 * k));
-            let ma = Mat6::from_diagonal(&Vec6::new(added, added, added, 0.0, 0.0, 0.0));
-            tie = tie.with_stiffness(ks).with_mass(ma);
-            let mut bc = BoundaryConditions::new();
-            bc.fix_nodes(&bottom);
-            bc.rigid_tie(tie.clone());
-            let opts = ExplicitOptions {
-                damping_translation: damping,
-                damping_rotation: damping,
-                ..Default::default()
-            };
-            let Ok(mut run) = Explicit::new(&mut model, bc, opts) else {
-                return Ok(()); // e.g. a load on a body DOF that moves nothing
-            };
-            let nn = model.n_nodes();
-            let mut r = Mix(seed + 1);
-            let v: Vec<Vec6> = (0..nn).map(|_| Vec6::from_fn(|_, _| 2.0 * r.next() - 1.0)).collect();
-            run.set_initial(vec![Vec6::zeros(); nn], v).unwrap();
-            let mut bal = Balance::default();
-            run.run(&mut model, 300, &mut bal).unwrap();
-            prop_assert!(bal.0 < 1e-9, "balance {}", bal.0);
-            let b = run.tie_q(0).unwrap();
-            let scale = b.amax().max(1e-12);
-            for &n in &top {
-                let qn = tie.transform(&x[n as usize]) * b;
-                for c in (0..6).filter(|&c| tied[c]) {
-                    let d = (run.q()[n as usize][c] - qn[c]).abs();
-                    prop_assert!(d <= 1e-9 * scale, "node {} DOF {}: {}", n, c, d);
-                }
-            }
+            check_tie(seed, tied, kinds, pivot, k, added, damping)?;
         }
     }
 }
