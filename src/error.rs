@@ -97,6 +97,21 @@ pub enum Error {
         /// Residual norms of the last attempt.
         residuals: Vec<f64>,
     },
+    /// An input's length does not match what it describes (one entry per node, per facet, per
+    /// free DOF, ...).
+    #[error("{what} has {got} entries, expected {expected}")]
+    SizeMismatch {
+        /// The input, as the API names it (e.g. `"internal_forces: q"`).
+        what: String,
+        /// The length it must have.
+        expected: usize,
+        /// The length it has.
+        got: usize,
+    },
+    /// The tangent (stiffness) matrix of a linear solve is singular or, for a Cholesky
+    /// factorisation, not positive definite: usually a rigid-body motion left unconstrained.
+    #[error("singular tangent: {0}")]
+    SingularTangent(String),
     /// Anything else the user supplied that is inconsistent (case files, options).
     #[error("{0}")]
     Invalid(String),
@@ -119,6 +134,15 @@ fn where_note(facet: Option<usize>, node: Option<usize>) -> String {
 }
 
 impl Error {
+    /// Shorthand for [`Error::SizeMismatch`].
+    pub fn size(what: &str, expected: usize, got: usize) -> Self {
+        Error::SizeMismatch {
+            what: what.to_string(),
+            expected,
+            got,
+        }
+    }
+
     /// Shorthand for [`Error::InvalidParameter`].
     pub fn param(name: &str, value: impl std::fmt::Display, reason: &str) -> Self {
         Error::InvalidParameter {
@@ -161,6 +185,15 @@ pub fn check_non_negative(name: &str, value: f64) -> Result<()> {
         Ok(())
     } else {
         Err(Error::param(name, value, "must be finite and >= 0"))
+    }
+}
+
+/// `Ok` when `got == expected`, else [`Error::SizeMismatch`] naming `what`.
+pub fn check_len(what: &str, got: usize, expected: usize) -> Result<()> {
+    if got == expected {
+        Ok(())
+    } else {
+        Err(Error::size(what, expected, got))
     }
 }
 

@@ -270,8 +270,18 @@ fn nan_is_reported_as_divergence_naming_the_facet() {
         }
         e => panic!("unexpected {e}"),
     }
-    // Wrong lengths are an error, not a panic.
-    assert!(model.internal_forces(&q[1..], &mut f).is_err());
+    // Wrong lengths are an error naming the input, not a panic.
+    match model.internal_forces(&q[1..], &mut f) {
+        Err(ldpm::Error::SizeMismatch {
+            what,
+            expected,
+            got,
+        }) => {
+            assert_eq!((expected, got), (nn, nn - 1));
+            assert!(what.contains('q'), "{what}");
+        }
+        other => panic!("expected SizeMismatch, got {other:?}"),
+    }
 }
 
 #[test]

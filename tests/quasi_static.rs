@@ -246,6 +246,26 @@ fn assembly_and_linear_solvers_agree() {
     s1.solve(&mut x1).unwrap();
     s2.solve(&mut x2).unwrap();
     assert_eq!(x1, x2);
+    // A right-hand side of the wrong length is a SizeMismatch naming it.
+    let mut short = vec![0.0; b.len() - 1];
+    match s1.solve(&mut short) {
+        Err(Error::SizeMismatch { expected, got, .. }) => {
+            assert_eq!((expected, got), (b.len(), b.len() - 1));
+        }
+        other => panic!("expected SizeMismatch, got {other:?}"),
+    }
+    // A zero tangent is singular: refused by the factorisation or by the solve, as a
+    // SingularTangent, for every factorisation mode of the direct solver.
+    for mode in [FactorMode::Spd, FactorMode::General] {
+        let mut s = FreeSystem::new(&pattern, &fixed, LinearSolverKind::Direct, false).unwrap();
+        let zeros = vec![0.0; vals.len()];
+        let mut x = b.clone();
+        let r = s.factor(&zeros, mode).and_then(|_| s.solve(&mut x));
+        assert!(
+            matches!(r, Err(Error::SingularTangent(_))),
+            "{mode:?}: {r:?}"
+        );
+    }
 }
 
 /// Displacement-controlled tension of a softening bar (2×2×6 cubes of 4 mm, bonded grips),

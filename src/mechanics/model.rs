@@ -240,12 +240,7 @@ impl<L: FacetLaw> Model<L> {
                 "node {p} has a non-finite position"
             )));
         }
-        if masses.lumped.len() != nn {
-            return Err(Error::Invalid(format!(
-                "masses.lumped has {} entries for {nn} nodes",
-                masses.lumped.len()
-            )));
-        }
+        crate::error::check_len("masses.lumped", masses.lumped.len(), nn)?;
         for (i, m) in masses.lumped.iter().enumerate() {
             if !m.iter().all(|v| v.is_finite() && *v > 0.0) {
                 return Err(Error::param(
@@ -256,12 +251,7 @@ impl<L: FacetLaw> Model<L> {
             }
         }
         if let Some(b) = &masses.block {
-            if b.len() != nn {
-                return Err(Error::Invalid(format!(
-                    "masses.block has {} entries for {nn} nodes",
-                    b.len()
-                )));
-            }
+            crate::error::check_len("masses.block", b.len(), nn)?;
         }
         let mut tet_v0 = Vec::with_capacity(tets.len());
         let mut tet_grad = Vec::with_capacity(tets.len());
@@ -532,13 +522,11 @@ impl<L: FacetLaw> Model<L> {
     /// each node by its own factor `factors[node]` (selective mass scaling, docs/solver.md);
     /// every factor must be finite and > 0.
     pub fn scale_node_masses(&mut self, factors: &[f64]) -> Result<()> {
-        if factors.len() != self.masses.lumped.len() {
-            return Err(Error::Invalid(format!(
-                "scale_node_masses: {} factors for {} nodes",
-                factors.len(),
-                self.masses.lumped.len()
-            )));
-        }
+        crate::error::check_len(
+            "scale_node_masses: factors",
+            factors.len(),
+            self.masses.lumped.len(),
+        )?;
         for (n, f) in factors.iter().enumerate() {
             check_positive(&format!("mass factor of node {n}"), *f)?;
         }
@@ -690,14 +678,8 @@ impl<L: FacetLaw> Model<L> {
         strains: Vec<[f64; 3]>,
         internal_work: f64,
     ) -> Result<()> {
-        if states.len() != self.n_facets() || strains.len() != self.n_facets() {
-            return Err(Error::Invalid(format!(
-                "{} states and {} strains for {} facets",
-                states.len(),
-                strains.len(),
-                self.n_facets()
-            )));
-        }
+        crate::error::check_len("states", states.len(), self.n_facets())?;
+        crate::error::check_len("strains", strains.len(), self.n_facets())?;
         self.committed = states;
         if keeps_strains::<L>() {
             self.strain_committed = strains;
@@ -741,13 +723,8 @@ impl<L: FacetLaw> Model<L> {
 
     fn evaluate(&mut self, q: &[Vec6], out: &mut [Vec6], in_place: bool) -> Result<()> {
         let nn = self.n_nodes();
-        if q.len() != nn || out.len() != nn {
-            return Err(Error::Invalid(format!(
-                "internal_forces: {} DOF blocks and {} output blocks for {nn} nodes",
-                q.len(),
-                out.len()
-            )));
-        }
+        crate::error::check_len("internal_forces: q", q.len(), nn)?;
+        crate::error::check_len("internal_forces: out", out.len(), nn)?;
         self.volumetric_strains(q);
         let bad = self.facet_loop(q, in_place);
         self.has_trial = !in_place;

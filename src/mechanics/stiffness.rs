@@ -4,7 +4,7 @@
 //! `F_f = ℓA* Bᵀ σ` (§5.1), the facet stiffness is `K_f = ℓA* Bᵀ D B` with `D = ∂σ/∂e`.
 
 use super::model::Model;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::law::FacetLaw;
 use crate::math::{Mat3, Vec3};
 use nalgebra::SMatrix;
@@ -40,15 +40,8 @@ pub struct CsrMatrix {
 impl CsrMatrix {
     /// `y = A x`. Errors if the lengths do not match the matrix.
     pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) -> Result<()> {
-        if x.len() != self.ncols || y.len() != self.nrows {
-            return Err(Error::Invalid(format!(
-                "CsrMatrix::mul_vec: x has {} and y {} entries for a {}×{} matrix",
-                x.len(),
-                y.len(),
-                self.nrows,
-                self.ncols
-            )));
-        }
+        crate::error::check_len("CsrMatrix::mul_vec: x", x.len(), self.ncols)?;
+        crate::error::check_len("CsrMatrix::mul_vec: y", y.len(), self.nrows)?;
         for (r, yr) in y.iter_mut().enumerate() {
             let mut s = 0.0;
             for p in self.row_ptr[r]..self.row_ptr[r + 1] {

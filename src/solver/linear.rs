@@ -253,12 +253,7 @@ impl FreeSystem {
         parallel: bool,
     ) -> Result<Self> {
         let nd = pattern.n_dofs();
-        if fixed.len() != nd {
-            return Err(Error::Invalid(format!(
-                "FreeSystem: {} DOF flags for {nd} DOFs",
-                fixed.len()
-            )));
-        }
+        crate::error::check_len("FreeSystem: fixed", fixed.len(), nd)?;
         if let LinearSolverKind::Cg {
             tolerance,
             max_iterations,
@@ -465,9 +460,9 @@ impl FreeSystem {
                 return Ok(FactorKind::Cholesky);
             }
             if mode == FactorMode::Spd {
-                return Err(Error::Invalid(
-                    "the tangent is not positive definite (Cholesky failed): singular tangent; \
-                     are all rigid-body motions constrained?"
+                return Err(Error::SingularTangent(
+                    "not positive definite (Cholesky failed); are all rigid-body motions \
+                     constrained?"
                         .into(),
                 ));
             }
@@ -502,8 +497,8 @@ impl FreeSystem {
             Default::default(),
         )
         .map_err(|e| {
-            Error::Invalid(format!(
-                "singular tangent (LU failed: {e:?}); are all rigid-body motions constrained?"
+            Error::SingularTangent(format!(
+                "LU failed ({e:?}); are all rigid-body motions constrained?"
             ))
         })?;
         Ok(FactorKind::Lu)
@@ -512,13 +507,7 @@ impl FreeSystem {
     /// Solves `K_ff x = b` in place (`rhs` = b on entry, x on exit; free-DOF order) with the last
     /// factorisation. A non-finite solution (singular tangent) is an error.
     pub fn solve(&mut self, rhs: &mut [f64]) -> Result<()> {
-        if rhs.len() != self.n {
-            return Err(Error::Invalid(format!(
-                "FreeSystem::solve: right-hand side of length {} for {} free DOFs",
-                rhs.len(),
-                self.n
-            )));
-        }
+        crate::error::check_len("FreeSystem::solve: rhs", rhs.len(), self.n)?;
         if self.n == 0 {
             return Ok(());
         }
@@ -527,9 +516,9 @@ impl FreeSystem {
         self.time += t0.elapsed().as_secs_f64();
         r?;
         if !rhs.iter().all(|v| v.is_finite()) {
-            return Err(Error::Invalid(
-                "singular tangent: the linear solve gave non-finite values; are all rigid-body \
-                 motions constrained?"
+            return Err(Error::SingularTangent(
+                "the linear solve gave non-finite values; are all rigid-body motions \
+                 constrained?"
                     .into(),
             ));
         }

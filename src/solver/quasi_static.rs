@@ -452,12 +452,7 @@ impl<L: FacetLaw> QuasiStatic<L> {
         }
         let mut fhat = vec![0.0; nd];
         if let Some(f) = &loading.force {
-            if f.len() != nn {
-                return Err(Error::Invalid(format!(
-                    "loading.force has {} entries for {nn} nodes",
-                    f.len()
-                )));
-            }
+            crate::error::check_len("loading.force", f.len(), nn)?;
             for (n, fv) in f.iter().enumerate() {
                 for c in 0..6 {
                     let v = fv[c];

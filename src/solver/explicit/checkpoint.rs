@@ -65,13 +65,11 @@ impl Explicit {
     ) -> Result<Explicit> {
         check_format(ckpt.format)?;
         let solver = ckpt.solver;
-        if solver.q_prev.len() != solver.q.len() {
-            return Err(Error::Invalid(format!(
-                "restore: the checkpoint has {} DOF blocks of the last step for {} nodes",
-                solver.q_prev.len(),
-                solver.q.len()
-            )));
-        }
+        crate::error::check_len(
+            "restore: the checkpoint's last-step DOF blocks",
+            solver.q_prev.len(),
+            solver.q.len(),
+        )?;
         if model.n_nodes() != solver.q.len() || solver.mass.len() != 6 * model.n_nodes() {
             return Err(Error::Invalid(format!(
                 "restore: checkpoint has {} nodes, model {}",

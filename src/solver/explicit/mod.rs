@@ -447,13 +447,8 @@ impl Explicit {
             ));
         }
         let nn = self.q.len();
-        if q0.len() != nn || v0.len() != nn {
-            return Err(Error::Invalid(format!(
-                "set_initial: {} and {} blocks for {nn} nodes",
-                q0.len(),
-                v0.len()
-            )));
-        }
+        crate::error::check_len("set_initial: q0", q0.len(), nn)?;
+        crate::error::check_len("set_initial: v0", v0.len(), nn)?;
         if q0
             .iter()
             .chain(&v0)
