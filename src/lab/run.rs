@@ -1012,7 +1012,12 @@ pub fn run_case_controlled(
     out.warnings.extend(super::warnings::mass_scaling_warning(
         out.summary.added_mass_fraction,
     ));
-    if let Some(f) = case.test.stop_below_peak {
+    // (Only the kinds that read the key stop on it: for the others it is warned as ignored.)
+    let stops = matches!(
+        kind,
+        "unconfined-compression" | "direct-tension" | "three-point-bending"
+    );
+    if let Some(f) = case.test.stop_below_peak.filter(|_| stops) {
         let rows = out.result.curve();
         if curve::record_fell_below_peak(rows, f) {
             out.summary.stopped_below_peak_at = rows.last().map(|r| r.time);
