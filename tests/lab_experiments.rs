@@ -234,6 +234,29 @@ fn notched_beam_bends_cracks_and_opens_its_mouth() {
     // Past the peak: softening and an opening mouth.
     assert!(b.final_force < 0.8 * b.peak_force);
     assert!(b.final_cmod > b.cmod_at_peak && b.cmod_at_peak > 0.0);
+
+    // `stop_below_peak_fraction = 0.8`: the same run ends at its first row below 0.8 × the
+    // peak load, its rows those of the full run up to there.
+    let stopping = BendingTest {
+        stop_below_peak_fraction: 0.8,
+        ..test.clone()
+    };
+    let law = Ldpm2011::new(Ldpm2011Params::benchmark_2026()).unwrap();
+    let s = run_bending(&meso, law, &stopping, opts).unwrap();
+    let k = r
+        .curve
+        .iter()
+        .enumerate()
+        .position(|(i, row)| {
+            let peak = r.curve[..=i].iter().fold(0.0f64, |p, q| p.max(q.stress));
+            row.strain > 0.0 && row.stress < 0.8 * peak
+        })
+        .expect("the full run falls below 0.8 of its peak");
+    assert_eq!(s.curve.len(), k + 1);
+    for (a, c) in r.curve.iter().zip(&s.curve) {
+        assert_eq!(a.force.to_bits(), c.force.to_bits());
+    }
+    assert!(s.steps < r.steps);
 }
 
 #[test]
