@@ -1013,10 +1013,7 @@ pub fn run_case_controlled(
         out.summary.added_mass_fraction,
     ));
     // (Only the kinds that read the key stop on it: for the others it is warned as ignored.)
-    let stops = matches!(
-        kind,
-        "unconfined-compression" | "direct-tension" | "three-point-bending"
-    );
+    let stops = super::warnings::test_key_applies("stop_below_peak", kind);
     if let Some(f) = case.test.stop_below_peak.filter(|_| stops) {
         let rows = out.result.curve();
         if curve::record_fell_below_peak(rows, f) {

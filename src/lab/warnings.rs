@@ -114,6 +114,14 @@ const TEST_KEYS: [(&str, &[&str]); 15] = [
     ),
 ];
 
+/// Whether the `[test]` key `key` of [`TEST_KEYS`] is read by test kind `kind` (`false` for a
+/// key not in that table).
+pub(crate) fn test_key_applies(key: &str, kind: &str) -> bool {
+    TEST_KEYS
+        .iter()
+        .any(|(k, kinds)| *k == key && kinds.contains(&kind))
+}
+
 /// `[test]` keys of the free-vibration test beyond [`TEST_KEYS`] (the table is fixed-size).
 const FREE_VIBRATION_ONLY: [&str; 1] = ["max_frequency"];
 
@@ -154,9 +162,7 @@ pub fn case_warnings(case: &Case, source: &str) -> Vec<String> {
     let ramp = t.ramp_time.unwrap_or(default_ramp);
     let end = t.end_time.or_else(|| default_end_time(kind));
     if let Some(end) = end {
-        let uses_ramp = TEST_KEYS
-            .iter()
-            .any(|(k, kinds)| *k == "ramp_time" && kinds.contains(&kind));
+        let uses_ramp = test_key_applies("ramp_time", kind);
         if uses_ramp && ramp > end && (t.ramp_time.is_some() || t.end_time.is_some()) {
             out.push(format!(
                 "test.ramp_time = {ramp} s{} exceeds test.end_time = {end} s{}: the load never \
