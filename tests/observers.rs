@@ -193,6 +193,59 @@ fn vtu_series_pvd_lists_every_frame_with_its_time() {
 }
 
 #[test]
+fn static_facet_data_is_written_once_unless_asked_for_every_frame() {
+    // The facets' unchanging cell data is in the first frame only; every frame has the same
+    // points and cells and the changing fields. With static_fields_every_frame(true) every
+    // frame is complete, and its changing fields are the same bytes.
+    let names = |b: &[u8]| -> Vec<String> {
+        let at = b
+            .windows(13)
+            .position(|w| w == b"<AppendedData")
+            .expect("appended data");
+        let head = String::from_utf8(b[..at].to_vec()).unwrap();
+        head.split("Name=\"")
+            .skip(1)
+            .map(|c| c[..c.find('"').unwrap()].to_string())
+            .collect()
+    };
+    let stat = ["area", "projected_area", "nodes", "tet", "normal"];
+    let mut sizes = Vec::new();
+    for every in [false, true] {
+        let (mut model, mut run, _, _) = bar();
+        let nodes = node_set(&model);
+        let facets = lattice::all_facets(model.positions(), model.tets());
+        let dir = tmp(&format!("static-{every}"));
+        let mut series = VtuSeries::new(&dir, &nodes, &facets, 10)
+            .unwrap()
+            .static_fields_every_frame(every);
+        run.run(&mut model, 25, &mut series).unwrap();
+        series.finish().unwrap();
+        let first = names(&std::fs::read(dir.join("facets-00000.vtu")).unwrap());
+        for s in stat {
+            assert!(first.iter().any(|n| n == s), "frame 0 lacks {s}: {first:?}");
+        }
+        for k in 1..4 {
+            let b = std::fs::read(dir.join(format!("facets-{k:05}.vtu"))).unwrap();
+            let later = names(&b);
+            for s in stat {
+                assert_eq!(later.iter().any(|n| n == s), every, "frame {k}, {s}");
+            }
+            for s in ["Points", "connectivity", "offsets", "types", "traction"] {
+                assert!(
+                    later.iter().any(|n| n == s),
+                    "frame {k} lacks {s}: {later:?}"
+                );
+            }
+            sizes.push((every, b.len()));
+        }
+    }
+    // The later frames are smaller without the static data.
+    for k in 0..3 {
+        assert!(sizes[k].1 < sizes[k + 3].1, "{sizes:?}");
+    }
+}
+
+#[test]
 fn an_ascii_series_is_text() {
     let (mut model, mut run, _, _) = bar();
     let nodes = node_set(&model);

@@ -7,8 +7,8 @@ use std::collections::BTreeMap;
 use std::io::Read;
 
 use ldpm::io::vtu::{
-    facets_grid, facets_grid_shared, CellType, FacetField, Values, VtuEncoding, VtuWriter,
-    VTU_BLOCK_SIZE,
+    facets_grid, facets_grid_shared, facets_grid_shared_bare, CellType, FacetField, Values,
+    VtuEncoding, VtuWriter, VTU_BLOCK_SIZE,
 };
 use ldpm::math::Vec3;
 
@@ -370,4 +370,36 @@ fn shared_vertices_draw_the_same_triangles() {
         }
     }
     assert_eq!(a.len(), b.len());
+}
+
+#[test]
+fn the_bare_facet_grid_is_the_shared_one_without_its_static_data() {
+    let spec = ldpm::specimen::SpecimenSpec::benchmark_prism(40.0, 40.0, 40.0).unwrap();
+    let (meso, _) = ldpm::mesostructure::Mesostructure::generate(&spec, 2).unwrap();
+    let damage: Vec<f64> = (0..meso.facets.len()).map(|k| k as f64 / 7.0).collect();
+    let fields = [("damage", FacetField::Scalar(&damage))];
+    let full = bytes_of(
+        &facets_grid_shared(&meso.facets, &fields).unwrap(),
+        VtuEncoding::Compressed,
+    );
+    let bare = bytes_of(
+        &facets_grid_shared_bare(&meso.facets, &fields).unwrap(),
+        VtuEncoding::Compressed,
+    );
+    let (np, nc, a) = read_appended(&full);
+    let (np_b, nc_b, b) = read_appended(&bare);
+    assert_eq!((np, nc), (np_b, nc_b));
+    let names: Vec<&str> = b.keys().map(|k| k.as_str()).collect();
+    assert_eq!(
+        names,
+        ["Points", "connectivity", "damage", "offsets", "types"],
+        "{names:?}"
+    );
+    for (name, arr) in &b {
+        assert_eq!(arr.bytes, a[name].bytes, "{name}");
+    }
+    for s in ["area", "projected_area", "nodes", "tet", "normal"] {
+        assert!(a.contains_key(s), "{s}");
+    }
+    assert!(bare.len() < full.len());
 }

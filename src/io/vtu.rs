@@ -714,18 +714,65 @@ pub fn facets_grid_shared(
     facets_grid_with(facets, fields, true)
 }
 
+/// The triangles of [`facets_grid_shared`] (the same points and cells) with the caller's
+/// `fields` only, without the unchanging cell data (`area`, `projected_area`, `nodes`, `tet`,
+/// `normal`): the later frames of a [`crate::solver::VtuSeries`], whose first frame carries
+/// that data once.
+pub fn facets_grid_shared_bare(
+    facets: &[Facet],
+    fields: &[(&str, FacetField<'_>)],
+) -> Result<VtuWriter> {
+    let mut g = facets_mesh(facets, true)?;
+    add_fields(&mut g, fields)?;
+    Ok(g)
+}
+
 fn facets_grid_with(
     facets: &[Facet],
     fields: &[(&str, FacetField<'_>)],
     shared: bool,
 ) -> Result<VtuWriter> {
+    let mut g = facets_mesh(facets, shared)?;
+    g.cell_scalars("area", &facets.iter().map(|f| f.area).collect::<Vec<_>>())?;
+    g.cell_scalars(
+        "projected_area",
+        &facets.iter().map(|f| f.projected_area).collect::<Vec<_>>(),
+    )?;
+    g.cell_data(
+        "nodes",
+        2,
+        Values::I64(facets.iter().flat_map(|f| f.nodes.map(i64::from)).collect()),
+    )?;
+    g.cell_data(
+        "tet",
+        1,
+        Values::I64(facets.iter().map(|f| f.tet as i64).collect()),
+    )?;
+    g.cell_vectors("normal", &facets.iter().map(|f| f.n).collect::<Vec<_>>())?;
+    add_fields(&mut g, fields)?;
+    Ok(g)
+}
+
+/// Adds the caller's per-facet `fields` as cell data.
+fn add_fields(g: &mut VtuWriter, fields: &[(&str, FacetField<'_>)]) -> Result<()> {
+    for (name, field) in fields {
+        match field {
+            FacetField::Scalar(v) => g.cell_scalars(name, v)?,
+            FacetField::Vector(v) => g.cell_vectors(name, v)?,
+        }
+    }
+    Ok(())
+}
+
+/// The facets as triangles (shared or own vertices), without cell data.
+fn facets_mesh(facets: &[Facet], shared: bool) -> Result<VtuWriter> {
     if 3 * facets.len() > u32::MAX as usize {
         return Err(Error::Invalid(format!(
             "too many facets ({}) for VTU ids",
             facets.len()
         )));
     }
-    let mut g = if shared {
+    Ok(if shared {
         // Points in the order of their first use; lookups only, so the order is deterministic.
         let mut index: std::collections::HashMap<[u64; 3], u32> = std::collections::HashMap::new();
         let mut pts = Vec::new();
@@ -747,30 +794,7 @@ fn facets_grid_with(
         let ids: Vec<u32> = (0..3 * facets.len() as u32).collect();
         g.add_cells(CellType::Triangle, &ids)?;
         g
-    };
-    g.cell_scalars("area", &facets.iter().map(|f| f.area).collect::<Vec<_>>())?;
-    g.cell_scalars(
-        "projected_area",
-        &facets.iter().map(|f| f.projected_area).collect::<Vec<_>>(),
-    )?;
-    g.cell_data(
-        "nodes",
-        2,
-        Values::I64(facets.iter().flat_map(|f| f.nodes.map(i64::from)).collect()),
-    )?;
-    g.cell_data(
-        "tet",
-        1,
-        Values::I64(facets.iter().map(|f| f.tet as i64).collect()),
-    )?;
-    g.cell_vectors("normal", &facets.iter().map(|f| f.n).collect::<Vec<_>>())?;
-    for (name, field) in fields {
-        match field {
-            FacetField::Scalar(v) => g.cell_scalars(name, v)?,
-            FacetField::Vector(v) => g.cell_vectors(name, v)?,
-        }
-    }
-    Ok(g)
+    })
 }
 
 /// Writes [`facets_grid`] to `path` (ASCII).

@@ -46,6 +46,14 @@ pub fn law_fields<L: FacetLaw>(model: &Model<L>) -> Vec<(String, Vec<f64>)> {
 /// fewer points), the ASCII one as before with three points per facet
 /// (docs/performance.md, "Ninth session: VTU output").
 ///
+/// The facets' unchanging cell data (`area`, `projected_area` mm², `nodes`, `tet`, `normal`) is
+/// written once, in the first frame's `facets-00000.vtu`; the later binary frames carry the
+/// triangles and the fields that change ([`vtu::facets_grid_shared_bare`]), a third smaller
+/// (docs/performance.md, "Fourteenth session"). In ParaView, open `facets-00000.vtu` beside
+/// the series for those fields (or combine them with the *Append Attributes* filter).
+/// [`VtuSeries::static_fields_every_frame`] writes them in every frame, as before; the ASCII
+/// encoding always does.
+///
 /// Errors (a file that cannot be written, a model that does not match the node set or the
 /// facets) stop the run; [`VtuSeries::finish`] returns them.
 pub struct VtuSeries<'a> {
@@ -57,9 +65,12 @@ pub struct VtuSeries<'a> {
     next_time: f64,
     time_scale: f64,
     encoding: VtuEncoding,
-    /// The unchanging part of the frames (nodes with their diameters, facets with their
-    /// geometry and static cell data), built at the first frame.
-    templates: Option<(vtu::VtuWriter, vtu::VtuWriter)>,
+    /// The unchanging part of the frames, built at the first frame: the nodes with their
+    /// diameters, the facets with their geometry and static cell data, and (binary encodings)
+    /// the facets' geometry alone for the later frames.
+    templates: Option<(vtu::VtuWriter, vtu::VtuWriter, Option<vtu::VtuWriter>)>,
+    /// Whether every frame carries the facets' static cell data (else the first only).
+    static_every_frame: bool,
     entries: Vec<(f64, String)>,
     last_step: Option<usize>,
     err: Option<Error>,
@@ -83,6 +94,7 @@ impl<'a> VtuSeries<'a> {
             time_scale: 1.0,
             encoding: VtuEncoding::default(),
             templates: None,
+            static_every_frame: false,
             entries: Vec::new(),
             last_step: None,
             err: None,
@@ -108,6 +120,15 @@ impl<'a> VtuSeries<'a> {
     /// Writes the files in `encoding` (default [`VtuEncoding::Compressed`]).
     pub fn encoding(mut self, encoding: VtuEncoding) -> Self {
         self.encoding = encoding;
+        self.templates = None;
+        self
+    }
+
+    /// Writes the facets' static cell data (`area`, `projected_area`, `nodes`, `tet`,
+    /// `normal`) in every frame (`true`), not only in the first (`false`, the default): larger
+    /// files, each frame complete in itself.
+    pub fn static_fields_every_frame(mut self, every: bool) -> Self {
+        self.static_every_frame = every;
         self.templates = None;
         self
     }
@@ -162,13 +183,22 @@ impl<'a> VtuSeries<'a> {
         if self.templates.is_none() {
             // ASCII frames keep the text files of before (three own points per facet); the
             // binary ones share the facet vertices (vtu::facets_grid_shared).
-            let facets = match self.encoding {
-                VtuEncoding::Ascii => vtu::facets_grid(self.facets, &[])?,
-                _ => vtu::facets_grid_shared(self.facets, &[])?,
+            let (facets, bare) = match self.encoding {
+                VtuEncoding::Ascii => (vtu::facets_grid(self.facets, &[])?, None),
+                _ if self.static_every_frame => (vtu::facets_grid_shared(self.facets, &[])?, None),
+                _ => (
+                    vtu::facets_grid_shared(self.facets, &[])?,
+                    Some(vtu::facets_grid_shared_bare(self.facets, &[])?),
+                ),
             };
-            self.templates = Some((vtu::particles_grid(self.nodes)?, facets));
+            self.templates = Some((vtu::particles_grid(self.nodes)?, facets, bare));
         }
-        let (nodes_grid, facets_grid) = self.templates.as_ref().expect("built above");
+        let (nodes_grid, full, bare) = self.templates.as_ref().expect("built above");
+        // The first frame of the series (also of a resumed one) carries the static data.
+        let facets_grid = match bare {
+            Some(b) if k > 0 => b,
+            _ => full,
+        };
         let mut g = nodes_grid.clone();
         let u: Vec<Vec3> = ctx.q.iter().map(|q| Vec3::new(q[0], q[1], q[2])).collect();
         let th: Vec<Vec3> = ctx.q.iter().map(|q| Vec3::new(q[3], q[4], q[5])).collect();
