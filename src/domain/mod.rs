@@ -1,15 +1,16 @@
 //! Specimens: the [`Domain`] trait and the built-in shapes, plus surface-node generation
 //! (formulation §2.5).
 //!
-//! Shapes (all lengths in mm):
+//! Shapes (all lengths in mm), each a variant of [`Shape`] (name, sizes and the questions the
+//! rest of the crate asks a shape) with its domain type:
 //!
-//! | shape | type | size |
-//! |---|---|---|
-//! | `prism` | [`Prism`] | `[0,LX]×[0,LY]×[0,LZ]` |
-//! | `cylinder` | [`Cylinder`] | diameter `D`, height `H`, axis z, centred on x = y = 0, `0 ≤ z ≤ H` |
-//! | `dogbone` | [`Dogbone`] | `W` (x) × `T` (y) × `H` (z), neck `w` over gauge length `g` |
-//! | `notched-prism` | [`NotchedPrism`] | `LX × LY × LZ`, notch of width `b` and depth `a` in face y = 0 |
-//! | `mesh` | [`MeshDomain`] | a closed, consistently oriented triangle mesh (STL or OBJ) |
+//! | shape | [`Shape`] | type | size |
+//! |---|---|---|---|
+//! | `prism` | [`Shape::Prism`] | [`Prism`] | `[0,LX]×[0,LY]×[0,LZ]` |
+//! | `cylinder` | [`Shape::Cylinder`] | [`Cylinder`] | diameter `D`, height `H`, axis z, centred on x = y = 0, `0 ≤ z ≤ H` |
+//! | `dogbone` | [`Shape::Dogbone`] | [`Dogbone`] | `W` (x) × `T` (y) × `H` (z), neck `w` over gauge length `G` |
+//! | `notched-prism` | [`Shape::NotchedPrism`] | [`NotchedPrism`] | `LX × LY × LZ`, notch of width `b` and depth `a` in face y = 0 |
+//! | `mesh` | [`Shape::Mesh`] | [`MeshDomain`] | a closed, consistently oriented triangle mesh (STL or OBJ) |
 //!
 //! ## Surface nodes (§2.5)
 //!
@@ -55,6 +56,7 @@ mod notched_prism;
 mod parry_adapter;
 mod prism;
 mod profile;
+mod shape;
 pub(crate) mod surface;
 
 pub use cylinder::Cylinder;
@@ -62,8 +64,9 @@ pub use dogbone::Dogbone;
 pub use mesh::{write_stl_ascii, MeshDomain, MeshOptions};
 pub use notched_prism::NotchedPrism;
 pub use prism::Prism;
+pub use shape::{min_notch_width, FacetingAllowance, RecoveryHints, Shape};
 
-use crate::error::{check_positive, Error, Result};
+use crate::error::Result;
 use crate::math::Vec3;
 use rand::rngs::ChaCha8Rng;
 use std::path::Path;
@@ -109,82 +112,19 @@ pub fn default_surface_spacing(d0: f64) -> f64 {
     1.5 * d0
 }
 
-/// Smallest size (mm) [`from_spec`] accepts for a specimen dimension: 1 µm. Smaller sizes are
-/// unit mistakes (no concrete particle fits) and reach floating-point underflow.
+/// Smallest size (mm) [`Shape::parse`] accepts for a specimen dimension: 1 µm. Smaller sizes
+/// are unit mistakes (no concrete particle fits) and reach floating-point underflow.
 pub const MIN_SIZE: f64 = 1e-3;
 
-/// Largest size (mm) [`from_spec`] accepts for a specimen dimension: 1 km.
+/// Largest size (mm) [`Shape::parse`] accepts for a specimen dimension: 1 km.
 pub const MAX_SIZE: f64 = 1e6;
 
 /// Builds a domain from a shape name and its sizes (mm), as on the command line:
-/// `prism` LX,LY,LZ; `cylinder` D,H; `dogbone` W,H,T,G,w; `notched-prism` LX,LY,LZ,b,a;
-/// `mesh` (no sizes, `mesh` = the STL or OBJ file).
-/// Every size must lie in [[`MIN_SIZE`], [`MAX_SIZE`]].
+/// [`Shape::parse`]`(shape, size, mesh)?.`[`domain`](Shape::domain)`()` (`prism` LX,LY,LZ;
+/// `cylinder` D,H; `dogbone` W,H,T,G,w; `notched-prism` LX,LY,LZ,b,a; `mesh` no sizes,
+/// `mesh` = the STL or OBJ file). Every size must lie in [[`MIN_SIZE`], [`MAX_SIZE`]].
 pub fn from_spec(shape: &str, size: &[f64], mesh: Option<&Path>) -> Result<Box<dyn Domain>> {
-    let want = |n: usize, names: &str| -> Result<()> {
-        if size.len() != n {
-            return Err(Error::Invalid(format!(
-                "shape {shape} needs {n} sizes ({names}), got {}",
-                size.len()
-            )));
-        }
-        for (v, name) in size.iter().zip(names.split(',')) {
-            check_positive(name, *v)?;
-            if !(MIN_SIZE..=MAX_SIZE).contains(v) {
-                return Err(Error::param(
-                    name,
-                    format!("{v:e}"),
-                    &format!(
-                        "sizes are in mm and a specimen's must lie in [{MIN_SIZE}, {MAX_SIZE:e}] \
-                         mm (a 0.1 m edge is 100 mm)"
-                    ),
-                ));
-            }
-        }
-        Ok(())
-    };
-    if shape != "mesh" && mesh.is_some() {
-        return Err(Error::Invalid(format!(
-            "a mesh file is only used with shape mesh, not {shape}"
-        )));
-    }
-    match shape {
-        "prism" => {
-            want(3, "LX,LY,LZ")?;
-            Ok(Box::new(Prism::new(size[0], size[1], size[2])?))
-        }
-        "cylinder" => {
-            want(2, "D,H")?;
-            Ok(Box::new(Cylinder::new(size[0], size[1])?))
-        }
-        "dogbone" => {
-            want(5, "W,H,T,G,w")?;
-            Ok(Box::new(Dogbone::new(
-                size[0], size[1], size[2], size[3], size[4],
-            )?))
-        }
-        "notched-prism" => {
-            want(5, "LX,LY,LZ,b,a")?;
-            Ok(Box::new(NotchedPrism::new(
-                size[0], size[1], size[2], size[3], size[4],
-            )?))
-        }
-        "mesh" => {
-            if !size.is_empty() {
-                return Err(Error::Invalid(format!(
-                    "shape mesh takes no sizes, got {}",
-                    size.len()
-                )));
-            }
-            let path = mesh.ok_or_else(|| {
-                Error::Invalid("shape mesh needs a mesh file (STL or OBJ)".to_string())
-            })?;
-            Ok(Box::new(MeshDomain::from_file(path)?))
-        }
-        other => Err(Error::Invalid(format!(
-            "unknown shape {other:?}: expected prism, cylinder, dogbone, notched-prism or mesh"
-        ))),
-    }
+    Shape::parse(shape, size, mesh)?.domain()
 }
 
 #[cfg(test)]
