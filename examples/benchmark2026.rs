@@ -121,8 +121,7 @@ fn parse_args() -> Result<Args> {
 
 fn spec(shape: &str, size: &[f64], spacing: Option<f64>) -> Result<SpecimenSpec> {
     let mut s = SpecimenSpec::benchmark_prism(100.0, 100.0, 200.0)?;
-    s.shape = shape.into();
-    s.size = size.to_vec();
+    s.shape = ldpm::domain::Shape::parse(shape, size, None)?;
     s.placement.surface_spacing = spacing;
     s.density = Ldpm2011Params::benchmark_2026().rho;
     Ok(s)

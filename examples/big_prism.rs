@@ -14,7 +14,6 @@
 
 use std::time::Instant;
 
-use ldpm::domain::Prism;
 use ldpm::geometry::cells::Cells;
 use ldpm::geometry::delaunay::{remove_flat_tets, Delaunay};
 use ldpm::geometry::tessellation::tessellate;
@@ -48,7 +47,7 @@ fn gb(kb: Option<u64>) -> String {
 
 /// Runs the pipeline of a convex specimen layer by layer, printing time and memory per phase.
 fn phases(spec: &SpecimenSpec, seed: u64) -> Result<(), Box<dyn std::error::Error>> {
-    let dom = Prism::new(spec.size[0], spec.size[1], spec.size[2])?;
+    let dom = spec.shape.domain()?;
     let dist = Fuller::new(spec.d0, spec.da, spec.fuller_exponent)?;
     let phase = |name: &str, t: Instant| {
         let peak = peak_rss_kb();
@@ -63,7 +62,7 @@ fn phases(spec: &SpecimenSpec, seed: u64) -> Result<(), Box<dyn std::error::Erro
     println!("phases (seed {seed}):");
     let can_reset = reset_peak();
     let t = Instant::now();
-    let (nodes, _) = placement::generate(&dom, &dist, &spec.mix, &spec.placement, seed)?;
+    let (nodes, _) = placement::generate(dom.as_ref(), &dist, &spec.mix, &spec.placement, seed)?;
     phase("placement", t);
     let t = Instant::now();
     let dt = Delaunay::build(&nodes.positions)?;

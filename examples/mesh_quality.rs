@@ -15,6 +15,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
+use ldpm::domain::Shape;
 use ldpm::geometry::quality::min_node_distance;
 use ldpm::lab::generate::benchmark_stable_time_step;
 use ldpm::mesostructure::Mesostructure;
@@ -27,8 +28,9 @@ fn main() -> ldpm::Result<()> {
         return Err(ldpm::Error::Invalid(usage.into()));
     }
     let mut spec = SpecimenSpec::benchmark_prism(1.0, 1.0, 1.0)?;
-    spec.shape = args[0].clone();
-    spec.size = if args[1] == "-" {
+    let name = args[0].clone();
+    let mut mesh: Option<PathBuf> = None;
+    let sizes: Vec<f64> = if args[1] == "-" {
         Vec::new()
     } else {
         args[1]
@@ -61,7 +63,7 @@ fn main() -> ldpm::Result<()> {
         }
         let v = args.get(k + 1).cloned().unwrap_or_default();
         match args[k].as_str() {
-            "--mesh" => spec.mesh = Some(PathBuf::from(v)),
+            "--mesh" => mesh = Some(PathBuf::from(v)),
             "--seeds" => {
                 seeds = v
                     .split(',')
@@ -86,29 +88,31 @@ fn main() -> ldpm::Result<()> {
     }
     // `stl:SHAPE SIZES --chords N`: the built-in shape written as an STL with N chords per
     // half turn of every arc, and meshed as `shape = "mesh"`.
-    if let Some(base) = spec.shape.strip_prefix("stl:").map(str::to_string) {
-        let z = &spec.size;
-        let (v, t) = match base.as_str() {
-            "notched-prism" if z.len() == 5 => {
-                ldpm::domain::NotchedPrism::new(z[0], z[1], z[2], z[3], z[4])?.triangle_mesh(chords)
+    if let Some(base) = name.strip_prefix("stl:") {
+        let (v, t) = match Shape::parse(base, &sizes, None)? {
+            Shape::NotchedPrism { lx, ly, lz, b, a } => {
+                ldpm::domain::NotchedPrism::new(lx, ly, lz, b, a)?.triangle_mesh(chords)
             }
-            "dogbone" if z.len() == 5 => {
-                ldpm::domain::Dogbone::new(z[0], z[1], z[2], z[3], z[4])?.triangle_mesh(chords)
-            }
-            "cylinder" if z.len() == 2 => {
-                ldpm::domain::Cylinder::new(z[0], z[1])?.triangle_mesh(chords)
-            }
+            Shape::Dogbone {
+                width,
+                height,
+                thickness,
+                gauge,
+                neck,
+            } => ldpm::domain::Dogbone::new(width, height, thickness, gauge, neck)?
+                .triangle_mesh(chords),
+            Shape::Cylinder { d, h } => ldpm::domain::Cylinder::new(d, h)?.triangle_mesh(chords),
             _ => {
                 return Err(ldpm::Error::Invalid(format!(
-                    "stl:{base} {z:?}: unsupported"
+                    "stl:{base} {sizes:?}: unsupported"
                 )))
             }
         };
         let path = std::env::temp_dir().join(format!("ldpm-{base}-{}.stl", std::process::id()));
         ldpm::domain::write_stl_ascii(&path, &v, &t)?;
-        spec.shape = "mesh".into();
-        spec.size.clear();
-        spec.mesh = Some(path);
+        spec.shape = Shape::Mesh { path };
+    } else {
+        spec.shape = Shape::parse(&name, &sizes, mesh.as_deref())?;
     }
     if tets_only {
         // Generation and tetrahedralization only (no tessellation): the large-specimen timing.

@@ -95,6 +95,7 @@ pub use serde;
 /// and of this page (generate a mesostructure, pick or write a facet law, build a model, run
 /// a solver or a lab test, observe it).
 pub mod prelude {
+    pub use crate::domain::Shape;
     pub use crate::error::{Error, Result};
     pub use crate::lab::axial::{run_axial, AxialTest, Direction, Platens};
     pub use crate::law::{Elastic, FacetInfo, FacetLaw, FacetStrain, Ldpm2011, Ldpm2011Params};

@@ -6,10 +6,9 @@
 //! ([`crate::geometry::delaunay`], [`crate::geometry::region`]), and the tessellation and cells
 //! ([`Mesostructure::from_parts`]).
 
-use std::path::PathBuf;
 use std::time::Instant;
 
-use crate::domain::{self, Domain};
+use crate::domain::{self, Domain, Shape};
 use crate::error::{check_positive, Error, Result};
 use crate::geometry::delaunay::{remove_flat_tets, Delaunay};
 use crate::geometry::region::{sagitta, tetrahedralize_region, RecoveryOptions, Region};
@@ -21,15 +20,16 @@ use crate::placement::{self, GenerationReport, PlacementOptions};
 use crate::psd::{Fuller, MixDesign};
 
 /// A specimen and its concrete: everything [`Mesostructure::generate`] needs besides the seed.
+///
+/// Serialized with the shape's command-line form in place (`"shape": "prism", "size": [..],
+/// "mesh": null`, then `d0`, ...).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SpecimenSpec {
-    /// `prism | cylinder | dogbone | notched-prism | mesh` (see [`domain::from_spec`]).
-    pub shape: String,
-    /// Sizes, mm (`prism` LX,LY,LZ; `cylinder` D,H; `dogbone` W,H,T,G,w;
-    /// `notched-prism` LX,LY,LZ,b,a; none for `mesh`).
-    pub size: Vec<f64>,
-    /// STL or OBJ file for `shape = "mesh"`.
-    pub mesh: Option<PathBuf>,
+    /// The shape and its sizes, mm ([`Shape::parse`] reads the command-line form: `prism`
+    /// LX,LY,LZ; `cylinder` D,H; `dogbone` W,H,T,G,w; `notched-prism` LX,LY,LZ,b,a; `mesh`
+    /// and a file).
+    #[serde(flatten)]
+    pub shape: Shape,
     /// Minimum simulated particle size d0, mm.
     pub d0: f64,
     /// Maximum aggregate size da, mm.
@@ -51,9 +51,7 @@ impl SpecimenSpec {
     /// air 3 %, ρ = 2.338e-9 t/mm³) in a prism of `lx × ly × lz` mm.
     pub fn benchmark_prism(lx: f64, ly: f64, lz: f64) -> Result<Self> {
         Ok(SpecimenSpec {
-            shape: "prism".into(),
-            size: vec![lx, ly, lz],
-            mesh: None,
+            shape: Shape::Prism { lx, ly, lz },
             d0: 6.0,
             da: 12.0,
             fuller_exponent: 0.5,
@@ -106,14 +104,7 @@ impl Region for DomainRegion<'_> {
     }
 }
 
-/// The narrowest notch (mm) a notched prism of a mix with minimum particle size `d0` (mm) may
-/// have: `d0/6`. Down to it the notch walls' matched rows mesh without boundary recovery and
-/// the stable explicit step stays above half that of the un-notched prism (measured for
-/// d0 = 6 mm, docs/meshing.md); narrower notches shrink the step further (0.42× at b = d0/12)
-/// and are refused.
-pub fn min_notch_width(d0: f64) -> f64 {
-    d0 / 6.0
-}
+pub use crate::domain::min_notch_width;
 
 /// Relative volume below which a tet counts as flat (formulation §3.1: |V| < 1e-12·ℓ³).
 const FLAT_TOL: f64 = 1e-12;
@@ -257,23 +248,9 @@ fn generate_tets_with_progress(
         })
     };
     check_positive("density", spec.density)?;
-    let dom = domain::from_spec(&spec.shape, &spec.size, spec.mesh.as_deref())?;
+    let dom = spec.shape.domain()?;
     let dist = Fuller::new(spec.d0, spec.da, spec.fuller_exponent)?;
-    if spec.shape == "notched-prism" {
-        let b = spec.size[3];
-        let b_min = min_notch_width(spec.d0);
-        if b < b_min {
-            return Err(Error::param(
-                "b",
-                b,
-                &format!(
-                    "notch narrower than this mix resolves: the smallest notch width \
-                     supported for d0 = {} mm is {b_min} mm (d0/6)",
-                    spec.d0
-                ),
-            ));
-        }
-    }
+    spec.shape.check_resolution(spec.d0)?;
     report(GenerationPhase::Placement);
     let (nodes, generation) =
         placement::generate(dom.as_ref(), &dist, &spec.mix, &spec.placement, seed)?;
@@ -462,17 +439,13 @@ fn conform_volume(dom: &dyn Domain, nodes: &mut NodeSet, tets: &[[u32; 4]]) -> R
     Ok(())
 }
 
-fn is_convex(shape: &str) -> bool {
-    matches!(shape, "prism" | "cylinder")
-}
-
 fn tetrahedralize(
     dom: &dyn Domain,
     spec: &SpecimenSpec,
     nodes: NodeSet,
     generation: &GenerationReport,
 ) -> Result<(NodeSet, Vec<[u32; 4]>, usize, usize)> {
-    if is_convex(&spec.shape) {
+    if spec.shape.is_convex() {
         let dt = Delaunay::build(&nodes.positions)?;
         let (tets, removed) = peel_flat(&nodes.positions, dt.tets())?;
         return Ok((nodes, tets, 0, removed));
@@ -482,28 +455,18 @@ fn tetrahedralize(
     let mut spacing = h / 3.0;
     let mut tolerance = 0.05 * spec.d0;
     let mut thinnest = spec.d0;
-    let mut notch = None;
-    match spec.shape.as_str() {
-        "notched-prism" => {
-            let b = spec.size[3];
-            spacing = spacing.min(b / 3.0);
-            thinnest = thinnest.min(b);
-            // The round tip is meshed by chords (thin rows, domain::profile): tets on them may
-            // leave the arc by the tip deviation, there and only there.
-            let dom = domain::NotchedPrism::new(
-                spec.size[0],
-                spec.size[1],
-                spec.size[2],
-                spec.size[3],
-                spec.size[4],
-            )?;
-            notch = Some((dom, h));
-        }
-        "dogbone" => {
-            let r = 0.5 * (spec.size[0] - spec.size[4]);
-            tolerance = tolerance.max(sagitta(1.5 * h, r));
-        }
-        _ => {}
+    let hints = spec.shape.recovery_hints()?;
+    if let Some(b) = hints.thinnest_feature {
+        spacing = spacing.min(b / 3.0);
+        thinnest = thinnest.min(b);
+    }
+    // The round tip of a notch is meshed by chords (thin rows, domain::profile): tets on them
+    // may leave the arc by the tip deviation, there and only there.
+    let notch = hints.notch.map(|n| (n, h));
+    // Smooth concave parts meshed by chords (the dogbone's cut-outs): chords between surface
+    // nodes run outside by their sagitta.
+    if let Some(r) = hints.concave_radius {
+        tolerance = tolerance.max(sagitta(1.5 * h, r));
     }
     // A mesh's smooth concave parts (a dogbone's cut-outs given as chords): chords between
     // surface nodes run outside by their sagitta, as on the built-in dogbone. Only for
@@ -523,20 +486,13 @@ fn tetrahedralize(
     opts.min_node_distance = 0.5 * thinnest;
     let region = DomainRegion { domain: dom, notch };
     let (points, tets, report) =
-        tetrahedralize_region(&nodes.positions, &region, &opts).map_err(|e| {
-            match (e, spec.shape.as_str()) {
-                (Error::Geometry(m), "mesh") => Error::Geometry(format!(
-                    "{m}. In a mesh specimen, a feature that turns on a scale below the surface \
-                 spacing h = {h} mm cannot be meshed without nodes closer than {:.3} mm: a \
-                 round notch tip of many facets (give it as at most three facets meeting at \
-                 more than the feature angle, a flat or V-shaped tip), or a concave cut-out of \
-                 a few coarse facets whose edges turn by more than the feature angle (give its \
-                 arc as finer chords, 8 or more per half turn, so that its edges count as \
-                 smooth); or use the built-in shape (notched-prism, dogbone; docs/meshing.md)",
-                    opts.min_node_distance
-                )),
-                (e, _) => e,
-            }
+        tetrahedralize_region(&nodes.positions, &region, &opts).map_err(|e| match e {
+            Error::Geometry(m) => match spec.shape.recovery_failure_hint(h, opts.min_node_distance)
+            {
+                Some(hint) => Error::Geometry(format!("{m}. {hint}")),
+                None => Error::Geometry(m),
+            },
+            e => e,
         })?;
     let (tets, removed) = peel_flat(&points, &tets)?;
     let added = report.added_nodes;
@@ -581,8 +537,7 @@ mod tests {
 
     fn small(shape: &str, size: Vec<f64>) -> SpecimenSpec {
         SpecimenSpec {
-            shape: shape.into(),
-            size,
+            shape: Shape::parse(shape, &size, None).unwrap(),
             d0: 4.0,
             da: 8.0,
             ..SpecimenSpec::benchmark_prism(1.0, 1.0, 1.0).unwrap()
@@ -636,11 +591,24 @@ mod tests {
     }
 
     #[test]
+    fn a_spec_serializes_with_the_shape_in_its_command_line_form() {
+        // The JSON of the string-typed spec before `Shape`: shape, size, mesh, then the rest.
+        let spec = SpecimenSpec::benchmark_prism(50.0, 60.0, 70.0).unwrap();
+        let json = serde_json::to_string(&spec).unwrap();
+        assert!(
+            json.starts_with(r#"{"shape":"prism","size":[50.0,60.0,70.0],"mesh":null,"d0":6.0,"#),
+            "{json}"
+        );
+        assert_eq!(serde_json::from_str::<SpecimenSpec>(&json).unwrap(), spec);
+        let bad = json.replace("[50.0,60.0,70.0]", "[50.0,60.0]");
+        assert!(serde_json::from_str::<SpecimenSpec>(&bad).is_err());
+    }
+
+    #[test]
     fn bad_specs_are_errors() {
         let mut spec = small("prism", vec![30.0, 30.0, 40.0]);
         spec.density = -1.0;
         assert!(Mesostructure::generate(&spec, 1).is_err());
-        let spec = small("sphere", vec![30.0]);
-        assert!(Mesostructure::generate(&spec, 1).is_err());
+        assert!(Shape::parse("sphere", &[30.0], None).is_err());
     }
 }

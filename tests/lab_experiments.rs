@@ -14,8 +14,7 @@ use ldpm::specimen::SpecimenSpec;
 
 fn generate(shape: &str, size: &[f64], seed: u64) -> Mesostructure {
     let mut s = SpecimenSpec::benchmark_prism(1.0, 1.0, 1.0).unwrap();
-    s.shape = shape.into();
-    s.size = size.to_vec();
+    s.shape = ldpm::domain::Shape::parse(shape, size, None).unwrap();
     Mesostructure::generate(&s, seed).unwrap().0
 }
 

@@ -13,8 +13,7 @@ const ALPHA: f64 = 0.25;
 
 fn meso(shape: &str, size: &[f64]) -> Mesostructure {
     let mut s = SpecimenSpec::benchmark_prism(1.0, 1.0, 1.0).unwrap();
-    s.shape = shape.into();
-    s.size = size.to_vec();
+    s.shape = ldpm::domain::Shape::parse(shape, size, None).unwrap();
     Mesostructure::generate(&s, 5).unwrap().0
 }
 

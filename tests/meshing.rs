@@ -6,7 +6,7 @@
 
 mod common;
 
-use ldpm::domain::{write_stl_ascii, Domain, MeshDomain, NotchedPrism};
+use ldpm::domain::{write_stl_ascii, Domain, MeshDomain, NotchedPrism, Shape};
 use ldpm::geometry::quality::min_node_distance;
 use ldpm::lab::generate::benchmark_stable_time_step;
 use ldpm::math::Vec3;
@@ -60,9 +60,7 @@ fn notched_stl(size: [f64; 5], d0: f64, tip: usize, name: &str) -> SpecimenSpec 
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join(name);
     write_stl_ascii(&path, &v, &t).unwrap();
-    let mut s = spec("mesh", &[], d0);
-    s.mesh = Some(path);
-    s
+    common::mesh_spec(path, d0)
 }
 
 fn check_notched_spec(s: &SpecimenSpec, size: [f64; 5], d0: f64, tip: f64, seeds: &[u64]) {
@@ -83,9 +81,8 @@ fn check_notched_spec(s: &SpecimenSpec, size: [f64; 5], d0: f64, tip: f64, seeds
         let (d, _, _) = min_node_distance(&meso.nodes.positions).unwrap();
         assert_eq!(d, sum.min_node_distance);
         // The tip chords of an STL change the volume by far less than 0.1 %.
-        let v = if s.shape == "mesh" {
-            let m = MeshDomain::from_file(s.mesh.as_ref().unwrap()).unwrap();
-            m.volume()
+        let v = if let Shape::Mesh { path } = &s.shape {
+            MeshDomain::from_file(path).unwrap().volume()
         } else {
             dom.volume()
         };
@@ -156,8 +153,7 @@ fn a_dogbone_given_as_a_smooth_stl_meshes_like_the_built_in() {
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("dogbone16.stl");
     write_stl_ascii(&path, &v, &t).unwrap();
-    let mut s = spec("mesh", &[], d0);
-    s.mesh = Some(path.clone());
+    let s = common::mesh_spec(path.clone(), d0);
     let volume = MeshDomain::from_file(&path).unwrap().volume();
     // The hull of the dogbone: the W × T × H block (x, y, z).
     let hull = spec("prism", &[size[0], size[2], size[1]], d0);

@@ -45,10 +45,10 @@ fn generate_valid(
     vol_tol: f64,
     edge_out: f64,
 ) -> (Mesostructure, Box<dyn Domain>) {
-    let what = format!("{} {:?}", spec.shape, spec.size);
+    let what = format!("{} {:?}", spec.shape.name(), spec.shape.sizes());
     let (m, summary) =
         Mesostructure::generate(spec, seed).unwrap_or_else(|e| panic!("{what}: {e}"));
-    let dom = domain::from_spec(&spec.shape, &spec.size, spec.mesh.as_deref()).unwrap();
+    let dom = spec.shape.domain().unwrap();
     let n = m.nodes.len();
     assert!(m.nodes.n_particles() > 0 && m.nodes.n_surface > 0, "{what}");
     assert_eq!(summary.mesostructure, m.summary(), "{what}");
@@ -152,8 +152,8 @@ fn check_deterministic(spec: &SpecimenSpec, seed: u64, m: &Mesostructure) {
     assert!(
         again == *m,
         "{} {:?}: same seed, different mesostructure",
-        spec.shape,
-        spec.size
+        spec.shape.name(),
+        spec.shape.sizes()
     );
 }
 
@@ -198,8 +198,8 @@ fn golden_counts_guard_against_regressions() {
         let (m, _) = Mesostructure::generate(&s, seed).unwrap();
         println!(
             "{} {:?} seed {seed}: {} tets, {} facets",
-            s.shape,
-            s.size,
+            s.shape.name(),
+            s.shape.sizes(),
             m.tets.len(),
             m.facets.len()
         );
@@ -207,8 +207,8 @@ fn golden_counts_guard_against_regressions() {
             (m.tets.len(), m.facets.len()),
             (tets, facets),
             "{} {:?}",
-            s.shape,
-            s.size
+            s.shape.name(),
+            s.shape.sizes()
         );
     }
 }
@@ -334,11 +334,7 @@ fn stl_mesh_l_prism_is_valid_and_deterministic() {
     let (v, t) = l_prism(a, b, h);
     let path = tmp("l-prism.stl");
     domain::write_stl_ascii(&path, &v, &t).unwrap();
-    let s = SpecimenSpec {
-        size: vec![],
-        mesh: Some(path),
-        ..spec("mesh", &[], 4.0)
-    };
+    let s = common::mesh_spec(path, 4.0);
     // Polyhedral: the tets fill it exactly (round-off only).
     let (m, dom) = generate_valid(&s, 8, 1e-10, 1e-9);
     // The mesh volume is the L's area times the height.

@@ -781,8 +781,7 @@ fn cylinder_twist_slides_on_radial_normal_supports() {
     use ldpm::mesostructure::Mesostructure;
     use ldpm::specimen::SpecimenSpec;
     let mut s = SpecimenSpec::benchmark_prism(1.0, 1.0, 1.0).unwrap();
-    s.shape = "cylinder".into();
-    s.size = vec![40.0, 40.0];
+    s.shape = ldpm::domain::Shape::Cylinder { d: 40.0, h: 40.0 };
     let meso = Mesostructure::generate(&s, 5).unwrap().0;
     let x = meso.nodes.positions.clone();
     let zmin = x.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
@@ -899,8 +898,7 @@ fn lab_tilting_platen_and_frictionless_sleeve() {
     );
 
     let mut cyl = SpecimenSpec::benchmark_prism(1.0, 1.0, 1.0).unwrap();
-    cyl.shape = "cylinder".into();
-    cyl.size = vec![40.0, 40.0];
+    cyl.shape = ldpm::domain::Shape::Cylinder { d: 40.0, h: 40.0 };
     let (meso, _) = Mesostructure::generate(&cyl, 5).unwrap();
     let test = UniaxialStrainTest {
         velocity: 0.05,

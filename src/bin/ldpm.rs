@@ -10,6 +10,7 @@ use std::sync::Arc;
 
 use clap::{Parser, Subcommand};
 
+use ldpm::domain::Shape;
 use ldpm::geometry::FacetNormal;
 use ldpm::lab::generate::{run_generate, run_generate_with_progress};
 use ldpm::placement::PlacementOptions;
@@ -268,14 +269,13 @@ enum WorkbenchCommand {
 }
 
 fn spec_from(a: &GenerateArgs) -> Result<SpecimenSpec> {
+    let mix = MixDesign::new(a.cement, a.wc, a.air)?;
     Ok(SpecimenSpec {
-        shape: a.shape.clone(),
-        size: a.size.clone(),
-        mesh: a.mesh.clone(),
+        shape: Shape::parse(&a.shape, &a.size, a.mesh.as_deref())?,
         d0: a.d0,
         da: a.da,
         fuller_exponent: a.fuller,
-        mix: MixDesign::new(a.cement, a.wc, a.air)?,
+        mix,
         placement: PlacementOptions {
             gap_coefficient: a.gap,
             surface_spacing: a.spacing,

@@ -64,6 +64,7 @@ pub use dogbone::Dogbone;
 pub use mesh::{write_stl_ascii, MeshDomain, MeshOptions};
 pub use notched_prism::NotchedPrism;
 pub use prism::Prism;
+pub(crate) use shape::ShapeInput;
 pub use shape::{min_notch_width, FacetingAllowance, RecoveryHints, Shape};
 
 use crate::error::Result;

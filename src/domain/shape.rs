@@ -23,6 +23,23 @@ use crate::math::Vec3;
 /// (then [`Shape::domain`] checks the sizes). It serializes as that form, `{"shape":
 /// "prism", "size": [100.0, 100.0, 200.0], "mesh": null}`, and is checked by [`Shape::parse`]
 /// when read.
+///
+/// ```
+/// use ldpm::domain::Shape;
+/// use ldpm::specimen::SpecimenSpec;
+///
+/// let shape = Shape::parse("cylinder", &[100.0, 200.0], None)?;
+/// assert_eq!(shape, Shape::Cylinder { d: 100.0, h: 200.0 });
+/// assert_eq!((shape.name(), shape.sizes()), ("cylinder", vec![100.0, 200.0]));
+/// let spec = SpecimenSpec {
+///     shape,
+///     ..SpecimenSpec::benchmark_prism(1.0, 1.0, 1.0)?
+/// };
+/// let area = spec.shape.nominal_cross_section()?; // π·D²/4 = 7854 mm²
+/// assert!((area - 7853.98).abs() < 0.01);
+/// assert!(Shape::parse("cylinder", &[100.0], None).is_err());
+/// # Ok::<(), ldpm::Error>(())
+/// ```
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "ShapeForm", into = "ShapeForm")]
 pub enum Shape {

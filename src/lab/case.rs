@@ -8,14 +8,16 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::domain::{Shape, ShapeInput};
 use crate::error::{Error, Result};
 use crate::io::vtu::VtuEncoding;
 
-/// `[specimen]`: the shape and size, a mesh file, or an existing Workbench mesostructure.
+/// `[specimen]`: the shape and size, a mesh file, or an existing Workbench mesostructure. The
+/// keys are the command-line form of a [`Shape`]; [`Case::specimen_shape`] reads them.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SpecimenSection {
-    /// `prism | cylinder | dogbone | notched-prism | mesh`.
+    /// `prism | cylinder | dogbone | notched-prism | mesh` ([`Shape::parse`]).
     #[serde(default = "default_shape")]
     pub shape: String,
     /// Sizes in mm, as for `ldpm generate --size`.
@@ -504,6 +506,26 @@ pub const KINDS: [&str; 7] = [
 ];
 
 impl Case {
+    /// The specimen's [`Shape`], from `specimen.shape`, `specimen.size` and `specimen.mesh`
+    /// ([`Shape::parse`]); an error names the key that is wrong and its line in `source` (the
+    /// case text, read from `path`). [`Case::from_toml`] has checked this already.
+    pub fn specimen_shape(&self, source: &str, path: &Path) -> Result<Shape> {
+        let sp = &self.specimen;
+        Shape::parse_located(&sp.shape, &sp.size, sp.mesh.as_deref()).map_err(|(input, e)| {
+            let (key, message) = match (input, &sp.mesh) {
+                // The message names the value.
+                (ShapeInput::Name, _) => ("shape", format!("specimen.shape: {e}")),
+                (ShapeInput::Sizes, _) => ("size", format!("specimen.size = {:?}: {e}", sp.size)),
+                (ShapeInput::Mesh, Some(m)) => {
+                    ("mesh", format!("specimen.mesh = \"{}\": {e}", m.display()))
+                }
+                // No `mesh` key to point at: the shape's line.
+                (ShapeInput::Mesh, None) => ("shape", format!("specimen.mesh: {e}")),
+            };
+            Error::parse(path, line_in(source, "specimen", key), message)
+        })
+    }
+
     /// The material parameters of the case: the `[material] preset` with the overrides
     /// applied; errors point at the line of the preset or the override in `source` (the case
     /// text, read from `path`).
@@ -555,9 +577,9 @@ impl Case {
         let bad = |section: &str, key: &str, msg: String| {
             Err(Error::parse(path, line_in(text, section, key), msg))
         };
-        const SHAPES: [&str; 5] = ["prism", "cylinder", "dogbone", "notched-prism", "mesh"];
+        let shape = self.specimen_shape(text, path)?;
         if let Some(wb) = &self.specimen.workbench {
-            if self.specimen.shape == "mesh" {
+            if matches!(shape, Shape::Mesh { .. }) {
                 return bad(
                     "specimen",
                     "shape",
@@ -601,49 +623,6 @@ impl Case {
                 }
                 Some(_) => {}
             }
-        }
-        let shape = self.specimen.shape.as_str();
-        if !SHAPES.contains(&shape) {
-            return bad(
-                "specimen",
-                "shape",
-                format!(
-                    "specimen.shape = \"{shape}\": unknown shape (expected one of {})",
-                    SHAPES.join(", ")
-                ),
-            );
-        }
-        let n = match shape {
-            "prism" => 3,
-            "cylinder" => 2,
-            "mesh" => 0,
-            _ => 5,
-        };
-        let size = &self.specimen.size;
-        if shape == "mesh" {
-            if self.specimen.mesh.is_none() {
-                return bad(
-                    "specimen",
-                    "shape",
-                    "specimen.mesh: a mesh file is required for shape = \"mesh\"".into(),
-                );
-            }
-        } else if size.len() != n {
-            return bad(
-                "specimen",
-                "size",
-                format!(
-                    "specimen.size has {} values; shape \"{shape}\" needs {n} (mm)",
-                    size.len()
-                ),
-            );
-        }
-        if let Some(v) = size.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
-            return bad(
-                "specimen",
-                "size",
-                format!("specimen.size: {v} must be > 0 (mm)"),
-            );
         }
         match &self.mix {
             None if self.specimen.workbench.is_some() => {}
@@ -838,11 +817,8 @@ impl Case {
                 );
             }
         }
-        if let (Some(span), Some(&lx)) = (t.span, self.specimen.size.first()) {
-            if t.kind == "three-point-bending"
-                && self.specimen.shape == "notched-prism"
-                && span <= lx
-            {
+        if let (Some(span), Shape::NotchedPrism { lx, .. }) = (t.span, &shape) {
+            if t.kind == "three-point-bending" && span <= *lx {
                 return bad(
                     "test",
                     "span",

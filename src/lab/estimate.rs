@@ -32,6 +32,7 @@
 
 use super::case::{Case, TimeStep};
 use super::warnings::default_end_time;
+use crate::domain::Shape;
 use crate::error::{Error, Result};
 use crate::psd::{simulated_aggregate_volume, Fuller, MixDesign, SizeDistribution};
 use crate::specimen::SpecimenSpec;
@@ -218,7 +219,7 @@ impl std::fmt::Display for GenerationEstimate {
 ///
 /// Errors: an invalid shape, size, mesh file, size distribution or mix.
 pub fn estimate_generation(spec: &SpecimenSpec) -> Result<GenerationEstimate> {
-    let dom = crate::domain::from_spec(&spec.shape, &spec.size, spec.mesh.as_deref())?;
+    let dom = spec.shape.domain()?;
     let dist = Fuller::new(spec.d0, spec.da, spec.fuller_exponent)?;
     spec.placement.validate()?;
     let v_a = spec.mix.aggregate_volume_fraction()?;
@@ -230,7 +231,7 @@ pub fn estimate_generation(spec: &SpecimenSpec) -> Result<GenerationEstimate> {
         .surface_spacing
         .unwrap_or_else(|| crate::domain::default_surface_spacing(spec.d0));
     let surface_nodes = SURFACE_NODE_FACTOR * 2.0 * area / (3f64.sqrt() * h * h);
-    let per_surface_node = if spec.shape == "cylinder" {
+    let per_surface_node = if matches!(spec.shape, Shape::Cylinder { .. }) {
         TETS_PER_SURFACE_NODE_CYLINDER
     } else {
         TETS_PER_SURFACE_NODE
@@ -384,11 +385,11 @@ impl std::fmt::Display for RunEstimate {
 /// Errors: an unknown material preset or override (with its line), an invalid specimen or mix.
 pub fn estimate_run(case: &Case, source: &str, path: &std::path::Path) -> Result<RunEstimate> {
     let params = case.material_params(source, path)?;
+    let shape = case.specimen_shape(source, path)?;
+    let notched = matches!(shape, Shape::NotchedPrism { .. });
     let mesh = match (&case.specimen.workbench, &case.mix) {
         (None, Some(mix)) => Some(estimate_generation(&SpecimenSpec {
-            shape: case.specimen.shape.clone(),
-            size: case.specimen.size.clone(),
-            mesh: case.specimen.mesh.clone(),
+            shape,
             d0: mix.d0,
             da: mix.da,
             fuller_exponent: mix.fuller_exponent,
@@ -413,7 +414,7 @@ pub fn estimate_run(case: &Case, source: &str, path: &std::path::Path) -> Result
         (true, TimeStep::Fixed(dt), _) => Some(*dt),
         (true, TimeStep::Auto(_), Some(d0)) => {
             let e = params.e0 * params.e_d_ratio.max(1.0);
-            let notch = if case.specimen.shape == "notched-prism" {
+            let notch = if notched {
                 NOTCHED_TIME_STEP_FACTOR
             } else {
                 1.0
@@ -583,8 +584,7 @@ mod against_generated {
 
     fn spec(shape: &str, size: &[f64], d0: f64, da: f64) -> SpecimenSpec {
         SpecimenSpec {
-            shape: shape.into(),
-            size: size.to_vec(),
+            shape: Shape::parse(shape, size, None).unwrap(),
             d0,
             da,
             ..SpecimenSpec::benchmark_prism(1.0, 1.0, 1.0).unwrap()

@@ -22,6 +22,7 @@ use super::case::{Case, TimeStep};
 use super::confined::{run_uniaxial_strain_observed, LateralConfinement, UniaxialStrainTest};
 use super::curve::{self, CurveRow, CurveSummary};
 use super::vibration::{run_free_vibration_with, FreeVibrationResult, FreeVibrationTest};
+use crate::domain::Shape;
 use crate::error::{Error, Result};
 use crate::geometry::FacetNormal;
 use crate::law::{Elastic, FacetLaw, Ldpm2011, Ldpm2011Params};
@@ -261,7 +262,7 @@ pub struct RunSetup<'a> {
     /// Material parameters: the preset with the overrides applied.
     pub params: Ldpm2011Params,
     /// The generation spec of the specimen. For an imported mesostructure (`specimen.workbench`)
-    /// only `shape`, `size`, `d0`, `density` and `normal` describe it; the mix fields are the
+    /// only `shape`, `d0`, `density` and `normal` describe it; the mix fields are the
     /// `[mix]` given or the benchmark mix, unused.
     pub spec: SpecimenSpec,
     /// Seed of the mesostructure (`[mix] seed`; 0 for an imported one without `[mix]`).
@@ -552,9 +553,7 @@ fn spec_of(case: &Case, source: &str, path: &Path) -> Result<(SpecimenSpec, u64)
         )
     })?;
     let spec = SpecimenSpec {
-        shape: case.specimen.shape.clone(),
-        size: case.specimen.size.clone(),
-        mesh: case.specimen.mesh.clone(),
+        shape: case.specimen_shape(source, path)?,
         d0: mix.d0,
         da: mix.da,
         fuller_exponent: mix.fuller_exponent,
@@ -643,9 +642,7 @@ fn import_workbench(
         Some(_) => spec_of(case, source, path)?.0,
         None => SpecimenSpec::benchmark_prism(1.0, 1.0, 1.0)?,
     };
-    spec.shape = case.specimen.shape.clone();
-    spec.size = case.specimen.size.clone();
-    spec.mesh = None;
+    spec.shape = case.specimen_shape(source, path)?;
     spec.d0 = d0;
     spec.density = rho;
     check_imported_shape(&meso, &spec, case, wb).map_err(|m| at("size", m))?;
@@ -666,11 +663,8 @@ fn check_imported_shape(
     case: &Case,
     wb: &Path,
 ) -> std::result::Result<(), String> {
-    let dom = match crate::domain::from_spec(&spec.shape, &spec.size, None) {
-        Ok(d) => d,
-        Err(e) => return Err(format!("specimen.size = {:?}: {e}", spec.size)),
-    };
-    let s = &spec.size;
+    let size_of = |e: Error| format!("specimen.size = {:?}: {e}", spec.shape.sizes());
+    let dom = spec.shape.domain().map_err(size_of)?;
     let h = case
         .mix
         .as_ref()
@@ -682,30 +676,15 @@ fn check_imported_shape(
     let ext = nhi - nlo;
     let v = dom.volume();
     let rel = 1e-3;
-    // (allowance below, above) of each extent, and of the volume.
-    let (ext_below, vol_below, vol_above) = match spec.shape.as_str() {
-        "cylinder" => {
-            let r = 0.5 * s[0];
-            let lateral = std::f64::consts::PI * s[0] * s[1];
-            (
-                [h * h / r, h * h / r, 0.0],
-                lateral * h * h / (3.0 * r),
-                0.0,
-            )
-        }
-        "notched-prism" => {
-            // The chorded round tip misses at most its half disc.
-            let tip = std::f64::consts::PI * s[3] * s[3] * s[2] / 8.0;
-            ([0.0; 3], tip, tip)
-        }
-        "dogbone" => {
-            let r = 0.5 * (s[0] - s[4]);
-            let a = dom.surface_area() * h * h / (3.0 * r);
-            ([0.0; 3], a, a)
-        }
-        _ => ([0.0; 3], 0.0, 0.0),
-    };
-    let size_text = format!("specimen.size = {:?} ({})", spec.size, spec.shape);
+    // Allowances below (and above) of each extent, and of the volume.
+    let allow = spec.shape.faceting_allowance(h).map_err(size_of)?;
+    let (ext_below, vol_below, vol_above) =
+        (allow.extent_below, allow.volume_below, allow.volume_above);
+    let size_text = format!(
+        "specimen.size = {:?} ({})",
+        spec.shape.sizes(),
+        spec.shape.name()
+    );
     for k in 0..3 {
         let (e, x) = (expected[k], ext[k]);
         if x > e * (1.0 + rel) || x < e * (1.0 - rel) - ext_below[k] {
@@ -733,64 +712,12 @@ fn check_imported_shape(
              (the stress is the force over the declared shape's cross-section), or the mesh \
              has missing or overlapping tets",
             wb.display(),
-            spec.shape,
+            spec.shape.name(),
             v * (1.0 - rel) - vol_below,
             v * (1.0 + rel) + vol_above
         ));
     }
     Ok(())
-}
-
-/// The nominal cross-section (mm²) of a triangle mesh: the area of its flat faces at the
-/// platens, z = z_min and z = z_max, which must both exist and agree to 1 %.
-fn mesh_platen_area(v: &[crate::math::Vec3], triangles: &[[u32; 3]], file: &Path) -> Result<f64> {
-    let (lo, hi) = crate::math::bounding_box(v);
-    let tol = 1e-6 * (hi.z - lo.z).max(f64::MIN_POSITIVE);
-    let area_at = |z: f64| -> f64 {
-        triangles
-            .iter()
-            .filter(|t| t.iter().all(|&i| (v[i as usize].z - z).abs() <= tol))
-            .map(|t| {
-                let [a, b, c] = t.map(|i| v[i as usize]);
-                0.5 * (b - a).cross(&(c - a)).norm()
-            })
-            .sum()
-    };
-    let (bottom, top) = (area_at(lo.z), area_at(hi.z));
-    if !(bottom > 0.0 && top > 0.0) || (bottom - top).abs() > 0.01 * bottom.max(top) {
-        return Err(Error::Geometry(format!(
-            "{}: an axial test of a mesh specimen takes its nominal cross-section from the \
-             flat faces at the platens z = {} and z = {} mm, but they are {bottom:.3} and \
-             {top:.3} mm² (both must exist and agree to 1 %)",
-            file.display(),
-            lo.z,
-            hi.z
-        )));
-    }
-    Ok(bottom.min(top))
-}
-
-/// Nominal cross-section normal to z, mm², of a generated specimen (a mesh: the area of its
-/// platen faces, [`mesh_platen_area`]).
-fn cross_section(spec: &SpecimenSpec) -> Result<f64> {
-    let s = &spec.size;
-    Ok(match spec.shape.as_str() {
-        "prism" | "notched-prism" => s[0] * s[1],
-        "cylinder" => std::f64::consts::PI * s[0] * s[0] / 4.0,
-        "dogbone" => s[4] * s[2],
-        "mesh" => {
-            let file = spec.mesh.as_deref().ok_or_else(|| {
-                Error::Invalid("specimen.shape = \"mesh\" needs specimen.mesh".into())
-            })?;
-            let m = crate::domain::MeshDomain::from_file(file)?;
-            mesh_platen_area(m.vertices(), m.triangles(), file)?
-        }
-        other => {
-            return Err(Error::Invalid(format!(
-                "no nominal cross-section for shape {other}"
-            )))
-        }
-    })
 }
 
 /// Runs a parsed case; `source` (the case text) lets errors name their line. The files of an
@@ -865,13 +792,14 @@ pub fn run_case_controlled(
             )
         });
     };
-    if kind == "uniaxial-strain" && case.specimen.shape != "cylinder" {
+    let shape = case.specimen_shape(source, case_path)?;
+    if kind == "uniaxial-strain" && !matches!(shape, Shape::Cylinder { .. }) {
         return Err(at(
             "specimen",
             "shape",
             format!(
                 "test.kind = \"uniaxial-strain\" needs specimen.shape = \"cylinder\" (got \"{}\")",
-                case.specimen.shape
+                shape.name()
             ),
         ));
     }
@@ -1215,7 +1143,7 @@ fn axial_test(setup: &RunSetup<'_>, direction: Direction, platens: Platens) -> R
         velocity: t.velocity.unwrap_or(5.0),
         ramp_time: t.ramp_time.unwrap_or(0.002),
         end_time: t.end_time.unwrap_or(0.2),
-        area: cross_section(&setup.spec)?,
+        area: setup.spec.shape.nominal_cross_section()?,
         rows: 1000,
         vtu_every: setup.case.output.vtu_every,
         stop_below_peak_fraction: t.stop_below_peak.unwrap_or(0.0),
@@ -1908,33 +1836,25 @@ pub fn run_three_point_bending(
     use super::bending::{
         run_bending_with_arms_observed, BendingTest, ElasticArm, STUDY_OVERHANG, STUDY_SPAN,
     };
-    let spec = &setup.spec;
-    if spec.shape != "notched-prism" {
+    let Shape::NotchedPrism { lx, ly, lz, b, .. } = setup.spec.shape else {
         return Err(setup.error(
             "specimen",
             "shape",
             format!(
                 "test.kind = \"three-point-bending\" needs specimen.shape = \"notched-prism\" (got \"{}\")",
-                spec.shape
+                setup.spec.shape.name()
             ),
         ));
-    }
+    };
     let t = &setup.case.test;
     let span = t.span.unwrap_or(STUDY_SPAN);
     let arm = |left: bool| {
-        ElasticArm::for_core(
-            left,
-            spec.size[0],
-            spec.size[1],
-            spec.size[2],
-            span,
-            t.overhang.unwrap_or(STUDY_OVERHANG),
-        )
-        .map_err(|e| setup.locate("test", e))
+        ElasticArm::for_core(left, lx, ly, lz, span, t.overhang.unwrap_or(STUDY_OVERHANG))
+            .map_err(|e| setup.locate("test", e))
     };
     let arms = [arm(true)?, arm(false)?];
     let test = BendingTest {
-        notch_width: spec.size[3],
+        notch_width: b,
         velocity: t.velocity.unwrap_or(15.0),
         ramp_time: t.ramp_time.unwrap_or(0.002),
         end_time: t.end_time.unwrap_or(0.1),

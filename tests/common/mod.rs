@@ -99,11 +99,21 @@ pub fn nodes_at<L: FacetLaw>(model: &Model<L>, axis: usize, value: f64) -> Vec<u
 }
 
 /// A specimen of the benchmark mix with `d0` (mm) and `da = 2·d0`: shape and sizes (mm) as in
-/// `ldpm::domain::from_spec`.
+/// `ldpm::domain::Shape::parse`.
 pub fn small_spec(shape: &str, size: &[f64], d0: f64) -> ldpm::specimen::SpecimenSpec {
+    let shape = ldpm::domain::Shape::parse(shape, size, None)
+        .unwrap_or_else(|e| panic!("{shape} {size:?}: {e}"));
+    with_shape(shape, d0)
+}
+
+/// [`small_spec`] of the STL or OBJ file `path`.
+pub fn mesh_spec(path: std::path::PathBuf, d0: f64) -> ldpm::specimen::SpecimenSpec {
+    with_shape(ldpm::domain::Shape::Mesh { path }, d0)
+}
+
+fn with_shape(shape: ldpm::domain::Shape, d0: f64) -> ldpm::specimen::SpecimenSpec {
     ldpm::specimen::SpecimenSpec {
-        shape: shape.into(),
-        size: size.to_vec(),
+        shape,
         d0,
         da: 2.0 * d0,
         ..ldpm::specimen::SpecimenSpec::benchmark_prism(1.0, 1.0, 1.0).unwrap()
