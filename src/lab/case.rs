@@ -12,6 +12,9 @@ use crate::domain::{Shape, ShapeInput};
 use crate::error::{Error, Result};
 use crate::io::vtu::VtuEncoding;
 
+mod vocabulary;
+pub use vocabulary::{CompressionPlatens, SolverKind, TestKind, Vocabulary};
+
 /// `[specimen]`: the shape and size, a mesh file, or an existing Workbench mesostructure. The
 /// keys are the command-line form of a [`Shape`]; [`Case::specimen_shape`] reads them.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
