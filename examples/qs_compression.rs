@@ -29,6 +29,7 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
+use ldpm::lab::case::Vocabulary;
 use ldpm::law::{LawVariants, Ldpm2011, Ldpm2011Params};
 use ldpm::mesostructure::Mesostructure;
 use ldpm::solver::quasi_static::*;
@@ -53,13 +54,9 @@ struct Args {
     out: Option<PathBuf>,
 }
 
+/// A tangent by its case-file name (`solver.tangent`): consistent, secant or elastic.
 fn tangent(v: &str) -> Result<NewtonTangent> {
-    match v {
-        "consistent" => Ok(NewtonTangent::Consistent),
-        "secant" => Ok(NewtonTangent::Secant),
-        "elastic" => Ok(NewtonTangent::Elastic),
-        _ => Err(Error::param("tangent", v, "consistent, secant or elastic")),
-    }
+    NewtonTangent::parse(v)
 }
 
 fn parse_args() -> Result<Args> {

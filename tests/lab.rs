@@ -180,7 +180,11 @@ fn quasi_static_tension_stops_below_its_peak() {
 #[test]
 fn the_default_case_is_a_valid_case() {
     let c = Case::from_toml(DEFAULT_CASE, Path::new("<default>")).unwrap();
-    assert_eq!(c.test.kind, "unconfined-compression");
+    assert_eq!(
+        c.test.kind,
+        ldpm::lab::case::TestKind::UnconfinedCompression
+    );
+    assert_eq!(c.test.kind.name(), "unconfined-compression");
 }
 
 #[test]

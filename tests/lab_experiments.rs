@@ -311,7 +311,7 @@ fn experiment_cases_parse_and_run_through_ldpm_run() {
         let path = root.join(format!("{name}.toml"));
         let text = std::fs::read_to_string(&path).unwrap();
         let case = Case::from_toml(&text, &path).unwrap();
-        assert_eq!(case.test.kind, name);
+        assert_eq!(case.test.kind.name(), name);
     }
     // Tiny versions run end to end.
     let dir = std::env::temp_dir().join(format!("ldpm-lab-exp-{}", std::process::id()));
@@ -359,7 +359,7 @@ fn experiment_cases_parse_and_run_through_ldpm_run() {
         let mut finished = false;
         let mut sink = |r: &ldpm::solver::ProgressReport| finished |= r.finished;
         let out = run_case_with(&case, &text, &path, Some(&mut sink)).unwrap();
-        assert_eq!(out.summary.test, name);
+        assert_eq!(out.summary.test.name(), name);
         if name != "triaxial" {
             assert!(finished, "the {name} run feeds the progress sink");
         }

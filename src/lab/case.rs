@@ -2,15 +2,23 @@
 //! solver, output). See the user guide for the full key list.
 //!
 //! Errors name the offending key and its line in the file.
+//!
+//! The words of a case file are typed: `specimen.shape` and its sizes are a
+//! [`Shape`], and `test.kind`, `test.platens`, `solver.kind`,
+//! `solver.tangent` and `output.vtu_encoding` are enums ([`TestKind`], [`CompressionPlatens`],
+//! [`SolverKind`], [`NewtonTangent`], [`VtuEncoding`]) that the sections hold, read and
+//! written by their names ([`Vocabulary`]). A name outside a vocabulary is refused when the
+//! file is read, at its key and line; the rest of the crate matches on the variants.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use crate::domain::{Shape, ShapeInput};
 use crate::error::{Error, Result};
 use crate::io::vtu::VtuEncoding;
+use crate::solver::quasi_static::NewtonTangent;
 
 mod vocabulary;
 pub use vocabulary::{CompressionPlatens, SolverKind, TestKind, Vocabulary};
@@ -116,11 +124,13 @@ fn default_preset() -> String {
 #[serde(deny_unknown_fields)]
 pub struct TestSection {
     /// `unconfined-compression | uniaxial-strain | direct-tension | free-vibration |
-    /// hydrostatic | triaxial | three-point-bending`.
-    pub kind: String,
-    /// `sliding | bonded | sliding-tilting` platens (compression tests).
-    #[serde(default = "default_platens")]
-    pub platens: String,
+    /// hydrostatic | triaxial | three-point-bending` ([`TestKind`]).
+    #[serde(deserialize_with = "test_kind")]
+    pub kind: TestKind,
+    /// `sliding | bonded | sliding-tilting` platens (unconfined compression; default sliding;
+    /// [`CompressionPlatens`]).
+    #[serde(default, deserialize_with = "test_platens")]
+    pub platens: CompressionPlatens,
     /// Velocity of the moving platen or grip, mm/s.
     #[serde(default)]
     pub velocity: Option<f64>,
@@ -183,10 +193,6 @@ pub struct TestSection {
     pub max_frequency: Option<f64>,
 }
 
-fn default_platens() -> String {
-    "sliding".into()
-}
-
 /// `time_step = "auto"` or a number of seconds.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
@@ -201,9 +207,9 @@ pub enum TimeStep {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SolverSection {
-    /// `explicit | quasi-static`.
-    #[serde(default = "default_solver")]
-    pub kind: String,
+    /// `explicit | quasi-static` (default explicit; [`SolverKind`]).
+    #[serde(default, deserialize_with = "solver_kind")]
+    pub kind: SolverKind,
     /// `"auto"` or seconds.
     #[serde(default = "default_dt")]
     pub time_step: TimeStep,
@@ -221,9 +227,14 @@ pub struct SolverSection {
     /// Quasi-static: relative residual tolerance (default 1e-6).
     #[serde(default)]
     pub tolerance: Option<f64>,
-    /// Quasi-static: Newton tangent, `consistent | secant | elastic` (default consistent).
-    #[serde(default)]
-    pub tangent: Option<String>,
+    /// Quasi-static: Newton tangent, `consistent | secant | elastic` (default consistent;
+    /// [`NewtonTangent`] by its [`Vocabulary`] names).
+    #[serde(
+        default,
+        deserialize_with = "solver_tangent",
+        serialize_with = "by_name"
+    )]
+    pub tangent: NewtonTangent,
     /// Explicit: run a fixed `time_step` even when it is above the stable estimate (default
     /// false: such a step is refused, naming both numbers). The run is still watched by the
     /// blow-up guard ([`crate::solver::ExplicitOptions::blowup_guard`]).
@@ -231,9 +242,6 @@ pub struct SolverSection {
     pub force_time_step: bool,
 }
 
-fn default_solver() -> String {
-    "explicit".into()
-}
 fn default_dt() -> TimeStep {
     TimeStep::Auto("auto".into())
 }
@@ -244,13 +252,13 @@ fn default_one() -> f64 {
 impl Default for SolverSection {
     fn default() -> Self {
         SolverSection {
-            kind: default_solver(),
+            kind: SolverKind::default(),
             time_step: default_dt(),
             mass_scaling: 1.0,
             target_time_step: None,
             increment: None,
             tolerance: None,
-            tangent: None,
+            tangent: NewtonTangent::default(),
             force_time_step: false,
         }
     }
@@ -269,7 +277,7 @@ pub struct OutputSection {
     /// How the VTU frames are stored: `"compressed"` (default; zlib-compressed binary),
     /// `"binary"` (uncompressed binary) or `"ascii"` (human-readable text, several times
     /// larger). All three are read by ParaView.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "output_vtu_encoding")]
     pub vtu_encoding: VtuEncoding,
     /// Replace the files of an earlier run in `dir` (default false: a directory that holds
     /// a run's files is refused; `ldpm run --overwrite` sets it too).
@@ -290,6 +298,61 @@ impl Default for OutputSection {
             overwrite: false,
         }
     }
+}
+
+/// Reads the name of a [`Vocabulary`] value at key `key` (`section.key`); a name outside the
+/// vocabulary is a serde error, `{key} = "{name}": {expected}` (toml adds the value's span, so
+/// [`Case::from_toml`] names its line).
+fn by_key<'de, D: Deserializer<'de>, T: Vocabulary>(
+    d: D,
+    key: &str,
+    expected: impl FnOnce() -> String,
+) -> std::result::Result<T, D::Error> {
+    let name = String::deserialize(d)?;
+    T::parse(&name)
+        .map_err(|_| serde::de::Error::custom(format!("{key} = \"{name}\": {}", expected())))
+}
+
+fn test_kind<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<TestKind, D::Error> {
+    by_key(d, "test.kind", || {
+        format!(
+            "unknown test (expected one of {})",
+            TestKind::ALL.map(TestKind::name).join(", ")
+        )
+    })
+}
+
+fn test_platens<'de, D: Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<CompressionPlatens, D::Error> {
+    by_key(d, "test.platens", || {
+        format!("expected {}", CompressionPlatens::names_or())
+    })
+}
+
+fn solver_kind<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<SolverKind, D::Error> {
+    by_key(d, "solver.kind", || {
+        format!("expected {}", SolverKind::names_or())
+    })
+}
+
+fn solver_tangent<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<NewtonTangent, D::Error> {
+    by_key(d, "solver.tangent", || {
+        format!("expected {}", NewtonTangent::names_or())
+    })
+}
+
+fn output_vtu_encoding<'de, D: Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<VtuEncoding, D::Error> {
+    by_key(d, "output.vtu_encoding", || {
+        format!("expected {}", VtuEncoding::names_or())
+    })
+}
+
+/// Writes a [`Vocabulary`] value as its name (the case-file form).
+fn by_name<S: Serializer, T: Vocabulary>(v: &T, s: S) -> std::result::Result<S::Ok, S::Error> {
+    s.serialize_str(v.name())
 }
 
 /// A whole case file.
@@ -497,17 +560,6 @@ fn check_material_table(text: &str, path: &Path) -> Result<Vec<(String, String)>
     Ok(renames)
 }
 
-/// Every `test.kind` of a case file (not all run in `ldpm run` yet, see [`super::run`]).
-pub const KINDS: [&str; 7] = [
-    "unconfined-compression",
-    "uniaxial-strain",
-    "direct-tension",
-    "free-vibration",
-    "hydrostatic",
-    "triaxial",
-    "three-point-bending",
-];
-
 impl Case {
     /// The specimen's [`Shape`], from `specimen.shape`, `specimen.size` and `specimen.mesh`
     /// ([`Shape::parse`]); an error names the key that is wrong and its line in `source` (the
@@ -691,38 +743,10 @@ impl Case {
                 }
             }
         }
-        if !KINDS.contains(&self.test.kind.as_str()) {
-            return bad(
-                "test",
-                "kind",
-                format!(
-                    "test.kind = \"{}\": unknown test (expected one of {})",
-                    self.test.kind,
-                    KINDS.join(", ")
-                ),
-            );
-        }
-        if !["sliding", "bonded", "sliding-tilting"].contains(&self.test.platens.as_str()) {
-            return bad(
-                "test",
-                "platens",
-                format!(
-                    "test.platens = \"{}\": expected sliding, bonded or sliding-tilting",
-                    self.test.platens
-                ),
-            );
-        }
-        if !["explicit", "quasi-static"].contains(&self.solver.kind.as_str()) {
-            return bad(
-                "solver",
-                "kind",
-                format!(
-                    "solver.kind = \"{}\": expected explicit or quasi-static",
-                    self.solver.kind
-                ),
-            );
-        }
-        if self.test.platens == "sliding-tilting" && self.solver.kind == "quasi-static" {
+        // (`test.kind`, `test.platens`, `solver.kind`, `solver.tangent`: checked when read.)
+        if let (CompressionPlatens::SlidingTilting, SolverKind::QuasiStatic) =
+            (self.test.platens, self.solver.kind)
+        {
             return bad(
                 "test",
                 "platens",
@@ -771,15 +795,6 @@ impl Case {
                 }
             }
         }
-        if let Some(t) = &self.solver.tangent {
-            if !["consistent", "secant", "elastic"].contains(&t.as_str()) {
-                return bad(
-                    "solver",
-                    "tangent",
-                    format!("solver.tangent = \"{t}\": expected consistent, secant or elastic"),
-                );
-            }
-        }
         let t = &self.test;
         for (key, v) in [
             ("velocity", t.velocity),
@@ -821,7 +836,7 @@ impl Case {
             }
         }
         if let (Some(span), Shape::NotchedPrism { lx, .. }) = (t.span, &shape) {
-            if t.kind == "three-point-bending" && span <= *lx {
+            if t.kind == TestKind::ThreePointBending && span <= *lx {
                 return bad(
                     "test",
                     "span",
@@ -963,8 +978,11 @@ end_time = 0.2
         assert_eq!(c.specimen.size, vec![100.0, 100.0, 200.0]);
         assert_eq!(c.mix.as_ref().unwrap().fuller_exponent, 0.5);
         assert_eq!(c.material.overrides.get("e0"), Some(&60273.0));
-        assert_eq!(c.test.platens, "sliding");
-        assert_eq!(c.solver.kind, "explicit");
+        assert_eq!(c.test.kind, TestKind::UnconfinedCompression);
+        assert_eq!(c.test.platens, CompressionPlatens::Sliding);
+        assert_eq!(c.solver.kind, SolverKind::Explicit);
+        assert_eq!(c.solver.tangent, NewtonTangent::Consistent);
+        assert_eq!(c.output.vtu_encoding, VtuEncoding::Compressed);
         assert_eq!(c.output.dir, PathBuf::from("ldpm-out"));
     }
 
@@ -1083,6 +1101,83 @@ end_time = 0.2
     }
 
     #[test]
+    fn unknown_words_are_refused_at_their_key_and_line() {
+        let text = format!(
+            "{GOOD}\n[solver]\nkind = \"explicit\"\ntangent = \"secant\"\n\n[output]\n\
+             vtu_encoding = \"ascii\"\n"
+        )
+        .replace("velocity = 5.0", "velocity = 5.0\nplatens = \"bonded\"");
+        let c = Case::from_toml(&text, Path::new("c.toml")).unwrap();
+        assert_eq!(c.test.platens, CompressionPlatens::Bonded);
+        assert_eq!(c.solver.tangent, NewtonTangent::Secant);
+        assert_eq!(c.output.vtu_encoding, VtuEncoding::Ascii);
+        for (from, to, message) in [
+            (
+                "kind = \"unconfined-compression\"",
+                "kind = \"squash\"",
+                "test.kind = \"squash\": unknown test (expected one of unconfined-compression, \
+                 uniaxial-strain, direct-tension, free-vibration, hydrostatic, triaxial, \
+                 three-point-bending)",
+            ),
+            (
+                "platens = \"bonded\"",
+                "platens = \"glued\"",
+                "test.platens = \"glued\": expected sliding, bonded or sliding-tilting",
+            ),
+            (
+                "kind = \"explicit\"",
+                "kind = \"implicit\"",
+                "solver.kind = \"implicit\": expected explicit or quasi-static",
+            ),
+            (
+                "tangent = \"secant\"",
+                "tangent = \"newton\"",
+                "solver.tangent = \"newton\": expected consistent, secant or elastic",
+            ),
+            (
+                "vtu_encoding = \"ascii\"",
+                "vtu_encoding = \"zip\"",
+                "output.vtu_encoding = \"zip\": expected compressed, binary or ascii",
+            ),
+            // Names are exact.
+            (
+                "kind = \"explicit\"",
+                "kind = \"Explicit\"",
+                "solver.kind = \"Explicit\": expected explicit or quasi-static",
+            ),
+        ] {
+            let bad = text.replacen(from, to, 1);
+            assert_eq!(err(&bad), format!("c.toml:{}: {message}", line(&bad, to)));
+        }
+        // A value of the wrong type: serde's message, at the line.
+        let bad = text.replace("platens = \"bonded\"", "platens = 3");
+        let e = err(&bad);
+        assert!(
+            e.starts_with(&format!("c.toml:{}:", line(&bad, "platens"))),
+            "{e}"
+        );
+        assert!(e.contains("expected a string"), "{e}");
+    }
+
+    #[test]
+    fn a_case_serializes_in_the_case_file_form() {
+        let text = format!("{GOOD}\n[solver]\nkind = \"quasi-static\"\ntangent = \"elastic\"\n")
+            .replace("velocity = 5.0", "velocity = 5.0\nplatens = \"bonded\"");
+        let c = Case::from_toml(&text, Path::new("c.toml")).unwrap();
+        let written = toml::to_string(&c).unwrap();
+        for line in [
+            "kind = \"unconfined-compression\"",
+            "platens = \"bonded\"",
+            "kind = \"quasi-static\"",
+            "tangent = \"elastic\"",
+            "vtu_encoding = \"compressed\"",
+        ] {
+            assert!(written.contains(line), "{line}: {written}");
+        }
+        assert_eq!(Case::from_toml(&written, Path::new("w.toml")).unwrap(), c);
+    }
+
+    #[test]
     fn target_time_step_is_read() {
         let text = format!("{GOOD}\n[solver]\ntarget_time_step = 2e-6\n");
         let c = Case::from_toml(&text, Path::new("c.toml")).unwrap();
@@ -1137,6 +1232,11 @@ end_time = 0.2
                 "mass_scaling = 10.0",
                 "tangent = \"newton\"",
                 "solver.tangent",
+            ),
+            (
+                "mass_scaling = 10.0",
+                "mass_scaling = 10.0\n\n[output]\nvtu_encoding = \"zip\"",
+                "output.vtu_encoding",
             ),
             ("shape = \"prism\"", "shape = \"sphere\"", "specimen.shape"),
             (
@@ -1210,7 +1310,8 @@ end_time = 0.2
         assert_eq!(c.test.release_time, Some(0.01004));
         assert_eq!(c.test.end_strain, Some(0.004));
         assert_eq!(c.solver.increment, Some(1e-4));
-        assert_eq!(c.solver.tangent.as_deref(), Some("secant"));
+        assert_eq!(c.solver.kind, SolverKind::QuasiStatic);
+        assert_eq!(c.solver.tangent, NewtonTangent::Secant);
     }
 
     #[test]

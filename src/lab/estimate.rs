@@ -30,7 +30,7 @@
 //!   each frame's two files hold per node and per facet, 8 bytes each in binary, times the
 //!   measured [`ASCII_BYTES_PER_VALUE`] or [`COMPRESSED_FRACTION`]).
 
-use super::case::{Case, TimeStep};
+use super::case::{Case, SolverKind, TestKind, TimeStep};
 use super::warnings::default_end_time;
 use crate::domain::Shape;
 use crate::error::{Error, Result};
@@ -147,27 +147,36 @@ pub fn vtu_frame_bytes(
 /// final frame of an explicit compression or tension, none otherwise. The hydrostatic,
 /// triaxial and bending tests write no frames.
 pub fn vtu_frames(case: &Case) -> f64 {
+    use SolverKind::{Explicit, QuasiStatic};
+    use TestKind::*;
     let every = case.output.vtu_every;
-    let kind = case.test.kind.as_str();
-    let qs = case.solver.kind == "quasi-static";
-    let axial = matches!(kind, "unconfined-compression" | "direct-tension");
-    if every == 0 {
-        return if axial && !qs { 1.0 } else { 0.0 };
-    }
     let n = every as f64;
-    match (kind, qs) {
-        ("unconfined-compression" | "direct-tension", true) => {
+    match (case.test.kind, case.solver.kind) {
+        (UnconfinedCompression | DirectTension, Explicit) if every == 0 => 1.0,
+        (UnconfinedCompression | DirectTension | UniaxialStrain | FreeVibration, Explicit) => {
+            if every == 0 {
+                0.0
+            } else {
+                (1000.0 / n).floor() + 2.0
+            }
+        }
+        (UnconfinedCompression | DirectTension, QuasiStatic) => {
+            if every == 0 {
+                return 0.0;
+            }
             let steps = match (case.test.end_strain, case.solver.increment) {
                 (Some(e), Some(i)) if e > 0.0 && i > 0.0 => (e / i).ceil(),
                 _ => 100.0,
             };
             (steps / n).floor() + 2.0
         }
-        (
-            "unconfined-compression" | "direct-tension" | "uniaxial-strain" | "free-vibration",
-            false,
-        ) => (1000.0 / n).floor() + 2.0,
-        _ => 0.0,
+        // No VTU frames: the pressure and bending tests, and the kinds without a quasi-static
+        // run (refused by `ldpm run`).
+        (Hydrostatic | Triaxial | ThreePointBending, Explicit)
+        | (
+            UniaxialStrain | FreeVibration | Hydrostatic | Triaxial | ThreePointBending,
+            QuasiStatic,
+        ) => 0.0,
     }
 }
 
@@ -408,7 +417,10 @@ pub fn estimate_run(case: &Case, source: &str, path: &std::path::Path) -> Result
         _ => None,
     };
     let d0 = case.mix.as_ref().map(|m| m.d0).or(case.specimen.d0);
-    let explicit = case.solver.kind != "quasi-static";
+    let explicit = match case.solver.kind {
+        SolverKind::Explicit => true,
+        SolverKind::QuasiStatic => false,
+    };
     let time_step = match (explicit, &case.solver.time_step, d0) {
         (false, _, _) => None,
         (true, TimeStep::Fixed(dt), _) => Some(*dt),
@@ -427,19 +439,21 @@ pub fn estimate_run(case: &Case, source: &str, path: &std::path::Path) -> Result
         (true, TimeStep::Auto(_), None) => None,
     };
     let t = &case.test;
-    let kind = t.kind.as_str();
-    let mut end = t.end_time.or_else(|| default_end_time(kind));
-    if kind == "triaxial" && t.confinement.unwrap_or(0.0) > 0.0 {
-        end = end.map(|e| e + t.confinement_time.unwrap_or(0.01) + t.hold_time.unwrap_or(0.002));
-    }
-    if kind == "free-vibration" {
+    let mut end = t.end_time.unwrap_or_else(|| default_end_time(t.kind));
+    match t.kind {
+        TestKind::Triaxial if t.confinement.unwrap_or(0.0) > 0.0 => {
+            end = end + t.confinement_time.unwrap_or(0.01) + t.hold_time.unwrap_or(0.002);
+        }
         // The run's clock is scaled by √s (lab::vibration).
-        end = end.map(|e| e * case.solver.mass_scaling.sqrt());
+        TestKind::FreeVibration => end *= case.solver.mass_scaling.sqrt(),
+        TestKind::UnconfinedCompression
+        | TestKind::UniaxialStrain
+        | TestKind::DirectTension
+        | TestKind::Hydrostatic
+        | TestKind::Triaxial
+        | TestKind::ThreePointBending => {}
     }
-    let steps = match (time_step, end) {
-        (Some(dt), Some(end)) => Some((end / dt).ceil()),
-        _ => None,
-    };
+    let steps = time_step.map(|dt| (end / dt).ceil());
     let wall_seconds = match (&mesh, steps) {
         (Some(m), Some(n)) => Some(m.facets * n / FACET_UPDATES_PER_SECOND),
         _ => None,

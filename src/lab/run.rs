@@ -3,9 +3,11 @@
 //! in the output directory.
 //!
 //! [`run_case`] prepares a [`RunSetup`] (parsed case, material parameters, generated
-//! mesostructure, output directory) and dispatches on `test.kind` and `solver.kind` through
-//! [`runner`]: one match arm per kind and solver, each naming one `run_<kind>` function that
-//! returns a [`RunOutput`]. A new experiment is one function and one arm.
+//! mesostructure, output directory) and dispatches on `test.kind` and `solver.kind` (a
+//! [`TestKind`] and a [`SolverKind`]) through [`runner`]: one match arm per kind and solver,
+//! each naming one `run_<kind>` function that returns a [`RunOutput`], or none. A new
+//! experiment is one function, one [`TestKind`] variant and its arms (the exhaustive matches on
+//! the kind, here and in [`super::estimate`] and [`super::warnings`], list them).
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -18,7 +20,7 @@ use super::axial::{
     axial_supports, model_from_mesostructure, run_axial_with, AxialTest, Direction, Platens,
     TestResult,
 };
-use super::case::{Case, TimeStep};
+use super::case::{Case, SolverKind, TestKind, TimeStep};
 use super::confined::{run_uniaxial_strain_observed, LateralConfinement, UniaxialStrainTest};
 use super::curve::{self, CurveRow, CurveSummary};
 use super::vibration::{run_free_vibration_with, FreeVibrationResult, FreeVibrationTest};
@@ -30,9 +32,7 @@ use crate::math::Vec6;
 use crate::mesostructure::Mesostructure;
 use crate::placement::{GenerationReport, PlacementOptions};
 use crate::psd::MixDesign;
-use crate::solver::quasi_static::{
-    Control, Loading, NewtonTangent, Prescribed, QuasiStatic, QuasiStaticOptions,
-};
+use crate::solver::quasi_static::{Control, Loading, Prescribed, QuasiStatic, QuasiStaticOptions};
 use crate::solver::{
     Energy, ExplicitOptions, Progress, ProgressReport, StepCheck, StepContext, VtuSeries,
 };
@@ -116,8 +116,8 @@ pub struct QuasiStaticNumbers {
 /// absent from the file when they do not apply).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct RunSummary {
-    /// Test kind.
-    pub test: String,
+    /// Test kind (written as its name, `"unconfined-compression"`, ...).
+    pub test: TestKind,
     /// Peak, strain at peak, initial modulus, energy error (stress–strain tests).
     #[serde(flatten)]
     pub curve: Option<CurveNumbers>,
@@ -487,7 +487,10 @@ impl RunSetup<'_> {
 
     /// Whether `[solver] kind = "quasi-static"`.
     pub fn quasi_static(&self) -> bool {
-        self.case.solver.kind == "quasi-static"
+        match self.case.solver.kind {
+            SolverKind::Explicit => false,
+            SolverKind::QuasiStatic => true,
+        }
     }
 
     /// The placement report when the placement skipped particles.
@@ -515,7 +518,7 @@ impl RunSetup<'_> {
     /// Common summary fields of a run with `steps`.
     fn summary(&self, steps: usize, nodes: usize, facets: usize) -> RunSummary {
         RunSummary {
-            test: self.case.test.kind.clone(),
+            test: self.case.test.kind,
             curve: None,
             vibration: None,
             steps,
@@ -757,43 +760,47 @@ pub fn run_case_controlled(
     let started = Instant::now();
     let params = case.material_params(source, case_path)?;
     // Kinds and solvers are checked before the (long) generation.
-    let kind = case.test.kind.as_str();
-    let qs = case.solver.kind == "quasi-static";
+    let kind = case.test.kind;
+    let solver = case.solver.kind;
+    let qs = match solver {
+        SolverKind::Explicit => false,
+        SolverKind::QuasiStatic => true,
+    };
     let at = |section: &str, key: &str, msg: String| {
         Error::parse(case_path, Case::line_in(source, section, key), msg)
     };
-    let available = |q: bool| {
-        super::case::KINDS
-            .iter()
-            .filter(|k| runner(k, q).is_some())
-            .copied()
+    let available = |solver: SolverKind| {
+        TestKind::ALL
+            .into_iter()
+            .filter(|&k| runner(k, solver).is_some())
+            .map(TestKind::name)
             .collect::<Vec<_>>()
             .join(", ")
     };
-    let Some(run_kind) = runner(kind, qs) else {
-        return Err(if qs && runner(kind, false).is_some() {
-            at(
+    let Some(run_kind) = runner(kind, solver) else {
+        let explicit = runner(kind, SolverKind::Explicit).is_some();
+        return Err(match (solver, explicit) {
+            (SolverKind::QuasiStatic, true) => at(
                 "solver",
                 "kind",
                 format!(
                     "solver.kind = \"quasi-static\" is not available for test.kind = \"{kind}\" \
                      (quasi-static: {})",
-                    available(true)
+                    available(SolverKind::QuasiStatic)
                 ),
-            )
-        } else {
-            at(
+            ),
+            (SolverKind::QuasiStatic, false) | (SolverKind::Explicit, _) => at(
                 "test",
                 "kind",
                 format!(
                     "test.kind = \"{kind}\" is not available in `ldpm run` yet (available: {})",
-                    available(false)
+                    available(SolverKind::Explicit)
                 ),
-            )
+            ),
         });
     };
     let shape = case.specimen_shape(source, case_path)?;
-    if kind == "uniaxial-strain" && !matches!(shape, Shape::Cylinder { .. }) {
+    if kind == TestKind::UniaxialStrain && !matches!(shape, Shape::Cylinder { .. }) {
         return Err(at(
             "specimen",
             "shape",
@@ -878,7 +885,7 @@ pub fn run_case_controlled(
                 run_kind(&setup, progress)
             })?
         }
-        Some((_, _, state)) if kind == "free-vibration" => {
+        Some((_, _, state)) if kind == TestKind::FreeVibration => {
             crate::solver::explicit::resume_from(state, || run_kind(&setup, progress))
         }
         Some((rows, extra, state)) => {
@@ -886,7 +893,7 @@ pub fn run_case_controlled(
                 crate::solver::explicit::resume_from(state, || run_kind(&setup, progress))
             })?
         }
-        None if kind == "free-vibration" => run_kind(&setup, progress),
+        None if kind == TestKind::FreeVibration => run_kind(&setup, progress),
         None => {
             curve::stream_rows_with_columns(&curve_path, columns, || run_kind(&setup, progress))?
         }
@@ -967,10 +974,15 @@ pub fn run_case_controlled(
 }
 
 /// The extra columns of `curve.csv` after those of [`curve::CURVE_HEADER`] for a test `kind`.
-fn curve_columns(kind: &str) -> &'static [&'static str] {
+fn curve_columns(kind: TestKind) -> &'static [&'static str] {
     match kind {
-        "three-point-bending" => &super::bending::CURVE_COLUMNS,
-        _ => &[],
+        TestKind::ThreePointBending => &super::bending::CURVE_COLUMNS,
+        TestKind::UnconfinedCompression
+        | TestKind::UniaxialStrain
+        | TestKind::DirectTension
+        | TestKind::FreeVibration
+        | TestKind::Hydrostatic
+        | TestKind::Triaxial => &[],
     }
 }
 
@@ -1003,7 +1015,7 @@ fn read_resume(dir: &Path, case: &Case) -> Result<(Vec<CurveRow>, Vec<Vec<f64>>,
     f.set_len(bytes).map_err(|e| Error::io(&curve_path, e))?;
     drop(f);
     let text = std::fs::read_to_string(&curve_path).map_err(|e| Error::io(&curve_path, e))?;
-    let extra = curve_columns(&case.test.kind).len();
+    let extra = curve_columns(case.test.kind).len();
     let (rows, columns) = curve::read_csv_with_columns(&text, &curve_path, extra)?;
     Ok((rows, columns, state.to_string()))
 }
@@ -1016,8 +1028,7 @@ fn check_travel(setup: &RunSetup<'_>) -> Result<()> {
     let Some(v) = t.velocity else { return Ok(()) };
     let end = t
         .end_time
-        .or_else(|| super::warnings::default_end_time(&t.kind))
-        .unwrap_or(0.0);
+        .unwrap_or_else(|| super::warnings::default_end_time(t.kind));
     let (lo, hi) = crate::math::bounding_box(&setup.meso.nodes.positions);
     let size = (hi - lo).norm();
     let travel = v.abs() * end;
@@ -1085,20 +1096,25 @@ fn prepare_output_dir(dir: &Path, overwrite: bool, case_path: &Path, line: usize
 /// A `run_<kind>` function.
 pub type KindRunner = fn(&RunSetup<'_>, Option<ProgressSink<'_>>) -> Result<RunOutput>;
 
-/// The function that runs `kind` with the explicit (`quasi_static = false`) or the
-/// quasi-static solver, if `ldpm run` has one: one arm per kind and solver.
-pub fn runner(kind: &str, quasi_static: bool) -> Option<KindRunner> {
-    Some(match (kind, quasi_static) {
-        ("unconfined-compression", false) => run_unconfined_compression,
-        ("unconfined-compression", true) => run_unconfined_compression_qs,
-        ("direct-tension", false) => run_direct_tension,
-        ("direct-tension", true) => run_direct_tension_qs,
-        ("uniaxial-strain", false) => run_uniaxial_strain,
-        ("free-vibration", false) => run_free_vibration,
-        ("hydrostatic", false) => run_hydrostatic_kind,
-        ("triaxial", false) => run_triaxial_kind,
-        ("three-point-bending", false) => run_three_point_bending,
-        _ => return None,
+/// The function that runs `kind` with `solver`, if `ldpm run` has one: one arm per kind and
+/// solver (`None`: not available).
+pub fn runner(kind: TestKind, solver: SolverKind) -> Option<KindRunner> {
+    use SolverKind::{Explicit, QuasiStatic};
+    use TestKind::*;
+    Some(match (kind, solver) {
+        (UnconfinedCompression, Explicit) => run_unconfined_compression,
+        (UnconfinedCompression, QuasiStatic) => run_unconfined_compression_qs,
+        (DirectTension, Explicit) => run_direct_tension,
+        (DirectTension, QuasiStatic) => run_direct_tension_qs,
+        (UniaxialStrain, Explicit) => run_uniaxial_strain,
+        (FreeVibration, Explicit) => run_free_vibration,
+        (Hydrostatic, Explicit) => run_hydrostatic_kind,
+        (Triaxial, Explicit) => run_triaxial_kind,
+        (ThreePointBending, Explicit) => run_three_point_bending,
+        (
+            UniaxialStrain | FreeVibration | Hydrostatic | Triaxial | ThreePointBending,
+            QuasiStatic,
+        ) => return None,
     })
 }
 
@@ -1110,11 +1126,7 @@ fn write_summary(path: &Path, s: &RunSummary) -> Result<()> {
 
 /// The platens of `[test]` for compression.
 fn compression_platens(setup: &RunSetup<'_>) -> Platens {
-    match setup.case.test.platens.as_str() {
-        "bonded" => Platens::Bonded,
-        "sliding-tilting" => Platens::SlidingTilting,
-        _ => Platens::Sliding,
-    }
+    setup.case.test.platens.platens()
 }
 
 /// `unconfined-compression`, explicit: [`super::axial::run_axial`] between sliding or bonded
@@ -1231,7 +1243,7 @@ fn write_crack_map(setup: &RunSetup<'_>, openings: &[f64]) -> Result<PathBuf> {
         0.02,
         (0, 2),
         slab,
-        &setup.case.test.kind,
+        setup.case.test.kind.name(),
     )?;
     Ok(crack_map)
 }
@@ -1468,13 +1480,8 @@ pub fn run_axial_quasi_static(
         top.push(prescribed.len());
         prescribed.push(Prescribed::new(n as usize, 2, -sign));
     }
-    let tangent = match setup.case.solver.tangent.as_deref() {
-        Some("secant") => NewtonTangent::Secant,
-        Some("elastic") => NewtonTangent::Elastic,
-        _ => NewtonTangent::Consistent,
-    };
     let opts = QuasiStaticOptions {
-        tangent,
+        tangent: setup.case.solver.tangent,
         residual_tolerance: setup.case.solver.tolerance.unwrap_or(1e-6),
         ..QuasiStaticOptions::default()
     };
@@ -1703,7 +1710,7 @@ fn pressure_or_bending_output(
         None => curve::write_csv(&curve_csv, &result.curve)?,
     }
     let curve_svg = dir.join("curve.svg");
-    curve::write_svg(&curve_svg, &setup.case.test.kind, &result.curve)?;
+    curve::write_svg(&curve_svg, setup.case.test.kind.name(), &result.curve)?;
     let mut summary = setup.summary(result.steps, result.nodes, result.facets);
     summary.curve = Some(result.summary);
     summary.time_step = Some(result.dt);

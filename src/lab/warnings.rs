@@ -17,7 +17,7 @@
 //!
 //! Units: densities t/mm³, times s, energies N·mm, sizes bytes.
 
-use super::case::Case;
+use super::case::{Case, SolverKind, TestKind};
 use super::curve::CurveRow;
 
 /// Mass densities of concrete, t/mm³: `[1.8e-9, 2.8e-9]` (normal-weight concrete is about
@@ -68,62 +68,54 @@ pub fn output_size_warning(
     ))
 }
 
-/// The keys of `[test]` that only some test kinds read (`kinds`), with the other kinds ignoring
-/// them (from the `run_<kind>` functions of [`super::run`]).
-const TEST_KEYS: [(&str, &[&str]); 15] = [
-    ("platens", &["unconfined-compression"]),
-    ("confinement", &["hydrostatic", "triaxial"]),
-    ("confinement_time", &["triaxial"]),
-    ("hold_time", &["triaxial"]),
-    (
-        "velocity",
-        &[
-            "unconfined-compression",
-            "direct-tension",
-            "uniaxial-strain",
-            "triaxial",
-            "three-point-bending",
+/// The `[test]` keys that only some test kinds read, and of them those that `kind` reads (from
+/// the `run_<kind>` functions of [`super::run`]); the keys every kind reads (`end_time`) and the
+/// solver's (`end_strain`) are not listed.
+fn kind_keys(kind: TestKind) -> &'static [&'static str] {
+    match kind {
+        TestKind::UnconfinedCompression => &["platens", "velocity", "ramp_time", "stop_below_peak"],
+        TestKind::UniaxialStrain => &["velocity", "ramp_time"],
+        TestKind::DirectTension => &["velocity", "ramp_time", "stop_below_peak"],
+        TestKind::FreeVibration => &[
+            "ramp_time",
+            "force",
+            "release_time",
+            "load_point",
+            "monitor_point",
+            "sample_interval",
+            "min_frequency",
+            "max_frequency",
         ],
-    ),
-    (
-        "ramp_time",
-        &[
-            "unconfined-compression",
-            "direct-tension",
-            "uniaxial-strain",
-            "free-vibration",
-            "triaxial",
-            "three-point-bending",
+        TestKind::Hydrostatic => &["confinement"],
+        TestKind::Triaxial => &[
+            "confinement",
+            "confinement_time",
+            "hold_time",
+            "velocity",
+            "ramp_time",
         ],
-    ),
-    ("force", &["free-vibration"]),
-    ("release_time", &["free-vibration"]),
-    ("load_point", &["free-vibration"]),
-    ("monitor_point", &["free-vibration"]),
-    ("sample_interval", &["free-vibration"]),
-    ("min_frequency", &["free-vibration"]),
-    ("span", &["three-point-bending"]),
-    ("overhang", &["three-point-bending"]),
-    (
-        "stop_below_peak",
-        &[
-            "unconfined-compression",
-            "direct-tension",
-            "three-point-bending",
+        TestKind::ThreePointBending => &[
+            "velocity",
+            "ramp_time",
+            "span",
+            "overhang",
+            "stop_below_peak",
         ],
-    ),
-];
-
-/// Whether the `[test]` key `key` of [`TEST_KEYS`] is read by test kind `kind` (`false` for a
-/// key not in that table).
-pub(crate) fn test_key_applies(key: &str, kind: &str) -> bool {
-    TEST_KEYS
-        .iter()
-        .any(|(k, kinds)| *k == key && kinds.contains(&kind))
+    }
 }
 
-/// `[test]` keys of the free-vibration test beyond [`TEST_KEYS`] (the table is fixed-size).
-const FREE_VIBRATION_ONLY: [&str; 1] = ["max_frequency"];
+/// Whether the `[test]` key `key` is one that only some test kinds read ([`kind_keys`]).
+fn kind_specific(key: &str) -> bool {
+    TestKind::ALL
+        .into_iter()
+        .any(|k| kind_keys(k).contains(&key))
+}
+
+/// Whether the kind-specific `[test]` key `key` is read by test kind `kind` (`false` for a key
+/// that is not kind-specific, [`kind_keys`]).
+pub(crate) fn test_key_applies(key: &str, kind: TestKind) -> bool {
+    kind_keys(kind).contains(&key)
+}
 
 /// `[solver]` keys of the explicit solver only.
 const EXPLICIT_ONLY: [&str; 3] = ["time_step", "mass_scaling", "target_time_step"];
@@ -150,27 +142,25 @@ const QUASI_STATIC_ONLY: [&str; 3] = ["increment", "tolerance", "tangent"];
 /// only skips the density check (the run reports that error).
 pub fn case_warnings(case: &Case, source: &str) -> Vec<String> {
     let mut out = Vec::new();
-    let kind = case.test.kind.as_str();
+    let kind = case.test.kind;
     let t = &case.test;
     let ramp_line = Case::key_line(source, "test", "ramp_time");
     let end_line = Case::key_line(source, "test", "end_time");
-    let default_ramp = if kind == "free-vibration" {
+    let default_ramp = if kind == TestKind::FreeVibration {
         super::vibration::FreeVibrationTest::benchmark_2026().ramp_time
     } else {
         0.002
     };
     let ramp = t.ramp_time.unwrap_or(default_ramp);
-    let end = t.end_time.or_else(|| default_end_time(kind));
-    if let Some(end) = end {
-        let uses_ramp = test_key_applies("ramp_time", kind);
-        if uses_ramp && ramp > end && (t.ramp_time.is_some() || t.end_time.is_some()) {
-            out.push(format!(
-                "test.ramp_time = {ramp} s{} exceeds test.end_time = {end} s{}: the load never \
-                 reaches its full rate",
-                at(ramp_line, t.ramp_time.is_none()),
-                at(end_line, t.end_time.is_none()),
-            ));
-        }
+    let end = t.end_time.unwrap_or_else(|| default_end_time(kind));
+    let uses_ramp = test_key_applies("ramp_time", kind);
+    if uses_ramp && ramp > end && (t.ramp_time.is_some() || t.end_time.is_some()) {
+        out.push(format!(
+            "test.ramp_time = {ramp} s{} exceeds test.end_time = {end} s{}: the load never \
+             reaches its full rate",
+            at(ramp_line, t.ramp_time.is_none()),
+            at(end_line, t.end_time.is_none()),
+        ));
     }
     if let Some(rho) = density_of(case) {
         let (lo, hi) = DENSITY_BAND;
@@ -185,27 +175,29 @@ pub fn case_warnings(case: &Case, source: &str) -> Vec<String> {
             ));
         }
     }
-    let qs = case.solver.kind == "quasi-static";
+    // The `[solver]` keys the chosen solver does not read, and the solver as the warning names
+    // it.
+    let (other_solver_keys, solver_name): (&[&str], &str) = match case.solver.kind {
+        SolverKind::Explicit => (&QUASI_STATIC_ONLY, "the explicit solver"),
+        SolverKind::QuasiStatic => (&EXPLICIT_ONLY, "the quasi-static solver"),
+    };
+    let reads_end_strain = match case.solver.kind {
+        SolverKind::Explicit => false,
+        SolverKind::QuasiStatic => true,
+    };
     let workbench = case.specimen.workbench.is_some();
     for k in Case::keys_present(source) {
         let reason = match (k.section.as_str(), k.key.as_str()) {
             ("test", key) => {
-                if let Some((_, kinds)) = TEST_KEYS.iter().find(|(n, _)| *n == key) {
-                    (!kinds.contains(&kind)).then(|| format!("test.kind = \"{kind}\""))
-                } else if FREE_VIBRATION_ONLY.contains(&key) {
-                    (kind != "free-vibration").then(|| format!("test.kind = \"{kind}\""))
+                if kind_specific(key) {
+                    (!test_key_applies(key, kind)).then(|| format!("test.kind = \"{kind}\""))
                 } else if key == "end_strain" {
-                    (!qs).then(|| "the explicit solver".to_string())
+                    (!reads_end_strain).then(|| solver_name.to_string())
                 } else {
                     None
                 }
             }
-            ("solver", key) if qs && EXPLICIT_ONLY.contains(&key) => {
-                Some("the quasi-static solver".to_string())
-            }
-            ("solver", key) if !qs && QUASI_STATIC_ONLY.contains(&key) => {
-                Some("the explicit solver".to_string())
-            }
+            ("solver", key) if other_solver_keys.contains(&key) => Some(solver_name.to_string()),
             ("specimen", "d0") if !workbench => {
                 Some("a generated specimen (it is read with specimen.workbench)".to_string())
             }
@@ -234,15 +226,14 @@ fn at(line: Option<usize>, default: bool) -> String {
 }
 
 /// The end time (s) `ldpm run` uses for `kind` when `test.end_time` is not given (the
-/// defaults of the `run_<kind>` functions of [`super::run`]); `None` for an unknown kind.
-pub fn default_end_time(kind: &str) -> Option<f64> {
-    Some(match kind {
-        "unconfined-compression" | "direct-tension" => 0.2,
-        "uniaxial-strain" => super::confined::UniaxialStrainTest::benchmark_2026().end_time,
-        "free-vibration" => super::vibration::FreeVibrationTest::benchmark_2026().end_time,
-        "hydrostatic" | "triaxial" | "three-point-bending" => 0.1,
-        _ => return None,
-    })
+/// defaults of the `run_<kind>` functions of [`super::run`]).
+pub fn default_end_time(kind: TestKind) -> f64 {
+    match kind {
+        TestKind::UnconfinedCompression | TestKind::DirectTension => 0.2,
+        TestKind::UniaxialStrain => super::confined::UniaxialStrainTest::benchmark_2026().end_time,
+        TestKind::FreeVibration => super::vibration::FreeVibrationTest::benchmark_2026().end_time,
+        TestKind::Hydrostatic | TestKind::Triaxial | TestKind::ThreePointBending => 0.1,
+    }
 }
 
 /// The density `rho` (t/mm³) of the case's material: the preset with the overrides applied;
