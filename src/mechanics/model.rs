@@ -77,28 +77,21 @@ impl Masses {
 }
 
 /// Constant kinematic data of one facet that the internal-force loop reads every step (§4.2):
-/// the lever arms `r_I = x_C − x_I` and `r_J = x_C − x_J` from the facet's nodes to its
-/// centroid `x_C`, the frame `n`, `m`, `l = n × m`, 1/ℓ, and the positions of the facet's nodes
-/// I and J among its group's node slots. (The arms and `l` are stored rather than recomputed
-/// from the centroid, the node positions and `n × m` every step: the same operations once, so
-/// the same bits.)
+/// the centroid `x_C`, the frame vectors `n`, `m` (`l = n × m`), 1/ℓ, and the positions of the
+/// facet's nodes I and J among its group's node slots.
 ///
 /// The strains are `e_α = α·Δ/ℓ`, α ∈ {n, m, l}, with the jump at the centroid
-/// `Δ = u_J − u_I + θ_J × r_J − θ_I × r_I` (the rows of the 3×12 map `B` of §4.2 applied to
-/// `[Q_I; Q_J]`, since `(r × α)·θ = α·(θ × r)`); the force on J is `f = A* Σ_α σ_α α` (on I
-/// `−f`), the moments `r_J × f` on J and `−r_I × f` on I (§5.1).
+/// `Δ = u_J − u_I + θ_J × r_J − θ_I × r_I`, `r_N = x_C − x_N` (the rows of the 3×12 map `B`
+/// of §4.2 applied to `[Q_I; Q_J]`, since `(r × α)·θ = α·(θ × r)`); the force on J is
+/// `f = A* Σ_α σ_α α` (on I `−f`), the moments `r_J × f` on J and `−r_I × f` on I (§5.1).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct FacetKin {
-    /// Lever arm `r_I = x_C − x_I`, mm.
-    pub ri: Vec3,
-    /// Lever arm `r_J = x_C − x_J`, mm.
-    pub rj: Vec3,
+    /// Centroid `x_C`, mm.
+    pub c: Vec3,
     /// Normal `n`.
     pub n: Vec3,
     /// First tangent `m`.
     pub m: Vec3,
-    /// Second tangent `l = n × m`.
-    pub l: Vec3,
     /// 1/ℓ, 1/mm.
     pub inv: f64,
     /// Slots of I and J in the facet's group (`Group::nodes`).
@@ -106,17 +99,26 @@ pub(crate) struct FacetKin {
 }
 
 impl FacetKin {
-    /// Strains `[e_N, e_M, e_L]` of the DOFs `qi`, `qj` of I and J.
+    /// Second tangent `l = n × m`.
     #[inline(always)]
-    fn strain(&self, qi: &Vec6, qj: &Vec6) -> [f64; 3] {
+    fn l(&self) -> Vec3 {
+        self.n.cross(&self.m)
+    }
+
+    /// Strains `[e_N, e_M, e_L]` of the DOFs `qi`, `qj` of I and J at positions `xi`, `xj`.
+    #[inline(always)]
+    fn strain(&self, xi: &Vec3, xj: &Vec3, qi: &Vec6, qj: &Vec6) -> [f64; 3] {
+        let ri = self.c - xi;
+        let rj = self.c - xj;
         let ti = Vec3::new(qi[3], qi[4], qi[5]);
         let tj = Vec3::new(qj[3], qj[4], qj[5]);
         let du = Vec3::new(qj[0] - qi[0], qj[1] - qi[1], qj[2] - qi[2]);
-        let d = du + tj.cross(&self.rj) - ti.cross(&self.ri);
+        let d = du + tj.cross(&rj) - ti.cross(&ri);
+        let l = self.l();
         [
             self.n.dot(&d) * self.inv,
             self.m.dot(&d) * self.inv,
-            self.l.dot(&d) * self.inv,
+            l.dot(&d) * self.inv,
         ]
     }
 }
@@ -131,48 +133,14 @@ pub(crate) struct Group {
     pub tet: u32,
 }
 
-/// The data the volumetric strain e_V of a tet reads (§4.3).
-struct Volumetric<'a> {
-    mode: VolumetricStrain,
-    tets: &'a [[u32; 4]],
-    v0: &'a [f64],
-    grad: &'a [[Vec3; 4]],
-    pos: &'a [Vec3],
-}
-
-impl Volumetric<'_> {
-    /// e_V of tet `t` at the DOFs `q`: linear, `Σ_a g_a·u_a` with the volume gradients
-    /// `g_a = ∂V/∂x_a /(3V0)`, or nonlinear, `(V(x + u) − V0)/(3V0)`.
-    #[inline(always)]
-    fn of(&self, t: usize, q: &[Vec6]) -> f64 {
-        let tet = &self.tets[t];
-        let u = tet.map(|n| {
-            let qn = &q[n as usize];
-            Vec3::new(qn[0], qn[1], qn[2])
-        });
-        match self.mode {
-            VolumetricStrain::Linear => {
-                let g = &self.grad[t];
-                g[0].dot(&u[0]) + g[1].dot(&u[1]) + g[2].dot(&u[2]) + g[3].dot(&u[3])
-            }
-            VolumetricStrain::Nonlinear => {
-                let x = [0, 1, 2, 3].map(|a| self.pos[tet[a] as usize] + u[a]);
-                (signed_volume(&x) - self.v0[t]) / (3.0 * self.v0[t])
-            }
-        }
-    }
-}
-
 /// One work unit of the internal-force loop: its groups `g0..g1`, and its facets' states,
-/// strains (empty where the model keeps none), its groups' forces and its groups' tets'
-/// volumetric strains.
+/// strains (empty where the model keeps none) and its groups' forces.
 type Unit<'a, S> = (
     usize,
     usize,
     &'a mut [S],
     &'a mut [[f64; 3]],
     &'a mut [GroupForce],
-    &'a mut [f64],
 );
 
 /// Most facets in one group (a tet has 12).
@@ -205,8 +173,6 @@ pub struct Model<L: FacetLaw> {
     /// For the linear e_V: ∂V/∂x_a /(3 V0), 1/mm.
     tet_grad: Vec<[Vec3; 4]>,
     kin: Vec<FacetKin>,
-    /// Facet centroids `x_C`, mm (read by output only: the loop reads the lever arms).
-    centroids: Vec<Vec3>,
     info: Vec<FacetInfo>,
     /// Global node ids `[I, J]` per facet.
     facet_nodes: Vec<[u32; 2]>,
@@ -241,10 +207,6 @@ pub struct Model<L: FacetLaw> {
     /// Per group, the summed forces on its node slots.
     forces: Vec<GroupForce>,
     ev: Vec<f64>,
-    /// Per group, its tet's volumetric strain of the last facet loop.
-    group_ev: Vec<f64>,
-    /// The tets no facet names (their e_V is computed apart).
-    tets_without_groups: Vec<u32>,
     has_trial: bool,
     internal_work: f64,
     step: usize,
@@ -308,7 +270,6 @@ impl<L: FacetLaw> Model<L> {
             tet_grad.push(volume_gradients(&x).map(|g| g / (3.0 * v0)));
         }
         let mut kin = Vec::with_capacity(facets.len());
-        let mut centroids = Vec::with_capacity(facets.len());
         let mut info = Vec::with_capacity(facets.len());
         let mut facet_nodes = Vec::with_capacity(facets.len());
         let mut facet_tets = Vec::with_capacity(facets.len());
@@ -394,15 +355,12 @@ impl<L: FacetLaw> Model<L> {
                 };
             }
             kin.push(FacetKin {
-                ri: f.centroid - positions[i as usize],
-                rj: f.centroid - positions[j as usize],
+                c: f.centroid,
                 n,
                 m,
-                l: n.cross(&m),
                 inv: 1.0 / f.length,
                 slots,
             });
-            centroids.push(f.centroid);
             info.push(FacetInfo {
                 length: f.length,
                 area,
@@ -449,10 +407,6 @@ impl<L: FacetLaw> Model<L> {
             (first, n)
         });
         let ng = groups.len();
-        let mut has_group = vec![false; nt];
-        groups.iter().for_each(|g| has_group[g.tet as usize] = true);
-        let tets_without_groups: Vec<u32> =
-            (0..nt as u32).filter(|&t| !has_group[t as usize]).collect();
         Ok(Model {
             law,
             options,
@@ -461,7 +415,6 @@ impl<L: FacetLaw> Model<L> {
             tet_v0,
             tet_grad,
             kin,
-            centroids,
             info,
             facet_nodes,
             facet_tets,
@@ -485,8 +438,6 @@ impl<L: FacetLaw> Model<L> {
             gather_buf: Vec::new(),
             forces: vec![[[0.0; 6]; 4]; ng],
             ev: vec![0.0; nt],
-            group_ev: vec![0.0; ng],
-            tets_without_groups,
             has_trial: false,
             internal_work: 0.0,
             step: 0,
@@ -608,13 +559,13 @@ impl<L: FacetLaw> Model<L> {
 
     /// Facet centroid (where the jump is evaluated), mm.
     pub fn facet_centroid(&self, k: usize) -> Vec3 {
-        self.centroids[k]
+        self.kin[k].c
     }
 
     /// Mechanics frame `[n, m, l]` of facet `k` (orthonormal, right-handed).
     pub fn facet_frame(&self, k: usize) -> [Vec3; 3] {
         let g = &self.kin[k];
-        [g.n, g.m, g.l]
+        [g.n, g.m, g.l()]
     }
 
     /// The weight ℓA* of facet `k` (its length times its mechanics area), mm³.
@@ -626,7 +577,9 @@ impl<L: FacetLaw> Model<L> {
     /// on translations and 1 on rotations: row α is `[−α/ℓ, −(r_I × α)/ℓ, α/ℓ, (r_J × α)/ℓ]`.
     pub fn strain_map(&self, k: usize) -> SMatrix<f64, 3, 12> {
         let g = &self.kin[k];
-        let (ri, rj) = (g.ri, g.rj);
+        let [i, j] = self.facet_nodes[k];
+        let ri = g.c - self.positions[i as usize];
+        let rj = g.c - self.positions[j as usize];
         let mut b = SMatrix::<f64, 3, 12>::zeros();
         for (r, al) in self.facet_frame(k).iter().enumerate() {
             let a = al * g.inv;
@@ -772,8 +725,8 @@ impl<L: FacetLaw> Model<L> {
         let nn = self.n_nodes();
         crate::error::check_len("internal_forces: q", q.len(), nn)?;
         crate::error::check_len("internal_forces: out", out.len(), nn)?;
-        let bad = self.facet_loop(q, in_place);
         self.volumetric_strains(q);
+        let bad = self.facet_loop(q, in_place);
         self.has_trial = !in_place;
         if in_place {
             self.internal_work += self.chunk_work();
@@ -800,34 +753,37 @@ impl<L: FacetLaw> Model<L> {
         Ok(())
     }
 
-    /// The volumetric strain e_V of every tet (§4.3) into `ev`: the groups' values of the
-    /// last facet loop, computed there (`group_ev`), and the tets without facets here.
     fn volumetric_strains(&mut self, q: &[Vec6]) {
-        let Model {
-            groups,
-            group_ev,
-            ev,
-            tets_without_groups,
-            options,
-            tets,
-            tet_v0,
-            tet_grad,
-            positions,
-            ..
-        } = self;
-        for (g, &e) in groups.iter().zip(group_ev.iter()) {
-            ev[g.tet as usize] = e;
-        }
-        let vol = Volumetric {
-            mode: options.volumetric,
-            tets,
-            v0: tet_v0,
-            grad: tet_grad,
-            pos: positions,
+        let mode = self.options.volumetric;
+        let tets = &self.tets;
+        let v0 = &self.tet_v0;
+        let grad = &self.tet_grad;
+        let pos = &self.positions;
+        let f = |t: usize| -> f64 {
+            let tet = &tets[t];
+            let u = tet.map(|n| {
+                let qn = &q[n as usize];
+                Vec3::new(qn[0], qn[1], qn[2])
+            });
+            match mode {
+                VolumetricStrain::Linear => {
+                    let g = &grad[t];
+                    g[0].dot(&u[0]) + g[1].dot(&u[1]) + g[2].dot(&u[2]) + g[3].dot(&u[3])
+                }
+                VolumetricStrain::Nonlinear => {
+                    let x = [0, 1, 2, 3].map(|a| pos[tet[a] as usize] + u[a]);
+                    (signed_volume(&x) - v0[t]) / (3.0 * v0[t])
+                }
+            }
         };
-        for &t in tets_without_groups.iter() {
-            ev[t as usize] = vol.of(t as usize, q);
-        }
+        #[cfg(feature = "parallel")]
+        self.ev
+            .par_iter_mut()
+            .with_min_len(CHUNK)
+            .enumerate()
+            .for_each(|(t, e)| *e = f(t));
+        #[cfg(not(feature = "parallel"))]
+        self.ev.iter_mut().enumerate().for_each(|(t, e)| *e = f(t));
     }
 
     /// Strains, law update, tractions and the groups' summed forces, one chunk of
@@ -847,13 +803,8 @@ impl<L: FacetLaw> Model<L> {
         let law = &self.law;
         let kin = &self.kin;
         let info = &self.info;
-        let vol = Volumetric {
-            mode: self.options.volumetric,
-            tets: &self.tets,
-            v0: &self.tet_v0,
-            grad: &self.tet_grad,
-            pos: &self.positions,
-        };
+        let ev = &self.ev;
+        let pos = &self.positions;
         let groups = &self.groups;
         let gstart = &self.group_start;
         let (dst, sdst, src, ssrc) = if in_place {
@@ -871,17 +822,8 @@ impl<L: FacetLaw> Model<L> {
         let ng = groups.len();
         let mut units = Vec::with_capacity(ng.div_ceil(GROUP_CHUNK));
         {
-            let (mut st, mut sn, mut fo, mut ve): (
-                &mut [L::State],
-                &mut [[f64; 3]],
-                &mut [GroupForce],
-                &mut [f64],
-            ) = (
-                &mut dst[..],
-                &mut sdst[..],
-                &mut self.forces[..],
-                &mut self.group_ev[..],
-            );
+            let (mut st, mut sn, mut fo): (&mut [L::State], &mut [[f64; 3]], &mut [GroupForce]) =
+                (&mut dst[..], &mut sdst[..], &mut self.forces[..]);
             let mut g0 = 0;
             while g0 < ng {
                 let g1 = ng.min(g0 + GROUP_CHUNK);
@@ -889,116 +831,114 @@ impl<L: FacetLaw> Model<L> {
                 let (a, b) = std::mem::take(&mut st).split_at_mut(len);
                 let (c, d) = std::mem::take(&mut sn).split_at_mut(if keep { len } else { 0 });
                 let (e, f) = std::mem::take(&mut fo).split_at_mut(g1 - g0);
-                let (v, w) = std::mem::take(&mut ve).split_at_mut(g1 - g0);
-                units.push((g0, g1, a, c, e, v));
-                (st, sn, fo, ve) = (b, d, f, w);
+                units.push((g0, g1, a, c, e));
+                (st, sn, fo) = (b, d, f);
                 g0 = g1;
             }
         }
-        let chunk =
-            |(g0, g1, states, strain, forces, gev): Unit<'_, L::State>| -> (Option<usize>, f64) {
-                let base = gstart[g0] as usize;
-                let mut bad = None;
-                let mut work = 0.0;
-                // The strains of a sub-block of whole groups (≤ LAW_BLOCK facets) first, then one
-                // batched law update (bit-identical to the per-facet `update`), then tractions and
-                // the forces summed per group and node slot.
-                let mut fs = [FacetStrain::default(); LAW_BLOCK];
-                // The committed tractions of the sub-block (for the work; the in-place update
-                // overwrites them).
-                let mut tcs = [Vec3::zeros(); LAW_BLOCK];
-                // … and their committed strains.
-                let mut ecs = [[0.0; 3]; LAW_BLOCK];
-                let mut b0 = g0;
-                while b0 < g1 {
-                    let mut b1 = b0 + 1;
-                    while b1 < g1 && (gstart[b1 + 1] - gstart[b0]) as usize <= LAW_BLOCK {
-                        b1 += 1;
-                    }
-                    let (o0, o1) = (gstart[b0] as usize - base, gstart[b1] as usize - base);
-                    for gi in b0..b1 {
-                        let g = &groups[gi];
-                        let qs = g.nodes.map(|n| q[n as usize]);
-                        // The group's tet's e_V, while its nodes' DOFs are in cache.
-                        let e_v = vol.of(g.tet as usize, q);
-                        gev[gi - g0] = e_v;
-                        for k in gstart[gi] as usize..gstart[gi + 1] as usize {
-                            let f = &kin[k];
-                            let [si, sj] = f.slots.map(|s| s as usize);
-                            fs[k - base - o0] = FacetStrain {
-                                e: f.strain(&qs[si], &qs[sj]),
-                                e_v,
-                            };
-                            let old = match src {
-                                Some(c) => &c[k],
-                                None => &states[k - base],
-                            };
-                            tcs[k - base - o0] = L::traction(old);
-                            ecs[k - base - o0] = if keep {
-                                match ssrc {
-                                    Some(c) => c[k],
-                                    None => strain[k - base],
-                                }
-                            } else {
-                                state_strain::<L>(old)
-                            };
-                        }
-                    }
-                    let inf = &info[base + o0..base + o1];
-                    match src {
-                        Some(c) => law.update_many(
-                            inf,
-                            &c[base + o0..base + o1],
-                            &fs[..o1 - o0],
-                            &mut states[o0..o1],
-                        ),
-                        None => law.update_many_in_place(inf, &fs[..o1 - o0], &mut states[o0..o1]),
-                    }
-                    for gi in b0..b1 {
-                        let mut acc: GroupForce = [[0.0; 6]; 4];
-                        for k in gstart[gi] as usize..gstart[gi + 1] as usize {
-                            let o = k - base;
-                            let f = &kin[k];
-                            let e = fs[o - o0].e;
-                            let t = L::traction(&states[o]);
-                            let tc = tcs[o - o0];
-                            let ec = ecs[o - o0];
-                            if keep {
-                                strain[o] = e;
-                            }
-                            let inf = &info[k];
-                            work += 0.5
-                                * inf.weight()
-                                * ((tc[0] + t[0]) * (e[0] - ec[0])
-                                    + (tc[1] + t[1]) * (e[1] - ec[1])
-                                    + (tc[2] + t[2]) * (e[2] - ec[2]));
-                            let ff = (f.n * t[0] + f.m * t[1] + f.l * t[2]) * inf.area;
-                            let [si, sj] = f.slots.map(|s| s as usize);
-                            let mi = f.ri.cross(&ff);
-                            let mj = f.rj.cross(&ff);
-                            let ai = &mut acc[si];
-                            for c in 0..3 {
-                                ai[c] -= ff[c];
-                                ai[3 + c] -= mi[c];
-                            }
-                            let aj = &mut acc[sj];
-                            for c in 0..3 {
-                                aj[c] += ff[c];
-                                aj[3 + c] += mj[c];
-                            }
-                            if bad.is_none()
-                                && !(e.iter().all(|v| v.is_finite())
-                                    && t.iter().all(|v| v.is_finite()))
-                            {
-                                bad = Some(k);
-                            }
-                        }
-                        forces[gi - g0] = acc;
-                    }
-                    b0 = b1;
+        let chunk = |(g0, g1, states, strain, forces): Unit<'_, L::State>| -> (Option<usize>, f64) {
+            let base = gstart[g0] as usize;
+            let mut bad = None;
+            let mut work = 0.0;
+            // The strains of a sub-block of whole groups (≤ LAW_BLOCK facets) first, then one
+            // batched law update (bit-identical to the per-facet `update`), then tractions and
+            // the forces summed per group and node slot.
+            let mut fs = [FacetStrain::default(); LAW_BLOCK];
+            // The committed tractions of the sub-block (for the work; the in-place update
+            // overwrites them).
+            let mut tcs = [Vec3::zeros(); LAW_BLOCK];
+            // … and their committed strains.
+            let mut ecs = [[0.0; 3]; LAW_BLOCK];
+            let mut b0 = g0;
+            while b0 < g1 {
+                let mut b1 = b0 + 1;
+                while b1 < g1 && (gstart[b1 + 1] - gstart[b0]) as usize <= LAW_BLOCK {
+                    b1 += 1;
                 }
-                (bad, work)
-            };
+                let (o0, o1) = (gstart[b0] as usize - base, gstart[b1] as usize - base);
+                for gi in b0..b1 {
+                    let g = &groups[gi];
+                    let x = g.nodes.map(|n| pos[n as usize]);
+                    let qs = g.nodes.map(|n| q[n as usize]);
+                    let e_v = ev[g.tet as usize];
+                    for k in gstart[gi] as usize..gstart[gi + 1] as usize {
+                        let f = &kin[k];
+                        let [si, sj] = f.slots.map(|s| s as usize);
+                        fs[k - base - o0] = FacetStrain {
+                            e: f.strain(&x[si], &x[sj], &qs[si], &qs[sj]),
+                            e_v,
+                        };
+                        let old = match src {
+                            Some(c) => &c[k],
+                            None => &states[k - base],
+                        };
+                        tcs[k - base - o0] = L::traction(old);
+                        ecs[k - base - o0] = if keep {
+                            match ssrc {
+                                Some(c) => c[k],
+                                None => strain[k - base],
+                            }
+                        } else {
+                            state_strain::<L>(old)
+                        };
+                    }
+                }
+                let inf = &info[base + o0..base + o1];
+                match src {
+                    Some(c) => law.update_many(
+                        inf,
+                        &c[base + o0..base + o1],
+                        &fs[..o1 - o0],
+                        &mut states[o0..o1],
+                    ),
+                    None => law.update_many_in_place(inf, &fs[..o1 - o0], &mut states[o0..o1]),
+                }
+                for gi in b0..b1 {
+                    let g = &groups[gi];
+                    let x = g.nodes.map(|n| pos[n as usize]);
+                    let mut acc: GroupForce = [[0.0; 6]; 4];
+                    for k in gstart[gi] as usize..gstart[gi + 1] as usize {
+                        let o = k - base;
+                        let f = &kin[k];
+                        let e = fs[o - o0].e;
+                        let t = L::traction(&states[o]);
+                        let tc = tcs[o - o0];
+                        let ec = ecs[o - o0];
+                        if keep {
+                            strain[o] = e;
+                        }
+                        let inf = &info[k];
+                        work += 0.5
+                            * inf.weight()
+                            * ((tc[0] + t[0]) * (e[0] - ec[0])
+                                + (tc[1] + t[1]) * (e[1] - ec[1])
+                                + (tc[2] + t[2]) * (e[2] - ec[2]));
+                        let ff = (f.n * t[0] + f.m * t[1] + f.l() * t[2]) * inf.area;
+                        let [si, sj] = f.slots.map(|s| s as usize);
+                        let mi = (f.c - x[si]).cross(&ff);
+                        let mj = (f.c - x[sj]).cross(&ff);
+                        let ai = &mut acc[si];
+                        for c in 0..3 {
+                            ai[c] -= ff[c];
+                            ai[3 + c] -= mi[c];
+                        }
+                        let aj = &mut acc[sj];
+                        for c in 0..3 {
+                            aj[c] += ff[c];
+                            aj[3 + c] += mj[c];
+                        }
+                        if bad.is_none()
+                            && !(e.iter().all(|v| v.is_finite()) && t.iter().all(|v| v.is_finite()))
+                        {
+                            bad = Some(k);
+                        }
+                    }
+                    forces[gi - g0] = acc;
+                }
+                b0 = b1;
+            }
+            (bad, work)
+        };
         let mut results = std::mem::take(&mut self.chunk_results);
         #[cfg(feature = "parallel")]
         units
