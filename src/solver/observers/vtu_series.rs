@@ -194,7 +194,7 @@ impl<'a> VtuSeries<'a> {
             self.templates = Some((vtu::particles_grid(self.nodes)?, facets, bare));
         }
         let (nodes_grid, full, bare) = self.templates.as_ref().expect("built above");
-        // The first frame of the series (also of a resumed one) carries the static data.
+        // Frame 0 carries the static data; a resumed series (k > 0) has it in its frame 0.
         let facets_grid = match bare {
             Some(b) if k > 0 => b,
             _ => full,
