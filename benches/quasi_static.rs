@@ -6,7 +6,8 @@
 //! `cargo bench --bench quasi_static -- --warm-up-time 1 --measurement-time 3`
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use ldpm::solver::quasi_static::{Control, Loading, Prescribed, QuasiStatic, QuasiStaticOptions};
+use ldpm::mechanics::{BoundaryConditions, Dof, History};
+use ldpm::solver::quasi_static::{Control, QuasiStatic, QuasiStaticOptions};
 use std::hint::black_box;
 
 #[path = "../tests/support/lattice.rs"]
@@ -17,32 +18,27 @@ fn elastic_solve(c: &mut Criterion) {
     let h = 4.0;
     let model = lattice::elastic_block(n, h, 0.2, 1);
     let nf = model.n_facets();
-    let mut prescribed = Vec::new();
+    let mut bcs = BoundaryConditions::new();
     for (i, p) in model.positions().iter().enumerate() {
         if p.z.abs() < 1e-9 {
-            for c in 0..6 {
-                prescribed.push(Prescribed::fixed(i, c));
-            }
+            bcs.fix_node(i as u32);
         } else if (p.z - n as f64 * h).abs() < 1e-9 {
-            prescribed.push(Prescribed::new(i, 2, 0.001));
+            bcs.displacement(i as u32, Dof::Uz, History::Linear { rate: 0.001 });
         }
     }
-    let loading = Loading {
-        prescribed,
-        force: None,
-    };
     {
         // One run outside the timing loop, for the breakdown printed with the results.
         let t0 = std::time::Instant::now();
+        let mut m = model.clone();
         let mut qs = QuasiStatic::new(
-            model.clone(),
-            loading.clone(),
+            &mut m,
+            bcs.clone(),
             Control::LoadFactor,
             QuasiStaticOptions::default(),
         )
         .unwrap();
         let setup = t0.elapsed().as_secs_f64();
-        let s = qs.advance(1.0).unwrap();
+        let s = qs.advance(&mut m, 1.0).unwrap();
         eprintln!(
             "{} nodes, {nf} facets: setup (pattern, free system, first evaluation) {:.3} s; step \
              {:.3} s = assembly {:.3} s + factorisation and solves {:.3} s + rest; {} \
@@ -61,14 +57,15 @@ fn elastic_solve(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function(format!("elastic_solve_{nf}_facets"), |b| {
         b.iter(|| {
+            let mut m = model.clone();
             let mut qs = QuasiStatic::new(
-                model.clone(),
-                loading.clone(),
+                &mut m,
+                bcs.clone(),
                 Control::LoadFactor,
                 QuasiStaticOptions::default(),
             )
             .unwrap();
-            let s = qs.advance(1.0).unwrap();
+            let s = qs.advance(&mut m, 1.0).unwrap();
             assert_eq!(s.iterations, 1);
             black_box(s.reactions.len())
         })

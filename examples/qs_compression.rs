@@ -32,6 +32,7 @@ use std::time::Instant;
 use ldpm::lab::case::Vocabulary;
 use ldpm::law::{LawVariants, Ldpm2011, Ldpm2011Params};
 use ldpm::mesostructure::Mesostructure;
+use ldpm::mechanics::{BoundaryConditions, Dof, History, Prescribed};
 use ldpm::solver::quasi_static::*;
 use ldpm::specimen::SpecimenSpec;
 use ldpm::{Error, Result};
@@ -160,25 +161,20 @@ fn main() -> Result<()> {
             .collect()
     };
     let (bottom, top) = (on(2, 0.0), on(2, lz));
-    let mut prescribed = Vec::new();
-    let mut top_uz = Vec::new();
-    let platen: &[usize] = if a.sliding {
-        &[2, 3, 4]
+    // The platens: u_z (and the tilts, or everything when bonded) of the bottom face held, the
+    // top face's u_z = −λ mm.
+    let mut bcs = BoundaryConditions::new();
+    let to_u32 = |v: &[usize]| v.iter().map(|&n| n as u32).collect::<Vec<u32>>();
+    let (bottom32, top32) = (to_u32(&bottom), to_u32(&top));
+    let hold = Prescribed::Displacement(History::Constant(0.0));
+    let push = Prescribed::Displacement(History::Linear { rate: -1.0 });
+    let top_uz = if a.sliding {
+        bcs.sliding_platen(&bottom32, Dof::Uz, &hold);
+        bcs.sliding_platen(&top32, Dof::Uz, &push)
     } else {
-        &[0, 1, 2, 3, 4, 5]
+        bcs.bonded_platen(&bottom32, Dof::Uz, &hold);
+        bcs.bonded_platen(&top32, Dof::Uz, &push)
     };
-    for (nodes, is_top) in [(&bottom, false), (&top, true)] {
-        for &n in nodes.iter() {
-            for &c in platen {
-                if c == 2 && is_top {
-                    top_uz.push(prescribed.len());
-                    prescribed.push(Prescribed::new(n, 2, -1.0));
-                } else {
-                    prescribed.push(Prescribed::fixed(n, c));
-                }
-            }
-        }
-    }
     if a.sliding {
         // Rigid in-plane motions: two bottom nodes (the first and the farthest from it) held in
         // x, y and twist, as lab::axial.
@@ -188,8 +184,8 @@ fn main() -> Result<()> {
             .max_by(|&&i, &&j| (x[i] - x[n0]).norm().total_cmp(&(x[j] - x[n0]).norm()))
             .unwrap_or(&n0);
         for n in [n0, n1] {
-            for c in [0, 1, 5] {
-                prescribed.push(Prescribed::fixed(n, c));
+            for d in [Dof::Ux, Dof::Uy, Dof::Rz] {
+                bcs.fix(n as u32, d);
             }
         }
     }
@@ -212,13 +208,9 @@ fn main() -> Result<()> {
         a.seed,
         model.n_nodes(),
         model.n_facets(),
-        prescribed.len(),
+        bcs.constraints.len(),
         t0.elapsed().as_secs_f64()
     );
-    let loading = Loading {
-        prescribed,
-        force: None,
-    };
     let control = if a.lateral {
         Control::Indirect(lateral.clone())
     } else {
@@ -233,7 +225,8 @@ fn main() -> Result<()> {
         easy_iterations: a.easy_iterations,
         ..Default::default()
     };
-    let mut qs = QuasiStatic::new(model, loading, control, opts)?;
+    let mut model = model;
+    let mut qs = QuasiStatic::new(&mut model, bcs, control, opts)?;
     let area = lx * ly;
 
     struct Row {
@@ -259,7 +252,7 @@ fn main() -> Result<()> {
     } else {
         (a.end_strain * lz, a.inc_strain * lz)
     };
-    let result = qs.run_to_with(end, inc, |s| {
+    let result = qs.run_to_with(&mut model, end, inc, |s| {
         let f: f64 = -top_uz.iter().map(|&i| s.reactions[i]).sum::<f64>();
         let stress = f / area;
         let strain = s.lambda / lz;

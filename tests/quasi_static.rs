@@ -11,13 +11,139 @@ use common::*;
 
 use ldpm::law::{Elastic, Ldpm2011, Ldpm2011Params};
 use ldpm::math::Vec6;
-use ldpm::mechanics::{Model, Tangent};
+use ldpm::mechanics::{BoundaryConditions, Dof, History, Model, Tangent};
 use ldpm::solver::linear::{BlockPattern, FactorKind, FactorMode, FreeSystem, LinearSolverKind};
 use ldpm::solver::quasi_static::*;
 use ldpm::Error;
 use nalgebra::{DMatrix, DVector};
 
 const H: f64 = 4.0;
+
+/// A prescribed DOF in the form these tests were written in: `Q[dof] = λ · value`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Prescribed {
+    dof: usize,
+    value: f64,
+}
+
+impl Prescribed {
+    fn new(node: usize, component: usize, value: f64) -> Self {
+        Prescribed {
+            dof: 6 * node + component,
+            value,
+        }
+    }
+
+    fn fixed(node: usize, component: usize) -> Self {
+        Self::new(node, component, 0.0)
+    }
+}
+
+/// Proportional loading (prescribed DOFs and forces at λ = 1), translated to the solver's
+/// [`BoundaryConditions`]: constraint `i` is `prescribed[i]` (so reaction `i` is its reaction),
+/// a displacement `λ·value` ([`History::Linear`]), and the forces `λ·F`.
+#[derive(Clone, Debug, Default)]
+struct Loading {
+    prescribed: Vec<Prescribed>,
+    force: Option<Vec<Vec6>>,
+}
+
+impl Loading {
+    fn bcs(&self) -> BoundaryConditions {
+        let mut bcs = BoundaryConditions::new();
+        for p in &self.prescribed {
+            let h = if p.value == 0.0 {
+                History::Constant(0.0)
+            } else {
+                History::Linear { rate: p.value }
+            };
+            bcs.displacement((p.dof / 6) as u32, Dof::ALL[p.dof % 6], h);
+        }
+        if let Some(f) = &self.force {
+            for (n, fv) in f.iter().enumerate() {
+                for c in 0..6 {
+                    if fv[c] != 0.0 {
+                        bcs.force(n as u32, Dof::ALL[c], History::Linear { rate: fv[c] });
+                    }
+                }
+            }
+        }
+        bcs
+    }
+}
+
+/// The solver with the model it drives (the solver borrows the model in every call).
+#[derive(Debug)]
+struct Solver<L: ldpm::law::FacetLaw> {
+    qs: QuasiStatic,
+    model: Model<L>,
+    loading: Loading,
+}
+
+impl<L: ldpm::law::FacetLaw> Solver<L> {
+    fn new(
+        mut model: Model<L>,
+        loading: Loading,
+        control: Control,
+        opts: QuasiStaticOptions,
+    ) -> ldpm::Result<Self> {
+        let qs = QuasiStatic::new(&mut model, loading.bcs(), control, opts)?;
+        Ok(Solver { qs, model, loading })
+    }
+    fn run_to(&mut self, end: f64, inc: f64) -> ldpm::Result<Vec<StepResult>> {
+        self.qs.run_to(&mut self.model, end, inc)
+    }
+    fn run_to_with(
+        &mut self,
+        end: f64,
+        inc: f64,
+        f: impl FnMut(&StepResult) -> bool,
+    ) -> ldpm::Result<usize> {
+        self.qs.run_to_with(&mut self.model, end, inc, f)
+    }
+    fn advance(&mut self, inc: f64) -> ldpm::Result<StepResult> {
+        self.qs.advance(&mut self.model, inc)
+    }
+    fn model(&self) -> &Model<L> {
+        &self.model
+    }
+    fn into_model(self) -> Model<L> {
+        self.model
+    }
+    fn dofs(&self) -> Vec<f64> {
+        self.qs.dofs()
+    }
+    fn lambda(&self) -> f64 {
+        self.qs.lambda()
+    }
+    fn steps(&self) -> usize {
+        self.qs.steps()
+    }
+    fn reactions(&self) -> Vec<f64> {
+        self.qs.reactions()
+    }
+    fn set_options(&mut self, o: QuasiStaticOptions) -> ldpm::Result<()> {
+        self.qs.set_options(o)
+    }
+    fn loading(&self) -> &Loading {
+        &self.loading
+    }
+    fn statistics(&self) -> Statistics {
+        self.qs.statistics()
+    }
+    fn displacements(&self) -> Vec<Vec6> {
+        self.qs.displacements()
+    }
+    fn internal_forces(&self) -> &[f64] {
+        self.qs.internal_forces()
+    }
+    fn checkpoint(&self) -> ldpm::Result<QuasiStaticCheckpoint<L::State>> {
+        self.qs.checkpoint(&self.model)
+    }
+    fn restore(&mut self, ck: QuasiStaticCheckpoint<L::State>) -> ldpm::Result<()> {
+        self.qs.restore(&mut self.model, ck)
+    }
+}
 
 fn elastic_law() -> Elastic {
     Elastic::new(30_000.0, 0.25).unwrap()
@@ -122,7 +248,7 @@ fn elastic_converges_in_one_iteration_to_the_dense_solution() {
             tangent,
             ..Default::default()
         };
-        let mut qs = QuasiStatic::new(
+        let mut qs = Solver::new(
             box_model(elastic_law(), n, H, 0.2, 7),
             loading.clone(),
             Control::LoadFactor,
@@ -276,7 +402,7 @@ fn softening_bar(
     growth: f64,
     end: f64,
     max_iterations: usize,
-) -> (Vec<StepResult>, QuasiStatic<Ldpm2011>, Vec<usize>) {
+) -> (Vec<StepResult>, Solver<Ldpm2011>, Vec<usize>) {
     let len = 6.0 * H;
     let model = box_model(softening_law(), [2, 2, 6], H, 0.2, 11);
     let (loading, top) = grips(&model, len);
@@ -286,7 +412,7 @@ fn softening_bar(
         max_iterations,
         ..Default::default()
     };
-    let mut qs = QuasiStatic::new(model, loading, control, opts).unwrap();
+    let mut qs = Solver::new(model, loading, control, opts).unwrap();
     let steps = qs.run_to(end, 5e-4).unwrap();
     (steps, qs, top)
 }
@@ -429,7 +555,7 @@ fn indirect_control_on_the_grip_reproduces_displacement_control() {
 
 /// The bar loaded by forces on its top nodes (u_x, u_y and rotations of the top fixed, u_z free):
 /// load control cannot pass the peak, the indirect control on the mean top u_z can.
-fn force_loaded_bar(control: Control, max_cuts: usize) -> (QuasiStatic<Ldpm2011>, Vec<usize>) {
+fn force_loaded_bar(control: Control, max_cuts: usize) -> (Solver<Ldpm2011>, Vec<usize>) {
     let len = 6.0 * H;
     let model = box_model(softening_law(), [2, 2, 6], H, 0.2, 11);
     let (mut loading, _) = grips(&model, len);
@@ -447,7 +573,7 @@ fn force_loaded_bar(control: Control, max_cuts: usize) -> (QuasiStatic<Ldpm2011>
         ..Default::default()
     };
     (
-        QuasiStatic::new(model, loading, control, opts).unwrap(),
+        Solver::new(model, loading, control, opts).unwrap(),
         top,
     )
 }
@@ -497,7 +623,7 @@ fn failed_iterations_leave_the_committed_history_unchanged() {
     let len = 6.0 * H;
     let model = box_model(softening_law(), [2, 2, 6], H, 0.2, 11);
     let (loading, _) = grips(&model, len);
-    let mut qs = QuasiStatic::new(
+    let mut qs = Solver::new(
         model,
         loading,
         Control::LoadFactor,
@@ -535,7 +661,7 @@ fn failed_iterations_leave_the_committed_history_unchanged() {
         states
     );
     assert_eq!(format!("{:?}", qs.model().strains()), strains);
-    assert_eq!(qs.dofs(), &q[..]);
+    assert_eq!(qs.dofs(), q);
     assert_eq!(qs.lambda(), lam);
     assert_eq!(qs.model().internal_work(), work);
 }
@@ -544,25 +670,20 @@ fn failed_iterations_leave_the_committed_history_unchanged() {
 fn inconsistent_constraints_are_rejected() {
     let model = || box_model(elastic_law(), [1, 1, 1], H, 0.0, 1);
     let new = |loading: Loading, control: Control| {
-        QuasiStatic::new(model(), loading, control, QuasiStaticOptions::default())
+        Solver::new(model(), loading, control, QuasiStaticOptions::default())
     };
     let nn = model().n_nodes();
-    // Prescribed and loaded.
+    // Prescribed and loaded: allowed (the load is part of the constraint's reaction).
     let mut force = vec![Vec6::zeros(); nn];
     force[2][1] = 5.0;
-    let e = new(
+    assert!(new(
         Loading {
             prescribed: vec![Prescribed::fixed(2, 1)],
             force: Some(force),
         },
         Control::LoadFactor,
     )
-    .unwrap_err()
-    .to_string();
-    assert!(
-        e.contains("both prescribed and loaded") && e.contains("node 2"),
-        "{e}"
-    );
+    .is_ok());
     // Out of range.
     let e = new(
         Loading {
@@ -577,7 +698,7 @@ fn inconsistent_constraints_are_rejected() {
     .unwrap_err()
     .to_string();
     assert!(
-        e.contains("prescribed[0].dof") && e.contains(&format!("{}", 6 * nn)),
+        e.contains("constraints[0].node") && e.contains(&format!("{nn}")),
         "{e}"
     );
     // Twice.
@@ -590,16 +711,8 @@ fn inconsistent_constraints_are_rejected() {
     )
     .unwrap_err()
     .to_string();
-    assert!(e.contains("twice"), "{e}");
-    // Wrong force length, non-finite value.
-    assert!(new(
-        Loading {
-            prescribed: vec![],
-            force: Some(vec![Vec6::zeros(); nn - 1]),
-        },
-        Control::LoadFactor
-    )
-    .is_err());
+    assert!(e.contains("both prescribe node 0"), "{e}");
+    // A non-finite value.
     assert!(new(
         Loading {
             prescribed: vec![Prescribed::new(0, 0, f64::NAN)],
@@ -624,7 +737,7 @@ fn inconsistent_constraints_are_rejected() {
         .to_string()
         .contains("load pattern"));
     // Options.
-    let e = QuasiStatic::new(
+    let e = Solver::new(
         model(),
         Loading::default(),
         Control::LoadFactor,
@@ -643,7 +756,7 @@ fn unconstrained_model_reports_a_singular_tangent() {
     let model = box_model(elastic_law(), [1, 1, 1], H, 0.0, 1);
     let mut force = vec![Vec6::zeros(); model.n_nodes()];
     force[0][0] = 1.0;
-    let mut qs = QuasiStatic::new(
+    let mut qs = Solver::new(
         model,
         Loading {
             prescribed: vec![],
@@ -672,7 +785,7 @@ fn runs_are_reproducible_with_sequential_and_parallel_factorisations() {
             parallel_linear,
             ..Default::default()
         };
-        let mut qs = QuasiStatic::new(model, loading, Control::LoadFactor, opts).unwrap();
+        let mut qs = Solver::new(model, loading, Control::LoadFactor, opts).unwrap();
         let steps = qs.run_to(0.02, 5e-4).unwrap();
         let its: Vec<usize> = steps.iter().map(|s| s.iterations).collect();
         (qs.dofs().to_vec(), its, qs.reactions())
@@ -685,7 +798,7 @@ fn runs_are_reproducible_with_sequential_and_parallel_factorisations() {
 type SlidingRun = (
     Vec<(f64, f64)>,
     Vec<StepResult>,
-    QuasiStatic<Ldpm2011>,
+    Solver<Ldpm2011>,
     Vec<usize>,
     ldpm::Result<usize>,
 );
@@ -762,7 +875,7 @@ fn sliding_compression(
         prescribed,
         force: None,
     };
-    let mut qs = QuasiStatic::new(model, loading, Control::Indirect(lateral), opts).unwrap();
+    let mut qs = Solver::new(model, loading, Control::Indirect(lateral), opts).unwrap();
     let area = lx * ly;
     let mut curve = Vec::new();
     let mut steps = Vec::new();
@@ -941,7 +1054,7 @@ fn generated_prism_in_compression_bonded_diagnostics() {
         residual_tolerance: tol,
         ..Default::default()
     };
-    let mut qs = QuasiStatic::new(model, loading, Control::LoadFactor, opts).unwrap();
+    let mut qs = Solver::new(model, loading, Control::LoadFactor, opts).unwrap();
     let area = size[0] * size[1];
     let t0 = std::time::Instant::now();
     let mut steps = Vec::new();
@@ -1111,7 +1224,7 @@ fn restart_from_a_quasi_static_checkpoint_is_bit_identical() {
     let build = || {
         let model = box_model(softening_law(), [2, 2, 6], H, 0.2, 11);
         let (loading, top) = grips(&model, len);
-        let qs = QuasiStatic::new(
+        let qs = Solver::new(
             model,
             loading,
             Control::LoadFactor,
@@ -1148,7 +1261,7 @@ fn restart_from_a_quasi_static_checkpoint_is_bit_identical() {
     // A checkpoint of another model size is refused.
     let small = box_model(softening_law(), [2, 2, 2], H, 0.2, 11);
     let (loading, _) = grips(&small, 2.0 * H);
-    let mut d = QuasiStatic::new(
+    let mut d = Solver::new(
         small,
         loading,
         Control::LoadFactor,

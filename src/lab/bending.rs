@@ -40,7 +40,7 @@ use crate::mechanics::bc::{nodes_on_plane, resultant, select_nodes};
 use crate::mechanics::{BoundaryConditions, Dof, History, RigidTie};
 use crate::mesostructure::Mesostructure;
 use crate::solver::quasi_static::{
-    Control, Loading, Prescribed as QsPrescribed, QuasiStatic, QuasiStaticOptions,
+    Control, QuasiStatic, QuasiStaticOptions,
 };
 use crate::solver::{Explicit, ExplicitOptions, Observer, StepContext};
 
@@ -470,15 +470,7 @@ pub fn run_bending_observed<L: FacetLaw, O: Observer<L>>(
         pin_z,
         cmod,
     } = standalone(meso, test)?;
-    let mut bcs = BoundaryConditions::new();
-    for &n in &left {
-        bcs.fix(n, Dof::Uy);
-        bcs.fix(n, Dof::Ux);
-    }
-    bcs.fix(pin_z, Dof::Uz);
-    for &n in &right {
-        bcs.fix(n, Dof::Uy);
-    }
+    let mut bcs = standalone_supports(&left, &right, pin_z);
     let load_idx = prescribe_load_strip(&mut bcs, &load, test);
     let su = Setup {
         bcs,
@@ -491,6 +483,21 @@ pub fn run_bending_observed<L: FacetLaw, O: Observer<L>>(
         t_start,
     };
     finish(meso, law, test, solver, su, observer)
+}
+
+/// The standalone rig's supports: the left support line pinned (u_x, u_y), the right one a
+/// roller (u_y), and one node's u_z against the rigid-body motion along z.
+fn standalone_supports(left: &[u32], right: &[u32], pin_z: u32) -> BoundaryConditions {
+    let mut bcs = BoundaryConditions::new();
+    for &n in left {
+        bcs.fix(n, Dof::Uy);
+        bcs.fix(n, Dof::Ux);
+    }
+    bcs.fix(pin_z, Dof::Uz);
+    for &n in right {
+        bcs.fix(n, Dof::Uy);
+    }
+    bcs
 }
 
 /// Quasi-static three-point bending under **CMOD control** (the study's stretch protocol):
@@ -520,31 +527,18 @@ pub fn run_bending_cmod_quasi_static<L: FacetLaw>(
         pin_z,
         cmod,
     } = standalone(meso, test)?;
-    let mut pres = Vec::new();
-    for &n in &left {
-        pres.push(QsPrescribed::fixed(n as usize, 1));
-        pres.push(QsPrescribed::fixed(n as usize, 0));
-    }
-    pres.push(QsPrescribed::fixed(pin_z as usize, 2));
-    for &n in &right {
-        pres.push(QsPrescribed::fixed(n as usize, 1));
-    }
-    let first_load = pres.len();
-    for &n in &load {
-        pres.push(QsPrescribed::new(n as usize, 1, -1.0));
-    }
-    let model = model_from_mesostructure(meso, law)?;
+    let mut bcs = standalone_supports(&left, &right, pin_z);
+    // The load strip moves down by λ mm.
+    let first_load = bcs.constraints.len();
+    bcs.displacement_on(&load, Dof::Uy, &History::Linear { rate: -1.0 });
+    let mut model = model_from_mesostructure(meso, law)?;
     let control = Control::Indirect(vec![(6 * cmod[1], 1.0), (6 * cmod[0], -1.0)]);
-    let loading = Loading {
-        prescribed: pres,
-        force: None,
-    };
-    let mut qs = QuasiStatic::new(model, loading, control, options)?;
+    let mut qs = QuasiStatic::new(&mut model, bcs, control, options)?;
     let area = 2.0 * size.z * size.y * size.y / (3.0 * test.span);
     let mut rows = vec![CurveRow::default()];
     let mut cmods = vec![0.0];
     let energy = crate::solver::Energy::default();
-    qs.run_to_with(cmod_end, increment, |st| {
+    qs.run_to_with(&mut model, cmod_end, increment, |st| {
         let p: f64 = -st.reactions[first_load..].iter().sum::<f64>();
         curve::record(
             &mut rows,
@@ -554,7 +548,6 @@ pub fn run_bending_cmod_quasi_static<L: FacetLaw>(
         true
     })?;
     let steps = qs.steps();
-    let model = qs.into_model();
     Ok(BendingResult {
         bending: bending_summary(&rows, &cmods),
         summary: curve::summarize(&rows),

@@ -21,7 +21,8 @@ use crate::error::{check_positive, Error, Result};
 use crate::law::FacetLaw;
 use crate::mechanics::bc::nodes_on_plane;
 use crate::mesostructure::Mesostructure;
-use crate::solver::quasi_static::{Control, Loading, Prescribed, QuasiStatic, QuasiStaticOptions};
+use crate::mechanics::{resultant, BoundaryConditions, Dof, History, Prescribed};
+use crate::solver::quasi_static::{Control, QuasiStatic, QuasiStaticOptions};
 
 /// The measured elastic constants.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -73,24 +74,18 @@ pub fn measure_elastic_constants<L: FacetLaw>(
         ));
     }
     let delta = strain * size.z;
-    let mut prescribed = Vec::new();
-    for &n in &bottom {
-        let n = n as usize;
-        prescribed.extend([
-            Prescribed::fixed(n, 2),
-            Prescribed::fixed(n, 3),
-            Prescribed::fixed(n, 4),
-        ]);
-    }
-    let top_first = prescribed.len();
-    for &n in &top {
-        prescribed.push(Prescribed::new(n as usize, 2, -delta));
-    }
-    let top_end = prescribed.len();
-    for &n in &top {
-        let n = n as usize;
-        prescribed.extend([Prescribed::fixed(n, 3), Prescribed::fixed(n, 4)]);
-    }
+    // Sliding platens: u_z and the tilts held at the bottom, u_z = −λ·δ at the top.
+    let mut bcs = BoundaryConditions::new();
+    bcs.sliding_platen(
+        &bottom,
+        Dof::Uz,
+        &Prescribed::Displacement(History::Constant(0.0)),
+    );
+    let top_idx = bcs.sliding_platen(
+        &top,
+        Dof::Uz,
+        &Prescribed::Displacement(History::Linear { rate: -delta }),
+    );
     // Two bottom nodes far apart hold the rigid in-plane motions.
     let a = bottom[0] as usize;
     let b = bottom
@@ -99,24 +94,19 @@ pub fn measure_elastic_constants<L: FacetLaw>(
         .max_by(|&i, &j| (x[i] - x[a]).norm().total_cmp(&(x[j] - x[a]).norm()))
         .unwrap_or(a);
     for n in [a, b] {
-        prescribed.extend([
-            Prescribed::fixed(n, 0),
-            Prescribed::fixed(n, 1),
-            Prescribed::fixed(n, 5),
-        ]);
+        for d in [Dof::Ux, Dof::Uy, Dof::Rz] {
+            bcs.fix(n as u32, d);
+        }
     }
-    let model = model_from_mesostructure(meso, law)?;
+    let mut model = model_from_mesostructure(meso, law)?;
     let mut qs = QuasiStatic::new(
-        model,
-        Loading {
-            prescribed,
-            force: None,
-        },
+        &mut model,
+        bcs,
         Control::LoadFactor,
         QuasiStaticOptions::default(),
     )?;
-    let step = qs.advance(1.0)?;
-    let force: f64 = -step.reactions[top_first..top_end].iter().sum::<f64>();
+    let step = qs.advance(&mut model, 1.0)?;
+    let force: f64 = -resultant(&step.reactions, &top_idx);
     let area = size.x * size.y;
     let young = (force / area) / strain;
     let u = qs.displacements();

@@ -138,6 +138,7 @@ pub fn scaled_history(h: &History, f: f64) -> History {
             t0: *t0,
         },
         History::Table(p) => History::Table(p.iter().map(|&(t, v)| (t, v * f)).collect()),
+        History::Linear { rate } => History::Linear { rate: rate * f },
     }
 }
 

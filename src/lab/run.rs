@@ -29,10 +29,11 @@ use crate::error::{Error, Result};
 use crate::geometry::FacetNormal;
 use crate::law::{Elastic, FacetLaw, Ldpm2011, Ldpm2011Params};
 use crate::math::Vec6;
+use crate::mechanics::{BoundaryConditions, Dof, History, Model};
 use crate::mesostructure::Mesostructure;
 use crate::placement::{GenerationReport, PlacementOptions};
 use crate::psd::MixDesign;
-use crate::solver::quasi_static::{Control, Loading, Prescribed, QuasiStatic, QuasiStaticOptions};
+use crate::solver::quasi_static::{Control, QuasiStatic, QuasiStaticOptions};
 use crate::solver::{
     Energy, ExplicitOptions, Progress, ProgressReport, StepCheck, StepContext, VtuSeries,
 };
@@ -1470,32 +1471,20 @@ pub fn run_axial_quasi_static(
         Direction::Compression => 1.0,
         Direction::Tension => -1.0,
     };
-    let mut prescribed: Vec<Prescribed> = sup
-        .fixed
-        .iter()
-        .map(|&(n, d)| Prescribed::fixed(n as usize, d.index()))
-        .collect();
-    let mut top = Vec::with_capacity(sup.moving.len());
-    for &n in &sup.moving {
-        top.push(prescribed.len());
-        prescribed.push(Prescribed::new(n as usize, 2, -sign));
+    // The supports, and the moving platen's u_z = ∓λ (mm).
+    let mut bcs = BoundaryConditions::new();
+    for &(n, d) in &sup.fixed {
+        bcs.fix(n, d);
     }
+    let top = bcs.displacement_on(&sup.moving, Dof::Uz, &History::Linear { rate: -sign });
     let opts = QuasiStaticOptions {
         tangent: setup.case.solver.tangent,
         residual_tolerance: setup.case.solver.tolerance.unwrap_or(1e-6),
         ..QuasiStaticOptions::default()
     };
     let law = setup.law()?;
-    let model = model_from_mesostructure(&setup.meso, law)?;
-    let mut qs = QuasiStatic::new(
-        model,
-        Loading {
-            prescribed,
-            force: None,
-        },
-        Control::LoadFactor,
-        opts.clone(),
-    )?;
+    let mut model = model_from_mesostructure(&setup.meso, law)?;
+    let mut qs = QuasiStatic::new(&mut model, bcs, Control::LoadFactor, opts.clone())?;
     let end = end_strain * len;
     let inc0 = increment * len;
     let vtu_every = setup.case.output.vtu_every;
@@ -1519,7 +1508,8 @@ pub fn run_axial_quasi_static(
     let mut rows = vec![CurveRow::new(0.0, 0.0, 0.0, len, ax.area, &energy)];
     // A VTU frame of the converged state of `step`, or (`resume`) the series continued there.
     let frame_or_resume = |series: &mut Option<VtuSeries<'_>>,
-                           qs: &QuasiStatic<Ldpm2011>,
+                           qs: &QuasiStatic,
+                           model: &Model<Ldpm2011>,
                            step: usize,
                            energy: &Energy,
                            resume: bool|
@@ -1536,7 +1526,7 @@ pub fn run_axial_quasi_static(
                 time: step as f64,
                 dt: 0.0,
                 mass_scaling: 1.0,
-                model: qs.model(),
+                model,
                 q: &q,
                 v: &zeros,
                 f_int: &f,
@@ -1552,16 +1542,17 @@ pub fn run_axial_quasi_static(
         Ok(())
     };
     let frame = |series: &mut Option<VtuSeries<'_>>,
-                 qs: &QuasiStatic<Ldpm2011>,
+                 qs: &QuasiStatic,
+                 model: &Model<Ldpm2011>,
                  step: usize,
-                 energy: &Energy| frame_or_resume(series, qs, step, energy, false);
+                 energy: &Energy| frame_or_resume(series, qs, model, step, energy, false);
     let max_inc = inc0 * opts.max_increment_factor;
     let mut inc = inc0;
     let mut stopped = None;
     let (mut iterations, mut cuts) = (0usize, 0usize);
     let (mut f_prev, mut u_prev) = (0.0, 0.0);
     match &setup.quasi_static_resume {
-        None => frame(&mut series, &qs, 0, &energy)?,
+        None => frame(&mut series, &qs, &model, 0, &energy)?,
         Some(json) => {
             // Continue an interrupted run: the solver, this loop's counters, the rows (the
             // live curve has all but the initial one) and the VTU series.
@@ -1569,12 +1560,12 @@ pub fn run_axial_quasi_static(
                 serde_json::from_str(json).map_err(|e| {
                     Error::Invalid(format!("resume: unreadable quasi-static checkpoint: {e}"))
                 })?;
-            qs.restore(ck.solver)?;
+            qs.restore(&mut model, ck.solver)?;
             (inc, iterations, cuts, energy) = (ck.increment, ck.iterations, ck.cuts, ck.energy);
             rows.extend(curve::take_restored_rows());
             // The last row's force and the platen travel (λ) of the last converged step.
             (f_prev, u_prev) = (rows.last().map_or(0.0, |r| r.force), qs.lambda());
-            frame_or_resume(&mut series, &qs, qs.steps(), &energy, true)?;
+            frame_or_resume(&mut series, &qs, &model, qs.steps(), &energy, true)?;
         }
     }
     let ck_path = setup.dir.join("checkpoint.json");
@@ -1586,7 +1577,7 @@ pub fn run_axial_quasi_static(
             break;
         }
         let take = inc.min(end - qs.lambda());
-        let res = match qs.advance(take) {
+        let res = match qs.advance(&mut model, take) {
             Ok(r) => r,
             Err(e @ Error::NoConvergence { .. }) => {
                 stopped = Some(e.to_string());
@@ -1601,11 +1592,11 @@ pub fn run_axial_quasi_static(
         } else if res.iterations <= opts.easy_iterations && take == inc {
             inc = (inc * opts.growth).min(max_inc);
         }
-        let force = -sign * top.iter().map(|&i| res.reactions[i]).sum::<f64>();
+        let force = -sign * top.clone().map(|i| res.reactions[i]).sum::<f64>();
         let u = res.lambda;
         energy.external_work += 0.5 * (f_prev + force) * (u - u_prev);
         (f_prev, u_prev) = (force, u);
-        let m = qs.model();
+        let m = &model;
         energy.internal_work = m.internal_work();
         energy.dissipated = m
             .committed_states()
@@ -1618,7 +1609,7 @@ pub fn run_axial_quasi_static(
             CurveRow::new(res.step as f64, u, force, len, ax.area, &energy),
         );
         if vtu_every > 0 && res.step.is_multiple_of(vtu_every) {
-            frame(&mut series, &qs, res.step, &energy)?;
+            frame(&mut series, &qs, &model, res.step, &energy)?;
         }
         if curve::record_fell_below_peak(&rows, ax.stop_below_peak_fraction) {
             break;
@@ -1631,7 +1622,7 @@ pub fn run_axial_quasi_static(
             .is_some_and(|every| last_checkpoint.elapsed().as_secs_f64() >= every)
         {
             let ck = QuasiStaticRunCheckpoint {
-                solver: qs.checkpoint()?,
+                solver: qs.checkpoint(&model)?,
                 increment: inc,
                 iterations,
                 cuts,
@@ -1653,14 +1644,13 @@ pub fn run_axial_quasi_static(
         && steps > 0
         && !steps.is_multiple_of(vtu_every.max(1))
     {
-        frame(&mut series, &qs, steps, &energy)?;
+        frame(&mut series, &qs, &model, steps, &energy)?;
     }
     let vtu_files = match series {
         Some(s) => s.finish()?,
         None => Vec::new(),
     };
     let final_strain = qs.lambda() / len;
-    let model = qs.into_model();
     let summary = curve::summarize(&rows);
     let result = TestResult {
         summary,

@@ -57,6 +57,13 @@ pub enum History {
     /// Piecewise-linear table of `(t, value)` with strictly increasing times (s), held
     /// constant before the first and after the last point.
     Table(Vec<(f64, f64)>),
+    /// Proportional to time, `rate · t` without bound (the proportional loading of a
+    /// quasi-static run, whose pseudo-time is its load factor λ): as a displacement history the
+    /// rate is in mm/s (rad/s), as a force history N/s (N·mm/s).
+    Linear {
+        /// Value per unit time.
+        rate: f64,
+    },
 }
 
 impl History {
@@ -64,6 +71,11 @@ impl History {
     pub fn validate(&self, name: &str) -> Result<()> {
         match self {
             History::Constant(v) if !v.is_finite() => Err(Error::param(name, v, "must be finite")),
+            History::Linear { rate } if !rate.is_finite() => Err(Error::param(
+                &format!("{name}.rate"),
+                rate,
+                "must be finite",
+            )),
             History::Ramp { value, t0 } => {
                 if !value.is_finite() {
                     return Err(Error::param(
@@ -104,6 +116,7 @@ impl History {
     pub fn value(&self, t: f64) -> f64 {
         match self {
             History::Constant(v) => *v,
+            History::Linear { rate } => rate * t,
             History::Ramp { value, t0 } => value * (t / t0).clamp(0.0, 1.0),
             History::Table(pts) => {
                 let (t_first, v_first) = pts[0];
@@ -121,10 +134,37 @@ impl History {
         }
     }
 
+    /// The rate of change `d value/dt` just after `t` (s): the slope on the right of `t`, so
+    /// that at a corner of a ramp or table it is the slope of the segment that starts there
+    /// (0 before the first and after the last point of a table, and after a ramp's `t0`).
+    pub fn rate(&self, t: f64) -> f64 {
+        match self {
+            History::Constant(_) => 0.0,
+            History::Linear { rate } => *rate,
+            History::Ramp { value, t0 } => {
+                if (0.0..*t0).contains(&t) {
+                    value / t0
+                } else {
+                    0.0
+                }
+            }
+            History::Table(pts) => {
+                for w in pts.windows(2) {
+                    let ((ta, va), (tb, vb)) = (w[0], w[1]);
+                    if t >= ta && t < tb {
+                        return (vb - va) / (tb - ta);
+                    }
+                }
+                0.0
+            }
+        }
+    }
+
     /// Exact integral `∫₀ᵗ value(s) ds` (for a velocity history: the displacement).
     pub fn integral(&self, t: f64) -> f64 {
         match self {
             History::Constant(v) => v * t,
+            History::Linear { rate } => 0.5 * rate * t * t,
             History::Ramp { value, t0 } => {
                 if t <= *t0 {
                     0.5 * value * t * t / t0

@@ -99,6 +99,35 @@ impl BlockPattern {
         }
     }
 
+    /// The pattern with a full 6×6 block for every `(n, m)`, `m` in the sorted, duplicate-free
+    /// list `nbrs[n]` (node-major rows; e.g. the generalized coordinates of a quasi-static
+    /// analysis with rigid ties, whose bodies are extra "nodes").
+    pub fn from_neighbours(nbrs: Vec<Vec<u32>>) -> Self {
+        let n_nodes = nbrs.len();
+        let mut row_ptr = Vec::with_capacity(6 * n_nodes + 1);
+        row_ptr.push(0usize);
+        let mut col_idx = Vec::new();
+        for nb in &nbrs {
+            for _ in 0..6 {
+                for &m in nb {
+                    col_idx.extend((0..6).map(|c| 6 * m as usize + c));
+                }
+                row_ptr.push(col_idx.len());
+            }
+        }
+        BlockPattern {
+            n_nodes,
+            nbrs,
+            row_ptr,
+            col_idx,
+        }
+    }
+
+    /// The sorted neighbour lists (block columns) of every node.
+    pub fn neighbours(&self) -> &[Vec<u32>] {
+        &self.nbrs
+    }
+
     /// Number of rows (= columns) `6·n_nodes`.
     pub fn n_dofs(&self) -> usize {
         6 * self.n_nodes

@@ -1,11 +1,20 @@
 //! Quasi-static incremental Newton solver (formulation §5.1 in static form, §7.2).
 //!
-//! Equilibrium of every free DOF, `F_int(Q) = λ F̂_ext`, is followed in load steps of a control
-//! parameter: the load factor λ itself (displacement control: every prescribed DOF is `λ·value`,
-//! the external forces `λ·F̂`), or — indirect (arc-length type) control — a linear combination of
-//! displacements `τ = c·Q` (a crack-mouth opening, a lateral expansion, a gauge elongation) that
-//! is increased step by step while λ becomes an unknown, so that softening and snap-back in λ
-//! can be followed.
+//! The solver reads the same [`BoundaryConditions`] as the explicit one — prescribed DOFs,
+//! loads, rigid ties and normal supports — and, like it, borrows the [`Model`] in every call
+//! instead of owning it. The step parameter λ is the *pseudo-time* of the histories: a
+//! prescribed velocity `v(t)` moves its DOF by `∫₀^λ v`, a displacement history `d(t)` to
+//! `d(λ)`, a load to `F(λ)`, so one set of boundary conditions gives the explicit run at time
+//! t and the static solution at λ = t. [`History::Linear`] is proportional loading (λ as a load
+//! factor). Rigid ties and normal supports are built into the unknowns (master–slave
+//! elimination, `Q = S z`, see `reduction.rs`): a tied node component follows its body
+//! exactly, a supported node slides exactly tangentially.
+//!
+//! Equilibrium of every free coordinate, `Sᵀ F_int(Q) = Sᵀ F_ext(λ)`, is followed in load
+//! steps of a control parameter: λ itself, or — indirect (arc-length type) control — a linear
+//! combination of displacements `τ = c·Q` (a crack-mouth opening, a lateral expansion, a gauge
+//! elongation) that is increased step by step while λ becomes an unknown, so that softening
+//! and snap-back in λ can be followed.
 //!
 //! Each step runs Newton iterations on the law's *trial* states (`Model::internal_forces` updates
 //! every facet from its committed history); the history is committed only when the step
@@ -13,66 +22,41 @@
 //! [`QuasiStaticOptions::max_cuts`] times), so failed iterations never touch the history.
 //!
 //! Per iteration, with the tangent `K` (elastic, secant or the law's consistent tangent, §5.1
-//! `K_f = ℓA* Bᵀ D B`) restricted to the free DOFs `f`, prescribed DOFs `p` and the prescribed
-//! pattern `û`:
+//! `K_f = ℓA* Bᵀ D B`, transformed to `Sᵀ K S`) restricted to the free coordinates `f`,
+//! prescribed ones `p` and the rates `û = dQ_p/dλ`, `F̂ = dF_ext/dλ` of the histories at the
+//! current λ:
 //!
 //! ```text
-//!   r   = λ F̂_f − F_int,f(Q)                    residual of the free DOFs
+//!   r   = F_ext,f(λ) − F_int,f(Q)                residual of the free coordinates
 //!   δa  = K_ff⁻¹ r,   δb = K_ff⁻¹ (F̂_f − K_fp û_p)
-//!   δQ_f = δa + δλ δb,   δQ_p = δλ û_p
+//!   δQ_f = δa + δλ δb,   Q_p = Q_p(λ + δλ)
 //!   displacement control: δλ = Δλ in the predictor, 0 afterwards
 //!   indirect control:     δλ = (τ_target − c·Q − c_f·δa) / (c_f·δb + c_p·û_p)
 //! ```
 //!
 //! The first iteration of a step (the predictor) uses the tangent of the committed state. A
 //! backtracking line search on `‖r‖` scales the later corrections. A step has converged when
-//! `‖r‖ ≤ tol_r · F_ref` (F_ref the larger of `‖F_int‖`, `‖λF̂‖` and a fraction of the largest
-//! such norm seen so far) *and* the work of the residual on the next correction is small,
-//! `|δQ_f · r| ≤ tol_e · F_ref · ‖ΔQ‖` (ΔQ the displacement increment of the step).
+//! `‖r‖ ≤ tol_r · F_ref` (F_ref the larger of `‖F_int‖`, `‖F_ext(λ)‖` and a fraction of the
+//! largest such norm seen so far) *and* the work of the residual on the next correction is
+//! small, `|δQ_f · r| ≤ tol_e · F_ref · ‖ΔQ‖` (ΔQ the displacement increment of the step).
+//!
+//! The solver reports through the same [`Observer`] trait as the explicit one
+//! ([`QuasiStatic::run_observed`]; see [`StepContext`] for what a quasi-static context holds).
+
+mod reduction;
+
+use reduction::Reduction;
 
 use super::linear::{BlockPattern, FactorKind, FactorMode, FreeSystem, LinearSolverKind};
 use crate::error::{check_positive, Error, Result};
 use crate::law::FacetLaw;
 use crate::math::{Mat3, Vec3, Vec6};
-use crate::mechanics::Model;
+use crate::mechanics::{BoundaryConditions, History, Model, Prescribed, RefMotion};
+use crate::solver::{Energy, Observer, StepContext};
 use std::time::Instant;
 
 #[cfg(feature = "parallel")]
 use rayon::prelude::*;
-
-/// A prescribed DOF: `Q[dof] = λ · value` (mm or rad); `value = 0` fixes the DOF.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Prescribed {
-    /// Global DOF index `6·node + c`, c = 0..2 translations x, y, z, 3..5 rotations x, y, z.
-    pub dof: usize,
-    /// Value at load factor λ = 1, mm (translations) or rad (rotations).
-    pub value: f64,
-}
-
-impl Prescribed {
-    /// `Q[6·node + component] = λ · value`.
-    pub fn new(node: usize, component: usize, value: f64) -> Self {
-        Prescribed {
-            dof: 6 * node + component,
-            value,
-        }
-    }
-
-    /// `Q[6·node + component] = 0`.
-    pub fn fixed(node: usize, component: usize) -> Self {
-        Self::new(node, component, 0.0)
-    }
-}
-
-/// Constraints and loads of a quasi-static analysis, all at load factor λ = 1.
-#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Loading {
-    /// Prescribed DOFs (each DOF at most once).
-    pub prescribed: Vec<Prescribed>,
-    /// External generalized forces `[f; m]` per node at λ = 1 (N, N·mm); `None` = no forces.
-    /// A prescribed DOF must carry no force.
-    pub force: Option<Vec<Vec6>>,
-}
 
 /// How the steps are controlled.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -223,7 +207,7 @@ impl QuasiStaticOptions {
 pub struct StepResult {
     /// Step number (1-based, converged steps only).
     pub step: usize,
-    /// Load factor λ at the end of the step.
+    /// Load factor (pseudo-time) λ at the end of the step.
     pub lambda: f64,
     /// Control value at the end of the step: λ for [`Control::LoadFactor`], `c·Q` for
     /// [`Control::Indirect`].
@@ -248,8 +232,12 @@ pub struct StepResult {
     pub sign_changes: Vec<usize>,
     /// Final energy-norm ratio `|δQ_f·r| / (F_ref ‖ΔQ‖)`.
     pub energy_ratio: f64,
-    /// Reaction force at every prescribed DOF, in the order of [`Loading::prescribed`]
-    /// (`F_int` there: N or N·mm, the force the support exerts on the model).
+    /// Reactions of the converged state in the layout of
+    /// [`BoundaryConditions::n_reactions`] (N or N·mm): one per constraint (`F_int − F_ext` at
+    /// its DOF, the force the constraint exerts on the node), six `[F; M]` per rigid tie (what
+    /// the ground applies to the body at its reference point: the reaction of its fixed and
+    /// prescribed DOFs, the spring force on the others), one per normal support (N along its
+    /// normal).
     pub reactions: Vec<f64>,
     /// Internal-force evaluations in the step (all attempts, line search included).
     pub evaluations: usize,
@@ -266,7 +254,7 @@ pub struct StepResult {
 }
 
 /// Version of the [`QuasiStaticCheckpoint`] layout this build writes and reads.
-pub const QUASI_STATIC_CHECKPOINT_FORMAT: u32 = 1;
+pub const QUASI_STATIC_CHECKPOINT_FORMAT: u32 = 2;
 
 /// A restart point of a quasi-static analysis ([`QuasiStatic::checkpoint`]).
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
@@ -276,11 +264,11 @@ pub struct QuasiStaticCheckpoint<S> {
     pub format: u32,
     /// DOFs of the model (6 per node).
     pub n_dofs: usize,
-    /// Committed DOFs (flat, 6 per node; mm, rad).
+    /// Committed generalized coordinates (6 per node, then 6 per tie body; mm, rad).
     pub q: Vec<f64>,
     /// Committed load factor λ.
     pub lambda: f64,
-    /// Free residual at the committed state (N, N·mm).
+    /// Free residual at the committed state (N, N·mm; generalized coordinates).
     pub r_committed: Vec<f64>,
     /// Internal forces at the committed state (flat; N, N·mm).
     pub fint_committed: Vec<f64>,
@@ -290,6 +278,8 @@ pub struct QuasiStaticCheckpoint<S> {
     pub step: usize,
     /// Totals over the steps.
     pub stats: Statistics,
+    /// Work of the converged node forces so far, N·mm.
+    pub external_work: f64,
     /// Committed law state of every facet.
     pub states: Vec<S>,
     /// Committed strains of every facet.
@@ -346,134 +336,164 @@ struct Converged {
     energy_ratio: f64,
 }
 
-/// The quasi-static solver: a model, its loading and control, and the converged state.
+/// How a prescribed generalized coordinate moves with λ.
+#[derive(Clone, Debug)]
+enum Drive {
+    /// A velocity or displacement history of λ.
+    Motion(Prescribed),
+    /// Held at zero (a fixed tie-body DOF).
+    Zero,
+}
+
+impl Drive {
+    fn value(&self, lambda: f64) -> f64 {
+        match self {
+            Drive::Motion(Prescribed::Velocity(h)) => h.integral(lambda),
+            Drive::Motion(Prescribed::Displacement(h)) => h.value(lambda),
+            Drive::Zero => 0.0,
+        }
+    }
+
+    fn rate(&self, lambda: f64) -> f64 {
+        match self {
+            Drive::Motion(Prescribed::Velocity(h)) => h.value(lambda),
+            Drive::Motion(Prescribed::Displacement(h)) => h.rate(lambda),
+            Drive::Zero => 0.0,
+        }
+    }
+
+    fn varies(&self) -> bool {
+        match self {
+            Drive::Motion(Prescribed::Velocity(h)) => h != &History::Constant(0.0),
+            Drive::Motion(Prescribed::Displacement(h)) => !matches!(h, History::Constant(_)),
+            Drive::Zero => false,
+        }
+    }
+}
+
+/// The quasi-static solver: boundary conditions, control and options, and the converged state
+/// of the model it is driven with (the model itself is borrowed by every call, as by
+/// [`crate::solver::Explicit`]).
 ///
 /// ```no_run
 /// # use ldpm::solver::quasi_static::*;
-/// # fn f<L: ldpm::law::FacetLaw>(model: ldpm::mechanics::Model<L>) -> ldpm::Result<()> {
-/// let loading = Loading {
-///     prescribed: vec![Prescribed::fixed(0, 0), Prescribed::new(7, 2, 0.01)],
-///     force: None,
-/// };
-/// let mut qs = QuasiStatic::new(model, loading, Control::LoadFactor, QuasiStaticOptions::default())?;
-/// for s in qs.run_to(1.0, 0.05)? {
-///     println!("λ = {} reaction = {} ({} iterations)", s.lambda, s.reactions[1], s.iterations);
+/// # use ldpm::mechanics::{BoundaryConditions, Dof, History};
+/// # fn f<L: ldpm::law::FacetLaw>(model: &mut ldpm::mechanics::Model<L>) -> ldpm::Result<()> {
+/// let mut bcs = BoundaryConditions::new();
+/// bcs.fix(0, Dof::Ux);
+/// // Node 7 moves 0.01 mm along z per unit of λ.
+/// let push = bcs.displacement(7, Dof::Uz, History::Linear { rate: 0.01 });
+/// let mut qs = QuasiStatic::new(model, bcs, Control::LoadFactor, QuasiStaticOptions::default())?;
+/// for s in qs.run_to(model, 1.0, 0.05)? {
+///     println!("λ = {} reaction = {} ({} iterations)", s.lambda, s.reactions[push], s.iterations);
 /// }
 /// # Ok(()) }
 /// ```
 #[derive(Debug)]
-pub struct QuasiStatic<L: FacetLaw> {
-    model: Model<L>,
-    loading: Loading,
+pub struct QuasiStatic {
+    bcs: BoundaryConditions,
     control: Control,
+    /// The indirect control's combination on the generalized coordinates.
+    control_z: Vec<(usize, f64)>,
     opts: QuasiStaticOptions,
+    n_nodes: usize,
+    n_facets: usize,
     n_dofs: usize,
-    /// Prescribed pattern û (full length, zero on free DOFs).
+    red: Reduction,
+    /// Prescribed generalized coordinates and their motion.
+    presc: Vec<(usize, Drive)>,
+    /// Generalized coordinates that are not unknowns (held by the map or prescribed).
+    fixed: Vec<bool>,
+    /// Rates `dQ_p/dλ` and `dF_ext/dλ` on the generalized coordinates at `rates_at`.
     uhat: Vec<f64>,
-    /// External force pattern F̂ (full length).
     fhat: Vec<f64>,
+    rates_at: Option<f64>,
     pattern: BlockPattern,
+    /// Pattern of `Sᵀ K S` (`None` when `S = I`).
+    zpattern: Option<BlockPattern>,
     system: FreeSystem,
     kvals: Vec<f64>,
+    zvals: Vec<f64>,
     dmat: Vec<Mat3>,
     /// Whether the current factorisation is of the elastic tangent (reusable).
     elastic_factored: bool,
-    /// Position of every diagonal entry in the CSR values.
+    /// Position of every diagonal entry in the CSR values of the generalized system.
     diag_pos: Vec<usize>,
     /// Current Levenberg–Marquardt damping μ of the factorisation (0 = none).
     mu: f64,
-    /// δb = K_ff⁻¹(F̂_f − K_fp û_p) of the current factorisation.
+    /// δb = K_ff⁻¹(F̂_f − K_fp û_p) of the current factorisation and rates.
     db: Option<Vec<f64>>,
-    /// Committed DOFs (flat, 6 per node).
+    /// Committed generalized coordinates.
     q: Vec<f64>,
     lambda: f64,
     /// Free residual at the committed state.
     r_committed: Vec<f64>,
-    /// Internal forces of the committed state (flat).
+    /// Internal forces of the committed state (flat, node DOFs).
     fint_committed: Vec<f64>,
     // Work arrays of the current iterate.
     qt: Vec<f64>,
     fint: Vec<f64>,
+    fz: Vec<f64>,
+    fext_q: Vec<f64>,
+    fext_z: Vec<f64>,
     r: Vec<f64>,
     q6: Vec<Vec6>,
     f6: Vec<Vec6>,
     max_ref: f64,
     step: usize,
     stats: Statistics,
+    /// Trapezoidal work of the converged node forces, N·mm.
+    external_work: f64,
     // Per-step counters.
     evals: usize,
     assembly_time: f64,
 }
 
-impl<L: FacetLaw> QuasiStatic<L> {
+impl QuasiStatic {
     /// A solver for `model` (whose committed state must be the undeformed one, Q = 0) under
-    /// `loading` with `control`.
+    /// `bcs` (histories of the pseudo-time λ) with `control`.
     ///
-    /// Errors: a prescribed DOF out of range (`≥ 6·n_nodes`), listed twice or with a non-finite
-    /// value; a force vector of the wrong length, non-finite, or non-zero on a prescribed DOF; an
+    /// Errors: invalid boundary conditions ([`BoundaryConditions::validate`]); what the
+    /// quasi-static elimination does not support (a node in two ties, a node both tied and
+    /// supported, a prescribed translation on a supported node, dependent support normals); an
     /// indirect control with an out-of-range DOF, non-finite or all-zero coefficients, or
-    /// without any load pattern; invalid options.
-    pub fn new(
-        model: Model<L>,
-        loading: Loading,
+    /// without any history that varies with λ; invalid options.
+    pub fn new<L: FacetLaw>(
+        model: &mut Model<L>,
+        bcs: BoundaryConditions,
         control: Control,
         options: QuasiStaticOptions,
     ) -> Result<Self> {
         options.validate()?;
         let nn = model.n_nodes();
         let nd = 6 * nn;
-        let mut fixed = vec![false; nd];
-        let mut uhat = vec![0.0; nd];
-        for (i, p) in loading.prescribed.iter().enumerate() {
-            if p.dof >= nd {
-                return Err(Error::param(
-                    &format!("prescribed[{i}].dof"),
-                    p.dof,
-                    &format!("must be < 6·n_nodes = {nd}"),
-                ));
-            }
-            if !p.value.is_finite() {
-                return Err(Error::param(
-                    &format!("prescribed[{i}].value"),
-                    p.value,
-                    "must be finite",
-                ));
-            }
-            if fixed[p.dof] {
-                return Err(Error::Invalid(format!(
-                    "DOF {} (node {}, component {}) is prescribed twice",
-                    p.dof,
-                    p.dof / 6,
-                    p.dof % 6
-                )));
-            }
-            fixed[p.dof] = true;
-            uhat[p.dof] = p.value;
+        bcs.validate(nn)?;
+        let red = Reduction::new(&bcs, model.positions())?;
+        let nz = red.n_z();
+        let mut fixed = red.held.clone();
+        let mut presc: Vec<(usize, Drive)> = Vec::new();
+        for c in &bcs.constraints {
+            let z = red.own_coordinate(c.node as usize, c.dof);
+            fixed[z] = true;
+            presc.push((z, Drive::Motion(c.motion.clone())));
         }
-        let mut fhat = vec![0.0; nd];
-        if let Some(f) = &loading.force {
-            crate::error::check_len("loading.force", f.len(), nn)?;
-            for (n, fv) in f.iter().enumerate() {
-                for c in 0..6 {
-                    let v = fv[c];
-                    if !v.is_finite() {
-                        return Err(Error::param(
-                            &format!("force[{n}][{c}]"),
-                            v,
-                            "must be finite",
-                        ));
+        for (b, tie) in bcs.ties.iter().enumerate() {
+            for (d, m) in tie.motion.iter().enumerate() {
+                let z = red.body_offset(b) + d;
+                match m {
+                    RefMotion::Fixed => {
+                        fixed[z] = true;
+                        presc.push((z, Drive::Zero));
                     }
-                    if v != 0.0 && fixed[6 * n + c] {
-                        return Err(Error::Invalid(format!(
-                            "DOF {} (node {n}, component {c}) is both prescribed and loaded \
-                             (force {v})",
-                            6 * n + c
-                        )));
+                    RefMotion::Prescribed(p) => {
+                        fixed[z] = true;
+                        presc.push((z, Drive::Motion(p.clone())));
                     }
-                    fhat[6 * n + c] = v;
+                    RefMotion::Free | RefMotion::Force(_) => {}
                 }
             }
         }
+        let mut control_z = Vec::new();
         if let Control::Indirect(c) = &control {
             if c.is_empty() || c.iter().all(|&(_, w)| w == 0.0) {
                 return Err(Error::Invalid(
@@ -496,80 +516,108 @@ impl<L: FacetLaw> QuasiStatic<L> {
                     ));
                 }
             }
-            if uhat.iter().all(|&v| v == 0.0) && fhat.iter().all(|&v| v == 0.0) {
+            let loads_vary = bcs
+                .loads
+                .iter()
+                .any(|l| !matches!(l.force, History::Constant(_)))
+                || bcs.ties.iter().any(|t| {
+                    t.motion
+                        .iter()
+                        .any(|m| matches!(m, RefMotion::Force(h) if !matches!(h, History::Constant(_))))
+                });
+            if !loads_vary && !presc.iter().any(|(_, d)| d.varies()) {
                 return Err(Error::Invalid(
-                    "indirect control needs a load pattern: a non-zero prescribed value or force"
+                    "indirect control needs a load pattern: a prescribed motion or a load that \
+                     varies with λ"
                         .into(),
                 ));
             }
+            control_z = red.combination(c);
         }
-        let pattern = BlockPattern::new(&model);
-        let system = FreeSystem::new(&pattern, &fixed, options.linear, options.parallel_linear)?;
+        let pattern = BlockPattern::new(model);
+        let zpattern = red.pattern(&pattern);
+        let zp = zpattern.as_ref().unwrap_or(&pattern);
+        let system = FreeSystem::new(zp, &fixed, options.linear, options.parallel_linear)?;
         let nfree = system.n_free();
         let nf = model.n_facets();
-        let diag_pos: Vec<usize> = (0..nd)
+        let diag_pos: Vec<usize> = (0..nz)
             .map(|i| {
-                let (a, b) = (pattern.row_ptr()[i], pattern.row_ptr()[i + 1]);
-                a + pattern.col_idx()[a..b]
+                let (a, b) = (zp.row_ptr()[i], zp.row_ptr()[i + 1]);
+                a + zp.col_idx()[a..b]
                     .iter()
                     .position(|&c| c == i)
                     .unwrap_or(0)
             })
             .collect();
         let mut s = QuasiStatic {
-            model,
-            loading,
+            bcs,
             control,
+            control_z,
             opts: options,
+            n_nodes: nn,
+            n_facets: nf,
             n_dofs: nd,
-            uhat,
-            fhat,
+            red,
+            presc,
+            fixed,
+            uhat: vec![0.0; nz],
+            fhat: vec![0.0; nz],
+            rates_at: None,
             pattern,
+            zpattern,
             system,
             kvals: Vec::new(),
+            zvals: Vec::new(),
             dmat: vec![Mat3::zeros(); nf],
             elastic_factored: false,
             diag_pos,
             mu: 0.0,
             db: None,
-            q: vec![0.0; nd],
+            q: vec![0.0; nz],
             lambda: 0.0,
             r_committed: vec![0.0; nfree],
             fint_committed: vec![0.0; nd],
-            qt: vec![0.0; nd],
+            qt: vec![0.0; nz],
             fint: vec![0.0; nd],
+            fz: vec![0.0; nz],
+            fext_q: vec![0.0; nd],
+            fext_z: vec![0.0; nz],
             r: vec![0.0; nfree],
             q6: vec![Vec6::zeros(); nn],
             f6: vec![Vec6::zeros(); nn],
             max_ref: 0.0,
             step: 0,
             stats: Statistics::default(),
+            external_work: 0.0,
             evals: 0,
             assembly_time: 0.0,
         };
         // Residual of the initial state (zero for a virgin model).
         s.qt.copy_from_slice(&s.q);
-        s.evaluate(0.0).map_err(|f| Error::Invalid(f.to_string()))?;
-        s.model.revert();
+        s.evaluate(model, 0.0)
+            .map_err(|f| Error::Invalid(f.to_string()))?;
+        model.revert();
         s.r_committed.copy_from_slice(&s.r);
         s.fint_committed.copy_from_slice(&s.fint);
         s.evals = 0;
         Ok(s)
     }
 
-    /// The model (committed states after the last converged step).
-    pub fn model(&self) -> &Model<L> {
-        &self.model
+    /// Errors unless `model` has the node and facet counts of the one this solver was built
+    /// for.
+    fn check_model<L: FacetLaw>(&self, model: &Model<L>) -> Result<()> {
+        crate::error::check_len("quasi-static model nodes", model.n_nodes(), self.n_nodes)?;
+        crate::error::check_len("quasi-static model facets", model.n_facets(), self.n_facets)
     }
 
-    /// Gives the model back.
-    pub fn into_model(self) -> Model<L> {
-        self.model
+    /// The boundary conditions.
+    pub fn boundary_conditions(&self) -> &BoundaryConditions {
+        &self.bcs
     }
 
-    /// The loading.
-    pub fn loading(&self) -> &Loading {
-        &self.loading
+    /// The control.
+    pub fn control(&self) -> &Control {
+        &self.control
     }
 
     /// The options.
@@ -578,22 +626,15 @@ impl<L: FacetLaw> QuasiStatic<L> {
     }
 
     /// Replaces the options for the following steps (validated; a change of the linear solver
-    /// rebuilds the free-DOF system).
+    /// rebuilds the free-coordinate system).
     pub fn set_options(&mut self, options: QuasiStaticOptions) -> Result<()> {
         options.validate()?;
         if options.linear != self.opts.linear
             || options.parallel_linear != self.opts.parallel_linear
         {
-            let mut fixed = vec![false; self.n_dofs];
-            for p in &self.loading.prescribed {
-                fixed[p.dof] = true;
-            }
-            self.system = FreeSystem::new(
-                &self.pattern,
-                &fixed,
-                options.linear,
-                options.parallel_linear,
-            )?;
+            let zp = self.zpattern.as_ref().unwrap_or(&self.pattern);
+            self.system =
+                FreeSystem::new(zp, &self.fixed, options.linear, options.parallel_linear)?;
             self.elastic_factored = false;
             self.db = None;
         }
@@ -601,22 +642,32 @@ impl<L: FacetLaw> QuasiStatic<L> {
         Ok(())
     }
 
-    /// Committed load factor λ.
+    /// Committed load factor (pseudo-time) λ.
     pub fn lambda(&self) -> f64 {
         self.lambda
     }
 
     /// Committed DOFs, flat (`6·node + c`; mm and rad).
-    pub fn dofs(&self) -> &[f64] {
-        &self.q
+    pub fn dofs(&self) -> Vec<f64> {
+        let mut q6 = vec![Vec6::zeros(); self.n_nodes];
+        self.red.expand(&self.q, &mut q6);
+        q6.iter().flat_map(|v| v.iter().copied()).collect()
     }
 
     /// Committed DOFs per node `[u; θ]` (mm, rad).
     pub fn displacements(&self) -> Vec<Vec6> {
-        self.q
-            .chunks_exact(6)
-            .map(Vec6::from_column_slice)
-            .collect()
+        let mut q6 = vec![Vec6::zeros(); self.n_nodes];
+        self.red.expand(&self.q, &mut q6);
+        q6
+    }
+
+    /// Committed displacements `[U; Θ]` of the body of rigid tie `b` (mm, rad) at its reference
+    /// point.
+    pub fn tie_displacement(&self, b: usize) -> Option<Vec6> {
+        (b < self.bcs.ties.len()).then(|| {
+            let o = self.red.body_offset(b);
+            Vec6::from_column_slice(&self.q[o..o + 6])
+        })
     }
 
     /// Committed internal forces, flat (N, N·mm).
@@ -624,14 +675,77 @@ impl<L: FacetLaw> QuasiStatic<L> {
         &self.fint_committed
     }
 
-    /// Reactions of the committed state at the prescribed DOFs, in the order of
-    /// [`Loading::prescribed`] (N or N·mm).
+    /// External forces of the histories at λ on the node DOFs (`fq`, flat) and on the
+    /// generalized coordinates (`fz`): the values, or with `rate` their λ-rates.
+    fn external(&self, lambda: f64, rate: bool, fq: &mut [f64], fz: &mut [f64]) {
+        fq.iter_mut().for_each(|v| *v = 0.0);
+        let at = |h: &History| if rate { h.rate(lambda) } else { h.value(lambda) };
+        for l in &self.bcs.loads {
+            fq[6 * l.node as usize + l.dof.index()] += at(&l.force);
+        }
+        self.red.contract(fq, fz);
+        for (b, tie) in self.bcs.ties.iter().enumerate() {
+            for (d, m) in tie.motion.iter().enumerate() {
+                if let RefMotion::Force(h) = m {
+                    fz[self.red.body_offset(b) + d] += at(h);
+                }
+            }
+        }
+    }
+
+    /// Reactions of the committed state in the layout of [`BoundaryConditions::n_reactions`]
+    /// (see [`StepResult::reactions`]; N, N·mm).
     pub fn reactions(&self) -> Vec<f64> {
-        self.loading
-            .prescribed
+        let nd = self.n_dofs;
+        let mut fq = vec![0.0; nd];
+        let mut fz = vec![0.0; self.red.n_z()];
+        self.external(self.lambda, false, &mut fq, &mut fz);
+        // Node forces the supports must balance: F_int − F_ext.
+        let net: Vec<f64> = self
+            .fint_committed
             .iter()
-            .map(|p| self.fint_committed[p.dof])
-            .collect()
+            .zip(&fq)
+            .map(|(a, b)| a - b)
+            .collect();
+        let mut out = Vec::with_capacity(self.bcs.n_reactions());
+        for c in &self.bcs.constraints {
+            out.push(net[6 * c.node as usize + c.dof.index()]);
+        }
+        for (b, tie) in self.bcs.ties.iter().enumerate() {
+            let mut s = Vec6::zeros();
+            for &i in &self.red.tie_nodes[b] {
+                if let Some((tied, t)) = self.red.tie_of(i) {
+                    for c in (0..6).filter(|&c| tied[c]) {
+                        for k in 0..6 {
+                            s[k] += t[(c, k)] * net[6 * i + c];
+                        }
+                    }
+                }
+            }
+            let zb = self.tie_displacement(b).unwrap_or_else(Vec6::zeros);
+            let spring = tie.stiffness.as_ref().map_or_else(Vec6::zeros, |k| -(k * zb));
+            for d in 0..6 {
+                out.push(if tie.motion[d].is_prescribed() {
+                    s[d]
+                } else {
+                    spring[d]
+                });
+            }
+        }
+        let mut sup = vec![0.0; self.bcs.supports.len()];
+        for g in &self.red.supports {
+            let f = Vec3::new(net[6 * g.node], net[6 * g.node + 1], net[6 * g.node + 2]);
+            let mut rhs = Vec3::zeros();
+            for (j, (_, n)) in g.items.iter().enumerate() {
+                rhs[j] = n.dot(&f);
+            }
+            let lam = g.gram_inv * rhs;
+            for (j, (k, _)) in g.items.iter().enumerate() {
+                sup[*k] = lam[j];
+            }
+        }
+        out.extend(sup);
+        out
     }
 
     /// The control value of the committed state: λ, or `c·Q` for the indirect control.
@@ -649,13 +763,31 @@ impl<L: FacetLaw> QuasiStatic<L> {
         self.step
     }
 
-    /// Captures a restart point between steps: the committed DOFs, load factor, residual and
-    /// forces, the step count and totals, and the model's committed history. A solver built
-    /// like this one (same model, loading, control and options) and [`Self::restore`]d from it
-    /// continues bit for bit like the uninterrupted one (the factorisations are recomputed:
-    /// the predictor of every step factorises the committed state's tangent anyway).
-    pub fn checkpoint(&self) -> Result<QuasiStaticCheckpoint<L::State>> {
-        if self.model.has_trial() {
+    /// The energies of the committed state: the internal work of the facets, the external work
+    /// (trapezoidal rule on the converged node forces, which equal the loads plus the reactions
+    /// at equilibrium), the facets' elastic and dissipated energies; no kinetic energy.
+    pub fn energy<L: FacetLaw>(&self, model: &Model<L>) -> Energy {
+        Energy {
+            external_work: self.external_work,
+            internal_work: model.internal_work(),
+            elastic: model.elastic_energy(),
+            dissipated: model.dissipated_energy(),
+            ..Energy::default()
+        }
+    }
+
+    /// Captures a restart point between steps: the committed coordinates, load factor,
+    /// residual and forces, the step count and totals, and the model's committed history. A
+    /// solver built like this one (same model, boundary conditions, control and options) and
+    /// [`Self::restore`]d from it continues bit for bit like the uninterrupted one (the
+    /// factorisations are recomputed: the predictor of every step factorises the committed
+    /// state's tangent anyway).
+    pub fn checkpoint<L: FacetLaw>(
+        &self,
+        model: &Model<L>,
+    ) -> Result<QuasiStaticCheckpoint<L::State>> {
+        self.check_model(model)?;
+        if model.has_trial() {
             return Err(Error::Invalid(
                 "checkpoint: the model has an uncommitted trial state".into(),
             ));
@@ -670,15 +802,21 @@ impl<L: FacetLaw> QuasiStatic<L> {
             max_ref: self.max_ref,
             step: self.step,
             stats: self.stats,
-            states: self.model.committed_states().to_vec(),
-            strains: self.model.committed_strains().into_owned(),
-            internal_work: self.model.internal_work(),
+            external_work: self.external_work,
+            states: model.committed_states().to_vec(),
+            strains: model.committed_strains().into_owned(),
+            internal_work: model.internal_work(),
         })
     }
 
-    /// Restores a [`Self::checkpoint`] into a solver built like the one that took it. Errors
-    /// on another format or when the sizes do not match this solver.
-    pub fn restore(&mut self, ck: QuasiStaticCheckpoint<L::State>) -> Result<()> {
+    /// Restores a [`Self::checkpoint`] into a solver built like the one that took it, and its
+    /// history into `model`. Errors on another format or when the sizes do not match.
+    pub fn restore<L: FacetLaw>(
+        &mut self,
+        model: &mut Model<L>,
+        ck: QuasiStaticCheckpoint<L::State>,
+    ) -> Result<()> {
+        self.check_model(model)?;
         if ck.format != QUASI_STATIC_CHECKPOINT_FORMAT {
             return Err(Error::Invalid(format!(
                 "resume: the quasi-static checkpoint has format {}, this ldpm reads format \
@@ -687,20 +825,22 @@ impl<L: FacetLaw> QuasiStatic<L> {
             )));
         }
         let nf = self.r_committed.len();
+        let nz = self.q.len();
         if ck.n_dofs != self.n_dofs
-            || ck.q.len() != self.n_dofs
+            || ck.q.len() != nz
             || ck.fint_committed.len() != self.n_dofs
             || ck.r_committed.len() != nf
         {
             return Err(Error::Invalid(format!(
-                "restore: the checkpoint has {} DOFs ({} free), the solver {} ({nf} free)",
+                "restore: the checkpoint has {} DOFs ({} coordinates, {} free), the solver {} \
+                 ({nz} coordinates, {nf} free)",
                 ck.n_dofs,
+                ck.q.len(),
                 ck.r_committed.len(),
                 self.n_dofs
             )));
         }
-        self.model
-            .restore_history(ck.states, ck.strains, ck.internal_work)?;
+        model.restore_history(ck.states, ck.strains, ck.internal_work)?;
         self.q = ck.q;
         self.qt.copy_from_slice(&self.q);
         self.lambda = ck.lambda;
@@ -711,8 +851,10 @@ impl<L: FacetLaw> QuasiStatic<L> {
         self.max_ref = ck.max_ref;
         self.step = ck.step;
         self.stats = ck.stats;
+        self.external_work = ck.external_work;
         self.elastic_factored = false;
         self.db = None;
+        self.rates_at = None;
         self.mu = 0.0;
         Ok(())
     }
@@ -720,33 +862,52 @@ impl<L: FacetLaw> QuasiStatic<L> {
     fn control_of(&self, q: &[f64], lambda: f64) -> f64 {
         match &self.control {
             Control::LoadFactor => lambda,
-            Control::Indirect(c) => c.iter().map(|&(d, w)| w * q[d]).sum(),
+            Control::Indirect(_) => self.control_z.iter().map(|&(d, w)| w * q[d]).sum(),
         }
     }
 
-    /// Internal forces at `self.qt`, residual of the free DOFs at load factor `lambda` into
-    /// `self.r`; returns `(‖r‖, F_ref)`.
-    fn evaluate(&mut self, lambda: f64) -> std::result::Result<(f64, f64), Failure> {
-        for (n, q) in self.q6.iter_mut().enumerate() {
-            *q = Vec6::from_column_slice(&self.qt[6 * n..6 * n + 6]);
-        }
+    /// Internal forces at `self.qt`, residual of the free coordinates at load factor `lambda`
+    /// into `self.r`; returns `(‖r‖, F_ref)`.
+    fn evaluate<L: FacetLaw>(
+        &mut self,
+        model: &mut Model<L>,
+        lambda: f64,
+    ) -> std::result::Result<(f64, f64), Failure> {
+        self.red.expand(&self.qt, &mut self.q6);
         self.evals += 1;
-        self.model.set_clock(self.step + 1, lambda);
-        self.model
+        model.set_clock(self.step + 1, lambda);
+        model
             .internal_forces(&self.q6, &mut self.f6)
             .map_err(|e| Failure::Diverged(e.to_string()))?;
         for (n, f) in self.f6.iter().enumerate() {
             self.fint[6 * n..6 * n + 6].copy_from_slice(f.as_slice());
         }
+        self.red.contract(&self.fint, &mut self.fz);
+        for (b, tie) in self.bcs.ties.iter().enumerate() {
+            if let Some(k) = &tie.stiffness {
+                let o = self.red.body_offset(b);
+                let f = k * Vec6::from_column_slice(&self.qt[o..o + 6]);
+                for d in 0..6 {
+                    self.fz[o + d] += f[d];
+                }
+            }
+        }
+        let (mut fq, mut fzx) = (
+            std::mem::take(&mut self.fext_q),
+            std::mem::take(&mut self.fext_z),
+        );
+        self.external(lambda, false, &mut fq, &mut fzx);
+        self.fext_q = fq;
+        self.fext_z = fzx;
         let free = self.system.free_dofs();
         let mut rr = 0.0;
         for (i, &g) in free.iter().enumerate() {
-            let v = lambda * self.fhat[g] - self.fint[g];
+            let v = self.fext_z[g] - self.fz[g];
             self.r[i] = v;
             rr += v * v;
         }
         let fi: f64 = self.fint.iter().map(|v| v * v).sum::<f64>().sqrt();
-        let fe: f64 = lambda.abs() * self.fhat.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let fe: f64 = self.fext_z.iter().map(|v| v * v).sum::<f64>().sqrt();
         let reference = fi.max(fe);
         let norm = rr.sqrt();
         if !norm.is_finite() {
@@ -757,8 +918,7 @@ impl<L: FacetLaw> QuasiStatic<L> {
 
     /// Material matrices of every facet for `tangent` at the model's current states into
     /// `self.dmat`; returns whether all are symmetric.
-    fn material_matrices(&mut self, tangent: NewtonTangent) -> bool {
-        let model = &self.model;
+    fn material_matrices<L: FacetLaw>(&mut self, model: &Model<L>, tangent: NewtonTangent) -> bool {
         let law = model.law();
         let (en, et) = law.elastic_moduli();
         let emax = law.max_normal_modulus().max(en);
@@ -815,18 +975,35 @@ impl<L: FacetLaw> QuasiStatic<L> {
     }
 
     /// Assembles and factorises the tangent at the model's current states.
-    fn factor(&mut self, tangent: NewtonTangent) -> std::result::Result<(), Failure> {
+    fn factor<L: FacetLaw>(
+        &mut self,
+        model: &Model<L>,
+        tangent: NewtonTangent,
+    ) -> std::result::Result<(), Failure> {
         if tangent == NewtonTangent::Elastic && self.elastic_factored {
             return Ok(());
         }
         let t0 = Instant::now();
-        let symmetric = self.material_matrices(tangent);
+        let symmetric = self.material_matrices(model, tangent);
         let dmat = &self.dmat;
-        self.pattern
-            .assemble(&self.model, &|k| dmat[k], &mut self.kvals);
+        self.pattern.assemble(model, &|k| dmat[k], &mut self.kvals);
+        if let Some(zp) = &self.zpattern {
+            self.red
+                .transform(&self.pattern, &self.kvals, zp, &mut self.zvals);
+            for (b, tie) in self.bcs.ties.iter().enumerate() {
+                if let Some(k) = &tie.stiffness {
+                    self.red.add_body_block(zp, &mut self.zvals, b, k);
+                }
+            }
+        }
+        let vals = if self.zpattern.is_some() {
+            &mut self.zvals
+        } else {
+            &mut self.kvals
+        };
         if self.mu > 0.0 && tangent != NewtonTangent::Elastic {
             for &p in &self.diag_pos {
-                self.kvals[p] += self.mu * self.kvals[p].abs();
+                vals[p] += self.mu * vals[p].abs();
             }
         }
         self.assembly_time += t0.elapsed().as_secs_f64();
@@ -837,21 +1014,52 @@ impl<L: FacetLaw> QuasiStatic<L> {
             (NewtonTangent::Consistent, false) => FactorMode::General,
             _ => FactorMode::Spd,
         };
+        let vals = if self.zpattern.is_some() {
+            &self.zvals
+        } else {
+            &self.kvals
+        };
         self.system
-            .factor(&self.kvals, mode)
+            .factor(vals, mode)
             .map_err(|e| Failure::Linear(e.to_string()))?;
         self.elastic_factored = tangent == NewtonTangent::Elastic;
         Ok(())
     }
 
-    /// `δb = K_ff⁻¹ (F̂_f − K_fp û_p)` for the current factorisation (cached).
+    /// The rates `û = dQ_p/dλ`, `F̂ = dF_ext/dλ` of the histories at `lambda` into
+    /// `self.uhat`, `self.fhat`; a change drops the cached load direction.
+    fn update_rates(&mut self, lambda: f64) {
+        if self.rates_at == Some(lambda) {
+            return;
+        }
+        let nz = self.q.len();
+        let mut u = vec![0.0; nz];
+        for (z, d) in &self.presc {
+            u[*z] = d.rate(lambda);
+        }
+        let mut fq = vec![0.0; self.n_dofs];
+        let mut fz = vec![0.0; nz];
+        self.external(lambda, true, &mut fq, &mut fz);
+        if u != self.uhat || fz != self.fhat {
+            self.uhat = u;
+            self.fhat = fz;
+            self.db = None;
+        }
+        self.rates_at = Some(lambda);
+    }
+
+    /// `δb = K_ff⁻¹ (F̂_f − K_fp û_p)` for the current factorisation and rates (cached).
     fn load_direction(&mut self) -> std::result::Result<Vec<f64>, Failure> {
         if let Some(db) = &self.db {
             return Ok(db.clone());
         }
-        let mut ku = vec![0.0; self.n_dofs];
+        let mut ku = vec![0.0; self.q.len()];
         if self.uhat.iter().any(|&v| v != 0.0) {
-            self.pattern.mul_vec(&self.kvals, &self.uhat, &mut ku);
+            let (zp, vals) = match &self.zpattern {
+                Some(zp) => (zp, &self.zvals),
+                None => (&self.pattern, &self.kvals),
+            };
+            zp.mul_vec(vals, &self.uhat, &mut ku);
         }
         let mut b: Vec<f64> = self
             .system
@@ -871,9 +1079,11 @@ impl<L: FacetLaw> QuasiStatic<L> {
     /// `target` the control target of an indirect step.
     fn correction(
         &mut self,
+        lambda: f64,
         predictor_dl: Option<f64>,
         target: f64,
     ) -> std::result::Result<(Vec<f64>, f64), Failure> {
+        self.update_rates(lambda);
         let mut da = self.r.clone();
         if da.iter().any(|&v| v != 0.0) {
             self.system
@@ -891,8 +1101,8 @@ impl<L: FacetLaw> QuasiStatic<L> {
                     Ok((da, dl))
                 }
             },
-            Control::Indirect(c) => {
-                let c = c.clone();
+            Control::Indirect(_) => {
+                let c = self.control_z.clone();
                 let db = self.load_direction()?;
                 let mut num = target - self.control_of(&self.qt, 0.0);
                 let mut den = 0.0;
@@ -921,21 +1131,21 @@ impl<L: FacetLaw> QuasiStatic<L> {
         }
     }
 
-    /// `qt = base + s·δ` on the free DOFs and the prescribed DOFs at `λ` (`qt` already holds the
-    /// prescribed values of `base`).
+    /// `qt = base + s·δ` on the free coordinates and the prescribed ones at `λ` (the held
+    /// ones stay zero).
     fn set_iterate(&mut self, base: &[f64], delta: &[f64], s: f64, lambda: f64) {
         for (i, &g) in self.system.free_dofs().iter().enumerate() {
             self.qt[g] = base[g] + s * delta[i];
         }
-        for p in &self.loading.prescribed {
-            self.qt[p.dof] = lambda * p.value;
+        for (z, d) in &self.presc {
+            self.qt[*z] = d.value(lambda);
         }
     }
 
     /// Number of facets whose trial e_N sign differs from `signs` (updated).
-    fn sign_flips(&self, signs: &mut [bool]) -> usize {
+    fn sign_flips<L: FacetLaw>(model: &Model<L>, signs: &mut [bool]) -> usize {
         let mut n = 0;
-        for (s, e) in signs.iter_mut().zip(self.model.strains().iter()) {
+        for (s, e) in signs.iter_mut().zip(model.strains().iter()) {
             let t = e[0] > 0.0;
             if t != *s {
                 n += 1;
@@ -946,8 +1156,9 @@ impl<L: FacetLaw> QuasiStatic<L> {
     }
 
     /// One Newton attempt of `increment` with `tangent`.
-    fn attempt(
+    fn attempt<L: FacetLaw>(
         &mut self,
+        model: &mut Model<L>,
         increment: f64,
         tangent: NewtonTangent,
     ) -> std::result::Result<Converged, (Failure, Vec<f64>)> {
@@ -956,8 +1167,8 @@ impl<L: FacetLaw> QuasiStatic<L> {
         let target = self.control_value() + increment;
         self.mu = 0.0;
         // Predictor: tangent of the committed state.
-        self.model.revert();
-        if let Err(f) = self.factor(tangent) {
+        model.revert();
+        if let Err(f) = self.factor(model, tangent) {
             return fail(f, &hist);
         }
         self.r.copy_from_slice(&self.r_committed);
@@ -966,7 +1177,8 @@ impl<L: FacetLaw> QuasiStatic<L> {
             Control::LoadFactor => Some(increment),
             Control::Indirect(_) => None,
         };
-        let (delta, dl) = match self.correction(pred, target) {
+        let lam0 = self.lambda;
+        let (delta, dl) = match self.correction(lam0, pred, target) {
             Ok(x) => x,
             Err(f) => return fail(f, &hist),
         };
@@ -974,17 +1186,16 @@ impl<L: FacetLaw> QuasiStatic<L> {
         let base = self.q.clone();
         self.set_iterate(&base, &delta, 1.0, lambda);
         let mut iterations = 1;
-        let (mut norm, mut reference) = match self.evaluate(lambda) {
+        let (mut norm, mut reference) = match self.evaluate(model, lambda) {
             Ok(x) => x,
             Err(f) => return fail(f, &hist),
         };
-        let mut signs: Vec<bool> = self
-            .model
+        let mut signs: Vec<bool> = model
             .committed_strains()
             .iter()
             .map(|e| e[0] > 0.0)
             .collect();
-        let mut flips = vec![self.sign_flips(&mut signs)];
+        let mut flips = vec![Self::sign_flips(model, &mut signs)];
         let mut stalls = 0;
         loop {
             let fref = reference
@@ -1000,7 +1211,7 @@ impl<L: FacetLaw> QuasiStatic<L> {
             };
             if norm <= self.opts.residual_tolerance * fref && control_ok {
                 // Energy norm of the next correction, with the current factorisation.
-                let (d, dlc) = match self.correction(None, target) {
+                let (d, dlc) = match self.correction(lambda, None, target) {
                     Ok(x) => x,
                     Err(f) => return fail(f, &hist),
                 };
@@ -1030,25 +1241,25 @@ impl<L: FacetLaw> QuasiStatic<L> {
                 lambda += dlc;
                 self.set_iterate(&cur, &d, 1.0, lambda);
                 iterations += 1;
-                match self.evaluate(lambda) {
+                match self.evaluate(model, lambda) {
                     Ok((n, r)) => {
                         norm = n;
                         reference = r;
                     }
                     Err(f) => return fail(f, &hist),
                 }
-                flips.push(self.sign_flips(&mut signs));
+                flips.push(Self::sign_flips(model, &mut signs));
                 continue;
             }
             if iterations >= self.opts.max_iterations {
                 return fail(Failure::Iterations, &hist);
             }
             if tangent != NewtonTangent::Elastic {
-                if let Err(f) = self.factor(tangent) {
+                if let Err(f) = self.factor(model, tangent) {
                     return fail(f, &hist);
                 }
             }
-            let (d, dlc) = match self.correction(None, target) {
+            let (d, dlc) = match self.correction(lambda, None, target) {
                 Ok(x) => x,
                 Err(f) => return fail(f, &hist),
             };
@@ -1061,7 +1272,7 @@ impl<L: FacetLaw> QuasiStatic<L> {
             let mut accepted = None;
             for ls in 0..=self.opts.line_search {
                 self.set_iterate(&cur, &d, s, lam_cur + s * dlc);
-                match self.evaluate(lam_cur + s * dlc) {
+                match self.evaluate(model, lam_cur + s * dlc) {
                     Ok((n, r)) => {
                         if n <= (1.0 - 1e-4 * s) * norm {
                             accepted = Some((n, r, s));
@@ -1105,7 +1316,7 @@ impl<L: FacetLaw> QuasiStatic<L> {
                         10.0 * self.mu
                     };
                     self.set_iterate(&cur, &d, 0.0, lam_cur);
-                    match self.evaluate(lam_cur) {
+                    match self.evaluate(model, lam_cur) {
                         Ok((n, r)) => {
                             norm = n;
                             reference = r;
@@ -1125,14 +1336,14 @@ impl<L: FacetLaw> QuasiStatic<L> {
                     // full step (non-monotone), and re-evaluate there.
                     let s_take = if best.0 < norm { best.1 } else { 1.0 };
                     self.set_iterate(&cur, &d, s_take, lam_cur + s_take * dlc);
-                    match self.evaluate(lam_cur + s_take * dlc) {
+                    match self.evaluate(model, lam_cur + s_take * dlc) {
                         Ok((n, r)) => (n, r, s_take),
                         Err(f) => return fail(f, &hist),
                     }
                 }
             };
             lambda = lam_cur + s_acc * dlc;
-            flips.push(self.sign_flips(&mut signs));
+            flips.push(Self::sign_flips(model, &mut signs));
             norm = n_new;
             reference = r_new;
             iterations += 1;
@@ -1147,7 +1358,12 @@ impl<L: FacetLaw> QuasiStatic<L> {
     ///
     /// Errors: a zero or non-finite increment; [`Error::NoConvergence`] with the residual history
     /// of the last attempt when all cuts are exhausted (the committed state is unchanged).
-    pub fn advance(&mut self, increment: f64) -> Result<StepResult> {
+    pub fn advance<L: FacetLaw>(
+        &mut self,
+        model: &mut Model<L>,
+        increment: f64,
+    ) -> Result<StepResult> {
+        self.check_model(model)?;
         if !(increment.is_finite() && increment != 0.0) {
             return Err(Error::param(
                 "increment",
@@ -1172,9 +1388,30 @@ impl<L: FacetLaw> QuasiStatic<L> {
         loop {
             let mut last = None;
             for &t in &tangents {
-                match self.attempt(inc, t) {
+                match self.attempt(model, inc, t) {
                     Ok(c) => {
-                        self.model.commit();
+                        model.commit();
+                        // Work of the converged node forces over the step (trapezoid).
+                        let mut q6 = std::mem::take(&mut self.q6);
+                        self.red.expand(&self.q, &mut q6);
+                        let mut w = 0.0;
+                        for (n, qn) in q6.iter().enumerate() {
+                            for c in 0..6 {
+                                let g = 6 * n + c;
+                                w += 0.5
+                                    * (self.fint_committed[g] + self.fint[g])
+                                    * -qn[c];
+                            }
+                        }
+                        self.red.expand(&self.qt, &mut q6);
+                        for (n, qn) in q6.iter().enumerate() {
+                            for c in 0..6 {
+                                let g = 6 * n + c;
+                                w += 0.5 * (self.fint_committed[g] + self.fint[g]) * qn[c];
+                            }
+                        }
+                        self.q6 = q6;
+                        self.external_work += w;
                         self.q.copy_from_slice(&self.qt);
                         self.r_committed.copy_from_slice(&self.r);
                         self.fint_committed.copy_from_slice(&self.fint);
@@ -1211,7 +1448,7 @@ impl<L: FacetLaw> QuasiStatic<L> {
                         return Ok(res);
                     }
                     Err((f, h)) => {
-                        self.model.revert();
+                        model.revert();
                         failed += 1;
                         last = Some((f, h, t));
                     }
@@ -1242,9 +1479,14 @@ impl<L: FacetLaw> QuasiStatic<L> {
     /// the increment grows by [`QuasiStaticOptions::growth`] (up to
     /// [`QuasiStaticOptions::max_increment_factor`] × `increment`); after cuts it continues from
     /// the increment that converged. The last step lands exactly on `end`.
-    pub fn run_to(&mut self, end: f64, increment: f64) -> Result<Vec<StepResult>> {
+    pub fn run_to<L: FacetLaw>(
+        &mut self,
+        model: &mut Model<L>,
+        end: f64,
+        increment: f64,
+    ) -> Result<Vec<StepResult>> {
         let mut out = Vec::new();
-        self.run_to_with(end, increment, |s| {
+        self.drive(model, end, increment, &mut |_, _, s| {
             out.push(s.clone());
             true
         })?;
@@ -1253,11 +1495,83 @@ impl<L: FacetLaw> QuasiStatic<L> {
 
     /// As [`QuasiStatic::run_to`], calling `on_step` after every converged step; the run stops
     /// early when it returns `false`. Returns the number of steps taken.
-    pub fn run_to_with(
+    pub fn run_to_with<L: FacetLaw>(
         &mut self,
+        model: &mut Model<L>,
         end: f64,
         increment: f64,
         mut on_step: impl FnMut(&StepResult) -> bool,
+    ) -> Result<usize> {
+        self.drive(model, end, increment, &mut |_, _, s| on_step(s))
+    }
+
+    /// As [`QuasiStatic::run_to`], reporting to `observer` (the same [`Observer`] trait as the
+    /// explicit solver): `on_start` with the committed state, `on_step` after every converged
+    /// step (stopping when `should_stop` says so), `on_finish` with the last step's context.
+    /// A quasi-static [`StepContext`] has `time` = λ (the pseudo-time, s), `dt` = the step's
+    /// increment of λ, `v` zero, `mass_scaling` 1, `q`, `f_int`, `reactions` and the model's
+    /// states of the converged step, and [`QuasiStatic::energy`]. Checkpoint hooks are not
+    /// called (use [`QuasiStatic::checkpoint`]).
+    pub fn run_observed<L: FacetLaw, O: Observer<L>>(
+        &mut self,
+        model: &mut Model<L>,
+        end: f64,
+        increment: f64,
+        observer: &mut O,
+    ) -> Result<QuasiStaticSummary> {
+        let zeros = vec![Vec6::zeros(); self.n_nodes];
+        let mut last_dt = 0.0;
+        let context = |s: &Self, m: &Model<L>, dt: f64, f: &mut dyn FnMut(&StepContext<'_, L>)| {
+            let q = s.displacements();
+            let fi: Vec<Vec6> = s
+                .fint_committed
+                .chunks_exact(6)
+                .map(Vec6::from_column_slice)
+                .collect();
+            let reactions = s.reactions();
+            let energy = s.energy(m);
+            let ctx = StepContext {
+                step: s.step,
+                time: s.lambda,
+                dt,
+                mass_scaling: 1.0,
+                model: m,
+                q: &q,
+                v: &zeros,
+                f_int: &fi,
+                reactions: &reactions,
+                energy: &energy,
+            };
+            f(&ctx);
+        };
+        context(self, model, 0.0, &mut |c| observer.on_start(c));
+        let mut stopped = false;
+        let steps = self.drive(model, end, increment, &mut |s, m, res| {
+            last_dt = res.increment;
+            let mut stop = false;
+            context(s, m, res.increment, &mut |c| {
+                observer.on_step(c);
+                stop = observer.should_stop(c);
+            });
+            stopped = stop;
+            !stop
+        })?;
+        context(self, model, last_dt, &mut |c| observer.on_finish(c));
+        Ok(QuasiStaticSummary {
+            steps,
+            lambda: self.lambda,
+            control: self.control_value(),
+            stopped_by_observer: stopped,
+            statistics: self.stats,
+        })
+    }
+
+    fn drive<L: FacetLaw>(
+        &mut self,
+        model: &mut Model<L>,
+        end: f64,
+        increment: f64,
+        on_step: &mut dyn FnMut(&Self, &Model<L>, &StepResult) -> bool,
     ) -> Result<usize> {
         if !end.is_finite() {
             return Err(Error::param("end", end, "must be finite"));
@@ -1272,17 +1586,32 @@ impl<L: FacetLaw> QuasiStatic<L> {
         while dir * (end - self.control_value()) > tol {
             let remaining = (end - self.control_value()).abs();
             let take = inc.min(remaining);
-            let res = self.advance(dir * take)?;
+            let res = self.advance(model, dir * take)?;
             n += 1;
             if res.cuts > 0 {
                 inc = res.increment.abs();
             } else if res.iterations <= self.opts.easy_iterations && take == inc {
                 inc = (inc * self.opts.growth).min(max_inc);
             }
-            if !on_step(&res) {
+            if !on_step(self, model, &res) {
                 break;
             }
         }
         Ok(n)
     }
+}
+
+/// What [`QuasiStatic::run_observed`] returns.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct QuasiStaticSummary {
+    /// Steps taken by this run.
+    pub steps: usize,
+    /// Load factor (pseudo-time) λ reached.
+    pub lambda: f64,
+    /// Control value reached (λ, or `c·Q` for the indirect control).
+    pub control: f64,
+    /// Whether an observer stopped the run.
+    pub stopped_by_observer: bool,
+    /// Totals over all steps of the solver so far.
+    pub statistics: Statistics,
 }
