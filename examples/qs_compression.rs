@@ -31,8 +31,8 @@ use std::time::Instant;
 
 use ldpm::lab::case::Vocabulary;
 use ldpm::law::{LawVariants, Ldpm2011, Ldpm2011Params};
-use ldpm::mesostructure::Mesostructure;
 use ldpm::mechanics::{BoundaryConditions, Dof, History, Prescribed};
+use ldpm::mesostructure::Mesostructure;
 use ldpm::solver::quasi_static::*;
 use ldpm::specimen::SpecimenSpec;
 use ldpm::{Error, Result};

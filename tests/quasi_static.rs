@@ -11,7 +11,7 @@ use common::*;
 
 use ldpm::law::{Elastic, Ldpm2011, Ldpm2011Params};
 use ldpm::math::Vec6;
-use ldpm::mechanics::{BoundaryConditions, Dof, History, Model, Tangent};
+use ldpm::mechanics::{resultant, BoundaryConditions, Dof, History, Model, Tangent};
 use ldpm::solver::linear::{BlockPattern, FactorKind, FactorMode, FreeSystem, LinearSolverKind};
 use ldpm::solver::quasi_static::*;
 use ldpm::Error;
@@ -572,10 +572,7 @@ fn force_loaded_bar(control: Control, max_cuts: usize) -> (Solver<Ldpm2011>, Vec
         max_cuts,
         ..Default::default()
     };
-    (
-        Solver::new(model, loading, control, opts).unwrap(),
-        top,
-    )
+    (Solver::new(model, loading, control, opts).unwrap(), top)
 }
 
 #[test]
@@ -1269,4 +1266,403 @@ fn restart_from_a_quasi_static_checkpoint_is_bit_identical() {
     )
     .unwrap();
     assert!(d.restore(serde_json::from_str(&json).unwrap()).is_err());
+}
+
+// ---------------------------------------------------------------------------------------------
+// One boundary-condition vocabulary: rigid ties, normal supports, histories of λ, observers.
+
+use ldpm::math::Vec3;
+use ldpm::mechanics::{Prescribed as Motion, RefMotion, RigidTie};
+
+/// An elastic 2×2×3 box of 4 mm cubes (jittered) with its bottom face fixed, and the top face's
+/// node ids.
+fn clamped_box() -> (Model<Elastic>, BoundaryConditions, Vec<u32>) {
+    let model = box_model(elastic_law(), [2, 2, 3], H, 0.2, 5);
+    let mut bcs = BoundaryConditions::new();
+    let bottom: Vec<u32> = nodes_at(&model, 2, 0.0).iter().map(|&n| n as u32).collect();
+    bcs.fix_nodes(&bottom);
+    let top = nodes_at(&model, 2, 3.0 * H)
+        .iter()
+        .map(|&n| n as u32)
+        .collect();
+    (model, bcs, top)
+}
+
+fn centroid(model: &Model<Elastic>, nodes: &[u32]) -> Vec3 {
+    nodes
+        .iter()
+        .map(|&n| model.positions()[n as usize])
+        .sum::<Vec3>()
+        / nodes.len() as f64
+}
+
+fn solve(model: &mut Model<Elastic>, bcs: BoundaryConditions) -> (QuasiStatic, StepResult) {
+    let mut qs = QuasiStatic::new(
+        model,
+        bcs,
+        Control::LoadFactor,
+        QuasiStaticOptions::default(),
+    )
+    .unwrap();
+    let s = qs.advance(model, 1.0).unwrap();
+    (qs, s)
+}
+
+/// Net force and moment about the origin of every reaction of `bcs` (constraints per DOF, tie
+/// `[F; M]` at their reference points, supports along their normals) plus the loads at λ.
+fn net_wrench(
+    model: &Model<Elastic>,
+    bcs: &BoundaryConditions,
+    reactions: &[f64],
+    lambda: f64,
+) -> Vec6 {
+    let x = model.positions();
+    let mut w = Vec6::zeros();
+    let add = |w: &mut Vec6, node: usize, c: usize, f: f64| {
+        let mut g = Vec6::zeros();
+        g[c] = f;
+        if c < 3 {
+            let fv = Vec3::new(g[0], g[1], g[2]);
+            let m = x[node].cross(&fv);
+            g[3] = m[0];
+            g[4] = m[1];
+            g[5] = m[2];
+        }
+        *w += g;
+    };
+    for (i, c) in bcs.constraints.iter().enumerate() {
+        add(&mut w, c.node as usize, c.dof.index(), reactions[i]);
+    }
+    for l in &bcs.loads {
+        add(
+            &mut w,
+            l.node as usize,
+            l.dof.index(),
+            l.force.value(lambda),
+        );
+    }
+    for (b, t) in bcs.ties.iter().enumerate() {
+        let o = bcs.tie_reaction_offset(b);
+        let f = Vec3::new(reactions[o], reactions[o + 1], reactions[o + 2]);
+        let m =
+            Vec3::new(reactions[o + 3], reactions[o + 4], reactions[o + 5]) + t.reference.cross(&f);
+        w += Vec6::new(f[0], f[1], f[2], m[0], m[1], m[2]);
+    }
+    for (k, s) in bcs.supports.iter().enumerate() {
+        let r = reactions[bcs.support_reaction_offset(k)];
+        for c in 0..3 {
+            add(&mut w, s.node as usize, c, r * s.normal[c]);
+        }
+    }
+    w
+}
+
+#[test]
+fn a_bonded_tie_equals_the_same_motion_prescribed_per_node() {
+    let delta = -0.01;
+    // Per node: every top DOF fixed, u_z = λ δ.
+    let (mut m_a, mut bcs_a, top) = clamped_box();
+    let uz = bcs_a.bonded_platen(
+        &top,
+        Dof::Uz,
+        &Motion::Displacement(History::Linear { rate: delta }),
+    );
+    let (qa, sa) = solve(&mut m_a, bcs_a.clone());
+    // A bonded rigid tie whose body has u_z = λ δ and every other DOF fixed.
+    let (mut m_b, mut bcs_b, _) = clamped_box();
+    let reference = centroid(&m_b, &top);
+    let mut tie = RigidTie::bonded(top.clone(), reference);
+    for d in Dof::ALL {
+        tie = tie.with_motion(d, RefMotion::Fixed);
+    }
+    tie = tie.with_motion(
+        Dof::Uz,
+        RefMotion::Prescribed(Motion::Displacement(History::Linear { rate: delta })),
+    );
+    let t = bcs_b.rigid_tie(tie);
+    let (qb, sb) = solve(&mut m_b, bcs_b.clone());
+    assert_eq!(sb.iterations, 1);
+    let (ua, ub) = (qa.dofs(), qb.dofs());
+    let scale = delta.abs();
+    for (g, (a, b)) in ua.iter().zip(&ub).enumerate() {
+        assert!((a - b).abs() <= 1e-9 * scale, "DOF {g}: {a} vs {b}");
+    }
+    // The tie's axial reaction is the platen force; its reaction list follows the layout.
+    assert_eq!(sb.reactions.len(), bcs_b.n_reactions());
+    let fa = resultant(&sa.reactions, &uz);
+    let fb = sb.reactions[bcs_b.tie_reaction_offset(t) + 2];
+    assert!((fa - fb).abs() <= 1e-8 * fa.abs(), "{fa} vs {fb}");
+    // The reaction is the force on the specimen: the platen pushes it down.
+    assert!(fa < 0.0, "{fa}");
+    // Global equilibrium of the reactions in both descriptions.
+    for (m, bcs, s) in [(&m_a, &bcs_a, &sa), (&m_b, &bcs_b, &sb)] {
+        let w = net_wrench(m, bcs, &s.reactions, 1.0);
+        assert!(w.norm() <= 1e-8 * fa.abs() * 20.0, "{w:?}");
+    }
+}
+
+#[test]
+fn axis_normal_supports_equal_fixed_translations_and_skew_ones_slide() {
+    let delta = -0.01;
+    // Reference: the bottom face held in u_z only (plus the rigid in-plane motions), the top
+    // face pushed down.
+    let build = |support: Option<Vec3>| {
+        let model = box_model(elastic_law(), [2, 2, 3], H, 0.2, 5);
+        let mut bcs = BoundaryConditions::new();
+        let bottom: Vec<u32> = nodes_at(&model, 2, 0.0).iter().map(|&n| n as u32).collect();
+        let top: Vec<u32> = nodes_at(&model, 2, 3.0 * H)
+            .iter()
+            .map(|&n| n as u32)
+            .collect();
+        match support {
+            None => {
+                for &n in &bottom {
+                    bcs.fix(n, Dof::Uz);
+                }
+            }
+            Some(n) => {
+                bcs.normal_support(&bottom, &vec![n; bottom.len()]).unwrap();
+            }
+        }
+        for d in [Dof::Ux, Dof::Uy, Dof::Rz] {
+            bcs.fix(top[0], d);
+        }
+        bcs.fix(top[1], Dof::Ux);
+        bcs.fix(top[1], Dof::Uy);
+        let push = bcs.displacement_on(&top, Dof::Uz, &History::Linear { rate: delta });
+        (model, bcs, push, bottom)
+    };
+    let (mut ma, bcs_a, push_a, _) = build(None);
+    let (mut mb, bcs_b, push_b, bottom) = build(Some(Vec3::new(0.0, 0.0, 1.0)));
+    let (qa, sa) = solve(&mut ma, bcs_a);
+    let (qb, sb) = solve(&mut mb, bcs_b.clone());
+    for (a, b) in qa.dofs().iter().zip(&qb.dofs()) {
+        assert!((a - b).abs() <= 1e-9 * delta.abs(), "{a} vs {b}");
+    }
+    let fa = resultant(&sa.reactions, &push_a.collect::<Vec<_>>());
+    let fb = resultant(&sb.reactions, &push_b.clone().collect::<Vec<_>>());
+    assert!((fa - fb).abs() <= 1e-8 * fa.abs());
+    // The supports' reactions carry the load to ground: Σ (normal reactions) = −Σ top force.
+    let ns = bcs_b.supports.len();
+    let rs: f64 = (0..ns)
+        .map(|k| sb.reactions[bcs_b.support_reaction_offset(k)])
+        .sum();
+    assert!((rs + fb).abs() <= 1e-8 * fb.abs(), "{rs} vs {fb}");
+    // Skew normals: n·u = 0 holds exactly at every supported node, the tangential motion is
+    // free (the nodes slide), and the reactions balance the platen.
+    let n = Vec3::new(0.3, 0.0, 1.0).normalize();
+    let (mut mc, bcs_c, push_c, _) = build(Some(n));
+    let (qc, sc) = solve(&mut mc, bcs_c.clone());
+    let u = qc.displacements();
+    let mut slide = 0.0f64;
+    for &b in &bottom {
+        let ub = Vec3::new(u[b as usize][0], u[b as usize][1], u[b as usize][2]);
+        assert!(
+            n.dot(&ub).abs() <= 1e-15 + 1e-12 * ub.norm(),
+            "n·u = {}",
+            n.dot(&ub)
+        );
+        slide = slide.max(ub.norm());
+    }
+    assert!(
+        slide > 1e-4 * delta.abs(),
+        "the supported face slides: {slide}"
+    );
+    let w = net_wrench(&mc, &bcs_c, &sc.reactions, 1.0);
+    let fc = resultant(&sc.reactions, &push_c.collect::<Vec<_>>());
+    assert!(w.norm() <= 1e-7 * fc.abs() * 20.0, "{w:?}");
+}
+
+#[test]
+fn a_tilting_platen_is_softer_than_a_flat_one_and_carries_no_moment() {
+    // The top face tied to a sliding platen whose body is pushed down; flat (tilts fixed) or
+    // on a spherical seat (tilts free) at the face centroid. A released constraint cannot
+    // stiffen: the seat's force is at most the flat platen's; its moments are zero.
+    let delta = -0.01;
+    let run = |tilting: bool| {
+        let (mut m, mut bcs, top) = clamped_box();
+        let reference = centroid(&m, &top);
+        let mut tie = RigidTie::sliding(top.clone(), reference, Dof::Uz)
+            .unwrap()
+            .with_motion(
+                Dof::Uz,
+                RefMotion::Prescribed(Motion::Displacement(History::Linear { rate: delta })),
+            );
+        if !tilting {
+            tie = tie
+                .with_motion(Dof::Rx, RefMotion::Fixed)
+                .with_motion(Dof::Ry, RefMotion::Fixed);
+        }
+        let t = bcs.rigid_tie(tie);
+        // The sliding tie leaves the top nodes' in-plane translations and twist free; the
+        // clamped bottom holds the specimen.
+        let (qs, s) = solve(&mut m, bcs.clone());
+        let o = bcs.tie_reaction_offset(t);
+        (
+            s.reactions[o..o + 6].to_vec(),
+            qs.tie_displacement(t).unwrap(),
+        )
+    };
+    let (flat, b_flat) = run(false);
+    let (seat, b_seat) = run(true);
+    assert!(flat[2] < 0.0 && seat[2] < 0.0);
+    assert!(
+        seat[2].abs() <= flat[2].abs() * (1.0 + 1e-12),
+        "{} vs {}",
+        seat[2],
+        flat[2]
+    );
+    assert!(
+        seat[3] == 0.0 && seat[4] == 0.0,
+        "free tilts carry no moment: {seat:?}"
+    );
+    assert!(b_flat[3] == 0.0 && b_flat[4] == 0.0);
+    // The jittered specimen is not symmetric: the seat tilts.
+    assert!(b_seat[3].abs() + b_seat[4].abs() > 0.0, "{b_seat:?}");
+    assert_eq!(b_seat[2], delta);
+}
+
+#[test]
+fn a_loaded_tie_on_a_spring_shares_the_load_with_the_specimen() {
+    // Closed form for a linear model: a body on a spring k to ground, bonded to the top face
+    // (its other DOFs fixed), loaded by F along z. The specimen's axial stiffness K_s comes from
+    // the prescribed-motion run: F = (k + K_s) U, the spring carries −k U.
+    let delta = -0.01;
+    let (mut m, mut bcs, top) = clamped_box();
+    let reference = centroid(&m, &top);
+    let fixed_tie = |t: RigidTie| {
+        let mut t = t;
+        for d in Dof::ALL {
+            t = t.with_motion(d, RefMotion::Fixed);
+        }
+        t
+    };
+    let t = bcs.rigid_tie(
+        fixed_tie(RigidTie::bonded(top.clone(), reference)).with_motion(
+            Dof::Uz,
+            RefMotion::Prescribed(Motion::Displacement(History::Linear { rate: delta })),
+        ),
+    );
+    let (_, s) = solve(&mut m, bcs.clone());
+    // The reaction on the specimen is K_s δ.
+    let ks = s.reactions[bcs.tie_reaction_offset(t) + 2] / delta;
+    assert!(ks > 0.0);
+    let k = 0.5 * ks;
+    let f = -100.0;
+    let (mut m2, mut bcs2, _) = clamped_box();
+    let mut spring = nalgebra::SMatrix::<f64, 6, 6>::zeros();
+    spring[(2, 2)] = k;
+    let t2 = bcs2.rigid_tie(
+        fixed_tie(RigidTie::bonded(top, reference))
+            .with_motion(Dof::Uz, RefMotion::Force(History::Linear { rate: f }))
+            .with_stiffness(spring),
+    );
+    let (qs2, s2) = solve(&mut m2, bcs2.clone());
+    let u = qs2.tie_displacement(t2).unwrap()[2];
+    let expected = f / (k + ks);
+    assert!(
+        (u - expected).abs() <= 1e-9 * expected.abs(),
+        "{u} vs {expected}"
+    );
+    let r = s2.reactions[bcs2.tie_reaction_offset(t2) + 2];
+    assert!(
+        (r + k * u).abs() <= 1e-9 * (k * u).abs(),
+        "spring force {r} vs {}",
+        -k * u
+    );
+}
+
+#[test]
+fn boundary_conditions_are_histories_of_the_pseudo_time() {
+    // A table history of the top displacement: up to 0.01 mm at λ = 1, back to 0.004 at λ = 2.
+    // Each converged step sits on the history (u_z of a top node = d(λ)), and the linear model
+    // answers proportionally: reaction(λ) / d(λ) is one stiffness.
+    let (mut m, mut bcs, top) = clamped_box();
+    let d = History::Table(vec![(0.0, 0.0), (1.0, -0.01), (2.0, -0.004)]);
+    let push = bcs.bonded_platen(&top, Dof::Uz, &Motion::Displacement(d.clone()));
+    let mut qs = QuasiStatic::new(
+        &mut m,
+        bcs,
+        Control::LoadFactor,
+        QuasiStaticOptions::default(),
+    )
+    .unwrap();
+    let steps = qs.run_to(&mut m, 2.0, 0.25).unwrap();
+    assert!(steps.len() >= 4);
+    let mut stiffness = Vec::new();
+    for s in &steps {
+        let f = resultant(&s.reactions, &push);
+        stiffness.push(f / d.value(s.lambda));
+    }
+    let u = qs.dofs();
+    assert!((u[6 * top[0] as usize + 2] - d.value(2.0)).abs() <= 1e-15);
+    for k in &stiffness {
+        assert!(
+            (k - stiffness[0]).abs() <= 1e-9 * stiffness[0].abs(),
+            "{stiffness:?}"
+        );
+    }
+    assert_eq!(steps.last().unwrap().lambda, 2.0);
+}
+
+#[test]
+fn quasi_static_runs_report_through_the_observer_trait() {
+    use ldpm::solver::{Observer, StepContext};
+    #[derive(Default)]
+    struct Seen {
+        start: Option<(usize, f64)>,
+        steps: Vec<(usize, f64, f64, f64)>,
+        finish: Option<(usize, f64, f64)>,
+    }
+    impl Observer<Ldpm2011> for Seen {
+        fn on_start(&mut self, c: &StepContext<'_, Ldpm2011>) {
+            self.start = Some((c.step, c.time));
+        }
+        fn on_step(&mut self, c: &StepContext<'_, Ldpm2011>) {
+            let top_uz: f64 = c.q.iter().map(|q| q[2]).fold(f64::MIN, f64::max);
+            self.steps.push((c.step, c.time, c.dt, top_uz));
+            assert!(c.v.iter().all(|v| v.norm() == 0.0));
+            assert_eq!(c.mass_scaling, 1.0);
+        }
+        fn should_stop(&mut self, c: &StepContext<'_, Ldpm2011>) -> bool {
+            c.step >= 6
+        }
+        fn on_finish(&mut self, c: &StepContext<'_, Ldpm2011>) {
+            let top_uz: f64 = c.q.iter().map(|q| q[2]).fold(f64::MIN, f64::max);
+            self.finish = Some((c.step, c.time, top_uz));
+        }
+    }
+    let len = 6.0 * H;
+    let mut model = box_model(softening_law(), [2, 2, 6], H, 0.2, 11);
+    let (loading, _) = grips(&model, len);
+    let mut qs = QuasiStatic::new(
+        &mut model,
+        loading.bcs(),
+        Control::LoadFactor,
+        QuasiStaticOptions::default(),
+    )
+    .unwrap();
+    let mut seen = Seen::default();
+    let sum = qs.run_observed(&mut model, 0.01, 5e-4, &mut seen).unwrap();
+    assert!(sum.stopped_by_observer);
+    assert_eq!(sum.steps, 6);
+    assert_eq!(seen.start, Some((0, 0.0)));
+    assert_eq!(seen.steps.len(), 6);
+    let mut prev = 0.0;
+    for (i, &(step, time, dt, uz)) in seen.steps.iter().enumerate() {
+        assert_eq!(step, i + 1);
+        assert!((time - prev - dt).abs() <= 1e-15, "{time} {prev} {dt}");
+        // The grips move the top by λ mm: the context's DOFs are the converged ones.
+        assert!((uz - time).abs() <= 1e-15, "{uz} vs {time}");
+        prev = time;
+    }
+    let last = seen.steps.last().unwrap();
+    assert_eq!(seen.finish, Some((last.0, last.1, last.3)));
+    // The energies: internal work of the facets = work of the converged node forces.
+    let e = qs.energy(&model);
+    assert!(e.internal_work > 0.0);
+    assert!(
+        (e.external_work - e.internal_work).abs() <= 1e-6 * e.internal_work,
+        "{e:?}"
+    );
 }

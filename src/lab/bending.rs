@@ -39,9 +39,7 @@ use crate::math::{skew, Mat3, Mat6, Vec3};
 use crate::mechanics::bc::{nodes_on_plane, resultant, select_nodes};
 use crate::mechanics::{BoundaryConditions, Dof, History, RigidTie};
 use crate::mesostructure::Mesostructure;
-use crate::solver::quasi_static::{
-    Control, QuasiStatic, QuasiStaticOptions,
-};
+use crate::solver::quasi_static::{Control, QuasiStatic, QuasiStaticOptions};
 use crate::solver::{Explicit, ExplicitOptions, Observer, StepContext};
 
 /// A three-point-bending test of a notched beam (see the module docs for the frame). Lengths

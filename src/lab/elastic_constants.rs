@@ -20,8 +20,8 @@ use super::axial::model_from_mesostructure;
 use crate::error::{check_positive, Error, Result};
 use crate::law::FacetLaw;
 use crate::mechanics::bc::nodes_on_plane;
-use crate::mesostructure::Mesostructure;
 use crate::mechanics::{resultant, BoundaryConditions, Dof, History, Prescribed};
+use crate::mesostructure::Mesostructure;
 use crate::solver::quasi_static::{Control, QuasiStatic, QuasiStaticOptions};
 
 /// The measured elastic constants.

@@ -1541,11 +1541,12 @@ pub fn run_axial_quasi_static(
         }
         Ok(())
     };
-    let frame = |series: &mut Option<VtuSeries<'_>>,
-                 qs: &QuasiStatic,
-                 model: &Model<Ldpm2011>,
-                 step: usize,
-                 energy: &Energy| frame_or_resume(series, qs, model, step, energy, false);
+    let frame =
+        |series: &mut Option<VtuSeries<'_>>,
+         qs: &QuasiStatic,
+         model: &Model<Ldpm2011>,
+         step: usize,
+         energy: &Energy| frame_or_resume(series, qs, model, step, energy, false);
     let max_inc = inc0 * opts.max_increment_factor;
     let mut inc = inc0;
     let mut stopped = None;

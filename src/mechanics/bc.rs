@@ -650,6 +650,42 @@ mod tests {
     }
 
     #[test]
+    fn rates_are_the_right_hand_slopes_and_linear_is_unbounded() {
+        // Central differences of value() away from the corners.
+        let histories = [
+            History::Constant(3.0),
+            History::Linear { rate: -2.5 },
+            History::Ramp {
+                value: 2.0,
+                t0: 0.5,
+            },
+            History::Table(vec![(0.1, 1.0), (0.3, 3.0), (0.4, -1.0)]),
+        ];
+        for h in &histories {
+            for t in [0.05, 0.2, 0.35, 0.45, 2.0] {
+                let e = 1e-6;
+                let fd = (h.value(t + e) - h.value(t - e)) / (2.0 * e);
+                assert!(
+                    (h.rate(t) - fd).abs() < 1e-6,
+                    "{h:?} at {t}: {} vs {fd}",
+                    h.rate(t)
+                );
+            }
+        }
+        // At a corner: the slope of the segment that starts there.
+        let table = &histories[3];
+        assert!((table.rate(0.1) - 10.0).abs() < 1e-12);
+        assert!((table.rate(0.3) + 40.0).abs() < 1e-12);
+        assert_eq!(table.rate(0.4), 0.0);
+        assert_eq!(histories[2].rate(0.5), 0.0);
+        // Linear: rate·t without bound, its integral rate·t²/2.
+        let lin = History::Linear { rate: 4.0 };
+        assert_eq!(lin.value(1e6), 4e6);
+        assert_eq!(lin.integral(3.0), 18.0);
+        assert!(History::Linear { rate: f64::NAN }.validate("h").is_err());
+    }
+
+    #[test]
     fn table_integral_matches_trapezoids() {
         let h = History::Table(vec![(0.1, 1.0), (0.3, 3.0), (0.4, -1.0)]);
         assert!((h.value(0.2) - 2.0).abs() < 1e-15);

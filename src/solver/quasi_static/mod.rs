@@ -521,9 +521,9 @@ impl QuasiStatic {
                 .iter()
                 .any(|l| !matches!(l.force, History::Constant(_)))
                 || bcs.ties.iter().any(|t| {
-                    t.motion
-                        .iter()
-                        .any(|m| matches!(m, RefMotion::Force(h) if !matches!(h, History::Constant(_))))
+                    t.motion.iter().any(
+                        |m| matches!(m, RefMotion::Force(h) if !matches!(h, History::Constant(_))),
+                    )
                 });
             if !loads_vary && !presc.iter().any(|(_, d)| d.varies()) {
                 return Err(Error::Invalid(
@@ -543,10 +543,7 @@ impl QuasiStatic {
         let diag_pos: Vec<usize> = (0..nz)
             .map(|i| {
                 let (a, b) = (zp.row_ptr()[i], zp.row_ptr()[i + 1]);
-                a + zp.col_idx()[a..b]
-                    .iter()
-                    .position(|&c| c == i)
-                    .unwrap_or(0)
+                a + zp.col_idx()[a..b].iter().position(|&c| c == i).unwrap_or(0)
             })
             .collect();
         let mut s = QuasiStatic {
@@ -679,7 +676,13 @@ impl QuasiStatic {
     /// generalized coordinates (`fz`): the values, or with `rate` their λ-rates.
     fn external(&self, lambda: f64, rate: bool, fq: &mut [f64], fz: &mut [f64]) {
         fq.iter_mut().for_each(|v| *v = 0.0);
-        let at = |h: &History| if rate { h.rate(lambda) } else { h.value(lambda) };
+        let at = |h: &History| {
+            if rate {
+                h.rate(lambda)
+            } else {
+                h.value(lambda)
+            }
+        };
         for l in &self.bcs.loads {
             fq[6 * l.node as usize + l.dof.index()] += at(&l.force);
         }
@@ -723,7 +726,10 @@ impl QuasiStatic {
                 }
             }
             let zb = self.tie_displacement(b).unwrap_or_else(Vec6::zeros);
-            let spring = tie.stiffness.as_ref().map_or_else(Vec6::zeros, |k| -(k * zb));
+            let spring = tie
+                .stiffness
+                .as_ref()
+                .map_or_else(Vec6::zeros, |k| -(k * zb));
             for d in 0..6 {
                 out.push(if tie.motion[d].is_prescribed() {
                     s[d]
@@ -1398,9 +1404,7 @@ impl QuasiStatic {
                         for (n, qn) in q6.iter().enumerate() {
                             for c in 0..6 {
                                 let g = 6 * n + c;
-                                w += 0.5
-                                    * (self.fint_committed[g] + self.fint[g])
-                                    * -qn[c];
+                                w += 0.5 * (self.fint_committed[g] + self.fint[g]) * -qn[c];
                             }
                         }
                         self.red.expand(&self.qt, &mut q6);

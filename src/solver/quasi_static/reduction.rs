@@ -22,7 +22,7 @@
 use super::super::linear::BlockPattern;
 use crate::error::{Error, Result};
 use crate::math::{Mat3, Mat6, Vec3, Vec6};
-use crate::mechanics::{BoundaryConditions, Dof};
+use crate::mechanics::{BoundaryConditions, Dof, RefMotion};
 
 /// How the DOFs of one node follow the generalized coordinates.
 #[derive(Clone, Debug)]
@@ -92,6 +92,32 @@ impl Reduction {
                 };
                 for c in (0..6).filter(|&c| tie.tied[c]) {
                     held[6 * n + c] = true;
+                }
+            }
+            // Body DOFs that move no tied component and have no spring are held at zero (as
+            // the explicit solver's inert DOFs); a load on one has nothing to act on.
+            for k in 0..6 {
+                let moves = nodes.iter().any(|&n| match &maps[n] {
+                    NodeMap::Tied { t, tied, .. } => (0..6).any(|c| tied[c] && t[(c, k)] != 0.0),
+                    _ => false,
+                });
+                let sprung = tie
+                    .stiffness
+                    .as_ref()
+                    .is_some_and(|m| m.row(k).iter().any(|v| *v != 0.0));
+                if moves || sprung {
+                    continue;
+                }
+                match &tie.motion[k] {
+                    RefMotion::Free => held[6 * (nn + b) + k] = true,
+                    RefMotion::Force(_) => {
+                        return Err(Error::param(
+                            &format!("ties[{b}].motion[{:?}]", Dof::ALL[k]),
+                            "Force",
+                            "this body DOF moves no tied component and has no spring",
+                        ))
+                    }
+                    RefMotion::Fixed | RefMotion::Prescribed(_) => {}
                 }
             }
             tie_nodes.push(nodes);
@@ -347,7 +373,13 @@ impl Reduction {
     /// `K_z = Sᵀ K S` into `zvals` (on the pattern `zp` of [`Self::pattern`]) from the values
     /// `kvals` on the node-block pattern `kp`. Node rows in ascending order, each row's blocks
     /// in ascending column order (deterministic).
-    pub fn transform(&self, kp: &BlockPattern, kvals: &[f64], zp: &BlockPattern, zvals: &mut Vec<f64>) {
+    pub fn transform(
+        &self,
+        kp: &BlockPattern,
+        kvals: &[f64],
+        zp: &BlockPattern,
+        zvals: &mut Vec<f64>,
+    ) {
         zvals.clear();
         zvals.resize(zp.nnz(), 0.0);
         let (krp, zrp) = (kp.row_ptr(), zp.row_ptr());
@@ -379,9 +411,7 @@ impl Reduction {
     /// Adds the 6×6 block `m` to the body block `(b, b)` of `zvals` (the ties' springs).
     pub fn add_body_block(&self, zp: &BlockPattern, zvals: &mut [f64], b: usize, m: &Mat6) {
         let a = self.n_nodes + b;
-        let zpos = zp.neighbours()[a]
-            .binary_search(&(a as u32))
-            .unwrap_or(0);
+        let zpos = zp.neighbours()[a].binary_search(&(a as u32)).unwrap_or(0);
         for r in 0..6 {
             let start = zp.row_ptr()[6 * a + r] + 6 * zpos;
             for c in 0..6 {
