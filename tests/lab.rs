@@ -156,7 +156,7 @@ fn quasi_static_tension_stops_below_its_peak() {
         "direct-tension",
         "prism",
         "[30.0, 30.0, 30.0]",
-        "platens = \"sliding\"\nend_strain = 4e-4\nstop_below_peak = 0.8",
+        "platens = \"sliding\"\nend_strain = 8e-4\nstop_below_peak = 0.8",
         "kind = \"quasi-static\"\nincrement = 1e-5",
         &dir,
     );
@@ -174,7 +174,7 @@ fn quasi_static_tension_stops_below_its_peak() {
     }
     assert_eq!(out.summary.stopped_below_peak_at, Some(last.time));
     let q = out.summary.quasi_static.as_ref().unwrap();
-    assert!(q.final_strain < 4e-4, "{}", q.final_strain);
+    assert!(q.final_strain < 8e-4, "{}", q.final_strain);
 }
 
 #[test]
@@ -520,22 +520,8 @@ fn run_errors_name_the_key_and_the_line() {
         "{e}"
     );
     assert!(e.contains("test.release_time = 0.0005"), "{e}");
-    // The tilting platen is an explicit-solver tie: quasi-static runs reject it at its line.
-    let text = case_with(
-        "unconfined-compression",
-        "prism",
-        "[30.0, 30.0, 30.0]",
-        "platens = \"sliding-tilting\"",
-        "kind = \"quasi-static\"",
-        &dir,
-    );
-    let e = run(&text);
-    assert!(
-        e.starts_with(&format!("e.toml:{}:", line_of(&text, "platens"))),
-        "{e}"
-    );
     // Kinds without a quasi-static runner: the solver's kind line, naming the kind.
-    let text = base.replace("free-vibration", "hydrostatic");
+    let text = base.replace("free-vibration", "triaxial");
     let e = run(&text);
     assert!(
         e.starts_with(&format!(
@@ -544,7 +530,7 @@ fn run_errors_name_the_key_and_the_line() {
         )),
         "{e}"
     );
-    assert!(e.contains("hydrostatic"), "{e}");
+    assert!(e.contains("triaxial"), "{e}");
 }
 
 #[test]
@@ -803,4 +789,125 @@ fn model_from_mesostructure_takes_the_cell_masses_and_checks_the_density() {
     };
     let err = Model::from_mesostructure(&meso, law, wrong).unwrap_err();
     assert!(err.to_string().contains("density"), "{err}");
+}
+
+/// Quasi-static runs of every kind `ldpm run` solves statically agree with the explicit run of
+/// the same small case before its peak: at every converged load step whose pseudo-time lies
+/// before the explicit peak and whose explicit value is at least a quarter of the peak (past the
+/// start-up transient of the explicit run), the stress (the volumetric strain for the
+/// hydrostatic test, whose stress is the applied pressure) is within 1 % of the explicit curve
+/// interpolated at that time. The explicit runs are slow enough to be nearly static (the
+/// reference); the time column of both is the time of the same boundary-condition histories.
+#[test]
+fn quasi_static_runs_agree_with_explicit_ones_before_the_peak() {
+    let cube = "[30.0, 30.0, 30.0]";
+    let uc = |platens: &str| {
+        format!(
+            "platens = \"{platens}\"\nvelocity = 20.0\nramp_time = 0.0005\nend_time = 0.005\n\
+             end_strain = 2.0e-3"
+        )
+    };
+    let cases: Vec<(&str, &str, &str, String, &str, bool)> = vec![
+        (
+            "unconfined-compression",
+            "prism",
+            cube,
+            uc("sliding"),
+            "2e-5",
+            false,
+        ),
+        (
+            "unconfined-compression",
+            "prism",
+            cube,
+            uc("bonded"),
+            "2e-5",
+            false,
+        ),
+        (
+            "unconfined-compression",
+            "prism",
+            cube,
+            uc("sliding-tilting"),
+            "2e-5",
+            false,
+        ),
+        (
+            "direct-tension",
+            "prism",
+            cube,
+            "velocity = 2.0\nramp_time = 0.0005\nend_time = 0.005\nend_strain = 2.0e-4".into(),
+            "5e-6",
+            false,
+        ),
+        (
+            "uniaxial-strain",
+            "cylinder",
+            "[30.0, 40.0]",
+            "velocity = 20.0\nramp_time = 0.0005\nend_time = 0.004".into(),
+            "0.02",
+            false,
+        ),
+        (
+            "hydrostatic",
+            "prism",
+            cube,
+            "confinement = 50.0\nend_time = 0.004".into(),
+            "0.02",
+            true,
+        ),
+        (
+            "three-point-bending",
+            "notched-prism",
+            "[60.0, 60.0, 30.0, 8.0, 20.0]",
+            "span = 100.0\nvelocity = 2.0\nend_time = 0.01".into(),
+            "0.01",
+            false,
+        ),
+    ];
+    for (i, (kind, shape, size, test, inc, by_strain)) in cases.iter().enumerate() {
+        let run = |solver: &str, tag: &str| {
+            let dir = tmp(&format!("qs-vs-ex-{i}-{tag}"));
+            let text = case_with(kind, shape, size, test, solver, &dir);
+            let case = Case::from_toml(&text, Path::new("c.toml")).unwrap();
+            let out = run_case(&case, &text, Path::new("c.toml")).unwrap();
+            let _ = std::fs::remove_dir_all(&dir);
+            out
+        };
+        let ex = run("mass_scaling = 10.0", "ex");
+        let qs = run(&format!("kind = \"quasi-static\"\nincrement = {inc}"), "qs");
+        let label = format!("{kind} {test:?}");
+        assert!(qs.warnings.is_empty(), "{label}: {:?}", qs.warnings);
+        assert!(qs.summary.quasi_static.is_some(), "{label}");
+        let value = |r: &ldpm::lab::curve::CurveRow| if *by_strain { r.strain } else { r.stress };
+        let er = ex.result.curve();
+        let (ipk, peak) = er
+            .iter()
+            .enumerate()
+            .map(|(k, r)| (k, value(r).abs()))
+            .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+        let t_peak = er[ipk].time;
+        let mut checked = 0;
+        for r in qs.result.curve() {
+            if !(r.time > 0.0 && r.time < t_peak) {
+                continue;
+            }
+            let k = er.partition_point(|e| e.time < r.time);
+            let (a, b) = (&er[k - 1], &er[k]);
+            let w = (r.time - a.time) / (b.time - a.time);
+            let reference = value(a) + w * (value(b) - value(a));
+            if reference.abs() < 0.25 * peak {
+                continue;
+            }
+            let rel = (value(r) - reference).abs() / reference.abs();
+            assert!(
+                rel <= 0.01,
+                "{label}: t = {} s: quasi-static {} vs explicit {reference} ({rel:.4})",
+                r.time,
+                value(r)
+            );
+            checked += 1;
+        }
+        assert!(checked >= 3, "{label}: only {checked} load steps compared");
+    }
 }

@@ -21,6 +21,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use super::curve::{self, CurveRow, CurveSummary};
+use super::solve::{Prepared, TestSolver};
 use crate::error::{check_positive, Error, Result};
 use crate::io::vtu::VtuEncoding;
 use crate::law::FacetLaw;
@@ -30,7 +31,7 @@ use crate::mechanics::{
     BoundaryConditions, Dof, History, Model, ModelOptions, Prescribed, RefMotion, RigidTie,
 };
 use crate::mesostructure::Mesostructure;
-use crate::solver::{Explicit, ExplicitOptions, Observer, StepContext, VtuSeries};
+use crate::solver::{ExplicitOptions, Observer, StepContext, VtuSeries};
 
 /// How the platens hold the specimen's loaded faces.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -132,6 +133,48 @@ pub struct TestResult {
     /// Normal crack opening of every facet at the end, `w_N = ℓ⟨e_N − σ_N/E_N⟩`, mm
     /// (formulation §5.3, tensile part only; frictional slip and compaction are excluded).
     pub final_normal_opening: Vec<f64>,
+    /// Why a quasi-static run ended before the end of the test (a load step that did not
+    /// converge); `None` for a run that reached it.
+    #[serde(default)]
+    pub stopped: Option<String>,
+    /// Quasi-static runs: Newton corrections in total (0 for explicit runs).
+    #[serde(default)]
+    pub newton_iterations: usize,
+    /// Quasi-static runs: halvings of the load step in total (0 for explicit runs).
+    #[serde(default)]
+    pub cuts: usize,
+}
+
+impl TestResult {
+    /// The result of a run of [`Prepared`](super::solve::Prepared): the recorded `curve`, the
+    /// solver's [`Solved`](super::solve::Solved) numbers and the model's final fields; the
+    /// wall time since `t_start`; no VTU files (the caller adds them).
+    pub fn from_run<L: FacetLaw>(
+        curve: Vec<CurveRow>,
+        solved: super::solve::Solved,
+        model: &Model<L>,
+        t_start: Instant,
+    ) -> Self {
+        let summary = curve::summarize(&curve);
+        TestResult {
+            curve,
+            summary,
+            steps: solved.steps,
+            dt: solved.dt,
+            mass_scaling: solved.mass_scaling,
+            added_mass_fraction: solved.selective().map(|s| s.0),
+            scaled_nodes: solved.selective().map(|s| s.1),
+            nodes: model.n_nodes(),
+            facets: model.n_facets(),
+            wall_seconds: t_start.elapsed().as_secs_f64(),
+            vtu_files: Vec::new(),
+            final_fields: facet_fields(model),
+            final_normal_opening: normal_openings(model),
+            newton_iterations: solved.statistics.map_or(0, |q| q.iterations),
+            cuts: solved.statistics.map_or(0, |q| q.cuts),
+            stopped: solved.stopped,
+        }
+    }
 }
 
 /// Builds the mechanical model of a mesostructure with its cell masses (lumped and block) and
@@ -144,9 +187,7 @@ pub fn model_from_mesostructure<L: FacetLaw>(meso: &Mesostructure, law: L) -> Re
 struct Recorder {
     every: usize,
     top: Vec<usize>,
-    top_node: usize,
-    /// With a tilting platen: the face nodes whose mean axial displacement is the platen's.
-    top_mean: Option<Vec<usize>>,
+    platen: PlatenDisplacement,
     sign: f64,
     length: f64,
     area: f64,
@@ -161,13 +202,7 @@ impl<L: FacetLaw> Observer<L> for Recorder {
             return;
         }
         let force = -self.sign * resultant(ctx.reactions, &self.top);
-        let disp = match &self.top_mean {
-            None => -self.sign * ctx.q[self.top_node][2],
-            Some(nodes) => {
-                let sum: f64 = nodes.iter().map(|&n| ctx.q[n][2]).sum();
-                -self.sign * sum / nodes.len() as f64
-            }
-        };
+        let disp = -self.sign * self.platen.of(ctx.q);
         let row = CurveRow::new(ctx.time, disp, force, self.length, self.area, ctx.energy);
         self.peak = self.peak.max(row.stress);
         curve::record(&mut self.rows, row);
@@ -198,76 +233,6 @@ pub fn run_axial<L: FacetLaw>(
 ) -> Result<TestResult> {
     let vtu = vtu_dir.map(|d| (d, VtuEncoding::default()));
     run_axial_with(meso, law, test, solver, vtu, &mut ())
-}
-
-/// The supports and the moving platen of an axial test along z.
-#[derive(Clone, Debug, PartialEq)]
-pub struct AxialSupports {
-    /// DOFs held at zero: `(node, dof)`.
-    pub fixed: Vec<(u32, Dof)>,
-    /// Nodes of the moving platen (z = z_max), whose u_z follows the loading.
-    pub moving: Vec<u32>,
-    /// Nodes of the fixed platen (z = z_min), u_z = 0 (also listed in `fixed`).
-    pub base: Vec<u32>,
-    /// Specimen length along z, mm.
-    pub length: f64,
-}
-
-/// The supports of an axial test with `platens` (module docs): which DOFs are fixed and which
-/// nodes form the moving platen. Shared by the explicit [`run_axial`] and the quasi-static
-/// runs of `ldpm run`.
-pub fn axial_supports(x: &[Vec3], platens: Platens) -> Result<AxialSupports> {
-    if platens == Platens::SlidingTilting {
-        return Err(Error::param(
-            "platens",
-            "SlidingTilting",
-            "the tilting platen is a rigid tie of the explicit solver; axial_supports lists \
-             plain DOF supports only",
-        ));
-    }
-    let (zmin, zmax) = x
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-            (a.min(p.z), b.max(p.z))
-        });
-    let length = zmax - zmin;
-    check_positive("specimen length along z", length)?;
-    let tol = 1e-6 * length;
-    let bottom = nodes_on_plane(x, 2, zmin, tol);
-    let top = nodes_on_plane(x, 2, zmax, tol);
-    if bottom.len() < 3 || top.len() < 3 {
-        return Err(Error::Geometry(format!(
-            "platen faces need nodes: {} on z = {zmin}, {} on z = {zmax}",
-            bottom.len(),
-            top.len()
-        )));
-    }
-    let dofs: &[Dof] = match platens {
-        Platens::Sliding | Platens::SlidingTilting => &[Dof::Uz, Dof::Rx, Dof::Ry],
-        Platens::Bonded => &Dof::ALL,
-        Platens::Grips => &[Dof::Ux, Dof::Uy, Dof::Uz, Dof::Rx, Dof::Ry],
-    };
-    let mut fixed = Vec::new();
-    for (nodes, is_top) in [(&bottom, false), (&top, true)] {
-        for &n in nodes.iter() {
-            for &d in dofs {
-                if !(is_top && d == Dof::Uz) {
-                    fixed.push((n, d));
-                }
-            }
-        }
-    }
-    if platens != Platens::Bonded {
-        for (n, dofs) in in_plane_pins(x, &bottom, &top, tol, platens) {
-            fixed.extend(dofs.into_iter().map(|d| (n, d)));
-        }
-    }
-    Ok(AxialSupports {
-        fixed,
-        moving: top,
-        base: bottom,
-        length,
-    })
 }
 
 /// The in-plane restraint of sliding platens and grips (the benchmark's, UC_free: the nodes at
@@ -315,19 +280,53 @@ fn in_plane_pins(
     out
 }
 
-/// [`run_axial`] with an extra observer (e.g. a [`crate::solver::Progress`]) called after the
-/// test's own recorder at every step, and the VTU frames' directory with their encoding.
-pub fn run_axial_with<L: FacetLaw, O: Observer<L>>(
-    meso: &Mesostructure,
-    law: L,
-    test: &AxialTest,
-    solver: ExplicitOptions,
-    vtu: Option<(&Path, VtuEncoding)>,
-    observer: &mut O,
-) -> Result<TestResult> {
-    test.validate()?;
-    let t_start = Instant::now();
-    let x = &meso.nodes.positions;
+/// The boundary conditions of an axial test along z ([`axial_boundary_conditions`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AxialBoundaryConditions {
+    /// Platens, in-plane pins and, for [`Platens::SlidingTilting`], the top face's rigid tie.
+    pub bcs: BoundaryConditions,
+    /// Indices of the reactions whose sum is the moving platen's axial force (N): its nodes'
+    /// u_z constraints, or the tie body's `F_z`.
+    pub platen_reactions: Vec<usize>,
+    /// The node whose u_z is the platen displacement (mm), or — tilting platen — the nodes whose
+    /// mean u_z is (the face centroid's, the body's reference point).
+    pub platen_nodes: PlatenDisplacement,
+    /// Specimen length along z, mm.
+    pub length: f64,
+}
+
+/// Where an axial test reads its platen displacement.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PlatenDisplacement {
+    /// u_z of one node of the moving platen (all move alike).
+    Node(usize),
+    /// The mean u_z of the moving face's nodes (a tilting platen).
+    Mean(Vec<usize>),
+}
+
+impl PlatenDisplacement {
+    /// The platen's u_z (mm) in the node DOFs `q`.
+    pub fn of(&self, q: &[crate::math::Vec6]) -> f64 {
+        match self {
+            PlatenDisplacement::Node(n) => q[*n][2],
+            PlatenDisplacement::Mean(nodes) => {
+                let sum: f64 = nodes.iter().map(|&n| q[n][2]).sum();
+                sum / nodes.len() as f64
+            }
+        }
+    }
+}
+
+/// The boundary conditions of an axial test along z with `platens` (module docs), the moving
+/// platen (z = z_max) following `motion` along z (mm/s or mm, as histories of time) and the
+/// base (z = z_min) held: one description for the explicit and the quasi-static solver (the
+/// latter reads the histories at its pseudo-time). The sliding-tilting platen is a
+/// [`RigidTie::sliding`] at the top face's centroid, free to tilt.
+pub fn axial_boundary_conditions(
+    x: &[Vec3],
+    platens: Platens,
+    motion: &Prescribed,
+) -> Result<AxialBoundaryConditions> {
     let (zmin, zmax) = x
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
@@ -345,29 +344,20 @@ pub fn run_axial_with<L: FacetLaw, O: Observer<L>>(
             top.len()
         )));
     }
-    let sign = match test.direction {
-        Direction::Compression => 1.0,
-        Direction::Tension => -1.0,
-    };
-    let motion = Prescribed::Velocity(History::Ramp {
-        value: -sign * test.velocity,
-        t0: test.ramp_time,
-    });
     let still = Prescribed::Displacement(History::Constant(0.0));
     let mut bcs = BoundaryConditions::new();
     let mut top_idx = Vec::new();
-    let tilting = test.platens == Platens::SlidingTilting;
-    for (nodes, m) in [(&bottom, &still), (&top, &motion)] {
-        let is_top = std::ptr::eq(m, &motion);
+    let tilting = platens == Platens::SlidingTilting;
+    let dofs: &[Dof] = match platens {
+        Platens::Sliding | Platens::SlidingTilting => &[Dof::Uz, Dof::Rx, Dof::Ry],
+        Platens::Bonded => &Dof::ALL,
+        Platens::Grips => &[Dof::Ux, Dof::Uy, Dof::Uz, Dof::Rx, Dof::Ry],
+    };
+    for (nodes, m, is_top) in [(&bottom, &still, false), (&top, motion, true)] {
         if is_top && tilting {
             continue; // a rigid tie, below
         }
         for &n in nodes.iter() {
-            let dofs: &[Dof] = match test.platens {
-                Platens::Sliding | Platens::SlidingTilting => &[Dof::Uz, Dof::Rx, Dof::Ry],
-                Platens::Bonded => &Dof::ALL,
-                Platens::Grips => &[Dof::Ux, Dof::Uy, Dof::Uz, Dof::Rx, Dof::Ry],
-            };
             for &d in dofs {
                 if d == Dof::Uz {
                     let k = match m {
@@ -383,13 +373,12 @@ pub fn run_axial_with<L: FacetLaw, O: Observer<L>>(
             }
         }
     }
-    if test.platens != Platens::Bonded {
-        let tol = 1e-6 * length;
+    if platens != Platens::Bonded {
         let pins = if tilting {
             // The top face is a rigid tie: pin at the bottom only.
             in_plane_pins(x, &bottom, &[], tol, Platens::Sliding)
         } else {
-            in_plane_pins(x, &bottom, &top, tol, test.platens)
+            in_plane_pins(x, &bottom, &top, tol, platens)
         };
         for (n, dofs) in pins {
             for d in dofs {
@@ -397,7 +386,7 @@ pub fn run_axial_with<L: FacetLaw, O: Observer<L>>(
             }
         }
     }
-    let mut top_mean = None;
+    let mut platen_nodes = PlatenDisplacement::Node(top[0] as usize);
     if tilting {
         let c = top.iter().map(|&n| x[n as usize]).sum::<Vec3>() / top.len() as f64;
         let tie = RigidTie::sliding(top.clone(), c, Dof::Uz)?
@@ -405,12 +394,42 @@ pub fn run_axial_with<L: FacetLaw, O: Observer<L>>(
         let t = bcs.rigid_tie(tie);
         top_idx = vec![bcs.tie_reaction_offset(t) + Dof::Uz.index()];
         // Centroid reference: the mean axial displacement of the face is the body's.
-        top_mean = Some(top.iter().map(|&n| n as usize).collect());
+        platen_nodes = PlatenDisplacement::Mean(top.iter().map(|&n| n as usize).collect());
     }
+    Ok(AxialBoundaryConditions {
+        bcs,
+        platen_reactions: top_idx,
+        platen_nodes,
+        length,
+    })
+}
+
+/// [`run_axial`] with an extra observer (e.g. a [`crate::solver::Progress`]) called after the
+/// test's own recorder at every step, the VTU frames' directory with their encoding, and
+/// either solver ([`TestSolver`]: explicit options, or the quasi-static solver with the test's
+/// time as pseudo-time; its rows are one per converged load step).
+pub fn run_axial_with<L: FacetLaw, O: Observer<L>>(
+    meso: &Mesostructure,
+    law: L,
+    test: &AxialTest,
+    solver: impl Into<TestSolver>,
+    vtu: Option<(&Path, VtuEncoding)>,
+    observer: &mut O,
+) -> Result<TestResult> {
+    test.validate()?;
+    let t_start = Instant::now();
+    let sign = match test.direction {
+        Direction::Compression => 1.0,
+        Direction::Tension => -1.0,
+    };
+    let motion = Prescribed::Velocity(History::Ramp {
+        value: -sign * test.velocity,
+        t0: test.ramp_time,
+    });
+    let ax = axial_boundary_conditions(&meso.nodes.positions, test.platens, &motion)?;
     let mut model = model_from_mesostructure(meso, law)?;
-    let mut solver = Explicit::new(&mut model, bcs, solver)?;
-    let n_steps = crate::solver::explicit::step_count(test.end_time, solver.dt())?;
-    let every = (n_steps / test.rows).max(1);
+    let mut run = Prepared::new(&mut model, ax.bcs, &solver.into(), test.end_time)?;
+    let every = run.row_interval(test.rows);
     let mut series = match vtu {
         Some((d, encoding)) => Some(
             VtuSeries::new(d, &meso.nodes, &meso.facets, every * test.vtu_every)?
@@ -420,43 +439,23 @@ pub fn run_axial_with<L: FacetLaw, O: Observer<L>>(
     };
     let mut rec = Recorder {
         every,
-        top: top_idx,
-        top_node: top[0] as usize,
-        top_mean,
+        top: ax.platen_reactions,
+        platen: ax.platen_nodes,
         sign,
-        length,
+        length: ax.length,
         area: test.area,
         rows: Vec::new(),
         stop_fraction: test.stop_below_peak_fraction,
         peak: 0.0,
     };
-    let s = solver.run(
-        &mut model,
-        n_steps + 1,
-        &mut (&mut rec, &mut series, &mut *observer),
-    )?;
+    let solved = run.run(&mut model, &mut (&mut rec, &mut series, &mut *observer))?;
     let vtu_files = match series {
         Some(v) => v.finish()?,
         None => Vec::new(),
     };
-    let summary = curve::summarize(&rec.rows);
-    let final_fields = facet_fields(&model);
-    let final_normal_opening = normal_openings(&model);
-    Ok(TestResult {
-        curve: rec.rows,
-        summary,
-        steps: s.steps,
-        dt: s.dt,
-        mass_scaling: s.mass_scaling,
-        added_mass_fraction: s.target_time_step.map(|_| s.added_mass_fraction),
-        scaled_nodes: s.target_time_step.map(|_| s.scaled_nodes),
-        nodes: model.n_nodes(),
-        facets: model.n_facets(),
-        wall_seconds: t_start.elapsed().as_secs_f64(),
-        vtu_files,
-        final_fields,
-        final_normal_opening,
-    })
+    let mut out = TestResult::from_run(rec.rows, solved, &model, t_start);
+    out.vtu_files = vtu_files;
+    Ok(out)
 }
 
 /// `w_N = ℓ⟨e_N − σ_N/E_N⟩` per facet, mm.

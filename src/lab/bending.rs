@@ -33,6 +33,7 @@ use serde::{Deserialize, Serialize};
 
 use super::axial::{facet_fields, model_from_mesostructure, normal_openings};
 use super::curve::{self, CurveRow, CurveSummary};
+use super::solve::{Prepared, TestSolver};
 use crate::error::{check_positive, Error, Result};
 use crate::law::FacetLaw;
 use crate::math::{skew, Mat3, Mat6, Vec3};
@@ -40,7 +41,7 @@ use crate::mechanics::bc::{nodes_on_plane, resultant, select_nodes};
 use crate::mechanics::{BoundaryConditions, Dof, History, RigidTie};
 use crate::mesostructure::Mesostructure;
 use crate::solver::quasi_static::{Control, QuasiStatic, QuasiStaticOptions};
-use crate::solver::{Explicit, ExplicitOptions, Observer, StepContext};
+use crate::solver::{ExplicitOptions, Observer, StepContext};
 
 /// A three-point-bending test of a notched beam (see the module docs for the frame). Lengths
 /// in mm, velocity in mm/s, times in s.
@@ -175,6 +176,12 @@ pub struct BendingResult {
     /// Normal crack opening of every facet at the end, mm (see
     /// [`super::axial::TestResult::final_normal_opening`]).
     pub final_normal_opening: Vec<f64>,
+    /// Why a quasi-static run ended before the end time (a load step that did not converge).
+    #[serde(default)]
+    pub stopped: Option<String>,
+    /// Quasi-static runs: the solver's totals (`None` for explicit runs).
+    #[serde(default)]
+    pub quasi_static: Option<crate::solver::quasi_static::Statistics>,
 }
 
 impl BendingResult {
@@ -330,16 +337,15 @@ fn finish<L: FacetLaw, O: Observer<L>>(
     meso: &Mesostructure,
     law: L,
     test: &BendingTest,
-    solver: ExplicitOptions,
+    solver: TestSolver,
     su: Setup,
     observer: &mut O,
 ) -> Result<BendingResult> {
     let n_load = su.load_idx.len();
     let mut model = model_from_mesostructure(meso, law)?;
-    let mut run = Explicit::new(&mut model, su.bcs, solver)?;
-    let n_steps = crate::solver::explicit::step_count(test.end_time, run.dt())?;
+    let mut run = Prepared::new(&mut model, su.bcs, &solver, test.end_time)?;
     let mut rec = Rec {
-        every: (n_steps / test.rows).max(1),
+        every: run.row_interval(test.rows),
         load: su.load_idx,
         load_node: su.load_node,
         cmod_nodes: su.cmod,
@@ -351,8 +357,22 @@ fn finish<L: FacetLaw, O: Observer<L>>(
         stop_fraction: test.stop_below_peak_fraction,
         peak: 0.0,
     };
-    let s = run.run(&mut model, n_steps + 1, &mut (&mut rec, observer))?;
+    let solved = run.run(&mut model, &mut (&mut rec, observer))?;
+    let s = solved.explicit.unwrap_or(crate::solver::ExplicitSummary {
+        steps: solved.steps,
+        time: 0.0,
+        dt: 0.0,
+        stable_dt: 0.0,
+        mass_scaling: 1.0,
+        target_time_step: None,
+        added_mass: 0.0,
+        added_mass_fraction: 0.0,
+        scaled_nodes: 0,
+        energy: crate::solver::Energy::default(),
+    });
     Ok(BendingResult {
+        stopped: solved.stopped,
+        quasi_static: solved.statistics,
         bending: bending_summary(&rec.rows, &rec.cmod),
         summary: curve::summarize(&rec.rows),
         curve: rec.rows,
@@ -456,7 +476,7 @@ pub fn run_bending_observed<L: FacetLaw, O: Observer<L>>(
     meso: &Mesostructure,
     law: L,
     test: &BendingTest,
-    solver: ExplicitOptions,
+    solver: impl Into<TestSolver>,
     observer: &mut O,
 ) -> Result<BendingResult> {
     let t_start = Instant::now();
@@ -480,7 +500,7 @@ pub fn run_bending_observed<L: FacetLaw, O: Observer<L>>(
         support_nodes: [left.len(), right.len()],
         t_start,
     };
-    finish(meso, law, test, solver, su, observer)
+    finish(meso, law, test, solver.into(), su, observer)
 }
 
 /// The standalone rig's supports: the left support line pinned (u_x, u_y), the right one a
@@ -566,6 +586,8 @@ pub fn run_bending_cmod_quasi_static<L: FacetLaw>(
         wall_seconds: t_start.elapsed().as_secs_f64(),
         final_fields: facet_fields(&model),
         final_normal_opening: normal_openings(&model),
+        stopped: None,
+        quasi_static: Some(qs.statistics()),
     })
 }
 
@@ -593,7 +615,7 @@ pub fn run_bending_with_arms_observed<L: FacetLaw, O: Observer<L>>(
     law: L,
     test: &BendingTest,
     arms: [ElasticArm; 2],
-    solver: ExplicitOptions,
+    solver: impl Into<TestSolver>,
     observer: &mut O,
 ) -> Result<BendingResult> {
     test.validate()?;
@@ -653,7 +675,7 @@ pub fn run_bending_with_arms_observed<L: FacetLaw, O: Observer<L>>(
         support_nodes: face_nodes,
         t_start,
     };
-    finish(meso, law, test, solver, su, observer)
+    finish(meso, law, test, solver.into(), su, observer)
 }
 
 /// The study's support span, mm (benchmarks.md §8).

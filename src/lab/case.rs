@@ -220,8 +220,9 @@ pub struct SolverSection {
     /// none): see [`crate::solver::ExplicitOptions::target_time_step`].
     #[serde(default)]
     pub target_time_step: Option<f64>,
-    /// Quasi-static: platen-strain increment of the first step (default end_strain / 100;
-    /// later steps grow after easy convergence, up to 4×).
+    /// Quasi-static: the first load step — for unconfined compression and direct tension the
+    /// platen-strain increment (default end_strain / 100), for the other kinds a fraction of
+    /// the test's end time (default 0.01); later steps grow after easy convergence, up to 4×.
     #[serde(default)]
     pub increment: Option<f64>,
     /// Quasi-static: relative residual tolerance (default 1e-6).
@@ -744,18 +745,6 @@ impl Case {
             }
         }
         // (`test.kind`, `test.platens`, `solver.kind`, `solver.tangent`: checked when read.)
-        if let (CompressionPlatens::SlidingTilting, SolverKind::QuasiStatic) =
-            (self.test.platens, self.solver.kind)
-        {
-            return bad(
-                "test",
-                "platens",
-                "test.platens = \"sliding-tilting\" is not available with solver.kind = \
-                 \"quasi-static\" (the spherical seat is a rigid tie of the explicit solver): \
-                 use platens = \"sliding\" or \"bonded\", or solver.kind = \"explicit\""
-                    .into(),
-            );
-        }
         if let TimeStep::Auto(s) = &self.solver.time_step {
             if s != "auto" {
                 return bad(
@@ -1080,24 +1069,16 @@ end_time = 0.2
     }
 
     #[test]
-    fn sliding_tilting_platens_are_refused_with_the_quasi_static_solver() {
-        let text = GOOD.replace(
-            "velocity = 5.0",
-            "velocity = 5.0\nplatens = \"sliding-tilting\"",
-        ) + "\n[solver]\nkind = \"quasi-static\"\n";
-        let e = err(&text);
-        assert!(
-            e.starts_with(&format!("c.toml:{}:", line(&text, "platens"))),
-            "{e}"
-        );
-        assert!(
-            e.contains("test.platens = \"sliding-tilting\" is not available with solver.kind = \"quasi-static\""),
-            "{e}"
-        );
-        assert!(!e.contains("axial_supports"), "{e}");
-        // Explicit: accepted.
-        let text = text.replace("\"quasi-static\"", "\"explicit\"");
-        Case::from_toml(&text, Path::new("c.toml")).unwrap();
+    fn sliding_tilting_platens_are_accepted_with_either_solver() {
+        // The spherical seat is a rigid tie, which both solvers support.
+        for kind in ["quasi-static", "explicit"] {
+            let text = GOOD.replace(
+                "velocity = 5.0",
+                "velocity = 5.0\nplatens = \"sliding-tilting\"",
+            ) + &format!("\n[solver]\nkind = \"{kind}\"\n");
+            let c = Case::from_toml(&text, Path::new("c.toml")).unwrap();
+            assert_eq!(c.test.platens, CompressionPlatens::SlidingTilting);
+        }
     }
 
     #[test]

@@ -20,12 +20,13 @@ use serde::{Deserialize, Serialize};
 
 use super::axial::{model_from_mesostructure, TestResult};
 use super::curve::{self, CurveRow};
+use super::solve::{Prepared, TestSolver};
 use crate::error::{check_positive, Error, Result};
 use crate::law::FacetLaw;
 use crate::mechanics::bc::{nodes_on_plane, resultant};
 use crate::mechanics::{BoundaryConditions, Dof, History};
 use crate::mesostructure::Mesostructure;
-use crate::solver::{Explicit, ExplicitOptions, Observer, StepContext};
+use crate::solver::{ExplicitOptions, Observer, StepContext};
 
 /// A uniaxial-strain test. Velocity in mm/s, times in s.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -137,12 +138,14 @@ pub fn run_uniaxial_strain_with<L: FacetLaw>(
 }
 
 /// [`run_uniaxial_strain_with`] with an extra observer called after the recorder at every step
-/// (e.g. a [`crate::solver::Progress`] or [`crate::solver::VtuSeries`]).
+/// (e.g. a [`crate::solver::Progress`] or [`crate::solver::VtuSeries`]), and either solver
+/// ([`TestSolver`]: explicit options, or the quasi-static solver with the test's time as
+/// pseudo-time).
 pub fn run_uniaxial_strain_observed<L: FacetLaw, O: Observer<L>>(
     meso: &Mesostructure,
     law: L,
     test: &UniaxialStrainTest,
-    solver: ExplicitOptions,
+    solver: impl Into<TestSolver>,
     lateral_confinement: LateralConfinement,
     observer: &mut O,
 ) -> Result<TestResult> {
@@ -228,33 +231,17 @@ pub fn run_uniaxial_strain_observed<L: FacetLaw, O: Observer<L>>(
         }
     }
     let mut model = model_from_mesostructure(meso, law)?;
-    let mut run = Explicit::new(&mut model, bcs, solver)?;
-    let n_steps = crate::solver::explicit::step_count(test.end_time, run.dt())?;
+    let mut run = Prepared::new(&mut model, bcs, &solver.into(), test.end_time)?;
     let mut rec = Rec {
-        every: (n_steps / test.rows).max(1),
+        every: run.row_interval(test.rows),
         top: top_idx,
         top_node: top[0] as usize,
         length,
         area: std::f64::consts::PI * radius * radius,
         rows: Vec::with_capacity(test.rows + 2),
     };
-    let s = run.run(&mut model, n_steps + 1, &mut (&mut rec, observer))?;
-    let summary = curve::summarize(&rec.rows);
-    Ok(TestResult {
-        curve: rec.rows,
-        summary,
-        steps: s.steps,
-        dt: s.dt,
-        mass_scaling: s.mass_scaling,
-        added_mass_fraction: s.target_time_step.map(|_| s.added_mass_fraction),
-        scaled_nodes: s.target_time_step.map(|_| s.scaled_nodes),
-        nodes: model.n_nodes(),
-        facets: model.n_facets(),
-        wall_seconds: t_start.elapsed().as_secs_f64(),
-        vtu_files: Vec::new(),
-        final_fields: super::axial::facet_fields(&model),
-        final_normal_opening: super::axial::normal_openings(&model),
-    })
+    let solved = run.run(&mut model, &mut (&mut rec, observer))?;
+    Ok(TestResult::from_run(rec.rows, solved, &model, t_start))
 }
 
 #[cfg(test)]

@@ -153,7 +153,8 @@ pub fn vtu_frames(case: &Case) -> f64 {
     let n = every as f64;
     match (case.test.kind, case.solver.kind) {
         (UnconfinedCompression | DirectTension, Explicit) if every == 0 => 1.0,
-        (UnconfinedCompression | DirectTension | UniaxialStrain | FreeVibration, Explicit) => {
+        (UnconfinedCompression | DirectTension | UniaxialStrain | FreeVibration, Explicit)
+        | (UniaxialStrain, QuasiStatic) => {
             if every == 0 {
                 0.0
             } else {
@@ -173,10 +174,7 @@ pub fn vtu_frames(case: &Case) -> f64 {
         // No VTU frames: the pressure and bending tests, and the kinds without a quasi-static
         // run (refused by `ldpm run`).
         (Hydrostatic | Triaxial | ThreePointBending, Explicit)
-        | (
-            UniaxialStrain | FreeVibration | Hydrostatic | Triaxial | ThreePointBending,
-            QuasiStatic,
-        ) => 0.0,
+        | (FreeVibration | Hydrostatic | Triaxial | ThreePointBending, QuasiStatic) => 0.0,
     }
 }
 
@@ -458,9 +456,16 @@ pub fn estimate_run(case: &Case, source: &str, path: &std::path::Path) -> Result
         (Some(m), Some(n)) => Some(m.facets * n / FACET_UPDATES_PER_SECOND),
         _ => None,
     };
+    // Compression and tension step in platen strain, the other kinds in fractions of the end
+    // time.
+    let axial = matches!(
+        t.kind,
+        TestKind::UnconfinedCompression | TestKind::DirectTension
+    );
     let load_steps = match (explicit, t.end_strain, case.solver.increment) {
         (true, _, _) => None,
         (false, _, None) => Some(100.0),
+        (false, _, Some(i)) if !axial && i > 0.0 => Some((1.0 / i).ceil()),
         (false, Some(e), Some(i)) if i > 0.0 => Some((e / i).ceil()),
         _ => None,
     };

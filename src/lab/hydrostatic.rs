@@ -26,12 +26,13 @@ use serde::{Deserialize, Serialize};
 use super::axial::model_from_mesostructure;
 use super::curve::{self, CurveRow, CurveSummary};
 use super::pressure::{boundary_faces, enclosed_volume, pressure_loads, surface_area};
+use super::solve::{Prepared, TestSolver};
 use crate::error::{check_positive, Error, Result};
 use crate::law::FacetLaw;
 use crate::math::Vec3;
 use crate::mechanics::{BoundaryConditions, Dof, History};
 use crate::mesostructure::Mesostructure;
-use crate::solver::{Explicit, ExplicitOptions, Observer, ObserverState, StepContext};
+use crate::solver::{ExplicitOptions, Observer, ObserverState, StepContext};
 
 /// A hydrostatic compression test. Pressure in MPa, times in s.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -133,6 +134,12 @@ pub struct HydrostaticResult {
     pub facets: usize,
     /// Wall time, s.
     pub wall_seconds: f64,
+    /// Why a quasi-static run ended before the end time (a load step that did not converge).
+    #[serde(default)]
+    pub stopped: Option<String>,
+    /// Quasi-static runs: the solver's totals (`None` for explicit runs).
+    #[serde(default)]
+    pub quasi_static: Option<crate::solver::quasi_static::Statistics>,
 }
 
 /// The 3-2-1 restraint of the module docs on the surface nodes: returns `[A, B, C]`.
@@ -255,12 +262,13 @@ pub fn run_hydrostatic<L: FacetLaw>(
 }
 
 /// [`run_hydrostatic`] with an extra observer called after the test's recorder at every step
-/// (e.g. a [`crate::solver::Progress`]).
+/// (e.g. a [`crate::solver::Progress`]), and either solver ([`TestSolver`]; the quasi-static
+/// one follows the pressure history with the test's time as pseudo-time, load-controlled).
 pub fn run_hydrostatic_observed<L: FacetLaw, O: Observer<L>>(
     meso: &Mesostructure,
     law: L,
     test: &HydrostaticTest,
-    solver: ExplicitOptions,
+    solver: impl Into<TestSolver>,
     observer: &mut O,
 ) -> Result<HydrostaticResult> {
     test.validate()?;
@@ -274,10 +282,9 @@ pub fn run_hydrostatic_observed<L: FacetLaw, O: Observer<L>>(
     add_three_two_one(&mut bcs, three_two_one(meso)?);
     pressure_loads(&faces, &test.pressure, &mut bcs)?;
     let mut model = model_from_mesostructure(meso, law)?;
-    let mut run = Explicit::new(&mut model, bcs, solver)?;
-    let n_steps = crate::solver::explicit::step_count(test.end_time, run.dt())?;
+    let mut run = Prepared::new(&mut model, bcs, &solver.into(), test.end_time)?;
     let mut rec = Rec {
-        every: (n_steps / test.rows).max(1),
+        every: run.row_interval(test.rows),
         faces: &faces,
         x0,
         v0,
@@ -286,7 +293,7 @@ pub fn run_hydrostatic_observed<L: FacetLaw, O: Observer<L>>(
         rows: Vec::with_capacity(test.rows + 2),
         max_reaction: 0.0,
     };
-    let s = run.run(&mut model, n_steps + 1, &mut (&mut rec, observer))?;
+    let s = run.run(&mut model, &mut (&mut rec, observer))?;
     let [lo, hi] = test.modulus_range;
     let k = secant_between(&rec.rows, lo, hi);
     let knee_pressure = if k > 0.0 {
@@ -309,11 +316,13 @@ pub fn run_hydrostatic_observed<L: FacetLaw, O: Observer<L>>(
         steps: s.steps,
         dt: s.dt,
         mass_scaling: s.mass_scaling,
-        added_mass_fraction: s.target_time_step.map(|_| s.added_mass_fraction),
-        scaled_nodes: s.target_time_step.map(|_| s.scaled_nodes),
+        added_mass_fraction: s.selective().map(|x| x.0),
+        scaled_nodes: s.selective().map(|x| x.1),
         nodes: model.n_nodes(),
         facets: model.n_facets(),
         wall_seconds: t_start.elapsed().as_secs_f64(),
+        stopped: s.stopped,
+        quasi_static: s.statistics,
     })
 }
 

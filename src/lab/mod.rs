@@ -12,6 +12,7 @@ pub mod hydrostatic;
 pub mod pressure;
 pub mod run;
 pub mod single_tet;
+pub mod solve;
 pub mod triaxial;
 pub mod vibration;
 pub mod warnings;

@@ -17,19 +17,20 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use super::axial::{
-    axial_supports, model_from_mesostructure, run_axial_with, AxialTest, Direction, Platens,
-    TestResult,
+    axial_boundary_conditions, model_from_mesostructure, run_axial_with, AxialTest, Direction,
+    Platens, TestResult,
 };
 use super::case::{Case, SolverKind, TestKind, TimeStep};
 use super::confined::{run_uniaxial_strain_observed, LateralConfinement, UniaxialStrainTest};
 use super::curve::{self, CurveRow, CurveSummary};
+use super::solve::{QuasiStaticRun, TestSolver};
 use super::vibration::{run_free_vibration_with, FreeVibrationResult, FreeVibrationTest};
 use crate::domain::Shape;
 use crate::error::{Error, Result};
 use crate::geometry::FacetNormal;
 use crate::law::{Elastic, FacetLaw, Ldpm2011, Ldpm2011Params};
 use crate::math::Vec6;
-use crate::mechanics::{BoundaryConditions, Dof, History, Model};
+use crate::mechanics::{resultant, History, Model, Prescribed};
 use crate::mesostructure::Mesostructure;
 use crate::placement::{GenerationReport, PlacementOptions};
 use crate::psd::MixDesign;
@@ -483,6 +484,42 @@ impl RunSetup<'_> {
                 StepCheck::Estimate
             },
             ..ExplicitOptions::default()
+        }
+    }
+
+    /// The quasi-static Newton options of `[solver]` (`tangent`, `tolerance`).
+    pub fn quasi_static_options(&self) -> QuasiStaticOptions {
+        QuasiStaticOptions {
+            tangent: self.case.solver.tangent,
+            residual_tolerance: self.case.solver.tolerance.unwrap_or(1e-6),
+            ..QuasiStaticOptions::default()
+        }
+    }
+
+    /// The solver of `[solver]` for a test that ends at `end_time` (s): the explicit options,
+    /// or the quasi-static solver whose first load step is `solver.increment` × `end_time`
+    /// (default 0.01 × `end_time`) of pseudo-time.
+    pub fn test_solver(&self, end_time: f64) -> Result<TestSolver> {
+        match self.case.solver.kind {
+            SolverKind::Explicit => Ok(TestSolver::Explicit(self.explicit_options())),
+            SolverKind::QuasiStatic => {
+                let f = self.case.solver.increment.unwrap_or(0.01);
+                if !(f.is_finite() && f > 0.0 && f <= 1.0) {
+                    return Err(self.error(
+                        "solver",
+                        "increment",
+                        format!(
+                            "solver.increment = {f}: for test.kind = \"{}\" the first load step \
+                             is a fraction of the end time, in (0, 1]",
+                            self.case.test.kind
+                        ),
+                    ));
+                }
+                Ok(TestSolver::QuasiStatic(QuasiStaticRun {
+                    options: self.quasi_static_options(),
+                    increment: f * end_time,
+                }))
+            }
         }
     }
 
@@ -1107,15 +1144,12 @@ pub fn runner(kind: TestKind, solver: SolverKind) -> Option<KindRunner> {
         (UnconfinedCompression, QuasiStatic) => run_unconfined_compression_qs,
         (DirectTension, Explicit) => run_direct_tension,
         (DirectTension, QuasiStatic) => run_direct_tension_qs,
-        (UniaxialStrain, Explicit) => run_uniaxial_strain,
+        (UniaxialStrain, Explicit | QuasiStatic) => run_uniaxial_strain,
         (FreeVibration, Explicit) => run_free_vibration,
-        (Hydrostatic, Explicit) => run_hydrostatic_kind,
+        (Hydrostatic, Explicit | QuasiStatic) => run_hydrostatic_kind,
         (Triaxial, Explicit) => run_triaxial_kind,
-        (ThreePointBending, Explicit) => run_three_point_bending,
-        (
-            UniaxialStrain | FreeVibration | Hydrostatic | Triaxial | ThreePointBending,
-            QuasiStatic,
-        ) => return None,
+        (ThreePointBending, Explicit | QuasiStatic) => run_three_point_bending,
+        (FreeVibration | Triaxial, QuasiStatic) => return None,
     })
 }
 
@@ -1202,7 +1236,12 @@ fn curve_output(
     let curve_svg = dir.join("curve.svg");
     curve::write_svg(&curve_svg, title, &result.curve)?;
     let mut summary = setup.summary(result.steps, result.nodes, result.facets);
-    summary.curve = Some(result.summary);
+    summary.curve = Some(result.summary.clone());
+    let warnings = if explicit {
+        Vec::new()
+    } else {
+        quasi_static_numbers(setup, &mut summary, &result)
+    };
     if explicit {
         summary.time_step = Some(result.dt);
         summary.mass_scaling = Some(result.mass_scaling);
@@ -1219,7 +1258,7 @@ fn curve_output(
         curve_svg,
         summary_json: dir.join("summary.json"),
         crack_map,
-        warnings: Vec::new(),
+        warnings,
     })
 }
 
@@ -1285,7 +1324,7 @@ pub fn run_uniaxial_strain(
         rows: 1000,
     };
     let law = setup.law()?;
-    let solver = setup.explicit_options();
+    let solver = setup.test_solver(test.end_time)?;
     let progress = setup.observer(progress, test.end_time)?;
     let series = vtu_by_time(setup, test.end_time, 1.0)?;
     let mut obs = (series, progress);
@@ -1303,7 +1342,8 @@ pub fn run_uniaxial_strain(
     if let Some(s) = series {
         result.vtu_files = s.finish()?;
     }
-    curve_output(setup, result, "uniaxial strain", true)
+    let explicit = !setup.quasi_static();
+    curve_output(setup, result, "uniaxial strain", explicit)
 }
 
 /// `free-vibration`, explicit: [`super::vibration::run_free_vibration`] of an elastic
@@ -1438,8 +1478,11 @@ struct QuasiStaticRunCheckpoint<S> {
 }
 
 /// An axial test with the quasi-static Newton solver ([`QuasiStatic`], displacement control):
-/// the supports of [`axial_supports`], the moving platen's u_z = ∓λ (mm), λ from 0 to
-/// `end_strain · L` in steps starting at `increment · L`. A step that does not converge ends
+/// the boundary conditions of the explicit test ([`axial_boundary_conditions`]: the moving
+/// platen at the test's velocity after its ramp, every platen kind, the tilting one a rigid
+/// tie), solved statically with the test's time as pseudo-time λ (s), from 0 to the time at
+/// which the platen has travelled `end_strain · L`, in load steps starting at the time the
+/// platen needs for `increment · L`. A step that does not converge ends
 /// the run early with a warning; the curve up to the last converged step is kept. The energy
 /// columns hold the external work of the platen reaction (trapezoidal), the internal work and
 /// the dissipated energy of the facets (no kinetic energy).
@@ -1451,9 +1494,27 @@ pub fn run_axial_quasi_static(
 ) -> Result<RunOutput> {
     let t0 = Instant::now();
     let ax = axial_test(setup, direction, platens)?;
-    let sup = axial_supports(&setup.meso.nodes.positions, platens)
+    let sign = match direction {
+        Direction::Compression => 1.0,
+        Direction::Tension => -1.0,
+    };
+    // The explicit test's platen motion; the pseudo-time at which it has travelled d (mm).
+    let (v, ramp) = (ax.velocity, ax.ramp_time);
+    let motion = Prescribed::Velocity(History::Ramp {
+        value: -sign * v,
+        t0: ramp,
+    });
+    let time_for = |d: f64| {
+        if d >= 0.5 * v * ramp {
+            d / v + 0.5 * ramp
+        } else {
+            (2.0 * ramp * d / v).sqrt()
+        }
+    };
+    let axb = axial_boundary_conditions(&setup.meso.nodes.positions, platens, &motion)
         .map_err(|e| setup.locate("test", e))?;
-    let len = sup.length;
+    let len = axb.length;
+    let (bcs, top, platen) = (axb.bcs, axb.platen_reactions, axb.platen_nodes);
     let end_strain = setup
         .case
         .test
@@ -1467,26 +1528,12 @@ pub fn run_axial_quasi_static(
         ));
     }
     let increment = setup.case.solver.increment.unwrap_or(end_strain / 100.0);
-    let sign = match direction {
-        Direction::Compression => 1.0,
-        Direction::Tension => -1.0,
-    };
-    // The supports, and the moving platen's u_z = ∓λ (mm).
-    let mut bcs = BoundaryConditions::new();
-    for &(n, d) in &sup.fixed {
-        bcs.fix(n, d);
-    }
-    let top = bcs.displacement_on(&sup.moving, Dof::Uz, &History::Linear { rate: -sign });
-    let opts = QuasiStaticOptions {
-        tangent: setup.case.solver.tangent,
-        residual_tolerance: setup.case.solver.tolerance.unwrap_or(1e-6),
-        ..QuasiStaticOptions::default()
-    };
+    let opts = setup.quasi_static_options();
     let law = setup.law()?;
     let mut model = model_from_mesostructure(&setup.meso, law)?;
     let mut qs = QuasiStatic::new(&mut model, bcs, Control::LoadFactor, opts.clone())?;
-    let end = end_strain * len;
-    let inc0 = increment * len;
+    let end = time_for(end_strain * len);
+    let inc0 = time_for(increment * len).min(end);
     let vtu_every = setup.case.output.vtu_every;
     let mut series = if vtu_every > 0 {
         Some(
@@ -1523,7 +1570,7 @@ pub fn run_axial_quasi_static(
                 .collect();
             let ctx = StepContext {
                 step,
-                time: step as f64,
+                time: qs.lambda(),
                 dt: 0.0,
                 mass_scaling: 1.0,
                 model,
@@ -1564,8 +1611,10 @@ pub fn run_axial_quasi_static(
             qs.restore(&mut model, ck.solver)?;
             (inc, iterations, cuts, energy) = (ck.increment, ck.iterations, ck.cuts, ck.energy);
             rows.extend(curve::take_restored_rows());
-            // The last row's force and the platen travel (λ) of the last converged step.
-            (f_prev, u_prev) = (rows.last().map_or(0.0, |r| r.force), qs.lambda());
+            // The last row's force and platen travel.
+            (f_prev, u_prev) = rows
+                .last()
+                .map_or((0.0, 0.0), |r| (r.force, r.displacement));
             frame_or_resume(&mut series, &qs, &model, qs.steps(), &energy, true)?;
         }
     }
@@ -1593,8 +1642,8 @@ pub fn run_axial_quasi_static(
         } else if res.iterations <= opts.easy_iterations && take == inc {
             inc = (inc * opts.growth).min(max_inc);
         }
-        let force = -sign * top.clone().map(|i| res.reactions[i]).sum::<f64>();
-        let u = res.lambda;
+        let force = -sign * resultant(&res.reactions, &top);
+        let u = -sign * platen.of(&qs.displacements());
         energy.external_work += 0.5 * (f_prev + force) * (u - u_prev);
         (f_prev, u_prev) = (force, u);
         let m = &model;
@@ -1607,7 +1656,7 @@ pub fn run_axial_quasi_static(
             .sum();
         curve::record(
             &mut rows,
-            CurveRow::new(res.step as f64, u, force, len, ax.area, &energy),
+            CurveRow::new(res.lambda, u, force, len, ax.area, &energy),
         );
         if vtu_every > 0 && res.step.is_multiple_of(vtu_every) {
             frame(&mut series, &qs, &model, res.step, &energy)?;
@@ -1616,7 +1665,7 @@ pub fn run_axial_quasi_static(
             break;
         }
         if let Some(p) = progress.as_mut() {
-            p.update(res.step, u / end);
+            p.update(res.step, res.lambda / end);
         }
         if setup
             .checkpoint_every
@@ -1651,7 +1700,7 @@ pub fn run_axial_quasi_static(
         Some(s) => s.finish()?,
         None => Vec::new(),
     };
-    let final_strain = qs.lambda() / len;
+    let final_strain = -sign * platen.of(&qs.displacements()) / len;
     let summary = curve::summarize(&rows);
     let result = TestResult {
         summary,
@@ -1667,6 +1716,9 @@ pub fn run_axial_quasi_static(
         final_fields: super::axial::facet_fields(&model),
         final_normal_opening: super::axial::normal_openings(&model),
         curve: rows,
+        stopped: stopped.clone(),
+        newton_iterations: iterations,
+        cuts,
     };
     let title = format!(
         "{} ({}, quasi-static)",
@@ -1680,9 +1732,9 @@ pub fn run_axial_quasi_static(
         stopped: stopped.clone(),
     });
     if let Some(s) = stopped {
-        out.warnings.push(format!(
+        out.warnings = vec![format!(
             "the quasi-static run stopped at strain {final_strain:.3e} of {end_strain:.3e}: {s}"
-        ));
+        )];
     }
     Ok(out)
 }
@@ -1704,11 +1756,14 @@ fn pressure_or_bending_output(
     curve::write_svg(&curve_svg, setup.case.test.kind.name(), &result.curve)?;
     let mut summary = setup.summary(result.steps, result.nodes, result.facets);
     summary.curve = Some(result.summary);
-    summary.time_step = Some(result.dt);
-    summary.mass_scaling = Some(result.mass_scaling);
-    summary.target_time_step = setup.case.solver.target_time_step;
-    summary.added_mass_fraction = result.added_mass_fraction;
-    summary.scaled_nodes = result.scaled_nodes;
+    if !setup.quasi_static() {
+        summary.time_step = Some(result.dt);
+        summary.mass_scaling = Some(result.mass_scaling);
+        summary.target_time_step = setup.case.solver.target_time_step;
+        summary.added_mass_fraction = result.added_mass_fraction;
+        summary.scaled_nodes = result.scaled_nodes;
+    }
+    let warnings = quasi_static_numbers(setup, &mut summary, &result);
     let crack_map = if result.final_normal_opening.is_empty() {
         None
     } else {
@@ -1722,8 +1777,35 @@ fn pressure_or_bending_output(
         curve_svg,
         summary_json: dir.join("summary.json"),
         crack_map,
-        warnings: Vec::new(),
+        warnings,
     })
+}
+
+/// For a quasi-static run of a kind solved through [`super::solve::Prepared`]: its numbers in
+/// `summary.json` (the strain of the last row) and, when a load step did not converge before
+/// the end time, the warning that says so. Nothing for an explicit run.
+fn quasi_static_numbers(
+    setup: &RunSetup<'_>,
+    summary: &mut RunSummary,
+    result: &TestResult,
+) -> Vec<String> {
+    if !setup.quasi_static() {
+        return Vec::new();
+    }
+    let final_strain = result.curve.last().map_or(0.0, |r| r.strain);
+    summary.quasi_static = Some(QuasiStaticNumbers {
+        newton_iterations: result.newton_iterations,
+        cuts: result.cuts,
+        final_strain,
+        stopped: result.stopped.clone(),
+    });
+    match &result.stopped {
+        Some(s) => vec![format!(
+            "the quasi-static run stopped at time {:.4e} s (strain {final_strain:.3e}): {s}",
+            result.curve.last().map_or(0.0, |r| r.time)
+        )],
+        None => Vec::new(),
+    }
 }
 
 /// `hydrostatic`, explicit: [`super::hydrostatic::run_hydrostatic`] with `test.confinement` =
@@ -1753,7 +1835,7 @@ pub fn run_hydrostatic_kind(
         &setup.meso,
         setup.law()?,
         &test,
-        setup.explicit_options(),
+        setup.test_solver(test.end_time)?,
         &mut progress,
     )
     .map_err(|e| setup.locate("test", e))?;
@@ -1772,6 +1854,9 @@ pub fn run_hydrostatic_kind(
         vtu_files: Vec::new(),
         final_fields: Vec::new(),
         final_normal_opening: Vec::new(),
+        stopped: r.stopped,
+        newton_iterations: r.quasi_static.map_or(0, |q| q.iterations),
+        cuts: r.quasi_static.map_or(0, |q| q.cuts),
     };
     pressure_or_bending_output(setup, result, None)
 }
@@ -1818,6 +1903,9 @@ pub fn run_triaxial_kind(
         vtu_files: Vec::new(),
         final_fields: r.final_fields,
         final_normal_opening: Vec::new(),
+        stopped: None,
+        newton_iterations: 0,
+        cuts: 0,
     };
     pressure_or_bending_output(setup, result, None)
 }
@@ -1865,7 +1953,7 @@ pub fn run_three_point_bending(
         setup.law()?,
         &test,
         arms,
-        setup.explicit_options(),
+        setup.test_solver(test.end_time)?,
         &mut progress,
     )
     .map_err(|e| setup.locate("test", e))?;
@@ -1884,6 +1972,9 @@ pub fn run_three_point_bending(
         vtu_files: Vec::new(),
         final_fields: r.final_fields.clone(),
         final_normal_opening: r.final_normal_opening.clone(),
+        stopped: r.stopped.clone(),
+        newton_iterations: r.quasi_static.map_or(0, |q| q.iterations),
+        cuts: r.quasi_static.map_or(0, |q| q.cuts),
     };
     pressure_or_bending_output(setup, result, Some(&r))
 }

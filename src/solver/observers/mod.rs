@@ -5,9 +5,9 @@
 //! A compression test recording a CSV history, ParaView frames and progress lines:
 //!
 //! ```no_run
-//! use ldpm::lab::axial::{axial_supports, model_from_mesostructure, Platens};
+//! use ldpm::lab::axial::{axial_boundary_conditions, model_from_mesostructure, Platens};
 //! use ldpm::law::{Ldpm2011, Ldpm2011Params};
-//! use ldpm::mechanics::{BoundaryConditions, Dof, History};
+//! use ldpm::mechanics::{History, Prescribed};
 //! use ldpm::mesostructure::Mesostructure;
 //! use ldpm::solver::{
 //!     progress_lines, Column, CsvHistory, EnergyColumn, Explicit, ExplicitOptions, VtuSeries,
@@ -20,15 +20,9 @@
 //!     let law = Ldpm2011::new(Ldpm2011Params::benchmark_2026())?;
 //!     let mut model = model_from_mesostructure(&meso, law)?;
 //!     // Sliding platens; the top one moves down at 2.5 mm/s after a 4 ms ramp.
-//!     let sup = axial_supports(&meso.nodes.positions, Platens::Sliding)?;
-//!     let mut bcs = BoundaryConditions::new();
-//!     for &(n, d) in &sup.fixed {
-//!         bcs.fix(n, d);
-//!     }
-//!     let mut top = Vec::new();
-//!     for &n in &sup.moving {
-//!         top.push(bcs.velocity(n, Dof::Uz, History::Ramp { value: -2.5, t0: 0.004 }));
-//!     }
+//!     let motion = Prescribed::Velocity(History::Ramp { value: -2.5, t0: 0.004 });
+//!     let ax = axial_boundary_conditions(&meso.nodes.positions, Platens::Sliding, &motion)?;
+//!     let (bcs, top) = (ax.bcs, ax.platen_reactions);
 //!     let opts = ExplicitOptions { mass_scaling: 100.0, energy_every: 10, ..Default::default() };
 //!     let mut run = Explicit::new(&mut model, bcs, opts)?;
 //!     let file = std::fs::File::create("history.csv").map_err(|e| ldpm::Error::io("history.csv", e))?;

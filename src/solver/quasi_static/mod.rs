@@ -1511,7 +1511,8 @@ impl QuasiStatic {
 
     /// As [`QuasiStatic::run_to`], reporting to `observer` (the same [`Observer`] trait as the
     /// explicit solver): `on_start` with the committed state, `on_step` after every converged
-    /// step (stopping when `should_stop` says so), `on_finish` with the last step's context.
+    /// step (stopping when `should_stop` says so), `on_finish` with the last converged step's
+    /// context (also when a step fails to converge: the error is returned after it).
     /// A quasi-static [`StepContext`] has `time` = λ (the pseudo-time, s), `dt` = the step's
     /// increment of λ, `v` zero, `mass_scaling` 1, `q`, `f_int`, `reactions` and the model's
     /// states of the converged step, and [`QuasiStatic::energy`]. Checkpoint hooks are not
@@ -1550,7 +1551,7 @@ impl QuasiStatic {
         };
         context(self, model, 0.0, &mut |c| observer.on_start(c));
         let mut stopped = false;
-        let steps = self.drive(model, end, increment, &mut |s, m, res| {
+        let result = self.drive(model, end, increment, &mut |s, m, res| {
             last_dt = res.increment;
             let mut stop = false;
             context(s, m, res.increment, &mut |c| {
@@ -1559,8 +1560,11 @@ impl QuasiStatic {
             });
             stopped = stop;
             !stop
-        })?;
+        });
+        // Also after a load step that did not converge: the committed state is the last
+        // converged step's.
         context(self, model, last_dt, &mut |c| observer.on_finish(c));
+        let steps = result?;
         Ok(QuasiStaticSummary {
             steps,
             lambda: self.lambda,
