@@ -52,7 +52,7 @@ enum Command {
         #[arg(long)]
         no_memory_check: bool,
         /// Write `checkpoint.json` into the output directory at most every SECONDS of wall
-        /// time (every kind, explicit and quasi-static).
+        /// time (every explicit kind; quasi-static unconfined compression and direct tension).
         #[arg(long, value_name = "SECONDS")]
         checkpoint_every: Option<f64>,
         /// Continue an interrupted or killed run from the `checkpoint.json` of its output

@@ -889,6 +889,22 @@ pub fn run_case_controlled(
             ));
         }
     }
+    // Checkpoints of quasi-static runs: the load-step loop of compression and tension keeps
+    // them; the other kinds' quasi-static runs have none yet, so asking is an error, not a run
+    // that silently starts again.
+    if qs
+        && !matches!(
+            kind,
+            TestKind::UnconfinedCompression | TestKind::DirectTension
+        )
+        && (control.checkpoint_every.is_some_and(|e| e > 0.0) || resume.is_some())
+    {
+        return Err(Error::Invalid(format!(
+            "checkpoints and --resume of quasi-static runs are available for \
+             unconfined-compression and direct-tension; a quasi-static {kind} run has none: run \
+             it without --checkpoint-every or with solver.kind = \"explicit\""
+        )));
+    }
     let setup = RunSetup {
         case,
         source,
