@@ -1252,7 +1252,7 @@ fn curve_output(
     let curve_svg = dir.join("curve.svg");
     curve::write_svg(&curve_svg, title, &result.curve)?;
     let mut summary = setup.summary(result.steps, result.nodes, result.facets);
-    summary.curve = Some(result.summary.clone());
+    summary.curve = Some(result.summary);
     let warnings = if explicit {
         Vec::new()
     } else {

@@ -92,7 +92,7 @@ impl Prepared {
     ) -> Result<Self> {
         match solver {
             TestSolver::Explicit(o) => {
-                let s = Explicit::new(model, bcs, o.clone())?;
+                let s = Explicit::new(model, bcs, *o)?;
                 let n = crate::solver::explicit::step_count(end_time, s.dt())?;
                 Ok(Prepared::Explicit(Box::new(s), n))
             }

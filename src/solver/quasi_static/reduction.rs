@@ -36,7 +36,7 @@ enum NodeMap {
     Tied {
         body: usize,
         tied: [bool; 6],
-        t: Mat6,
+        t: Box<Mat6>,
     },
 }
 
@@ -88,7 +88,7 @@ impl Reduction {
                 maps[n] = NodeMap::Tied {
                     body: nn + b,
                     tied: tie.tied,
-                    t: tie.transform(&x[n]),
+                    t: Box::new(tie.transform(&x[n])),
                 };
                 for c in (0..6).filter(|&c| tie.tied[c]) {
                     held[6 * n + c] = true;
@@ -296,7 +296,7 @@ impl Reduction {
                 }
                 NodeMap::Tied { body, tied, t } => {
                     let zb = Vec6::from_column_slice(&z[6 * body..6 * body + 6]);
-                    let via = t * zb;
+                    let via = **t * zb;
                     for c in 0..6 {
                         qi[c] = if tied[c] { via[c] } else { zi[c] };
                     }
