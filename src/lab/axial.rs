@@ -146,7 +146,7 @@ pub struct TestResult {
 }
 
 impl TestResult {
-    /// The result of a run of [`Prepared`](super::solve::Prepared): the recorded `curve`, the
+    /// The result of a run of [`Prepared`]: the recorded `curve`, the
     /// solver's [`Solved`](super::solve::Solved) numbers and the model's final fields; the
     /// wall time since `t_start`; no VTU files (the caller adds them).
     pub fn from_run<L: FacetLaw>(
