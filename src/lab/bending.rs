@@ -33,12 +33,12 @@ use serde::{Deserialize, Serialize};
 
 use super::axial::{facet_fields, model_from_mesostructure, normal_openings};
 use super::curve::{self, CurveRow, CurveSummary};
-use super::solve::{Prepared, TestSolver};
+use super::solve::{Follow, Prepared, QuasiStaticRun, TestSolver};
 use crate::error::{check_positive, Error, Result};
 use crate::law::FacetLaw;
 use crate::math::{skew, Mat3, Mat6, Vec3};
 use crate::mechanics::bc::{nodes_on_plane, resultant, select_nodes};
-use crate::mechanics::{BoundaryConditions, Dof, History, RigidTie};
+use crate::mechanics::{BoundaryConditions, Dof, History, Prescribed, RigidTie};
 use crate::mesostructure::Mesostructure;
 use crate::solver::quasi_static::{Control, QuasiStatic, QuasiStaticOptions};
 use crate::solver::{ExplicitOptions, Observer, StepContext};
@@ -343,7 +343,29 @@ fn finish<L: FacetLaw, O: Observer<L>>(
 ) -> Result<BendingResult> {
     let n_load = su.load_idx.len();
     let mut model = model_from_mesostructure(meso, law)?;
-    let mut run = Prepared::new(&mut model, su.bcs, &solver, test.end_time)?;
+    let mut bcs = su.bcs;
+    // CMOD control (quasi-static): the load strip moves down by λ mm and the CMOD is followed.
+    let follows_cmod = matches!(
+        &solver,
+        TestSolver::QuasiStatic(QuasiStaticRun {
+            follow: Follow::Opening { .. },
+            ..
+        })
+    );
+    if follows_cmod {
+        for &k in &su.load_idx {
+            bcs.constraints[k].motion =
+                Prescribed::Displacement(History::Linear { rate: -1.0 });
+        }
+    }
+    let cmod_combination = [(6 * su.cmod[1], 1.0), (6 * su.cmod[0], -1.0)];
+    let mut run = Prepared::with_opening(
+        &mut model,
+        bcs,
+        &solver,
+        test.end_time,
+        &cmod_combination,
+    )?;
     let mut rec = Rec {
         every: run.row_interval(test.rows),
         load: su.load_idx,

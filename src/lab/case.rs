@@ -168,6 +168,12 @@ pub struct TestSection {
     /// quasi-static); `summary.json` then gives `stopped_below_peak_at`.
     #[serde(default)]
     pub stop_below_peak: Option<f64>,
+    /// Three-point bending, quasi-static: follow the crack-mouth opening (indirect control) up
+    /// to this CMOD, mm, instead of the time — the softening branch past the peak; the load
+    /// strip then moves by the load factor λ (mm), the time column of the curve. With it,
+    /// `solver.increment` is the CMOD of the first load step, mm (default end_cmod / 100).
+    #[serde(default)]
+    pub end_cmod: Option<f64>,
     /// Free vibration: peak force in x, N (default 50).
     #[serde(default)]
     pub force: Option<f64>,
@@ -810,6 +816,21 @@ impl Case {
                 if !(v.is_finite() && v >= 0.0) {
                     return bad("test", key, format!("test.{key} = {v}: must be >= 0"));
                 }
+            }
+        }
+        if let Some(c) = t.end_cmod {
+            if !(c.is_finite() && c > 0.0) {
+                return bad("test", "end_cmod", format!("test.end_cmod = {c}: must be > 0 (mm)"));
+            }
+            if self.solver.kind != SolverKind::QuasiStatic {
+                return bad(
+                    "test",
+                    "end_cmod",
+                    format!(
+                        "test.end_cmod = {c}: the CMOD control is a quasi-static one; give \
+                         solver.kind = \"quasi-static\" or end the explicit run by end_time"
+                    ),
+                );
             }
         }
         if let Some(f) = t.stop_below_peak {

@@ -464,6 +464,11 @@ pub fn estimate_run(case: &Case, source: &str, path: &std::path::Path) -> Result
     );
     let load_steps = match (explicit, t.end_strain, case.solver.increment) {
         (true, _, _) => None,
+        // Bending under CMOD control: CMOD increments.
+        (false, _, i) if t.end_cmod.is_some() => {
+            let end = t.end_cmod.unwrap_or(0.0);
+            Some(i.filter(|&i| i > 0.0).map_or(100.0, |i| (end / i).ceil()))
+        }
         (false, _, None) => Some(100.0),
         (false, _, Some(i)) if !axial && i > 0.0 => Some((1.0 / i).ceil()),
         (false, Some(e), Some(i)) if i > 0.0 => Some((e / i).ceil()),

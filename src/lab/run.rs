@@ -518,6 +518,7 @@ impl RunSetup<'_> {
                 Ok(TestSolver::QuasiStatic(QuasiStaticRun {
                     options: self.quasi_static_options(),
                     increment: f * end_time,
+                    follow: super::solve::Follow::Time,
                 }))
             }
         }
@@ -1926,6 +1927,31 @@ pub fn run_triaxial_kind(
     pressure_or_bending_output(setup, result, None)
 }
 
+/// The solver of a three-point-bending run: [`RunSetup::test_solver`], or with `test.end_cmod`
+/// (quasi-static only, checked when the case is read) the quasi-static solver following the
+/// CMOD to it, the first step `solver.increment` mm of CMOD (default end_cmod / 100).
+fn bending_solver(setup: &RunSetup<'_>, end_time: f64) -> Result<TestSolver> {
+    let Some(end) = setup.case.test.end_cmod else {
+        return setup.test_solver(end_time);
+    };
+    let increment = setup.case.solver.increment.unwrap_or(end / 100.0);
+    if !(increment > 0.0 && increment <= end) {
+        return Err(setup.error(
+            "solver",
+            "increment",
+            format!(
+                "solver.increment = {increment}: with test.end_cmod the first load step is a \
+                 CMOD in (0, end_cmod = {end}] mm"
+            ),
+        ));
+    }
+    Ok(TestSolver::QuasiStatic(QuasiStaticRun {
+        options: setup.quasi_static_options(),
+        increment: 0.01 * end_time,
+        follow: super::solve::Follow::Opening { end, increment },
+    }))
+}
+
 /// `three-point-bending`, explicit: a `notched-prism` core on the study's condensed elastic arms
 /// ([`super::bending::ElasticArm::for_core`], of the core's section), supports `span` mm apart
 /// (default 1126) with `overhang` mm of arm beyond each (default 12.5), the load-point
@@ -1969,7 +1995,7 @@ pub fn run_three_point_bending(
         setup.law()?,
         &test,
         arms,
-        setup.test_solver(test.end_time)?,
+        bending_solver(setup, test.end_time)?,
         &mut progress,
     )
     .map_err(|e| setup.locate("test", e))?;

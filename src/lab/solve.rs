@@ -21,8 +21,30 @@ pub struct QuasiStaticRun {
     /// Newton options.
     pub options: QuasiStaticOptions,
     /// Pseudo-time increment of the first load step, s (later steps grow and shrink with the
-    /// iterations, up to [`QuasiStaticOptions::max_increment_factor`] times it).
+    /// iterations, up to [`QuasiStaticOptions::max_increment_factor`] times it); not used
+    /// under [`Follow::Opening`].
     pub increment: f64,
+    /// What the load steps follow (default the time).
+    #[serde(default)]
+    pub follow: Follow,
+}
+
+/// What the load steps of a quasi-static experiment follow.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum Follow {
+    /// The time of the boundary conditions (displacement or load control).
+    #[default]
+    Time,
+    /// The experiment's opening measure (the CMOD of three-point bending), mm, by indirect
+    /// control ([`Control::Indirect`]): increased step by step to `end` starting with
+    /// `increment`, the load solved for, so that the softening branch is followed past the
+    /// peak. The experiment then drives its load by a displacement proportional to λ.
+    Opening {
+        /// Opening at the end, mm.
+        end: f64,
+        /// Opening increment of the first load step, mm.
+        increment: f64,
+    },
 }
 
 /// Which solver runs an experiment.
@@ -90,6 +112,45 @@ impl Prepared {
         solver: &TestSolver,
         end_time: f64,
     ) -> Result<Self> {
+        Self::with_opening(model, bcs, solver, end_time, &[])
+    }
+
+    /// As [`Prepared::new`], with the experiment's opening measure `Σ c·Q[dof]` (mm) for a
+    /// quasi-static run under [`Follow::Opening`] (an error there when it is empty).
+    pub fn with_opening<L: FacetLaw>(
+        model: &mut Model<L>,
+        bcs: BoundaryConditions,
+        solver: &TestSolver,
+        end_time: f64,
+        opening: &[(usize, f64)],
+    ) -> Result<Self> {
+        if let TestSolver::QuasiStatic(QuasiStaticRun {
+            options,
+            follow: Follow::Opening { end, increment },
+            ..
+        }) = solver
+        {
+            crate::error::check_positive("opening end", *end)?;
+            if !(increment.is_finite() && *increment > 0.0 && increment <= end) {
+                return Err(Error::param(
+                    "opening increment",
+                    increment,
+                    &format!("must be in (0, end = {end} mm]"),
+                ));
+            }
+            if opening.is_empty() {
+                return Err(Error::Invalid(
+                    "this experiment has no opening measure to follow".into(),
+                ));
+            }
+            let s = QuasiStatic::new(
+                model,
+                bcs,
+                Control::Indirect(opening.to_vec()),
+                options.clone(),
+            )?;
+            return Ok(Prepared::QuasiStatic(Box::new(s), *end, *increment));
+        }
         match solver {
             TestSolver::Explicit(o) => {
                 let s = Explicit::new(model, bcs, *o)?;

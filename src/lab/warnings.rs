@@ -100,6 +100,7 @@ fn kind_keys(kind: TestKind) -> &'static [&'static str] {
             "span",
             "overhang",
             "stop_below_peak",
+            "end_cmod",
         ],
     }
 }
