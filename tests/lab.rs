@@ -911,3 +911,94 @@ fn quasi_static_runs_agree_with_explicit_ones_before_the_peak() {
         assert!(checked >= 3, "{label}: only {checked} load steps compared");
     }
 }
+
+/// Three-point bending under CMOD control (`test.end_cmod`, quasi-static): the CMOD column
+/// grows step by step to `end_cmod`, the load passes a peak and falls on the softening branch,
+/// and before the peak the load–displacement curve is the static path of the time-controlled
+/// quasi-static run of the same case (the same equilibrium states, reached by another control):
+/// the load at each CMOD-controlled step within 1 % of the time-controlled curve interpolated at
+/// that load-point displacement, while the load is above a quarter of the peak.
+#[test]
+fn bending_under_cmod_control_follows_the_softening_branch() {
+    let size = "[60.0, 60.0, 30.0, 8.0, 20.0]";
+    let run = |test: &str, solver: &str, tag: &str| {
+        let dir = tmp(&format!("cmod-{tag}"));
+        let text = case_with(
+            "three-point-bending",
+            "notched-prism",
+            size,
+            test,
+            solver,
+            &dir,
+        );
+        let case = Case::from_toml(&text, Path::new("c.toml")).unwrap();
+        let out = run_case(&case, &text, Path::new("c.toml")).unwrap();
+        let csv = std::fs::read_to_string(dir.join("curve.csv")).unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+        (out, csv)
+    };
+    let (cm, csv) = run(
+        "span = 100.0\nvelocity = 2.0\nend_cmod = 0.15",
+        "kind = \"quasi-static\"\nincrement = 0.0015",
+        "cmod",
+    );
+    let (tc, _) = run(
+        "span = 100.0\nvelocity = 2.0\nend_time = 0.01",
+        "kind = \"quasi-static\"\nincrement = 0.01",
+        "time",
+    );
+    assert!(cm.summary.quasi_static.is_some());
+    let rows = cm.result.curve();
+    // The CMOD column of curve.csv: increasing, and at end_cmod at the last step.
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = header
+        .iter()
+        .position(|h| h.trim() == "cmod")
+        .expect("cmod column");
+    let cmod: Vec<f64> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(col).unwrap().trim().parse().unwrap())
+        .collect();
+    assert_eq!(cmod.len(), rows.len());
+    assert!(cmod.windows(2).all(|w| w[1] > w[0]), "{cmod:?}");
+    assert!((cmod.last().unwrap() - 0.15).abs() < 1e-9, "{cmod:?}");
+    // A peak inside the run and a softening branch after it.
+    let (ipk, peak) = rows
+        .iter()
+        .enumerate()
+        .map(|(k, r)| (k, r.force))
+        .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+    assert!(
+        ipk > 2 && ipk + 2 < rows.len(),
+        "peak at row {ipk} of {}",
+        rows.len()
+    );
+    let last = rows.last().unwrap().force;
+    assert!(last < 0.8 * peak, "load {last} N at the end, peak {peak} N");
+    // The time column is the pseudo-time of the load strip moving at `velocity`.
+    for r in rows.iter().skip(1) {
+        assert!((r.displacement - 2.0 * r.time).abs() <= 1e-9 * r.displacement.abs().max(1e-6));
+    }
+    // Before the peak: the static path of the time-controlled run.
+    let tr = tc.result.curve();
+    let mut checked = 0;
+    for r in &rows[1..ipk] {
+        let k = tr.partition_point(|e| e.displacement < r.displacement);
+        if k == 0 || k == tr.len() || r.force < 0.25 * peak {
+            continue;
+        }
+        let (a, b) = (&tr[k - 1], &tr[k]);
+        let w = (r.displacement - a.displacement) / (b.displacement - a.displacement);
+        let reference = a.force + w * (b.force - a.force);
+        let rel = (r.force - reference).abs() / reference;
+        assert!(
+            rel <= 0.01,
+            "δ = {} mm: CMOD control {} N vs time control {reference} N",
+            r.displacement,
+            r.force
+        );
+        checked += 1;
+    }
+    assert!(checked >= 3, "only {checked} load steps compared");
+}

@@ -344,7 +344,8 @@ fn finish<L: FacetLaw, O: Observer<L>>(
     let n_load = su.load_idx.len();
     let mut model = model_from_mesostructure(meso, law)?;
     let mut bcs = su.bcs;
-    // CMOD control (quasi-static): the load strip moves down by λ mm and the CMOD is followed.
+    // CMOD control (quasi-static): the load strip moves down at the test's velocity in the
+    // pseudo-time λ (no ramp: u = −v λ), λ is solved for and the CMOD is followed.
     let follows_cmod = matches!(
         &solver,
         TestSolver::QuasiStatic(QuasiStaticRun {
@@ -354,18 +355,14 @@ fn finish<L: FacetLaw, O: Observer<L>>(
     );
     if follows_cmod {
         for &k in &su.load_idx {
-            bcs.constraints[k].motion =
-                Prescribed::Displacement(History::Linear { rate: -1.0 });
+            bcs.constraints[k].motion = Prescribed::Displacement(History::Linear {
+                rate: -test.velocity,
+            });
         }
     }
     let cmod_combination = [(6 * su.cmod[1], 1.0), (6 * su.cmod[0], -1.0)];
-    let mut run = Prepared::with_opening(
-        &mut model,
-        bcs,
-        &solver,
-        test.end_time,
-        &cmod_combination,
-    )?;
+    let mut run =
+        Prepared::with_opening(&mut model, bcs, &solver, test.end_time, &cmod_combination)?;
     let mut rec = Rec {
         every: run.row_interval(test.rows),
         load: su.load_idx,

@@ -169,9 +169,11 @@ pub struct TestSection {
     #[serde(default)]
     pub stop_below_peak: Option<f64>,
     /// Three-point bending, quasi-static: follow the crack-mouth opening (indirect control) up
-    /// to this CMOD, mm, instead of the time — the softening branch past the peak; the load
-    /// strip then moves by the load factor λ (mm), the time column of the curve. With it,
-    /// `solver.increment` is the CMOD of the first load step, mm (default end_cmod / 100).
+    /// to this CMOD, mm, instead of the time — the softening branch past the peak. The load
+    /// strip moves down by `velocity · λ` (mm) with the pseudo-time λ (s, no ramp) solved for at
+    /// each CMOD step; λ is the time column of the curve and `end_time`/`ramp_time` are not
+    /// used. With it, `solver.increment` is the CMOD of the first load step, mm (default
+    /// end_cmod / 100).
     #[serde(default)]
     pub end_cmod: Option<f64>,
     /// Free vibration: peak force in x, N (default 50).
@@ -820,7 +822,11 @@ impl Case {
         }
         if let Some(c) = t.end_cmod {
             if !(c.is_finite() && c > 0.0) {
-                return bad("test", "end_cmod", format!("test.end_cmod = {c}: must be > 0 (mm)"));
+                return bad(
+                    "test",
+                    "end_cmod",
+                    format!("test.end_cmod = {c}: must be > 0 (mm)"),
+                );
             }
             if self.solver.kind != SolverKind::QuasiStatic {
                 return bad(
