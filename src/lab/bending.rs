@@ -40,7 +40,7 @@ use crate::math::{skew, Mat3, Mat6, Vec3};
 use crate::mechanics::bc::{nodes_on_plane, resultant, select_nodes};
 use crate::mechanics::{BoundaryConditions, Dof, History, Prescribed, RigidTie};
 use crate::mesostructure::Mesostructure;
-use crate::solver::quasi_static::{Control, QuasiStatic, QuasiStaticOptions};
+use crate::solver::quasi_static::QuasiStaticOptions;
 use crate::solver::{ExplicitOptions, Observer, StepContext};
 
 /// A three-point-bending test of a notched beam (see the module docs for the frame). Lengths
@@ -538,13 +538,14 @@ fn standalone_supports(left: &[u32], right: &[u32], pin_z: u32) -> BoundaryCondi
 }
 
 /// Quasi-static three-point bending under **CMOD control** (the study's stretch protocol):
-/// the standalone set-up of [`run_bending`] (same supports, load strip, CMOD nodes), solved
-/// with [`QuasiStatic`] and the indirect control `τ = u_x(right mouth node) − u_x(left mouth
-/// node)` = CMOD ([`Control::Indirect`]): the load strip's vertical displacement `−λ` (mm) is
-/// solved for at each CMOD increment, so the softening branch is followed past the peak
-/// without snap-back problems. Runs from CMOD 0 to `cmod_end` (mm) starting with `increment`
-/// (mm). Rows: `time` = step index, `displacement` = λ (load-point displacement, mm), `force` =
-/// P (N); energies are not computed (zero). The test's velocity and times are not used.
+/// the standalone set-up of [`run_bending`] (same supports, load strip, CMOD nodes) run by
+/// [`run_bending_observed`] with [`Follow::Opening`]: the indirect control
+/// `τ = u_x(right mouth node) − u_x(left mouth node)` = CMOD ([`Control::Indirect`](crate::solver::quasi_static::Control::Indirect)) is
+/// increased from 0 to `cmod_end` (mm) starting with `increment` (mm), and the load strip's
+/// vertical displacement `−velocity·λ` (mm) is solved for at each step, so the softening branch
+/// is followed past the peak. Rows: `time` = λ (s, the pseudo-time of the strip moving at
+/// `test.velocity` without a ramp), `displacement` = the load-point displacement (mm), `force`
+/// = P (N). `test.ramp_time` and `test.end_time` are not used.
 pub fn run_bending_cmod_quasi_static<L: FacetLaw>(
     meso: &Mesostructure,
     law: L,
@@ -555,59 +556,15 @@ pub fn run_bending_cmod_quasi_static<L: FacetLaw>(
 ) -> Result<BendingResult> {
     check_positive("cmod_end", cmod_end)?;
     check_positive("increment", increment)?;
-    let t_start = Instant::now();
-    let Standalone {
-        size,
-        left,
-        right,
-        load,
-        pin_z,
-        cmod,
-    } = standalone(meso, test)?;
-    let mut bcs = standalone_supports(&left, &right, pin_z);
-    // The load strip moves down by λ mm.
-    let first_load = bcs.constraints.len();
-    bcs.displacement_on(&load, Dof::Uy, &History::Linear { rate: -1.0 });
-    let mut model = model_from_mesostructure(meso, law)?;
-    let control = Control::Indirect(vec![(6 * cmod[1], 1.0), (6 * cmod[0], -1.0)]);
-    let mut qs = QuasiStatic::new(&mut model, bcs, control, options)?;
-    let area = 2.0 * size.z * size.y * size.y / (3.0 * test.span);
-    let mut rows = vec![CurveRow::default()];
-    let mut cmods = vec![0.0];
-    let energy = crate::solver::Energy::default();
-    qs.run_to_with(&mut model, cmod_end, increment, |st| {
-        let p: f64 = -st.reactions[first_load..].iter().sum::<f64>();
-        curve::record(
-            &mut rows,
-            CurveRow::new(st.step as f64, st.lambda, p, test.span, area, &energy),
-        );
-        cmods.push(st.control);
-        true
-    })?;
-    let steps = qs.steps();
-    Ok(BendingResult {
-        bending: bending_summary(&rows, &cmods),
-        summary: curve::summarize(&rows),
-        curve: rows,
-        cmod: cmods,
-        cmod_nodes: cmod.map(|n| n as u32),
-        load_nodes: load.len(),
-        support_nodes: [left.len(), right.len()],
-        steps,
-        dt: 0.0,
-        mass_scaling: 1.0,
-        target_time_step: None,
-        added_mass: 0.0,
-        added_mass_fraction: 0.0,
-        scaled_nodes: 0,
-        nodes: model.n_nodes(),
-        facets: model.n_facets(),
-        wall_seconds: t_start.elapsed().as_secs_f64(),
-        final_fields: facet_fields(&model),
-        final_normal_opening: normal_openings(&model),
-        stopped: None,
-        quasi_static: Some(qs.statistics()),
-    })
+    let solver = TestSolver::QuasiStatic(QuasiStaticRun {
+        options,
+        increment: 0.01 * test.end_time,
+        follow: Follow::Opening {
+            end: cmod_end,
+            increment,
+        },
+    });
+    run_bending_observed(meso, law, test, solver, &mut ())
 }
 
 /// The study's rig (benchmarks.md §8) around an LDPM core (frame of the module docs): the core's
