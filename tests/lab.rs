@@ -1002,3 +1002,30 @@ fn bending_under_cmod_control_follows_the_softening_branch() {
     }
     assert!(checked >= 3, "only {checked} load steps compared");
 }
+
+/// `[solver] damping` (quasi-static Levenberg–Marquardt damping) is read into the case and
+/// refused below 0 at its line; a key the solver does not know is still refused.
+#[test]
+fn solver_damping_is_read_and_checked() {
+    let dir = tmp("damping");
+    let text = case_with(
+        "unconfined-compression",
+        "prism",
+        "[30.0, 30.0, 30.0]",
+        "end_strain = 1e-3",
+        "kind = \"quasi-static\"\ndamping = 0.01",
+        &dir,
+    );
+    let case = Case::from_toml(&text, Path::new("d.toml")).unwrap();
+    assert_eq!(case.solver.damping, Some(0.01));
+    let bad = text.replace("damping = 0.01", "damping = -1.0");
+    let e = Case::from_toml(&bad, Path::new("d.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with(&format!("d.toml:{}:", line_of(&bad, "damping"))) && e.contains("damping"),
+        "{e}"
+    );
+    let unknown = text.replace("damping = 0.01", "dampening = 0.01");
+    assert!(Case::from_toml(&unknown, Path::new("d.toml")).is_err());
+}

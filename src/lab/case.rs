@@ -236,6 +236,12 @@ pub struct SolverSection {
     /// Quasi-static: relative residual tolerance (default 1e-6).
     #[serde(default)]
     pub tolerance: Option<f64>,
+    /// Quasi-static: Levenberg–Marquardt damping μ of the Newton corrections where the line
+    /// search finds no decrease (0 = off, the default; ≥ 0;
+    /// [`crate::solver::quasi_static::QuasiStaticOptions::damping`]). It changes the path of the
+    /// iterations, not the converged solution.
+    #[serde(default)]
+    pub damping: Option<f64>,
     /// Quasi-static: Newton tangent, `consistent | secant | elastic` (default consistent;
     /// [`NewtonTangent`] by its [`Vocabulary`] names).
     #[serde(
@@ -267,6 +273,7 @@ impl Default for SolverSection {
             target_time_step: None,
             increment: None,
             tolerance: None,
+            damping: None,
             tangent: NewtonTangent::default(),
             force_time_step: false,
         }
@@ -790,6 +797,15 @@ impl Case {
                 if !(v.is_finite() && v > 0.0) {
                     return bad("solver", key, format!("solver.{key} = {v}: must be > 0"));
                 }
+            }
+        }
+        if let Some(d) = self.solver.damping {
+            if !(d.is_finite() && d >= 0.0) {
+                return bad(
+                    "solver",
+                    "damping",
+                    format!("solver.damping = {d}: must be >= 0"),
+                );
             }
         }
         let t = &self.test;

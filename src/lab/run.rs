@@ -492,6 +492,7 @@ impl RunSetup<'_> {
         QuasiStaticOptions {
             tangent: self.case.solver.tangent,
             residual_tolerance: self.case.solver.tolerance.unwrap_or(1e-6),
+            damping: self.case.solver.damping.unwrap_or(0.0),
             ..QuasiStaticOptions::default()
         }
     }

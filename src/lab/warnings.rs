@@ -122,7 +122,7 @@ pub(crate) fn test_key_applies(key: &str, kind: TestKind) -> bool {
 const EXPLICIT_ONLY: [&str; 3] = ["time_step", "mass_scaling", "target_time_step"];
 
 /// `[solver]` keys of the quasi-static solver only.
-const QUASI_STATIC_ONLY: [&str; 3] = ["increment", "tolerance", "tangent"];
+const QUASI_STATIC_ONLY: [&str; 4] = ["increment", "tolerance", "tangent", "damping"];
 
 /// Static warnings of a parsed case file; `source` is its text (for the keys given and their
 /// lines, see [`Case::keys_present`]). Checks, each one line:
@@ -135,7 +135,7 @@ const QUASI_STATIC_ONLY: [&str; 3] = ["increment", "tolerance", "tangent"];
 ///   compression, the free-vibration keys in other tests, `confinement` outside hydrostatic
 ///   and triaxial tests, `velocity` in hydrostatic and free-vibration tests, the explicit keys
 ///   (`time_step`, `mass_scaling`, `target_time_step`) with the quasi-static solver and the
-///   quasi-static ones (`increment`, `tolerance`, `tangent`, `test.end_strain`) with the
+///   quasi-static ones (`increment`, `tolerance`, `tangent`, `damping`, `test.end_strain`) with the
 ///   explicit solver, `specimen.d0` without `specimen.workbench`, and `[mix]` keys other than
 ///   `d0` and `seed` with `specimen.workbench`.
 ///
