@@ -1029,3 +1029,33 @@ fn solver_damping_is_read_and_checked() {
     let unknown = text.replace("damping = 0.01", "dampening = 0.01");
     assert!(Case::from_toml(&unknown, Path::new("d.toml")).is_err());
 }
+
+/// `test.end_cmod` is refused at its line below or at 0 and with the explicit solver.
+#[test]
+fn end_cmod_is_checked_at_its_line() {
+    let dir = tmp("end-cmod");
+    let text = case_with(
+        "three-point-bending",
+        "notched-prism",
+        "[60.0, 60.0, 30.0, 8.0, 20.0]",
+        "span = 100.0\nend_cmod = 0.1",
+        "kind = \"quasi-static\"",
+        &dir,
+    );
+    let case = Case::from_toml(&text, Path::new("e.toml")).unwrap();
+    assert_eq!(case.test.end_cmod, Some(0.1));
+    for bad in [
+        text.replace("end_cmod = 0.1", "end_cmod = -1.0"),
+        text.replace("end_cmod = 0.1", "end_cmod = 0.0"),
+        text.replace("kind = \"quasi-static\"", "kind = \"explicit\""),
+    ] {
+        let e = Case::from_toml(&bad, Path::new("e.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with(&format!("e.toml:{}:", line_of(&bad, "end_cmod")))
+                && e.contains("end_cmod"),
+            "{e}"
+        );
+    }
+}

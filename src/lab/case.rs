@@ -821,6 +821,7 @@ impl Case {
             ("max_frequency", t.max_frequency),
             ("span", t.span),
             ("overhang", t.overhang),
+            ("end_cmod", t.end_cmod),
         ] {
             if let Some(v) = v {
                 if !(v.is_finite() && v > 0.0) {
@@ -837,13 +838,6 @@ impl Case {
             }
         }
         if let Some(c) = t.end_cmod {
-            if !(c.is_finite() && c > 0.0) {
-                return bad(
-                    "test",
-                    "end_cmod",
-                    format!("test.end_cmod = {c}: must be > 0 (mm)"),
-                );
-            }
             if self.solver.kind != SolverKind::QuasiStatic {
                 return bad(
                     "test",

@@ -462,16 +462,15 @@ pub fn estimate_run(case: &Case, source: &str, path: &std::path::Path) -> Result
         t.kind,
         TestKind::UnconfinedCompression | TestKind::DirectTension
     );
-    let load_steps = match (explicit, t.end_strain, case.solver.increment) {
-        (true, _, _) => None,
+    let load_steps = match (explicit, t.end_cmod, t.end_strain, case.solver.increment) {
+        (true, ..) => None,
         // Bending under CMOD control: CMOD increments.
-        (false, _, i) if t.end_cmod.is_some() => {
-            let end = t.end_cmod.unwrap_or(0.0);
+        (false, Some(end), _, i) => {
             Some(i.filter(|&i| i > 0.0).map_or(100.0, |i| (end / i).ceil()))
         }
-        (false, _, None) => Some(100.0),
-        (false, _, Some(i)) if !axial && i > 0.0 => Some((1.0 / i).ceil()),
-        (false, Some(e), Some(i)) if i > 0.0 => Some((e / i).ceil()),
+        (false, None, _, None) => Some(100.0),
+        (false, None, _, Some(i)) if !axial && i > 0.0 => Some((1.0 / i).ceil()),
+        (false, None, Some(e), Some(i)) if i > 0.0 => Some((e / i).ceil()),
         _ => None,
     };
     let vtu_frames = vtu_frames(case);
